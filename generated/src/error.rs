@@ -1,0 +1,111 @@
+//! The error type shared by the runtime and every generated robot.
+
+use core::fmt;
+
+/// Everything that can go wrong when evaluating a kinematic model.
+///
+/// No function of this crate panics on bad numbers: each failure is reported
+/// as one of these variants. Numbers are carried as `f64` whatever the scalar
+/// type of the model, so the error type does not depend on it.
+#[non_exhaustive]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Error {
+    /// The pose is outside the workspace of chain `chain` (1-based): the
+    /// closure equation has no real root. `discriminant` < 0 says by how much
+    /// (in the solver's units).
+    Unreachable {
+        /// The kinematic chain (1-based) whose closure equation has no real root.
+        chain: usize,
+        /// The (negative) discriminant of that equation, in the solver's units.
+        discriminant: f64,
+    },
+    /// A matrix that must be inverted is (near) singular. `condition` is the
+    /// column-equilibrated 1-norm condition estimate (`f64::INFINITY` when a
+    /// column or pivot is exactly zero, or when a matrix that must be positive
+    /// definite is not).
+    Singular {
+        /// Column-equilibrated 1-norm condition number of the refused matrix.
+        condition: f64,
+    },
+    /// A non-finite value appeared in `what` (e.g. "pose", "params", "joints",
+    /// "readings", "jacobian", "result").
+    NonFinite {
+        /// Which quantity held the NaN or infinity.
+        what: &'static str,
+    },
+    /// An iterative solver stopped after `iterations` with residual norm
+    /// `residual`.
+    NotConverged {
+        /// Number of iterations performed before giving up.
+        iterations: usize,
+        /// Norm of the residual at the last iterate.
+        residual: f64,
+    },
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Error::Unreachable {
+                chain,
+                discriminant,
+            } => write!(
+                f,
+                "pose is outside the workspace: the closure equation of chain {chain} \
+                 has no real root (discriminant {discriminant:e})"
+            ),
+            Error::Singular { condition } => write!(
+                f,
+                "matrix is singular or too ill-conditioned to invert \
+                 (equilibrated condition number {condition:e})"
+            ),
+            Error::NonFinite { what } => write!(f, "non-finite value (NaN or infinity) in {what}"),
+            Error::NotConverged {
+                iterations,
+                residual,
+            } => write!(
+                f,
+                "iterative solver did not converge after {iterations} iterations \
+                 (residual norm {residual:e})"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// `Result` with this crate's [`Error`] as the default error type.
+pub type Result<T, E = Error> = core::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn display_mentions_the_numbers() {
+        let s = Error::Unreachable {
+            chain: 3,
+            discriminant: -0.25,
+        }
+        .to_string();
+        assert!(s.contains("chain 3") && s.contains("-2.5e-1"), "{s}");
+        let s = Error::Singular { condition: 1.0e9 }.to_string();
+        assert!(s.contains("1e9"), "{s}");
+        let s = Error::NonFinite { what: "pose" }.to_string();
+        assert!(s.contains("pose"), "{s}");
+        let s = Error::NotConverged {
+            iterations: 20,
+            residual: 1.5e-3,
+        }
+        .to_string();
+        assert!(s.contains("20 iterations") && s.contains("1.5e-3"), "{s}");
+    }
+
+    #[test]
+    fn is_std_error() {
+        fn takes(_: &dyn std::error::Error) {}
+        takes(&Error::Singular {
+            condition: f64::INFINITY,
+        });
+    }
+}

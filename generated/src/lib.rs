@@ -1,0 +1,37 @@
+//! # pkm
+//!
+//! pkm is a compiler for parallel-robot (parallel kinematic machine) models:
+//! a model file describing the chains, motors and redundant sensors of a
+//! robot is turned into Rust code for its inverse kinematics, closure
+//! equations, Jacobians and redundant-sensor models.
+//!
+//! This crate holds the runtime that the generated code relies on and the
+//! instantiated robots:
+//!
+//! - [`ParallelRobot`], the trait every generated robot implements, so that
+//!   forward kinematics, controllers and simulation are written once;
+//! - [`linalg`], allocation-free linear algebra: Jacobian solves with a
+//!   conditioning check and the TEJ (pseudo-inverse of the extended Jacobian
+//!   `[I; H]`) for redundant sensing;
+//! - [`Error`], returned instead of panicking on any bad input.
+//!
+//! Everything is generic over `T: nalgebra::RealField + Copy` (f32 and f64)
+//! and uses fixed-size matrices only, so no function allocates.
+
+// Lets code generated inside this crate name it as `::pkm`, like outside users do.
+extern crate self as pkm;
+
+pub mod error;
+pub mod linalg;
+pub mod robot;
+
+// Placeholder for the lead: `pub mod robots;` (the instantiated robots) goes here.
+// Placeholder for the lead: `pub use pkm_macros::parallel_robot;` goes here.
+
+#[doc(hidden)]
+#[path = "private.rs"]
+pub mod __private;
+
+pub use error::{Error, Result};
+pub use nalgebra;
+pub use robot::{Jacobians, ParallelRobot, SensorInfo, Tej};

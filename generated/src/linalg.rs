@@ -1,0 +1,622 @@
+//! Small dense linear algebra for the kinematic models: Jacobian solves with
+//! a conditioning check, and the TEJ (the pseudo-inverse of the extended
+//! Jacobian used for redundant sensing).
+//!
+//! Everything here is generic over `T: RealField + Copy` and works on
+//! fixed-size `nalgebra` matrices only, so no function allocates. None of them
+//! panics: bad input is reported through [`Error`].
+//!
+//! The LU factorisation is this module's own (partial pivoting on an
+//! `SMatrix`): nalgebra's `LU` needs `Const<N>: DimMin<Const<N>>`, a typenum
+//! bound that every generic caller (and the [`ParallelRobot`] trait) would
+//! have to repeat.
+//!
+//! [`ParallelRobot`]: crate::ParallelRobot
+
+use nalgebra::{Cholesky, RealField, SMatrix, SVector};
+
+use crate::error::{Error, Result};
+
+/// Largest acceptable column-equilibrated condition number for scalar type `T`:
+/// `1 / sqrt(eps_T)` (f64: about 6.7e7, f32: about 2.9e3).
+///
+/// Solving with a matrix of condition `κ` loses about `log10(κ)` significant
+/// digits. Past `1/sqrt(eps)` more than half of the digits of `T` are gone, so
+/// the answer (a Jacobian near a singular pose) is refused rather than returned
+/// with mostly noise in it.
+pub fn singularity_limit<T: RealField + Copy>() -> f64 {
+    let eps = to_f64(T::default_epsilon());
+    1.0 / eps.sqrt()
+}
+
+/// Column-equilibrated 1-norm condition number of the `N x N` matrix `a`.
+///
+/// With `D = diag(max_i |a_ij|)` (each column scaled to unit max-abs) and
+/// `A_s = a D^-1`, returns `κ_1(A_s) = ||A_s||_1 ||A_s^-1||_1`, the inverse
+/// coming from an LU factorisation with partial pivoting.
+///
+/// Columns are scaled because a Jacobian `J_x` mixes units (metres for
+/// translations, radians for rotations): a plain condition number would then
+/// depend on the choice of units, the equilibrated one does not.
+///
+/// Returns `f64::INFINITY` when a column is exactly zero, a pivot is exactly
+/// zero, or the inverse overflows; `f64::NAN` when `a` holds a NaN.
+pub fn equilibrated_condition<T: RealField + Copy, const N: usize>(a: &SMatrix<T, N, N>) -> f64 {
+    if !all_finite(a) {
+        return f64::NAN;
+    }
+    match Equilibrated::new(a) {
+        Some(eq) => eq.condition,
+        None => f64::INFINITY,
+    }
+}
+
+/// Velocity Jacobian `J = jx^-1 jq` (`N x N`), so that `xdot = J qdot` when the
+/// closure gives `jx xdot = jq qdot`.
+///
+/// Solved with a column-equilibrated LU factorisation of `jx`.
+///
+/// # Errors
+/// - [`Error::NonFinite`] `{ what: "jacobian" }` if `jx` or `jq` holds a NaN or
+///   infinity;
+/// - [`Error::Singular`] if the equilibrated condition of `jx` exceeds
+///   [`singularity_limit`] (a parallel singularity), with that condition;
+/// - [`Error::NonFinite`] `{ what: "result" }` if `J` overflows.
+pub fn solve_jacobian<T: RealField + Copy, const N: usize>(
+    jx: &SMatrix<T, N, N>,
+    jq: &SMatrix<T, N, N>,
+) -> Result<SMatrix<T, N, N>> {
+    if !all_finite(jx) || !all_finite(jq) {
+        return Err(Error::NonFinite { what: "jacobian" });
+    }
+    let eq = Equilibrated::new(jx).ok_or(Error::Singular {
+        condition: f64::INFINITY,
+    })?;
+    if eq.condition.is_nan() || eq.condition > singularity_limit::<T>() {
+        return Err(Error::Singular {
+            condition: eq.condition,
+        });
+    }
+    // jx = A_s D, so jx^-1 jq = D^-1 (A_s^-1 jq): undo the scaling row-wise.
+    let mut j = eq.lu.solve(jq);
+    for (mut row, &s) in j.row_iter_mut().zip(eq.scale.iter()) {
+        row /= s;
+    }
+    if !all_finite(&j) {
+        return Err(Error::NonFinite { what: "result" });
+    }
+    Ok(j)
+}
+
+/// The TEJ `M+ = (M^T W M)^-1 M^T W` (`N x (N+R)`) of the extended Jacobian
+/// `M = [I_N; H]` (`(N+R) x N`) with weights `W = diag(1, .., 1, w)`.
+///
+/// `h` is the `R x N` sensitivity of the redundant measured quantities to the
+/// motors and `w` their `R` weights (motors weigh 1). `M+` is returned as its
+/// two column blocks, the motor block (`N x N`) and the sensor block
+/// (`N x R`), because `N + R` cannot be written as a const generic on stable
+/// Rust. With `A = I + H^T diag(w) H` (symmetric positive definite when
+/// `w > 0`):
+///
+/// `motor = A^-1`, `sensor = A^-1 H^T diag(w)`.
+///
+/// With `R = 0` this is the identity.
+///
+/// # Errors
+/// - [`Error::NonFinite`] `{ what: "sensor jacobian" }` / `{ what: "weights" }`
+///   for non-finite `h` / `w`;
+/// - [`Error::Singular`] `{ condition: INFINITY }` if `A` is not positive
+///   definite (the Cholesky factorisation fails; only non-positive weights
+///   can cause it);
+/// - [`Error::NonFinite`] `{ what: "result" }` if the blocks overflow.
+pub fn tej<T: RealField + Copy, const N: usize, const R: usize>(
+    h: &SMatrix<T, R, N>,
+    w: &SVector<T, R>,
+) -> Result<(SMatrix<T, N, N>, SMatrix<T, N, R>)> {
+    if !all_finite(h) {
+        return Err(Error::NonFinite {
+            what: "sensor jacobian",
+        });
+    }
+    if !all_finite(w) {
+        return Err(Error::NonFinite { what: "weights" });
+    }
+    // H^T diag(w): column k of H^T scaled by w_k.
+    let mut htw = h.transpose();
+    for (mut col, &wk) in htw.column_iter_mut().zip(w.iter()) {
+        col *= wk;
+    }
+    let a = SMatrix::<T, N, N>::identity() + htw * h;
+    let chol = Cholesky::new(a).ok_or(Error::Singular {
+        condition: f64::INFINITY,
+    })?;
+    let motor = chol.inverse();
+    let sensor = chol.solve(&htw);
+    if !all_finite(&motor) || !all_finite(&sensor) {
+        return Err(Error::NonFinite { what: "result" });
+    }
+    Ok((motor, sensor))
+}
+
+/// Closed-form TEJ for one redundant sensor (`R = 1`) of sensitivity `j`
+/// (`N`, the single row of `H` as a column) and weight `w`, by
+/// Sherman-Morrison:
+///
+/// `motor = I - w j j^T / (1 + w |j|^2)` (`N x N`),
+/// `sensor = w j / (1 + w |j|^2)` (`N`).
+///
+/// For `w = 1` this is the formula of the H4 paper:
+/// `M+ = [I - j j^T / (1 + |j|^2), j / (1 + |j|^2)]`.
+/// Gives the same blocks as [`tej`] with `H = j^T`, without a factorisation.
+///
+/// # Errors
+/// - [`Error::NonFinite`] for non-finite `j` (`"sensor jacobian"`) or `w`
+///   (`"weights"`), or an overflowing result (`"result"`);
+/// - [`Error::Singular`] `{ condition: INFINITY }` if `1 + w |j|^2 <= 0`, the
+///   case where `A = I + w j j^T` is not positive definite and [`tej`] fails
+///   too.
+pub fn tej_rank_one<T: RealField + Copy, const N: usize>(
+    j: &SVector<T, N>,
+    w: T,
+) -> Result<(SMatrix<T, N, N>, SVector<T, N>)> {
+    if !all_finite(j) {
+        return Err(Error::NonFinite {
+            what: "sensor jacobian",
+        });
+    }
+    if !w.is_finite() {
+        return Err(Error::NonFinite { what: "weights" });
+    }
+    let d = T::one() + w * j.norm_squared();
+    if d <= T::zero() {
+        return Err(Error::Singular {
+            condition: f64::INFINITY,
+        });
+    }
+    let sensor = j * (w / d);
+    let motor = SMatrix::<T, N, N>::identity() - sensor * j.transpose();
+    if !all_finite(&motor) || !all_finite(&sensor) {
+        return Err(Error::NonFinite { what: "result" });
+    }
+    Ok((motor, sensor))
+}
+
+/// Modified joint error `e = motor e_q + sensor e_r` (`N`), i.e. `M+ [e_q; e_r]`
+/// with `e_q` the `N` motor errors and `e_r` the `R` sensor errors (measured
+/// quantity units, reading / ratio).
+pub fn apply_tej<T: RealField + Copy, const N: usize, const R: usize>(
+    motor: &SMatrix<T, N, N>,
+    sensor: &SMatrix<T, N, R>,
+    eq: &SVector<T, N>,
+    er: &SVector<T, R>,
+) -> SVector<T, N> {
+    motor * eq + sensor * er
+}
+
+/// `true` when every entry of the `R x C` matrix `m` is finite (no NaN, no
+/// infinity).
+pub fn all_finite<T: RealField + Copy, const R: usize, const C: usize>(
+    m: &SMatrix<T, R, C>,
+) -> bool {
+    m.iter().all(|v| v.is_finite())
+}
+
+/// `v` as an `f64`, for error reports; NaN if `T` cannot be represented.
+pub(crate) fn to_f64<T: RealField + Copy>(v: T) -> f64 {
+    nalgebra::try_convert::<T, f64>(v).unwrap_or(f64::NAN)
+}
+
+/// Column-equilibrated LU factorisation of a square matrix, with its
+/// condition number.
+struct Equilibrated<T, const N: usize> {
+    /// LU of `A_s = a D^-1`.
+    lu: Lu<T, N>,
+    /// `D`: the max-abs of each column of `a`.
+    scale: SVector<T, N>,
+    /// `κ_1(A_s)`.
+    condition: f64,
+}
+
+impl<T: RealField + Copy, const N: usize> Equilibrated<T, N> {
+    /// `None` when a column or a pivot is exactly zero. Expects finite input.
+    fn new(a: &SMatrix<T, N, N>) -> Option<Self> {
+        let mut scaled = *a;
+        let mut scale = SVector::<T, N>::zeros();
+        for (mut col, s) in scaled.column_iter_mut().zip(scale.iter_mut()) {
+            let m = col.iter().fold(T::zero(), |m, v| m.max(v.abs()));
+            if m == T::zero() {
+                return None;
+            }
+            col /= m;
+            *s = m;
+        }
+        let norm = norm1(&scaled);
+        let lu = Lu::new(scaled)?;
+        let inv = lu.solve(&SMatrix::<T, N, N>::identity());
+        let condition = if all_finite(&inv) {
+            to_f64(norm) * to_f64(norm1(&inv))
+        } else {
+            f64::INFINITY
+        };
+        Some(Self {
+            lu,
+            scale,
+            condition,
+        })
+    }
+}
+
+/// Matrix 1-norm: the largest column sum of absolute values.
+fn norm1<T: RealField + Copy, const N: usize>(a: &SMatrix<T, N, N>) -> T {
+    a.column_iter()
+        .map(|c| c.iter().fold(T::zero(), |s, v| s + v.abs()))
+        .fold(T::zero(), |m, s| m.max(s))
+}
+
+/// `P A = L U` with partial pivoting, `L` unit lower triangular; `L` and `U`
+/// share one matrix. Fixed size, so it lives on the stack.
+struct Lu<T, const N: usize> {
+    lu: SMatrix<T, N, N>,
+    /// Row `k` of `P A` is row `perm[k]` of `A`.
+    perm: [usize; N],
+}
+
+impl<T: RealField + Copy, const N: usize> Lu<T, N> {
+    /// `None` when a pivot is exactly zero (the matrix is singular).
+    fn new(mut a: SMatrix<T, N, N>) -> Option<Self> {
+        let mut perm = [0usize; N];
+        for (k, p) in perm.iter_mut().enumerate() {
+            *p = k;
+        }
+        // All indices below are loop counters bounded by N, never data.
+        for k in 0..N {
+            let mut p = k;
+            let mut best = a[(k, k)].abs();
+            for i in (k + 1)..N {
+                let v = a[(i, k)].abs();
+                if v > best {
+                    best = v;
+                    p = i;
+                }
+            }
+            if best == T::zero() {
+                return None;
+            }
+            if p != k {
+                a.swap_rows(k, p);
+                perm.swap(k, p);
+            }
+            let pivot = a[(k, k)];
+            for i in (k + 1)..N {
+                let l = a[(i, k)] / pivot;
+                a[(i, k)] = l;
+                for c in (k + 1)..N {
+                    let u = a[(k, c)];
+                    a[(i, c)] -= l * u;
+                }
+            }
+        }
+        Some(Self { lu: a, perm })
+    }
+
+    /// `A^-1 b` for an `N x C` right-hand side.
+    fn solve<const C: usize>(&self, b: &SMatrix<T, N, C>) -> SMatrix<T, N, C> {
+        let mut x = SMatrix::<T, N, C>::zeros();
+        for (k, &src) in self.perm.iter().enumerate() {
+            x.set_row(k, &b.row(src));
+        }
+        for c in 0..C {
+            // Forward substitution with unit L.
+            for i in 0..N {
+                let mut s = x[(i, c)];
+                for k in 0..i {
+                    s -= self.lu[(i, k)] * x[(k, c)];
+                }
+                x[(i, c)] = s;
+            }
+            // Back substitution with U.
+            for i in (0..N).rev() {
+                let mut s = x[(i, c)];
+                for k in (i + 1)..N {
+                    s -= self.lu[(i, k)] * x[(k, c)];
+                }
+                x[(i, c)] = s / self.lu[(i, i)];
+            }
+        }
+        x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+    use nalgebra::{DMatrix, Matrix2, Matrix3, Vector2};
+
+    /// Deterministic "random-ish" R x N sensitivity matrix.
+    fn h_of<const R: usize, const N: usize>(seed: f64) -> SMatrix<f64, R, N> {
+        SMatrix::from_fn(|i, j| {
+            (seed + 1.37 * i as f64 + 0.61 * j as f64 + 0.29 * (i * j) as f64).sin() * 1.3
+        })
+    }
+
+    /// Dense M = [I_N; H] ((N+R) x N).
+    fn m_dense<const R: usize, const N: usize>(h: &SMatrix<f64, R, N>) -> DMatrix<f64> {
+        DMatrix::from_fn(N + R, N, |i, j| {
+            if i < N {
+                if i == j { 1.0 } else { 0.0 }
+            } else {
+                h[(i - N, j)]
+            }
+        })
+    }
+
+    /// Splits a dense N x (N+R) M+ into its motor / sensor blocks and compares.
+    fn assert_blocks<const N: usize, const R: usize>(
+        dense: &DMatrix<f64>,
+        motor: &SMatrix<f64, N, N>,
+        sensor: &SMatrix<f64, N, R>,
+        tol: f64,
+    ) {
+        assert_eq!(dense.shape(), (N, N + R));
+        for i in 0..N {
+            for j in 0..N {
+                assert!((dense[(i, j)] - motor[(i, j)]).abs() < tol, "motor {i},{j}");
+            }
+            for k in 0..R {
+                assert!(
+                    (dense[(i, N + k)] - sensor[(i, k)]).abs() < tol,
+                    "sensor {i},{k}"
+                );
+            }
+        }
+    }
+
+    fn check_against_pinv<const N: usize, const R: usize>(seed: f64) {
+        let h = h_of::<R, N>(seed);
+        let (motor, sensor) = tej(&h, &SVector::<f64, R>::repeat(1.0)).unwrap();
+        let pinv = m_dense(&h).pseudo_inverse(1e-15).unwrap();
+        assert_blocks(&pinv, &motor, &sensor, 1e-12);
+    }
+
+    #[test]
+    fn tej_matches_svd_pseudo_inverse_n4_r1() {
+        check_against_pinv::<4, 1>(0.3);
+    }
+
+    #[test]
+    fn tej_matches_svd_pseudo_inverse_n6_r2() {
+        check_against_pinv::<6, 2>(1.1);
+    }
+
+    #[test]
+    fn tej_matches_svd_pseudo_inverse_n3_r1() {
+        check_against_pinv::<3, 1>(-0.7);
+    }
+
+    #[test]
+    fn tej_with_no_sensor_is_identity() {
+        let h = SMatrix::<f64, 0, 3>::zeros();
+        let (motor, sensor) = tej(&h, &SVector::<f64, 0>::zeros()).unwrap();
+        assert_eq!(motor, Matrix3::identity());
+        assert_eq!(sensor.shape(), (3, 0));
+    }
+
+    #[test]
+    fn tej_rank_one_matches_general_tej() {
+        for (seed, w) in [(0.3, 1.0), (2.0, 0.25), (-1.4, 7.5)] {
+            let h = h_of::<1, 4>(seed);
+            let (m1, s1) = tej_rank_one(&h.transpose(), w).unwrap();
+            let (m, s) = tej(&h, &SVector::<f64, 1>::new(w)).unwrap();
+            assert_abs_diff_eq!(m1, m, epsilon = 1e-13);
+            assert_abs_diff_eq!(s1, s.column(0).into_owned(), epsilon = 1e-13);
+        }
+    }
+
+    #[test]
+    fn tej_rank_one_is_the_paper_formula() {
+        // M+ = [I - j j^T/(1+|j|^2), j/(1+|j|^2)] written out by hand for j = (1, 2, 2).
+        let j = SVector::<f64, 3>::new(1.0, 2.0, 2.0);
+        let (motor, sensor) = tej_rank_one(&j, 1.0).unwrap();
+        let d = 10.0; // 1 + |j|^2
+        let expected = Matrix3::new(
+            1.0 - 1.0 / d,
+            -2.0 / d,
+            -2.0 / d,
+            -2.0 / d,
+            1.0 - 4.0 / d,
+            -4.0 / d,
+            -2.0 / d,
+            -4.0 / d,
+            1.0 - 4.0 / d,
+        );
+        assert_abs_diff_eq!(motor, expected, epsilon = 1e-15);
+        assert_abs_diff_eq!(sensor, j / d, epsilon = 1e-15);
+        // M+ M = I: the TEJ is a left inverse of [I; j^T].
+        let back = motor + sensor * j.transpose();
+        assert_abs_diff_eq!(back, Matrix3::identity(), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn tej_rank_one_refuses_non_positive_definite() {
+        let j = SVector::<f64, 2>::new(1.0, 0.0);
+        assert!(matches!(
+            tej_rank_one(&j, -1.0),
+            Err(Error::Singular { condition }) if condition.is_infinite()
+        ));
+        let h = SMatrix::<f64, 1, 2>::new(1.0, 0.0);
+        assert!(matches!(
+            tej(&h, &SVector::<f64, 1>::new(-1.0)),
+            Err(Error::Singular { .. })
+        ));
+        assert_eq!(
+            tej_rank_one(&j, f64::NAN),
+            Err(Error::NonFinite { what: "weights" })
+        );
+    }
+
+    #[test]
+    fn weighted_tej_matches_dense_formula() {
+        let h = h_of::<2, 6>(0.9);
+        let w = SVector::<f64, 2>::new(4.0, 0.3);
+        let (motor, sensor) = tej(&h, &w).unwrap();
+        let m = m_dense(&h);
+        let wd = DMatrix::from_fn(8, 8, |i, j| match (i == j, i) {
+            (false, _) => 0.0,
+            (true, i) if i < 6 => 1.0,
+            (true, i) => w[i - 6],
+        });
+        let mtw = m.transpose() * &wd;
+        let dense = (&mtw * &m).try_inverse().unwrap() * mtw;
+        assert_blocks(&dense, &motor, &sensor, 1e-12);
+    }
+
+    #[test]
+    fn tej_rejects_non_finite() {
+        let mut h = h_of::<2, 3>(0.1);
+        h[(1, 2)] = f64::INFINITY;
+        assert_eq!(
+            tej(&h, &SVector::<f64, 2>::repeat(1.0)),
+            Err(Error::NonFinite {
+                what: "sensor jacobian"
+            })
+        );
+        let h = h_of::<2, 3>(0.1);
+        assert_eq!(
+            tej(&h, &SVector::<f64, 2>::new(1.0, f64::NAN)),
+            Err(Error::NonFinite { what: "weights" })
+        );
+    }
+
+    #[test]
+    fn apply_tej_is_block_product() {
+        let motor = Matrix2::new(1.0, 2.0, 3.0, 4.0);
+        let sensor = SMatrix::<f64, 2, 1>::new(10.0, 20.0);
+        let e = apply_tej(
+            &motor,
+            &sensor,
+            &Vector2::new(1.0, -1.0),
+            &SVector::<f64, 1>::new(0.5),
+        );
+        assert_eq!(e, Vector2::new(1.0 - 2.0 + 5.0, 3.0 - 4.0 + 10.0));
+    }
+
+    #[test]
+    fn solve_jacobian_known_matrix() {
+        let jx = Matrix3::new(2.0, 1.0, 0.0, 0.0, 3.0, 1.0, 1.0, 0.0, 4.0);
+        let expected = Matrix3::new(1.0, -2.0, 0.5, 0.0, 1.0, 3.0, -1.0, 0.25, 2.0);
+        let jq = jx * expected;
+        let j = solve_jacobian(&jx, &jq).unwrap();
+        assert_abs_diff_eq!(j, expected, epsilon = 1e-14);
+    }
+
+    #[test]
+    fn solve_jacobian_needs_pivoting() {
+        // Zero leading entry: fails without row exchanges.
+        let jx = Matrix2::new(0.0, 1.0, 1.0, 0.0);
+        let jq = Matrix2::new(1.0, 2.0, 3.0, 4.0);
+        let j = solve_jacobian(&jx, &jq).unwrap();
+        assert_abs_diff_eq!(j, Matrix2::new(3.0, 4.0, 1.0, 2.0), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn solve_jacobian_ignores_units() {
+        // A well-posed Jacobian whose columns differ by 1e9 (e.g. nanometres vs
+        // radians): the plain condition is ~1e9, the equilibrated one is ~3.
+        let jx = Matrix2::new(1.0e-9, 0.5, 0.5e-9, 1.0);
+        assert!(equilibrated_condition(&jx) < 10.0);
+        let jq = Matrix2::identity();
+        let j = solve_jacobian(&jx, &jq).unwrap();
+        assert_abs_diff_eq!(jx * j, jq, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn solve_jacobian_zero_column_is_singular() {
+        let jx = Matrix3::new(1.0, 0.0, 2.0, 3.0, 0.0, 4.0, 5.0, 0.0, 6.0);
+        assert_eq!(
+            solve_jacobian(&jx, &Matrix3::identity()),
+            Err(Error::Singular {
+                condition: f64::INFINITY
+            })
+        );
+        assert_eq!(equilibrated_condition(&jx), f64::INFINITY);
+    }
+
+    #[test]
+    fn solve_jacobian_exactly_singular_is_infinite() {
+        let jx = Matrix2::new(1.0, 2.0, 2.0, 4.0);
+        assert_eq!(
+            solve_jacobian(&jx, &Matrix2::identity()),
+            Err(Error::Singular {
+                condition: f64::INFINITY
+            })
+        );
+    }
+
+    #[test]
+    fn solve_jacobian_near_singular_reports_condition() {
+        let jx = Matrix2::new(1.0, 1.0, 1.0, 1.0 + 1e-10);
+        match solve_jacobian(&jx, &Matrix2::identity()) {
+            Err(Error::Singular { condition }) => {
+                // κ_1 = ||A||_1 ||A^-1||_1 ≈ 2 * 2e10.
+                assert!(condition.is_finite(), "{condition}");
+                assert!((condition / 4.0e10 - 1.0).abs() < 1e-3, "{condition}");
+                assert!(condition > singularity_limit::<f64>());
+            }
+            other => panic!("expected Singular, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn solve_jacobian_rejects_nan() {
+        let mut jx = Matrix2::<f64>::identity();
+        jx[(0, 1)] = f64::NAN;
+        assert_eq!(
+            solve_jacobian(&jx, &Matrix2::identity()),
+            Err(Error::NonFinite { what: "jacobian" })
+        );
+        let jq = Matrix2::new(f64::NEG_INFINITY, 0.0, 0.0, 1.0);
+        assert_eq!(
+            solve_jacobian(&Matrix2::identity(), &jq),
+            Err(Error::NonFinite { what: "jacobian" })
+        );
+        assert!(equilibrated_condition(&jx).is_nan());
+    }
+
+    #[test]
+    fn condition_of_identity_is_one() {
+        assert_eq!(equilibrated_condition(&Matrix3::<f64>::identity()), 1.0);
+        assert_eq!(equilibrated_condition(&SMatrix::<f64, 0, 0>::zeros()), 0.0);
+    }
+
+    #[test]
+    fn singularity_limits() {
+        let l64 = singularity_limit::<f64>();
+        let l32 = singularity_limit::<f32>();
+        assert!((l64 / 6.7108864e7 - 1.0).abs() < 1e-6, "{l64}");
+        assert!((l32 / 2896.3 - 1.0).abs() < 1e-4, "{l32}");
+    }
+
+    #[test]
+    fn f32_works() {
+        let h = SMatrix::<f32, 1, 3>::new(0.5, -1.25, 2.0);
+        let (m1, s1) = tej_rank_one(&h.transpose(), 1.0f32).unwrap();
+        let (m, s) = tej(&h, &SVector::<f32, 1>::new(1.0)).unwrap();
+        assert_abs_diff_eq!(m1, m, epsilon = 1e-5);
+        assert_abs_diff_eq!(s1, s.column(0).into_owned(), epsilon = 1e-5);
+        // M+ [I; H] = I.
+        assert_abs_diff_eq!(m + s * h, Matrix3::<f32>::identity(), epsilon = 1e-5);
+
+        let jx = Matrix2::<f32>::new(2.0, 1.0, 1.0, 3.0);
+        let jq = Matrix2::<f32>::new(1.0, 0.0, 0.0, 1.0);
+        let j = solve_jacobian(&jx, &jq).unwrap();
+        let expected = Matrix2::<f32>::new(0.6, -0.2, -0.2, 0.4);
+        assert_abs_diff_eq!(j, expected, epsilon = 1e-5);
+        // 1e-4 relative gap: fine for f64, past the f32 limit of ~2.9e3.
+        let near = Matrix2::<f32>::new(1.0, 1.0, 1.0, 1.0001);
+        assert!(matches!(
+            solve_jacobian(&near, &jq),
+            Err(Error::Singular { .. })
+        ));
+    }
+}

@@ -1,0 +1,346 @@
+//! The [`ParallelRobot`] trait that every generated robot implements, so that
+//! forward kinematics, controllers and simulation are written once for all
+//! robots, and the plain data types it returns.
+
+use nalgebra::{RealField, SMatrix, SVector};
+
+use crate::error::{Error, Result};
+use crate::linalg;
+
+/// Static description of one redundant sensor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorInfo {
+    /// Name of the sensor in the model file.
+    pub name: &'static str,
+    /// Reading per unit of the measured quantity: `reading = ratio * h(x, q)`.
+    pub ratio: f64,
+    /// Smallest reading increment, in reading units.
+    pub resolution: f64,
+    /// Weight of this sensor in the TEJ (motors weigh 1).
+    pub weight: f64,
+    /// Unit of the measured quantity `h`: `"m"`, `"rad"` or `""`.
+    pub unit: &'static str,
+}
+
+/// Jacobians at one configuration: `jx xdot = jq qdot`, `j = jx^-1 jq`
+/// (`xdot = j qdot`); all `N x N`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Jacobians<T, const N: usize> {
+    /// `df/dx`, the parallel Jacobian (singular at parallel singularities).
+    pub jx: SMatrix<T, N, N>,
+    /// `-df/dq`, the serial Jacobian (singular at serial singularities).
+    pub jq: SMatrix<T, N, N>,
+    /// `jx^-1 jq`, mapping motor velocities to pose velocities.
+    pub j: SMatrix<T, N, N>,
+}
+
+/// The TEJ (`M+`, `N x (N+R)`) as blocks: modified error
+/// `= motor * e_q + sensor * e_r` (`e_r` in the measured quantity's units,
+/// i.e. reading / ratio).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tej<T, const N: usize, const R: usize> {
+    /// Motor block (`N x N`), applied to the `N` motor errors.
+    pub motor: SMatrix<T, N, N>,
+    /// Sensor block (`N x R`), applied to the `R` redundant sensor errors.
+    pub sensor: SMatrix<T, N, R>,
+}
+
+impl<T: RealField + Copy, const N: usize, const R: usize> Tej<T, N, R> {
+    /// The TEJ of a robot without redundant sensors (or with all weights
+    /// zero): `motor = I` (`N x N`), `sensor = 0` (`N x R`).
+    pub fn identity() -> Self {
+        Self {
+            motor: SMatrix::identity(),
+            sensor: SMatrix::zeros(),
+        }
+    }
+
+    /// Modified joint error `motor e_q + sensor e_r` (`N`) from the `N` motor
+    /// errors `eq` and the `R` sensor errors `er` (reading / ratio units).
+    pub fn apply(&self, eq: &SVector<T, N>, er: &SVector<T, R>) -> SVector<T, N> {
+        linalg::apply_tej(&self.motor, &self.sensor, eq, er)
+    }
+}
+
+/// A parallel robot with `N` degrees of freedom (pose `x` and motors `q` both
+/// of size `N`) and `R` redundant sensors, with scalar type `T`.
+///
+/// Implementations (generated from a model file) supply the closure
+/// equations and their derivatives; the provided methods derive the velocity
+/// Jacobian, the sensor sensitivity and the TEJ from them.
+pub trait ParallelRobot<T: RealField + Copy, const N: usize, const R: usize> {
+    /// Geometric parameters of the robot (lengths, anchor points, ...).
+    type Params: Clone + core::fmt::Debug;
+    /// Robot name from the model file.
+    const NAME: &'static str;
+    /// Names of the `N` pose coordinates, in the order of `x`.
+    const POSE_NAMES: [&'static str; N];
+    /// Names of the `N` motors, in the order of `q`.
+    const JOINT_NAMES: [&'static str; N];
+    /// The `R` redundant sensors, in the order of the readings.
+    const SENSORS: [SensorInfo; R];
+
+    /// Nominal parameters from the model file.
+    fn nominal() -> Self::Params;
+
+    /// Inverse kinematic model `q = ikm(x)` (`N -> N`).
+    ///
+    /// # Errors
+    /// [`Error::Unreachable`] outside the workspace, [`Error::NonFinite`] on
+    /// non-finite input.
+    fn ikm(p: &Self::Params, x: &SVector<T, N>) -> Result<SVector<T, N>>;
+
+    /// Closure residuals `f(x, q)` (`N`, one per chain; zero on a consistent
+    /// configuration).
+    fn constraints(p: &Self::Params, x: &SVector<T, N>, q: &SVector<T, N>) -> SVector<T, N>;
+
+    /// `(jx, jq) = (df/dx, -df/dq)` (both `N x N`), not inverted.
+    fn constraint_jacobians(
+        p: &Self::Params,
+        x: &SVector<T, N>,
+        q: &SVector<T, N>,
+    ) -> (SMatrix<T, N, N>, SMatrix<T, N, N>);
+
+    /// Redundant readings `r = ratio * h(x, q)` (`R`).
+    fn rkm(p: &Self::Params, x: &SVector<T, N>, q: &SVector<T, N>) -> SVector<T, R>;
+
+    /// `(dh/dx, dh/dq)` (both `R x N`) of the measured quantities `h`
+    /// (readings divided by their ratio).
+    fn sensor_jacobians(
+        p: &Self::Params,
+        x: &SVector<T, N>,
+        q: &SVector<T, N>,
+    ) -> (SMatrix<T, R, N>, SMatrix<T, R, N>);
+
+    /// Velocity Jacobians at `(x, q)`: `J = jx^-1 jq` (`N x N`) via
+    /// [`linalg::solve_jacobian`].
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for non-finite `x` (`"pose"`), `q` (`"joints"`) or
+    /// Jacobian entries; [`Error::Singular`] near a parallel singularity.
+    fn jacobians(
+        p: &Self::Params,
+        x: &SVector<T, N>,
+        q: &SVector<T, N>,
+    ) -> Result<Jacobians<T, N>> {
+        check_inputs(x, q)?;
+        let (jx, jq) = Self::constraint_jacobians(p, x, q);
+        let j = linalg::solve_jacobian(&jx, &jq)?;
+        Ok(Jacobians { jx, jq, j })
+    }
+
+    /// Total sensitivity of the measured quantities to the motors,
+    /// `H = dh/dx J + dh/dq` (`R x N`), since `hdot = dh/dx xdot + dh/dq qdot`
+    /// and `xdot = J qdot`.
+    ///
+    /// # Errors
+    /// Those of [`jacobians`](Self::jacobians), and [`Error::NonFinite`] for
+    /// non-finite sensor Jacobians (`"sensor jacobian"`) or result.
+    fn sensor_jacobian(
+        p: &Self::Params,
+        x: &SVector<T, N>,
+        q: &SVector<T, N>,
+    ) -> Result<SMatrix<T, R, N>> {
+        let jac = Self::jacobians(p, x, q)?;
+        let (hx, hq) = Self::sensor_jacobians(p, x, q);
+        if !linalg::all_finite(&hx) || !linalg::all_finite(&hq) {
+            return Err(Error::NonFinite {
+                what: "sensor jacobian",
+            });
+        }
+        let h = hx * jac.j + hq;
+        if !linalg::all_finite(&h) {
+            return Err(Error::NonFinite { what: "result" });
+        }
+        Ok(h)
+    }
+
+    /// TEJ at `(x, q)`: `M+ = (M^T W M)^-1 M^T W` (`N x (N+R)`, as blocks) with
+    /// `M = [I; H]`, `H` from [`sensor_jacobian`](Self::sensor_jacobian) and
+    /// `W = diag(1, .., 1, SENSORS[k].weight)`.
+    ///
+    /// With `R == 0` it is the identity (only the inputs are checked: no
+    /// Jacobian is needed, so it also holds at singular poses). With `R == 1`
+    /// it uses the closed form [`linalg::tej_rank_one`] (exact, no
+    /// factorisation, the paper's formula); otherwise [`linalg::tej`].
+    ///
+    /// # Errors
+    /// Those of [`sensor_jacobian`](Self::sensor_jacobian) and of
+    /// [`linalg::tej`].
+    fn tej(p: &Self::Params, x: &SVector<T, N>, q: &SVector<T, N>) -> Result<Tej<T, N, R>> {
+        if R == 0 {
+            check_inputs(x, q)?;
+            return Ok(Tej::identity());
+        }
+        let h = Self::sensor_jacobian(p, x, q)?;
+        let w = SVector::<T, R>::from_fn(|k, _| {
+            Self::SENSORS
+                .get(k)
+                .map_or_else(T::one, |s| nalgebra::convert(s.weight))
+        });
+        if R == 1 {
+            // The single row of H as a column; indices are bounded by N and R == 1.
+            let j = SVector::<T, N>::from_fn(|i, _| h.get((0, i)).copied().unwrap_or_else(T::zero));
+            let w0 = w.get(0).copied().unwrap_or_else(T::one);
+            let (motor, s) = linalg::tej_rank_one(&j, w0)?;
+            let sensor =
+                SMatrix::<T, N, R>::from_fn(|i, _| s.get(i).copied().unwrap_or_else(T::zero));
+            return Ok(Tej { motor, sensor });
+        }
+        let (motor, sensor) = linalg::tej(&h, &w)?;
+        Ok(Tej { motor, sensor })
+    }
+}
+
+/// NonFinite for a non-finite pose or joint vector.
+fn check_inputs<T: RealField + Copy, const N: usize>(
+    x: &SVector<T, N>,
+    q: &SVector<T, N>,
+) -> Result<()> {
+    if !linalg::all_finite(x) {
+        return Err(Error::NonFinite { what: "pose" });
+    }
+    if !linalg::all_finite(q) {
+        return Err(Error::NonFinite { what: "joints" });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+    use nalgebra::{Matrix2, Vector2};
+
+    /// Toy planar robot: pose (x, y), two prismatic legs from anchors (±a, 0)
+    /// with q_i = |x - anchor_i|^2 / 2 (squared so the closure is polynomial),
+    /// and R sensors measuring x + k y.
+    struct Toy<const R: usize>;
+
+    #[derive(Clone, Debug)]
+    struct ToyParams {
+        a: f64,
+    }
+
+    impl<const R: usize> ParallelRobot<f64, 2, R> for Toy<R> {
+        type Params = ToyParams;
+        const NAME: &'static str = "toy";
+        const POSE_NAMES: [&'static str; 2] = ["x", "y"];
+        const JOINT_NAMES: [&'static str; 2] = ["q1", "q2"];
+        const SENSORS: [SensorInfo; R] = [SensorInfo {
+            name: "s",
+            ratio: 2.0,
+            resolution: 1e-6,
+            weight: 1.0,
+            unit: "m",
+        }; R];
+
+        fn nominal() -> ToyParams {
+            ToyParams { a: 1.0 }
+        }
+
+        fn ikm(p: &ToyParams, x: &Vector2<f64>) -> Result<Vector2<f64>> {
+            let q1 = ((x[0] + p.a).powi(2) + x[1].powi(2)) / 2.0;
+            let q2 = ((x[0] - p.a).powi(2) + x[1].powi(2)) / 2.0;
+            Ok(Vector2::new(q1, q2))
+        }
+
+        fn constraints(p: &ToyParams, x: &Vector2<f64>, q: &Vector2<f64>) -> Vector2<f64> {
+            Self::ikm(p, x).unwrap_or_default() - q
+        }
+
+        fn constraint_jacobians(
+            p: &ToyParams,
+            x: &Vector2<f64>,
+            _q: &Vector2<f64>,
+        ) -> (Matrix2<f64>, Matrix2<f64>) {
+            let jx = Matrix2::new(x[0] + p.a, x[1], x[0] - p.a, x[1]);
+            (jx, Matrix2::identity())
+        }
+
+        fn rkm(_p: &ToyParams, x: &Vector2<f64>, _q: &Vector2<f64>) -> SVector<f64, R> {
+            SVector::from_fn(|k, _| 2.0 * (x[0] + (k as f64 + 1.0) * x[1]))
+        }
+
+        fn sensor_jacobians(
+            _p: &ToyParams,
+            _x: &Vector2<f64>,
+            _q: &Vector2<f64>,
+        ) -> (SMatrix<f64, R, 2>, SMatrix<f64, R, 2>) {
+            let hx = SMatrix::from_fn(|k, j| if j == 0 { 1.0 } else { k as f64 + 1.0 });
+            (hx, SMatrix::zeros())
+        }
+    }
+
+    #[test]
+    fn jacobians_invert_the_closure() {
+        let p = Toy::<1>::nominal();
+        let x = Vector2::new(0.2, 0.9);
+        let q = Toy::<1>::ikm(&p, &x).unwrap();
+        let jac = Toy::<1>::jacobians(&p, &x, &q).unwrap();
+        assert_abs_diff_eq!(jac.jx * jac.j, jac.jq, epsilon = 1e-14);
+        // Finite-difference check of xdot = J qdot through the IKM.
+        let dx = Vector2::new(1e-6, -2e-6);
+        let dq = Toy::<1>::ikm(&p, &(x + dx)).unwrap() - q;
+        assert_abs_diff_eq!(jac.j * dq, dx, epsilon = 1e-11);
+    }
+
+    #[test]
+    fn jacobians_singular_on_the_base_line() {
+        // y = 0: both legs are collinear, jx loses rank.
+        let p = Toy::<1>::nominal();
+        let x = Vector2::new(0.3, 0.0);
+        let q = Toy::<1>::ikm(&p, &x).unwrap();
+        assert!(matches!(
+            Toy::<1>::jacobians(&p, &x, &q),
+            Err(Error::Singular { .. })
+        ));
+        assert_eq!(
+            Toy::<1>::jacobians(&p, &Vector2::new(f64::NAN, 1.0), &q),
+            Err(Error::NonFinite { what: "pose" })
+        );
+        assert_eq!(
+            Toy::<1>::jacobians(&p, &x, &Vector2::new(0.0, f64::INFINITY)),
+            Err(Error::NonFinite { what: "joints" })
+        );
+    }
+
+    #[test]
+    fn tej_one_sensor_uses_closed_form_and_matches_general() {
+        let p = Toy::<1>::nominal();
+        let x = Vector2::new(0.2, 0.9);
+        let q = Toy::<1>::ikm(&p, &x).unwrap();
+        let h = Toy::<1>::sensor_jacobian(&p, &x, &q).unwrap();
+        let t = Toy::<1>::tej(&p, &x, &q).unwrap();
+        let (motor, sensor) = linalg::tej(&h, &SVector::<f64, 1>::new(1.0)).unwrap();
+        assert_abs_diff_eq!(t.motor, motor, epsilon = 1e-13);
+        assert_abs_diff_eq!(t.sensor, sensor, epsilon = 1e-13);
+        // A consistent error (e_r = H e_q) passes through unchanged.
+        let eq = Vector2::new(1e-3, -2e-3);
+        assert_abs_diff_eq!(t.apply(&eq, &(h * eq)), eq, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn tej_two_sensors() {
+        let p = Toy::<2>::nominal();
+        let x = Vector2::new(-0.1, 0.7);
+        let q = Toy::<2>::ikm(&p, &x).unwrap();
+        let h = Toy::<2>::sensor_jacobian(&p, &x, &q).unwrap();
+        let t = Toy::<2>::tej(&p, &x, &q).unwrap();
+        assert_abs_diff_eq!(t.motor + t.sensor * h, Matrix2::identity(), epsilon = 1e-13);
+    }
+
+    #[test]
+    fn tej_without_sensors_is_identity_even_when_singular() {
+        let p = Toy::<0>::nominal();
+        let x = Vector2::new(0.3, 0.0);
+        let q = Toy::<0>::ikm(&p, &x).unwrap();
+        let t = Toy::<0>::tej(&p, &x, &q).unwrap();
+        assert_eq!(t, Tej::identity());
+        assert_eq!(t.apply(&q, &SVector::zeros()), q);
+        assert_eq!(
+            Toy::<0>::tej(&p, &Vector2::new(f64::NAN, 0.0), &q),
+            Err(Error::NonFinite { what: "pose" })
+        );
+    }
+}

@@ -1,0 +1,160 @@
+//! Stage 2 output: the syntax tree of a model file, every node with its span.
+
+use crate::diagnostic::Span;
+
+/// A name and where it was written.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ident {
+    /// The text.
+    pub name: String,
+    /// Where.
+    pub span: Span,
+}
+
+/// A whole model file.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct File {
+    /// Top-level statements in source order.
+    pub stmts: Vec<Stmt>,
+}
+
+/// A statement, at top level or inside a chain.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stmt {
+    /// `///` lines written just before it.
+    pub doc: Vec<String>,
+    /// What it says.
+    pub kind: StmtKind,
+    /// The whole statement.
+    pub span: Span,
+}
+
+/// The kinds of statement.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StmtKind {
+    /// `robot NAME "description";`
+    Robot {
+        /// Robot (and module) name.
+        name: Ident,
+        /// Optional one-line description.
+        description: Option<String>,
+    },
+    /// `pose { x: length; theta: angle; }`
+    Pose {
+        /// Variable name and its kind (`length` or `angle`).
+        vars: Vec<(Ident, Ident)>,
+    },
+    /// `param NAME[LEN] = VALUE;` (calibratable, a runtime field of `Params`).
+    Param {
+        /// Name.
+        name: Ident,
+        /// Array length, if per chain.
+        len: Option<(f64, Span)>,
+        /// Nominal value: a scalar or a list of LEN scalars.
+        value: Expr,
+    },
+    /// `const NAME = VALUE;` (structural, folded at compile time).
+    Const {
+        /// Name.
+        name: Ident,
+        /// Value.
+        value: Expr,
+    },
+    /// `let NAME = VALUE;` or `body NAME = VALUE;` (a body must be a frame).
+    Let {
+        /// Name.
+        name: Ident,
+        /// Value.
+        value: Expr,
+        /// Written with `body`.
+        is_body: bool,
+    },
+    /// `chain i in 1..4 { ... }` or `chain 3 { ... }`.
+    Chain {
+        /// Index variable, if a template.
+        var: Option<Ident>,
+        /// First and last chain number (inclusive).
+        range: (f64, f64),
+        /// Span of the range.
+        range_span: Span,
+        /// Statements of the chain.
+        body: Vec<Stmt>,
+    },
+    /// `actuator q revolute;`
+    Actuator {
+        /// Joint variable name.
+        name: Ident,
+        /// `revolute` or `prismatic`.
+        kind: Ident,
+    },
+    /// `closure distance(A, B) = L;`
+    Closure {
+        /// Left side (a `distance` call).
+        lhs: Expr,
+        /// Right side (the length).
+        rhs: Expr,
+    },
+    /// `branch +;` `branch -;` `branch max;` `branch min;`
+    Branch {
+        /// The branch word.
+        which: Ident,
+    },
+    /// `sensor NAME { measures E; ratio E; resolution E; weight E; }`
+    Sensor {
+        /// Sensor name.
+        name: Ident,
+        /// Fields in order.
+        fields: Vec<(Ident, Expr)>,
+    },
+    /// A statement that failed to parse (already reported).
+    Error,
+}
+
+/// An expression.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Expr {
+    /// What it is.
+    pub kind: ExprKind,
+    /// Where.
+    pub span: Span,
+}
+
+/// Binary operators.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BinOp {
+    /// `+`
+    Add,
+    /// `-`
+    Sub,
+    /// `*`
+    Mul,
+    /// `/`
+    Div,
+    /// `^` (integer exponent)
+    Pow,
+}
+
+/// Expression kinds.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ExprKind {
+    /// A plain number.
+    Number(f64),
+    /// A number with a unit, e.g. `300 mm`.
+    Quantity(f64, Ident),
+    /// A name.
+    Name(Ident),
+    /// `-e`
+    Neg(Box<Expr>),
+    /// `a op b`
+    Binary(BinOp, Box<Expr>, Box<Expr>),
+    /// `f(args)`
+    Call(Ident, Vec<Expr>),
+    /// `[a, b, c]`: a vector when it holds three scalars of one dimension, else an array.
+    List(Vec<Expr>),
+    /// `a[i]` (1-based).
+    Index(Box<Expr>, Box<Expr>),
+    /// `a.field`
+    Field(Box<Expr>, Ident),
+    /// A parse error (already reported).
+    Error,
+}

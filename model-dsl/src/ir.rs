@@ -1,0 +1,217 @@
+//! Stage 3 output: the validated model. Names are resolved, chain templates expanded, units
+//! converted to SI and vectors split into scalar expressions; what remains is what the
+//! kinematic derivation needs.
+
+use crate::diagnostic::Span;
+use crate::units::Dim;
+use std::rc::Rc;
+
+/// A shared scalar expression.
+pub type E = Rc<Expr>;
+
+/// Scalar expression over the pose, the joints and the calibratable parameters (all SI).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Expr {
+    /// A constant (finite).
+    Num(f64),
+    /// Pose variable, by index into [`Model::pose`].
+    Pose(usize),
+    /// Joint variable of the chain with this 0-based index.
+    Joint(usize),
+    /// Calibratable parameter slot (see [`Param::first_slot`]).
+    Param(usize),
+    /// `-a`
+    Neg(E),
+    /// `a + b`
+    Add(E, E),
+    /// `a - b`
+    Sub(E, E),
+    /// `a * b`
+    Mul(E, E),
+    /// `a / b`
+    Div(E, E),
+    /// `sqrt(a)`
+    Sqrt(E),
+    /// `sin(a)`
+    Sin(E),
+    /// `cos(a)`
+    Cos(E),
+    /// `tan(a)`
+    Tan(E),
+    /// `asin(a)`
+    Asin(E),
+    /// `acos(a)`
+    Acos(E),
+    /// `atan2(y, x)`
+    Atan2(E, E),
+}
+
+impl Expr {
+    /// Visit every leaf, calling `f` on pose, joint and parameter references.
+    pub fn for_each_leaf(&self, f: &mut dyn FnMut(&Expr)) {
+        // Explicit stack: expressions may be deep.
+        let mut stack: Vec<&Expr> = vec![self];
+        while let Some(e) = stack.pop() {
+            match e {
+                Expr::Num(_) | Expr::Pose(_) | Expr::Joint(_) | Expr::Param(_) => f(e),
+                Expr::Neg(a) | Expr::Sqrt(a) | Expr::Sin(a) | Expr::Cos(a) | Expr::Tan(a) | Expr::Asin(a) | Expr::Acos(a) => {
+                    stack.push(a)
+                }
+                Expr::Add(a, b) | Expr::Sub(a, b) | Expr::Mul(a, b) | Expr::Div(a, b) | Expr::Atan2(a, b) => {
+                    stack.push(a);
+                    stack.push(b);
+                }
+            }
+        }
+    }
+
+    /// Whether the expression mentions any pose variable.
+    pub fn uses_pose(&self) -> bool {
+        let mut found = false;
+        self.for_each_leaf(&mut |e| found |= matches!(e, Expr::Pose(_)));
+        found
+    }
+
+    /// Whether it mentions joint `j`.
+    pub fn uses_joint(&self, j: usize) -> bool {
+        let mut found = false;
+        self.for_each_leaf(&mut |e| found |= matches!(e, Expr::Joint(k) if *k == j));
+        found
+    }
+
+    /// Whether it mentions any joint.
+    pub fn uses_any_joint(&self) -> bool {
+        let mut found = false;
+        self.for_each_leaf(&mut |e| found |= matches!(e, Expr::Joint(_)));
+        found
+    }
+}
+
+/// A point in space as three scalar expressions.
+pub type Point = [E; 3];
+
+/// The whole validated model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    /// Robot name (a Rust identifier).
+    pub name: String,
+    /// One-line description.
+    pub description: Option<String>,
+    /// Pose variables, in declaration order.
+    pub pose: Vec<PoseVar>,
+    /// Calibratable parameters.
+    pub params: Vec<Param>,
+    /// Number of parameter slots (arrays count one slot per element).
+    pub param_slots: usize,
+    /// Chains, numbered 1..=n in order.
+    pub chains: Vec<Chain>,
+    /// Redundant sensors, in declaration order.
+    pub sensors: Vec<Sensor>,
+}
+
+/// Translation or rotation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PoseKind {
+    /// In metres.
+    Length,
+    /// In radians.
+    Angle,
+}
+
+/// One pose variable.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PoseVar {
+    /// Name.
+    pub name: String,
+    /// Kind.
+    pub kind: PoseKind,
+    /// Declaration.
+    pub span: Span,
+}
+
+/// A calibratable parameter (scalar or one value per chain).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Param {
+    /// Name.
+    pub name: String,
+    /// Doc lines.
+    pub doc: Vec<String>,
+    /// Dimension.
+    pub dim: Dim,
+    /// `Some(n)` for an array of n values.
+    pub len: Option<usize>,
+    /// Nominal values in SI (one, or n for an array).
+    pub nominal: Vec<f64>,
+    /// First slot in the flat parameter vector.
+    pub first_slot: usize,
+    /// Declaration.
+    pub span: Span,
+}
+
+/// Actuator kinds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ActuatorKind {
+    /// A motor turning the joint; the joint variable is an angle.
+    Revolute,
+    /// A linear actuator; the joint variable is a length.
+    Prismatic,
+}
+
+/// Which root of the closure equation the IKM returns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Branch {
+    /// Revolute: q = atan2(b, a) + acos(c / sqrt(a^2 + b^2)).
+    Plus,
+    /// Revolute: q = atan2(b, a) - acos(c / sqrt(a^2 + b^2)).
+    Minus,
+    /// Prismatic: the larger root.
+    Max,
+    /// Prismatic: the smaller root.
+    Min,
+}
+
+/// One kinematic chain.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Chain {
+    /// 1-based chain number.
+    pub number: usize,
+    /// Joint variable name in the generated API (e.g. `q1`).
+    pub joint_name: String,
+    /// Actuator kind.
+    pub actuator: ActuatorKind,
+    /// Where the actuator is declared.
+    pub actuator_span: Span,
+    /// Closure: |a - b| = length.
+    pub closure_a: Point,
+    /// Second point of the closure.
+    pub closure_b: Point,
+    /// Length of the closure (may depend on the joint, e.g. a prismatic leg).
+    pub closure_length: E,
+    /// Where the closure is declared.
+    pub closure_span: Span,
+    /// IKM branch.
+    pub branch: Branch,
+    /// Where the branch is declared.
+    pub branch_span: Span,
+}
+
+/// A redundant sensor: reading = ratio * measured(x, q).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sensor {
+    /// Name (chain sensors get the chain number appended).
+    pub name: String,
+    /// Doc lines.
+    pub doc: Vec<String>,
+    /// The measured quantity (SI).
+    pub measured: E,
+    /// Its dimension.
+    pub dim: Dim,
+    /// Amplification ratio from the measured quantity to the reading.
+    pub ratio: f64,
+    /// Resolution of the reading (SI, reading units).
+    pub resolution: f64,
+    /// Weight of the sensor's row in the error mapping.
+    pub weight: f64,
+    /// Declaration.
+    pub span: Span,
+}

@@ -1,0 +1,108 @@
+//! Stage 4: whole-model rules, one function each, run after lowering. Each says why it exists.
+
+use crate::diagnostic::{Diagnostic, Span};
+use crate::ir::{ActuatorKind, Model};
+use crate::lower::Decls;
+
+/// Run every rule; push one diagnostic per violation.
+pub fn validate(model: &Model, decl: &Decls, errors: &mut Vec<Diagnostic>) {
+    check_chain_count(model, decl, errors);
+    check_chain_numbering(model, errors);
+    for rule in [check_closure_uses_actuator, check_closure_touches_platform] {
+        rule(model, errors);
+    }
+    check_positive_lengths(decl, errors);
+    check_finite_nominals(model, errors);
+}
+
+/// A fully parallel robot has one actuated chain per degree of freedom; otherwise the IKM is
+/// under- or over-determined and J_x is not square.
+fn check_chain_count(model: &Model, decl: &Decls, errors: &mut Vec<Diagnostic>) {
+    if decl.broken_chains > 0 || model.pose.is_empty() {
+        return;
+    }
+    let Some(pose) = decl.pose else { return };
+    if model.chains.len() != model.pose.len() {
+        errors.push(
+            Diagnostic::new(
+                format!("the pose has {} degrees of freedom but the model has {} chains", model.pose.len(), model.chains.len()),
+                Span::new(pose.start, pose.start + 4),
+            )
+            .label("pose declared here")
+            .hint("declare one actuated chain per pose variable"),
+        );
+    }
+}
+
+/// Chains are numbered 1..n so that joint and error vectors have a fixed order.
+fn check_chain_numbering(model: &Model, errors: &mut Vec<Diagnostic>) {
+    for (k, c) in model.chains.iter().enumerate() {
+        if c.number != k + 1 {
+            errors.push(
+                Diagnostic::new(format!("chain {} is declared where chain {} was expected", c.number, k + 1), c.actuator_span)
+                    .label("out of order")
+                    .hint("number chains 1, 2, 3, ... in declaration order, each once"),
+            );
+            return;
+        }
+    }
+}
+
+/// If the closure does not depend on the actuator, no motor position can satisfy it: the IKM
+/// has nothing to solve for.
+fn check_closure_uses_actuator(model: &Model, errors: &mut Vec<Diagnostic>) {
+    for (k, c) in model.chains.iter().enumerate() {
+        let uses = c.closure_a.iter().chain(c.closure_b.iter()).any(|e| e.uses_joint(k)) || c.closure_length.uses_joint(k);
+        if !uses {
+            let what = match c.actuator {
+                ActuatorKind::Revolute => "the arm end should move with the motor, e.g. `P + l * (cos(q) * a - sin(q) * ez)`",
+                ActuatorKind::Prismatic => "the carriage or the leg length should depend on the joint, e.g. `base + q * ez`",
+            };
+            errors.push(
+                Diagnostic::new(format!("the closure of chain {} does not depend on its actuator `{}`", c.number, c.joint_name), c.closure_span)
+                    .label("constant in the joint variable")
+                    .hint(what),
+            );
+        }
+    }
+}
+
+/// A forearm that never reaches the platform leaves the pose free: J_x would have a zero row.
+fn check_closure_touches_platform(model: &Model, errors: &mut Vec<Diagnostic>) {
+    for c in &model.chains {
+        let uses = c.closure_a.iter().chain(c.closure_b.iter()).any(|e| e.uses_pose()) || c.closure_length.uses_pose();
+        if !uses {
+            errors.push(
+                Diagnostic::new(format!("the closure of chain {} is not connected to the platform", c.number), c.closure_span)
+                    .label("depends on no pose variable")
+                    .hint("one end of the distance must be a platform point, e.g. `side1 * [d, 0 mm, 0 mm]`"),
+            );
+        }
+    }
+}
+
+/// A forearm of zero or negative nominal length is not a physical link.
+fn check_positive_lengths(decl: &Decls, errors: &mut Vec<Diagnostic>) {
+    for (v, span) in &decl.lengths {
+        if !(*v > 0.0) {
+            errors.push(
+                Diagnostic::new(format!("closure length is {v} m at its nominal value"), *span)
+                    .label("not a positive length")
+                    .hint("forearm lengths must be positive"),
+            );
+        }
+    }
+}
+
+/// Generated code embeds nominal values as literals, which must be finite.
+fn check_finite_nominals(model: &Model, errors: &mut Vec<Diagnostic>) {
+    for p in &model.params {
+        if p.nominal.iter().any(|v| !v.is_finite()) {
+            errors.push(
+                Diagnostic::new(format!("nominal value of `{}` is not finite", p.name), p.span)
+                    .label("infinite or NaN")
+                    .hint("give a finite number"),
+            );
+        }
+    }
+}

@@ -1,0 +1,56 @@
+// H4 parallel robot (Pierrot, Company), as used by Marquet, Company, Krut and Pierrot,
+// "Enhancing Parallel Robots Accuracy with Redundant Sensors", ICRA 2002.
+// Geometry, numbering and sign conventions: shared/design/h4-model.md (sections 2 and 3.2).
+robot h4 "H4: 4-dof (3T-1R) parallel robot with an articulated nacelle and a x4 gripper amplification";
+
+/// Nacelle pose: the centre D of the bar C1-C2 and its yaw theta about z (z up, workspace z < 0).
+pose {
+    x: length;
+    y: length;
+    z: length;
+    theta: angle;
+}
+
+/// Arm length l_i: the motor-driven link P_i -> B_i.
+param l[4] = 300 mm;
+/// Forearm length L_i: the parallelogram A_i -> B_i.
+param L[4] = 550 mm;
+/// Motor radius R_i: distance of motor i from the z axis along a_i (R_1,2 = R + h, R_3,4 = R).
+param R[4] = [260 mm, 260 mm, 200 mm, 200 mm];
+/// Pivot-to-attachment distance d_i: from C_k to A_i along a_i.
+param d[4] = 50 mm;
+/// Nacelle half-length h: from D to C1 and to C2.
+param h = 60 mm;
+
+// Structural constants, folded at compile time: motor placement angles alpha_i and axial
+// offsets s_i of the motors along their axes (h4-model.md 2.1, 2.2).
+const alpha = [0 deg, 180 deg, 270 deg, 270 deg];
+const s = [0 mm, 0 mm, 60 mm, -60 mm];
+
+// The articulated nacelle: a bar of yaw theta, and two lateral parts pivoted on it about
+// vertical axes at C1 = D + h (cos theta, sin theta, 0) and C2 = D - h (cos theta, sin theta, 0).
+// The parallelograms keep the lateral parts level, so each pivot turns by -theta on the bar.
+body bar = frame([x, y, z], rot_z(theta));
+body side1 = pivot(bar, [h, 0 mm, 0 mm], ez, -theta);
+body side2 = pivot(bar, [-h, 0 mm, 0 mm], ez, -theta);
+// Chains {1, 3} are carried by the part at C1, chains {2, 4} by the part at C2.
+let carrier = [side1, side2, side1, side2];
+
+chain i in 1..4 {
+    let a = [cos(alpha[i]), sin(alpha[i]), 0];   // arm direction at q = 0
+    let u = cross(ez, a);                        // motor axis u_i (a_i = u_i x ez)
+    let P = R[i] * a + s[i] * u;                 // motor centre P_i
+    actuator q revolute;                         // q > 0 turns the arm down
+    let B = P + l[i] * (cos(q) * a - sin(q) * ez);
+    let A = carrier[i] * (d[i] * a);             // attachment A_i = C_k + d_i a_i
+    closure distance(A, B) = L[i];
+    branch +;                                    // knee out: (p_i x w_i) . u_i > 0
+}
+
+/// Gripper encoder: 14 400 counts per revolution on the tool axis, which turns 4 theta
+/// through the nacelle's amplification.
+sensor gripper {
+    measures theta;
+    ratio 4;
+    resolution 360 deg / 14400;
+}
