@@ -1,5 +1,8 @@
 //! `pkm-codegen`: compiles parallel-robot model files into Rust code.
 //!
+//! Stages, one module each: [`kin`] (IR -> constraint graph and Jacobians), [`ikm`] (closed-form
+//! IKM by equation-shape recognition), [`emit`] (module tokens), [`expand`] (the macro pipeline).
+//!
 //! The symbolic core is a hash-consed scalar expression graph ([`expr`]) with
 //! symbolic differentiation ([`diff`]), a numeric interpreter ([`eval`]), a
 //! straight-line scheduler ([`schedule`]) and a token emitter ([`emit_program`]).
@@ -18,3 +21,17 @@ pub mod schedule;
 
 /// Rust token emission for scheduled programs.
 pub mod emit_program;
+
+/// Kinematic derivation: constraints, IKM coefficients, sensors and Jacobians in one graph.
+pub mod kin;
+
+/// Closed-form IKM by recognising the closure equation's shape in the actuator variable.
+pub mod ikm;
+
+/// Emission of the per-robot Rust module.
+pub mod emit;
+
+/// The macro pipeline: input -> model text -> IR -> kinematics -> tokens (or diagnostics).
+pub mod expand;
+
+pub use expand::expand;

@@ -25,8 +25,8 @@ pub mod error;
 pub mod linalg;
 pub mod robot;
 
-// Placeholder for the lead: `pub mod robots;` (the instantiated robots) goes here.
-// Placeholder for the lead: `pub use pkm_macros::parallel_robot;` goes here.
+pub mod robots;
+pub use pkm_macros::parallel_robot;
 
 #[doc(hidden)]
 #[path = "private.rs"]

@@ -1,0 +1,577 @@
+//! Emission: derived kinematics -> the tokens of one Rust module per robot. Every function is
+//! generic over `T: RealField + Copy`, uses fixed-size nalgebra types, allocates nothing and
+//! returns typed errors instead of panicking.
+
+use crate::emit_program::{Emitted, emit};
+use crate::expr::{Graph, NodeId, Var};
+use crate::ikm::ChainSolution;
+use crate::kin::Kinematics;
+use crate::schedule::{OpCount, count_scheduled, count_tree, schedule};
+use pkm_dsl::ir::{ActuatorKind, Branch, Model, PoseKind};
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+/// Where the generated module finds its runtime.
+pub fn runtime_path() -> TokenStream {
+    quote!(::pkm::__private)
+}
+
+/// One generated program with its op counts.
+struct Compiled {
+    code: Emitted,
+    after: OpCount,
+    before: OpCount,
+}
+
+fn compile(g: &Graph, outputs: &[NodeId], leaf: &dyn Fn(Var) -> TokenStream, rt: &TokenStream) -> Compiled {
+    let p = schedule(g, outputs);
+    Compiled { code: emit(g, &p, leaf, rt), after: count_scheduled(g, &p), before: count_tree(g, outputs) }
+}
+
+fn ops_doc(c: &Compiled) -> String {
+    format!("Op count: {} (before common-subexpression elimination: {}).", c.after, c.before)
+}
+
+fn counts(c: &OpCount) -> TokenStream {
+    let (a, m, d, f) = (c.adds, c.muls, c.divs, c.calls);
+    quote!([#a, #m, #d, #f])
+}
+
+/// Emit the module `vis mod name { ... }` for `model`. `anchor` is the absolute path of the
+/// model file (an `include_bytes!` of it makes cargo rebuild when it changes).
+pub fn module(model: &Model, kin: &Kinematics, vis: &TokenStream, name: &syn::Ident, anchor: Option<&str>) -> TokenStream {
+    let rt = runtime_path();
+    let n = kin.n;
+    let r = kin.r;
+    let g = &kin.graph;
+
+    // Leaf tokens: the pose, joints and parameters as the functions' arguments.
+    let param_leaf = |slot: usize| -> TokenStream {
+        for p in &model.params {
+            if slot >= p.first_slot && slot < p.first_slot + p.nominal.len() {
+                let f = format_ident!("{}", p.name);
+                return match p.len {
+                    Some(_) => {
+                        let k = slot - p.first_slot;
+                        quote!(p.#f[#k])
+                    }
+                    None => quote!(p.#f),
+                };
+            }
+        }
+        quote!(p.__missing)
+    };
+    let leaf = |v: Var| -> TokenStream {
+        match v {
+            Var::Pose(i) => {
+                let i = i as usize;
+                quote!(x[#i])
+            }
+            Var::Joint(i) => {
+                let i = i as usize;
+                quote!(q[#i])
+            }
+            Var::Param(i) => param_leaf(i as usize),
+        }
+    };
+
+    // ---- IKM ----
+    let mut ikm_outputs = Vec::new();
+    for s in &kin.ikm {
+        match *s {
+            ChainSolution::Revolute { a, b, c, .. } => ikm_outputs.extend([a, b, c]),
+            ChainSolution::Quadratic { k2, k1, k0, .. } => ikm_outputs.extend([k2, k1, k0]),
+            ChainSolution::Linear { k1, k0 } => ikm_outputs.extend([k1, k0]),
+        }
+    }
+    let ikm = compile(g, &ikm_outputs, &leaf, &rt);
+    let ikm_stmts = &ikm.code.statements;
+    let mut outs = ikm.code.outputs.iter();
+    let mut next = || outs.next().cloned().unwrap_or_else(|| quote!(T::zero()));
+    let mut solve = TokenStream::new();
+    let mut qs = Vec::new();
+    for (k, s) in kin.ikm.iter().enumerate() {
+        let chain = k + 1;
+        let q = format_ident!("q_{}", chain);
+        qs.push(q.clone());
+        let two = Literal::f64_unsuffixed(2.0);
+        let four = Literal::f64_unsuffixed(4.0);
+        match *s {
+            ChainSolution::Revolute { branch, .. } => {
+                let (a, b, c) = (next(), next(), next());
+                let (sa, sb) = if branch == Branch::Plus { (quote!(+), quote!(-)) } else { (quote!(-), quote!(+)) };
+                solve.extend(quote! {
+                    let (a, b, c): (T, T, T) = (#a, #b, #c);
+                    let s = #rt::sqrt_discriminant(#chain, a * a + b * b - c * c)?;
+                    let #q = <T as #rt::RealField>::atan2(b * c #sa a * s, a * c #sb b * s);
+                });
+            }
+            ChainSolution::Quadratic { branch, .. } => {
+                let (k2, k1, k0) = (next(), next(), next());
+                let sign = if branch == Branch::Max { quote!(+) } else { quote!(-) };
+                solve.extend(quote! {
+                    let (k2, k1, k0): (T, T, T) = (#k2, #k1, #k0);
+                    let s = #rt::sqrt_discriminant(#chain, k1 * k1 - #rt::lit::<T>(#four) * k2 * k0)?;
+                    // Larger root: (-k1 + sign(k2) s) / (2 k2).
+                    let sg = if k2 > T::zero() { T::one() } else { -T::one() };
+                    let #q = (-k1 #sign sg * s) / (#rt::lit::<T>(#two) * k2);
+                });
+            }
+            ChainSolution::Linear { .. } => {
+                let (k1, k0) = (next(), next());
+                solve.extend(quote! {
+                    let #q: T = -(#k0) / (#k1);
+                });
+            }
+        }
+    }
+    let ikm_doc = format!(
+        "Inverse kinematic model q = IKM(x) in closed form ({n} pose variables -> {n} joints).\n\n\
+         Each revolute chain solves a cos q + b sin q = c with \
+         q = atan2(b c +- a s, a c -+ b s), s = sqrt(a^2 + b^2 - c^2) (one square root, one atan2); \
+         each prismatic chain the quadratic k2 q^2 + k1 q + k0 = 0 with its declared root.\n\n{}",
+        ops_doc(&ikm)
+    );
+
+    // ---- closure constraints ----
+    let cons = compile(g, &kin.constraints, &leaf, &rt);
+    let (cons_stmts, cons_out) = (&cons.code.statements, &cons.code.outputs);
+    let cons_doc = format!(
+        "Closure residuals f_i(x, q) = |A_i - B_i|^2 - L_i^2 (m^2), zero on a consistent configuration ({n} x 1).\n\n{}",
+        ops_doc(&cons)
+    );
+
+    // ---- constraint Jacobians ----
+    let mut jac_outputs = kin.jx.clone();
+    jac_outputs.extend(&kin.jq);
+    let jac = compile(g, &jac_outputs, &leaf, &rt);
+    let jac_stmts = &jac.code.statements;
+    let jx_m = matrix(&jac.code.outputs[..n * n], n, n);
+    let jq_m = matrix(&jac.code.outputs[n * n..], n, n);
+    let jac_doc = format!(
+        "Constraint Jacobians (J_x, J_q) = (df/dx, -df/dq), each {n} x {n}, so that J_x xdot = J_q qdot.\n\n{}",
+        ops_doc(&jac)
+    );
+
+    // ---- sensors ----
+    let mut readings = Vec::new();
+    let mut gk = kin.graph.clone();
+    for (s, &h) in model.sensors.iter().zip(&kin.sensors) {
+        let ratio = gk.constant(s.ratio);
+        readings.push(gk.mul(ratio, h));
+    }
+    let rkm = compile(&gk, &readings, &leaf, &rt);
+    let rkm_stmts = &rkm.code.statements;
+    let rkm_out = &rkm.code.outputs;
+    let rkm_doc = format!(
+        "Redundant kinematic model: the {r} sensor readings r = ratio * h(x, q) ({r} x 1).\n\n{}",
+        ops_doc(&rkm)
+    );
+    let mut sj_outputs = kin.hx.clone();
+    sj_outputs.extend(&kin.hq);
+    let sj = compile(g, &sj_outputs, &leaf, &rt);
+    let sj_stmts = &sj.code.statements;
+    let hx_m = matrix(&sj.code.outputs[..r * n], r, n);
+    let hq_m = matrix(&sj.code.outputs[r * n..], r, n);
+    let sj_doc = format!(
+        "Sensor Jacobians (dh/dx, dh/dq) of the measured quantities h (readings / ratio), each {r} x {n}.\n\n{}",
+        ops_doc(&sj)
+    );
+
+    // ---- types ----
+    let pose_fields: Vec<syn::Ident> = model.pose.iter().map(|v| format_ident!("{}", v.name)).collect();
+    let pose_docs: Vec<String> = model
+        .pose
+        .iter()
+        .map(|v| match v.kind {
+            PoseKind::Length => format!("`{}`: translation (m).", v.name),
+            PoseKind::Angle => format!("`{}`: rotation (rad).", v.name),
+        })
+        .collect();
+    let pose_names: Vec<&str> = model.pose.iter().map(|v| v.name.as_str()).collect();
+    let joint_fields: Vec<syn::Ident> = model.chains.iter().map(|c| format_ident!("{}", c.joint_name)).collect();
+    let joint_docs: Vec<String> = model
+        .chains
+        .iter()
+        .map(|c| match c.actuator {
+            ActuatorKind::Revolute => format!("`{}`: revolute actuator of chain {} (rad).", c.joint_name, c.number),
+            ActuatorKind::Prismatic => format!("`{}`: prismatic actuator of chain {} (m).", c.joint_name, c.number),
+        })
+        .collect();
+    let joint_names: Vec<&str> = model.chains.iter().map(|c| c.joint_name.as_str()).collect();
+    let sensor_fields: Vec<syn::Ident> = model.sensors.iter().map(|s| format_ident!("{}", s.name)).collect();
+    let sensor_docs: Vec<String> = model
+        .sensors
+        .iter()
+        .map(|s| {
+            let unit = s.dim.si_unit();
+            let mut d = s.doc.join(" ");
+            if !d.is_empty() {
+                d.push_str(" ");
+            }
+            format!("{d}Reading = {} x measured ({}); resolution {:e} {unit}, weight {}.", s.ratio, if unit.is_empty() { "-" } else { &unit }, s.resolution, s.weight)
+        })
+        .collect();
+    let sensor_infos: Vec<TokenStream> = model
+        .sensors
+        .iter()
+        .map(|s| {
+            let (name, ratio, res, w, unit) = (&s.name, Literal::f64_unsuffixed(s.ratio.abs()), Literal::f64_unsuffixed(s.resolution), Literal::f64_unsuffixed(s.weight), s.dim.si_unit());
+            let ratio = if s.ratio < 0.0 { quote!(-#ratio) } else { quote!(#ratio) };
+            quote!(#rt::SensorInfo { name: #name, ratio: #ratio, resolution: #res, weight: #w, unit: #unit })
+        })
+        .collect();
+    let params = params_struct(model, &rt);
+    let idx: Vec<usize> = (0..n).collect();
+    let ridx: Vec<usize> = (0..r).collect();
+    let robot_name = &model.name;
+    let e = n + r;
+    let module_doc = format!(
+        "Generated by `pkm::parallel_robot!` from `{}`: {}.\n\n\
+         {n} degrees of freedom ({}), {n} actuated chains, {r} redundant sensor{}. All quantities in SI (m, rad).",
+        anchor.map_or("inline source", |a| a.rsplit('/').next().unwrap_or(a)),
+        model.description.as_deref().unwrap_or(&model.name),
+        pose_names.join(", "),
+        if r == 1 { "" } else { "s" }
+    );
+    let anchor_item = anchor.map(|path| quote!(const _MODEL_FILE: &[u8] = include_bytes!(#path);));
+    let (ikm_after, ikm_before) = (counts(&ikm.after), counts(&ikm.before));
+    let (cons_after, cons_before) = (counts(&cons.after), counts(&cons.before));
+    let (jac_after, jac_before) = (counts(&jac.after), counts(&jac.before));
+    let (rkm_after, rkm_before) = (counts(&rkm.after), counts(&rkm.before));
+    let (sj_after, sj_before) = (counts(&sj.after), counts(&sj.before));
+
+    quote! {
+        #[doc = #module_doc]
+        #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines, clippy::many_single_char_names, clippy::neg_multiply, clippy::double_neg, clippy::suspicious_operation_groupings, unused_parens)]
+        #vis mod #name {
+            use #rt::{RealField, SMatrix, SVector};
+            #anchor_item
+
+            /// Degrees of freedom: pose variables, chains and actuated joints.
+            pub const N: usize = #n;
+            /// Redundant sensors.
+            pub const R: usize = #r;
+            /// Pose variable names, in vector order.
+            pub const POSE_NAMES: [&str; N] = [#(#pose_names),*];
+            /// Joint names, in vector order.
+            pub const JOINT_NAMES: [&str; N] = [#(#joint_names),*];
+            /// The redundant sensors.
+            pub const SENSORS: [#rt::SensorInfo; R] = [#(#sensor_infos),*];
+            /// Operation counts of each generated function: (name, after CSE, before CSE), each
+            /// [additions, multiplications, divisions, calls].
+            pub const OP_COUNTS: [(&str, [u64; 4], [u64; 4]); 5] = [
+                ("ikm", #ikm_after, #ikm_before),
+                ("constraints", #cons_after, #cons_before),
+                ("constraint_jacobians", #jac_after, #jac_before),
+                ("rkm", #rkm_after, #rkm_before),
+                ("sensor_jacobians", #sj_after, #sj_before),
+            ];
+
+            #params
+
+            /// Platform pose x (SI: m and rad).
+            #[derive(Clone, Copy, Debug, PartialEq)]
+            pub struct Pose<T> {
+                #( #[doc = #pose_docs] pub #pose_fields: T, )*
+            }
+
+            impl<T: RealField + Copy> Pose<T> {
+                /// A pose from its components (m, rad).
+                #[allow(clippy::too_many_arguments)]
+                pub fn new(#(#pose_fields: T),*) -> Self {
+                    Pose { #(#pose_fields),* }
+                }
+                /// As a column vector (N x 1), in [`POSE_NAMES`] order.
+                pub fn to_vector(&self) -> SVector<T, N> {
+                    SVector::<T, N>::from([#(self.#pose_fields),*])
+                }
+                /// From a column vector (N x 1), in [`POSE_NAMES`] order.
+                pub fn from_vector(v: &SVector<T, N>) -> Self {
+                    Pose { #(#pose_fields: v[#idx]),* }
+                }
+            }
+
+            impl<T: RealField + Copy> From<SVector<T, N>> for Pose<T> {
+                fn from(v: SVector<T, N>) -> Self { Pose::from_vector(&v) }
+            }
+            impl<T: RealField + Copy> From<Pose<T>> for SVector<T, N> {
+                fn from(p: Pose<T>) -> Self { p.to_vector() }
+            }
+
+            /// Actuated joint positions q (rad for revolute, m for prismatic).
+            #[derive(Clone, Copy, Debug, PartialEq)]
+            pub struct Joints<T> {
+                #( #[doc = #joint_docs] pub #joint_fields: T, )*
+            }
+
+            impl<T: RealField + Copy> Joints<T> {
+                /// Joint positions from their values.
+                #[allow(clippy::too_many_arguments)]
+                pub fn new(#(#joint_fields: T),*) -> Self {
+                    Joints { #(#joint_fields),* }
+                }
+                /// As a column vector (N x 1), in [`JOINT_NAMES`] order.
+                pub fn to_vector(&self) -> SVector<T, N> {
+                    SVector::<T, N>::from([#(self.#joint_fields),*])
+                }
+                /// From a column vector (N x 1), in [`JOINT_NAMES`] order.
+                pub fn from_vector(v: &SVector<T, N>) -> Self {
+                    Joints { #(#joint_fields: v[#idx]),* }
+                }
+            }
+
+            impl<T: RealField + Copy> From<SVector<T, N>> for Joints<T> {
+                fn from(v: SVector<T, N>) -> Self { Joints::from_vector(&v) }
+            }
+            impl<T: RealField + Copy> From<Joints<T>> for SVector<T, N> {
+                fn from(q: Joints<T>) -> Self { q.to_vector() }
+            }
+
+            /// Redundant sensor readings r (each in its reading's unit: ratio x measured quantity).
+            #[derive(Clone, Copy, Debug, PartialEq)]
+            pub struct Readings<T> {
+                #( #[doc = #sensor_docs] pub #sensor_fields: T, )*
+                #[doc(hidden)]
+                pub _scalar: ::core::marker::PhantomData<T>,
+            }
+
+            impl<T: RealField + Copy> Readings<T> {
+                /// As a column vector (R x 1), in [`SENSORS`] order.
+                pub fn to_vector(&self) -> SVector<T, R> {
+                    SVector::<T, R>::from([#(self.#sensor_fields),*])
+                }
+                /// From a column vector (R x 1), in [`SENSORS`] order.
+                #[allow(unused_variables)]
+                pub fn from_vector(v: &SVector<T, R>) -> Self {
+                    Readings { #(#sensor_fields: v[#ridx],)* _scalar: ::core::marker::PhantomData }
+                }
+            }
+
+            #[doc = #ikm_doc]
+            fn ikm_vector<T: RealField + Copy>(p: &Params<T>, x: &SVector<T, N>) -> #rt::Result<SVector<T, N>> {
+                #rt::check_finite("pose", x)?;
+                if !p.is_finite() {
+                    return Err(#rt::Error::NonFinite { what: "params" });
+                }
+                #ikm_stmts
+                #solve
+                let q = SVector::<T, N>::from([#(#qs),*]);
+                #rt::check_finite("result", &q)?;
+                Ok(q)
+            }
+
+            #[doc = #cons_doc]
+            fn constraints_vector<T: RealField + Copy>(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> SVector<T, N> {
+                #cons_stmts
+                SVector::<T, N>::from([#(#cons_out),*])
+            }
+
+            #[doc = #jac_doc]
+            fn constraint_jacobians_vector<T: RealField + Copy>(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> (SMatrix<T, N, N>, SMatrix<T, N, N>) {
+                #jac_stmts
+                (#jx_m, #jq_m)
+            }
+
+            #[doc = #rkm_doc]
+            #[allow(unused_variables)]
+            fn rkm_vector<T: RealField + Copy>(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> SVector<T, R> {
+                #rkm_stmts
+                SVector::<T, R>::from([#(#rkm_out),*])
+            }
+
+            #[doc = #sj_doc]
+            #[allow(unused_variables)]
+            fn sensor_jacobians_vector<T: RealField + Copy>(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> (SMatrix<T, R, N>, SMatrix<T, R, N>) {
+                #sj_stmts
+                (#hx_m, #hq_m)
+            }
+
+            /// The robot as a type, so FKM, controllers and simulation are written once for
+            /// every generated robot (see [`::pkm::ParallelRobot`]).
+            #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+            pub struct Robot;
+
+            impl<T: RealField + Copy> #rt::ParallelRobot<T, N, R> for Robot {
+                type Params = Params<T>;
+                const NAME: &'static str = #robot_name;
+                const POSE_NAMES: [&'static str; N] = POSE_NAMES;
+                const JOINT_NAMES: [&'static str; N] = JOINT_NAMES;
+                const SENSORS: [#rt::SensorInfo; R] = SENSORS;
+                fn nominal() -> Params<T> { Params::nominal() }
+                fn ikm(p: &Params<T>, x: &SVector<T, N>) -> #rt::Result<SVector<T, N>> { ikm_vector(p, x) }
+                fn constraints(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> SVector<T, N> { constraints_vector(p, x, q) }
+                fn constraint_jacobians(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> (SMatrix<T, N, N>, SMatrix<T, N, N>) { constraint_jacobians_vector(p, x, q) }
+                fn rkm(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> SVector<T, R> { rkm_vector(p, x, q) }
+                fn sensor_jacobians(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> (SMatrix<T, R, N>, SMatrix<T, R, N>) { sensor_jacobians_vector(p, x, q) }
+            }
+
+            #[doc = #ikm_doc]
+            ///
+            /// # Errors
+            /// `Unreachable { chain, .. }` when a chain cannot reach the pose, `NonFinite` for
+            /// non-finite inputs or parameters.
+            pub fn ikm<T: RealField + Copy>(p: &Params<T>, x: &Pose<T>) -> #rt::Result<Joints<T>> {
+                ikm_vector(p, &x.to_vector()).map(|q| Joints::from_vector(&q))
+            }
+
+            #[doc = #cons_doc]
+            pub fn constraints<T: RealField + Copy>(p: &Params<T>, x: &Pose<T>, q: &Joints<T>) -> SVector<T, N> {
+                constraints_vector(p, &x.to_vector(), &q.to_vector())
+            }
+
+            #[doc = #jac_doc]
+            pub fn constraint_jacobians<T: RealField + Copy>(p: &Params<T>, x: &Pose<T>, q: &Joints<T>) -> (SMatrix<T, N, N>, SMatrix<T, N, N>) {
+                constraint_jacobians_vector(p, &x.to_vector(), &q.to_vector())
+            }
+
+            /// Jacobians (J_x, J_q, J) at (x, q), with J = J_x^-1 J_q (N x N) solved by a
+            /// fixed-size LU, so that xdot = J qdot.
+            ///
+            /// # Errors
+            /// `Singular { condition }` near a parallel singularity, `NonFinite` for bad inputs.
+            pub fn jacobians<T: RealField + Copy>(p: &Params<T>, x: &Pose<T>, q: &Joints<T>) -> #rt::Result<#rt::Jacobians<T, N>> {
+                <Robot as #rt::ParallelRobot<T, N, R>>::jacobians(p, &x.to_vector(), &q.to_vector())
+            }
+
+            #[doc = #rkm_doc]
+            pub fn rkm<T: RealField + Copy>(p: &Params<T>, x: &Pose<T>, q: &Joints<T>) -> Readings<T> {
+                Readings::from_vector(&rkm_vector(p, &x.to_vector(), &q.to_vector()))
+            }
+
+            #[doc = #sj_doc]
+            pub fn sensor_jacobians<T: RealField + Copy>(p: &Params<T>, x: &Pose<T>, q: &Joints<T>) -> (SMatrix<T, R, N>, SMatrix<T, R, N>) {
+                sensor_jacobians_vector(p, &x.to_vector(), &q.to_vector())
+            }
+
+            /// Total sensor Jacobian H = dh/dx J + dh/dq (R x N): how the measured quantities move
+            /// with the motors.
+            ///
+            /// # Errors
+            /// As [`jacobians`].
+            pub fn sensor_jacobian<T: RealField + Copy>(p: &Params<T>, x: &Pose<T>, q: &Joints<T>) -> #rt::Result<SMatrix<T, R, N>> {
+                <Robot as #rt::ParallelRobot<T, N, R>>::sensor_jacobian(p, &x.to_vector(), &q.to_vector())
+            }
+
+            /// The extended-to-joint matrix TEJ = M+ = (M^T W M)^-1 M^T W (N x (N+R)), with
+            /// M = [I_N; H] and W = diag(1, .., 1, weights); maps the extended error
+            /// [e_q; e_r] (e_r = reading error / ratio) to modified joint errors. For one sensor
+            /// it uses the rank-one closed form.
+            ///
+            /// # Errors
+            /// As [`jacobians`].
+            pub fn tej<T: RealField + Copy>(p: &Params<T>, x: &Pose<T>, q: &Joints<T>) -> #rt::Result<SMatrix<T, N, #e>> {
+                let t = <Robot as #rt::ParallelRobot<T, N, R>>::tej(p, &x.to_vector(), &q.to_vector())?;
+                Ok(SMatrix::<T, N, #e>::from_fn(|i, j| if j < N { t.motor[(i, j)] } else { t.sensor[(i, j - N)] }))
+            }
+        }
+    }
+}
+
+/// `SMatrix::<T, rows, cols>::from([[col 0], [col 1], ...])` from row-major entries.
+fn matrix(entries: &[TokenStream], rows: usize, cols: usize) -> TokenStream {
+    let columns: Vec<TokenStream> = (0..cols)
+        .map(|j| {
+            let col: Vec<&TokenStream> = (0..rows).map(|i| &entries[i * cols + j]).collect();
+            quote!([#(#col),*])
+        })
+        .collect();
+    quote!(SMatrix::<T, #rows, #cols>::from([#(#columns),*]))
+}
+
+fn params_struct(model: &Model, rt: &TokenStream) -> TokenStream {
+    let mut fields = Vec::new();
+    let mut nominal = Vec::new();
+    let mut finite = Vec::new();
+    let mut to_slots = Vec::new();
+    let mut from_slots = Vec::new();
+    let mut names = Vec::new();
+    for p in &model.params {
+        let f = format_ident!("{}", p.name);
+        let unit = p.dim.si_unit();
+        let mut doc = p.doc.join(" ");
+        if doc.is_empty() {
+            doc = format!("Parameter `{}`.", p.name);
+        }
+        let doc = match p.len {
+            Some(k) => format!("{doc} One value per chain ({k}), in {}.", if unit.is_empty() { "-" } else { &unit }),
+            None => format!("{doc} In {}.", if unit.is_empty() { "-" } else { &unit }),
+        };
+        let lits: Vec<TokenStream> = p
+            .nominal
+            .iter()
+            .map(|v| {
+                let l = Literal::f64_unsuffixed(v.abs());
+                if *v < 0.0 { quote!(-#rt::lit::<T>(#l)) } else { quote!(#rt::lit::<T>(#l)) }
+            })
+            .collect();
+        match p.len {
+            Some(k) => {
+                fields.push(quote!(#[doc = #doc] pub #f: [T; #k],));
+                nominal.push(quote!(#f: [#(#lits),*],));
+                finite.push(quote!(self.#f.iter().all(|v| v.is_finite())));
+                for e in 0..k {
+                    to_slots.push(quote!(self.#f[#e]));
+                    let s = p.first_slot + e;
+                    from_slots.push((f.clone(), Some(e), s));
+                    names.push(format!("{}[{}]", p.name, e + 1));
+                }
+            }
+            None => {
+                fields.push(quote!(#[doc = #doc] pub #f: T,));
+                nominal.push(quote!(#f: #(#lits)*,));
+                finite.push(quote!(self.#f.is_finite()));
+                to_slots.push(quote!(self.#f));
+                from_slots.push((f.clone(), None, p.first_slot));
+                names.push(p.name.clone());
+            }
+        }
+    }
+    let slots = model.param_slots;
+    let mut assign = Vec::new();
+    for (f, e, s) in from_slots {
+        assign.push(match e {
+            Some(e) => quote!(p.#f[#e] = v[#s];),
+            None => quote!(p.#f = v[#s];),
+        });
+    }
+    let finite = if finite.is_empty() { quote!(true) } else { quote!(#(#finite)&&*) };
+    quote! {
+        /// Calibratable geometry (SI). Structural constants of the model file are folded into
+        /// the generated code; these are runtime values, so a calibration can change them.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Params<T> {
+            #(#fields)*
+        }
+
+        /// Number of scalar parameter slots (arrays count one per element).
+        pub const PARAM_SLOTS: usize = #slots;
+        /// Names of the parameter slots, in [`Params::to_array`] order (arrays 1-based).
+        pub const PARAM_NAMES: [&str; PARAM_SLOTS] = [#(#names),*];
+
+        impl<T: RealField + Copy> Params<T> {
+            /// The nominal values of the model file.
+            pub fn nominal() -> Self {
+                Params { #(#nominal)* }
+            }
+            /// Whether every parameter is finite.
+            pub fn is_finite(&self) -> bool {
+                #finite
+            }
+            /// All slots as one array, in [`PARAM_NAMES`] order.
+            pub fn to_array(&self) -> [T; PARAM_SLOTS] {
+                [#(#to_slots),*]
+            }
+            /// From all slots, in [`PARAM_NAMES`] order.
+            pub fn from_array(v: &[T; PARAM_SLOTS]) -> Self {
+                let mut p = Self::nominal();
+                #(#assign)*
+                p
+            }
+        }
+
+        impl<T: RealField + Copy> Default for Params<T> {
+            fn default() -> Self { Self::nominal() }
+        }
+    }
+}

@@ -1,0 +1,143 @@
+//! The macro's pipeline, as a plain function so tests, benches and the CLI can call it:
+//! input tokens -> (path | inline source) -> text -> IR -> kinematics -> module tokens.
+//! Every failure becomes a `compile_error!` at the path literal plus a stub module with the
+//! same public names, so one model mistake gives one error.
+
+use crate::{emit, kin};
+use proc_macro2::{Span, TokenStream};
+use quote::quote;
+use syn::parse::{Parse, ParseStream};
+use syn::{Ident, LitStr, Token, Visibility};
+
+/// `vis mod name = "path"` or `vis mod name = inline "source"`.
+pub struct Input {
+    /// Visibility of the generated module.
+    pub vis: Visibility,
+    /// Module name.
+    pub name: Ident,
+    /// Path literal or inline source literal.
+    pub lit: LitStr,
+    /// Whether `lit` is the model source itself.
+    pub inline: bool,
+}
+
+impl Parse for Input {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        let vis: Visibility = input.parse()?;
+        input.parse::<Token![mod]>()?;
+        let name: Ident = input.parse()?;
+        input.parse::<Token![=]>()?;
+        let inline = if input.peek(Ident) {
+            let kw: Ident = input.parse()?;
+            if kw != "inline" {
+                return Err(syn::Error::new(kw.span(), "expected a path string or `inline \"...\"`"));
+            }
+            true
+        } else {
+            false
+        };
+        let lit: LitStr = input.parse()?;
+        if !input.is_empty() {
+            return Err(input.error("unexpected tokens after the model path"));
+        }
+        Ok(Input { vis, name, lit, inline })
+    }
+}
+
+/// A model that failed: the message and where rustc should point.
+struct Failure {
+    message: String,
+    span: Span,
+}
+
+/// Expand `parallel_robot!(...)`. `manifest_dir` is the invoking crate's directory (from
+/// `CARGO_MANIFEST_DIR`); model paths are relative to it.
+pub fn expand(input: TokenStream, manifest_dir: Option<&str>) -> TokenStream {
+    let input: Input = match syn::parse2(input) {
+        Ok(i) => i,
+        Err(e) => return e.to_compile_error(),
+    };
+    match try_expand(&input, manifest_dir) {
+        Ok(tokens) => tokens,
+        Err(f) => {
+            let msg = f.message;
+            let err = quote::quote_spanned!(f.span=> ::core::compile_error!{ #msg });
+            let stub = fallback(&input);
+            quote!(#err #stub)
+        }
+    }
+}
+
+/// Model source and its display name, and the absolute path to anchor, if from a file.
+pub fn read_model(input: &Input, manifest_dir: Option<&str>) -> Result<(String, String, Option<String>), String> {
+    if input.inline {
+        return Ok((input.lit.value(), format!("<inline {}>", input.name), None));
+    }
+    let rel = input.lit.value();
+    let path = std::path::Path::new(&rel);
+    if path.is_absolute() {
+        return Err(format!(
+            "model path `{rel}` is absolute\n  = hint: write it relative to the crate's Cargo.toml, e.g. \"../robots/h4.robot\", so the crate builds on any machine"
+        ));
+    }
+    let Some(dir) = manifest_dir else {
+        return Err("CARGO_MANIFEST_DIR is not set: cannot resolve the model path\n  = hint: build with cargo".into());
+    };
+    let full = std::path::Path::new(dir).join(path);
+    if full.is_dir() {
+        return Err(format!("model path `{rel}` is a directory\n  = hint: name a .robot file, e.g. \"{}/h4.robot\"", rel.trim_end_matches('/')));
+    }
+    let bytes = std::fs::read(&full).map_err(|e| {
+        format!(
+            "cannot read model file `{rel}`: {e}\n  = note: resolved to {}\n  = hint: paths are relative to the directory of the crate's Cargo.toml",
+            full.display()
+        )
+    })?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        format!("model file `{rel}` is not UTF-8 (invalid byte at offset {})\n  = hint: save the file as UTF-8", e.utf8_error().valid_up_to())
+    })?;
+    Ok((text, rel, Some(full.to_string_lossy().into_owned())))
+}
+
+fn try_expand(input: &Input, manifest_dir: Option<&str>) -> Result<TokenStream, Failure> {
+    let span = input.lit.span();
+    let fail = |message: String| Failure { message, span };
+    let (source, display, anchor) = read_model(input, manifest_dir).map_err(fail)?;
+    let tokens = compile_source(&source, &display, &input.vis, &input.name, anchor.as_deref()).map_err(fail)?;
+    Ok(tokens)
+}
+
+/// Compile model text to the module tokens, or the rendered diagnostics.
+pub fn compile_source(source: &str, display: &str, vis: &Visibility, name: &Ident, anchor: Option<&str>) -> Result<TokenStream, String> {
+    let model = pkm_dsl::compile(source).map_err(|d| d.render(display, source))?;
+    let kin = kin::derive(&model).map_err(|d| {
+        let mut d = pkm_dsl::Diagnostics(d);
+        d.normalise();
+        d.render(display, source)
+    })?;
+    let vis = quote!(#vis);
+    Ok(emit::module(&model, &kin, &vis, name, anchor))
+}
+
+/// After an error: the same public names, so user code referring to them does not add errors.
+fn fallback(input: &Input) -> TokenStream {
+    let Input { vis, name, .. } = input;
+    quote! {
+        #[allow(missing_docs, dead_code, unused_variables, clippy::all)]
+        #vis mod #name {
+            pub const N: usize = 0;
+            pub const R: usize = 0;
+            pub struct Params<T>(::core::marker::PhantomData<T>);
+            impl<T> Params<T> { pub fn nominal() -> Self { Params(::core::marker::PhantomData) } }
+            pub struct Pose<T>(::core::marker::PhantomData<T>);
+            impl<T> Pose<T> { pub fn new(_: T, _: T, _: T, _: T) -> Self { Pose(::core::marker::PhantomData) } }
+            pub struct Joints<T>(::core::marker::PhantomData<T>);
+            pub struct Readings<T>(::core::marker::PhantomData<T>);
+            pub struct Robot;
+            pub fn ikm<T>(_: &Params<T>, _: &Pose<T>) -> ::pkm::Result<Joints<T>> { Err(::pkm::Error::NonFinite { what: "model" }) }
+            pub fn rkm<T>(_: &Params<T>, _: &Pose<T>, _: &Joints<T>) -> Readings<T> { Readings(::core::marker::PhantomData) }
+            pub fn jacobians<T>(_: &Params<T>, _: &Pose<T>, _: &Joints<T>) -> ::pkm::Result<()> { Err(::pkm::Error::NonFinite { what: "model" }) }
+            pub fn tej<T>(_: &Params<T>, _: &Pose<T>, _: &Joints<T>) -> ::pkm::Result<()> { Err(::pkm::Error::NonFinite { what: "model" }) }
+        }
+    }
+}

@@ -1,0 +1,350 @@
+//! Closed-form IKM by recognising the shape of each chain's closure equation in its actuator
+//! variable q:
+//! - revolute: f is a polynomial of degree <= 2 in (cos q, sin q) whose quadratic part is
+//!   k (cos^2 q + sin^2 q), i.e. f = 0 reads a cos q + b sin q = c;
+//! - prismatic: f is a polynomial of degree <= 2 in q.
+//!
+//! The coefficients are graph nodes (functions of pose and parameters), so the emitted IKM is
+//! straight-line code plus one square root and one atan2 per revolute chain.
+
+use crate::eval;
+use crate::expr::{Graph, Node, NodeId, Var};
+use pkm_dsl::Diagnostic;
+use pkm_dsl::ir::{ActuatorKind, Branch, Model, PoseKind};
+
+/// How one chain's joint is computed from the pose.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ChainSolution {
+    /// a cos q + b sin q = c; q = atan2(b c +- a s, a c -+ b s) with s = sqrt(a^2 + b^2 - c^2).
+    Revolute {
+        /// Coefficient of cos q.
+        a: NodeId,
+        /// Coefficient of sin q.
+        b: NodeId,
+        /// Right-hand side.
+        c: NodeId,
+        /// Plus or minus root.
+        branch: Branch,
+    },
+    /// k2 q^2 + k1 q + k0 = 0 with k2 not identically zero.
+    Quadratic {
+        /// Coefficient of q^2.
+        k2: NodeId,
+        /// Coefficient of q.
+        k1: NodeId,
+        /// Constant term.
+        k0: NodeId,
+        /// Larger or smaller root.
+        branch: Branch,
+    },
+    /// k1 q + k0 = 0.
+    Linear {
+        /// Coefficient of q.
+        k1: NodeId,
+        /// Constant term.
+        k0: NodeId,
+    },
+}
+
+/// Monomials of (C, S) = (cos q, sin q) up to degree 2: exponents of C and S.
+const MONOMIALS: [(u8, u8); 6] = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)];
+
+fn monomial(ec: u8, es: u8) -> Option<usize> {
+    MONOMIALS.iter().position(|&m| m == (ec, es))
+}
+
+/// Why a closure is not of a solvable shape.
+#[derive(Clone, Copy)]
+enum Shape {
+    Outside(&'static str),
+    Degree,
+    NotLinearArgument,
+}
+
+/// Recognise chain `k`'s closure `f` and return its closed-form solution.
+pub fn solve(g: &mut Graph, model: &Model, k: usize, f: NodeId) -> Result<ChainSolution, Diagnostic> {
+    let chain = &model.chains[k];
+    let q = Var::Joint(k as u16);
+    match chain.actuator {
+        ActuatorKind::Revolute => {
+            let coeffs = trig_poly(g, f, q).map_err(|s| shape_error(model, k, s))?;
+            if !identity_holds(g, model, &coeffs) {
+                return Err(Diagnostic::new(
+                    format!("the closure of chain {} is not of the form a cos q + b sin q = c", chain.number),
+                    chain.closure_span,
+                )
+                .label("the IKM solver cannot handle this shape")
+                .hint("the arm end must move on a circle about the motor axis: `B = P + l * (cos(q) * a - sin(q) * ez)` with a perpendicular to ez and of unit length"));
+            }
+            let [k0, kc, ks, kcc, _, _] = coeffs;
+            let sum = g.add(k0, kcc);
+            let c = g.neg(sum);
+            Ok(ChainSolution::Revolute { a: kc, b: ks, c, branch: chain.branch })
+        }
+        ActuatorKind::Prismatic => {
+            let [k0, k1, k2] = poly(g, f, q).map_err(|s| shape_error(model, k, s))?;
+            if g.as_const(k2) == Some(0.0) {
+                Ok(ChainSolution::Linear { k1, k0 })
+            } else {
+                Ok(ChainSolution::Quadratic { k2, k1, k0, branch: chain.branch })
+            }
+        }
+    }
+}
+
+fn shape_error(model: &Model, k: usize, s: Shape) -> Diagnostic {
+    let chain = &model.chains[k];
+    let (what, hint) = match (s, chain.actuator) {
+        (Shape::Outside(f), ActuatorKind::Revolute) => (
+            format!("`{}` appears inside {f}", chain.joint_name),
+            "a revolute joint may only appear as cos(q) and sin(q) (or of q plus a constant)",
+        ),
+        (Shape::Outside(f), ActuatorKind::Prismatic) => {
+            (format!("`{}` appears inside {f}", chain.joint_name), "a prismatic joint may only appear polynomially (degree 2 at most)")
+        }
+        (Shape::Degree, _) => (
+            "the closure has degree above 2 in the joint".to_string(),
+            "write the arm end as an affine function of cos(q), sin(q) (revolute) or of q (prismatic)",
+        ),
+        (Shape::NotLinearArgument, _) => (
+            "a trigonometric argument is not `q` plus a constant".to_string(),
+            "use cos(q), sin(q), cos(q + c) or sin(q - c)",
+        ),
+    };
+    Diagnostic::new(format!("the IKM solver cannot handle the closure of chain {}: {what}", chain.number), chain.closure_span)
+        .label("closure shape not recognised")
+        .hint(hint)
+}
+
+/// Forward pass over the graph: which nodes depend on `q`.
+fn dependence(g: &Graph, upto: NodeId, q: Var) -> Vec<bool> {
+    let mut dep = vec![false; upto.index() + 1];
+    for i in 0..=upto.index() {
+        let node = g.node(NodeId(i as u32));
+        dep[i] = match node {
+            Node::Var(v) => v == q,
+            _ => node.children().iter().flatten().any(|c| dep.get(c.index()).copied().unwrap_or(false)),
+        };
+    }
+    dep
+}
+
+type Trig = [NodeId; 6];
+
+/// Coefficients of `f` as a polynomial in (cos q, sin q).
+fn trig_poly(g: &mut Graph, f: NodeId, q: Var) -> Result<Trig, Shape> {
+    let dep = dependence(g, f, q);
+    let mut memo: Vec<Result<Trig, Shape>> = vec![Err(Shape::Degree); f.index() + 1];
+    let zero = g.zero();
+    for i in 0..=f.index() {
+        let id = NodeId(i as u32);
+        memo[i] = trig_node(g, id, q, &dep, &memo, zero);
+    }
+    memo.get(f.index()).copied().unwrap_or(Err(Shape::Degree))
+}
+
+/// One node of [`trig_poly`]; failures are stored, and only matter if a parent uses them.
+fn trig_node(g: &mut Graph, id: NodeId, q: Var, dep: &[bool], memo: &[Result<Trig, Shape>], zero: NodeId) -> Result<Trig, Shape> {
+    let node = g.node(id);
+    Ok(if !dep[id.index()] {
+            let mut p = [zero; 6];
+            p[0] = id;
+            p
+        } else {
+            let get = |c: NodeId, memo: &[Result<Trig, Shape>]| memo.get(c.index()).copied().unwrap_or(Err(Shape::Degree));
+            match node {
+                Node::Var(_) => return Err(Shape::Outside("a polynomial term (not as cos or sin)")),
+                Node::Neg(a) => get(a, memo)?.map(|c| g.neg(c)),
+                Node::Add(a, b) | Node::Sub(a, b) => {
+                    let (pa, pb) = (get(a, memo)?, get(b, memo)?);
+                    let sub = matches!(node, Node::Sub(..));
+                    let mut p = [zero; 6];
+                    for m in 0..6 {
+                        p[m] = if sub { g.sub(pa[m], pb[m]) } else { g.add(pa[m], pb[m]) };
+                    }
+                    p
+                }
+                Node::Mul(a, b) => {
+                    let (pa, pb) = (get(a, memo)?, get(b, memo)?);
+                    let mut p = [zero; 6];
+                    for (ma, &(ca, sa)) in MONOMIALS.iter().enumerate() {
+                        for (mb, &(cb, sb)) in MONOMIALS.iter().enumerate() {
+                            if g.as_const(pa[ma]) == Some(0.0) || g.as_const(pb[mb]) == Some(0.0) {
+                                continue;
+                            }
+                            let m = monomial(ca + cb, sa + sb).ok_or(Shape::Degree)?;
+                            let t = g.mul(pa[ma], pb[mb]);
+                            p[m] = g.add(p[m], t);
+                        }
+                    }
+                    p
+                }
+                Node::Div(a, b) => {
+                    if dep[b.index()] {
+                        return Err(Shape::Outside("a denominator"));
+                    }
+                    get(a, memo)?.map(|c| g.div(c, b))
+                }
+                Node::Cos(arg) | Node::Sin(arg) => {
+                    let r = linear_argument(g, arg, q, dep)?;
+                    let (kq, r) = r;
+                    let (cr, sr) = (g.cos(r), g.sin(r));
+                    let mut p = [zero; 6];
+                    // cos(kq + r) = cos q cos r - k sin q sin r;  sin(kq + r) = k sin q cos r + cos q sin r
+                    let ks = if kq > 0.0 { g.one() } else { g.constant(-1.0) };
+                    if matches!(node, Node::Cos(_)) {
+                        p[1] = cr;
+                        let t = g.mul(ks, sr);
+                        p[2] = g.neg(t);
+                    } else {
+                        p[1] = sr;
+                        p[2] = g.mul(ks, cr);
+                    }
+                    p
+                }
+                Node::Sqrt(_) => return Err(Shape::Outside("a square root")),
+                Node::Tan(_) => return Err(Shape::Outside("tan")),
+                Node::Asin(_) | Node::Acos(_) | Node::Atan2(..) => return Err(Shape::Outside("an inverse trigonometric function")),
+                Node::Const(_) => [zero; 6],
+            }
+        })
+}
+
+/// `arg` as k q + r with k = +-1 and r free of q.
+fn linear_argument(g: &mut Graph, arg: NodeId, q: Var, dep: &[bool]) -> Result<(f64, NodeId), Shape> {
+    let is_dep = |n: NodeId| dep.get(n.index()).copied().unwrap_or(false);
+    let node = g.node(arg);
+    match node {
+        Node::Var(v) if v == q => Ok((1.0, g.zero())),
+        Node::Neg(a) => {
+            let (k, r) = linear_argument(g, a, q, dep)?;
+            Ok((-k, g.neg(r)))
+        }
+        Node::Add(a, b) | Node::Sub(a, b) => {
+            let sub = matches!(node, Node::Sub(..));
+            match (is_dep(a), is_dep(b)) {
+                (true, false) => {
+                    let (k, r) = linear_argument(g, a, q, dep)?;
+                    Ok((k, if sub { g.sub(r, b) } else { g.add(r, b) }))
+                }
+                (false, true) => {
+                    let (k, r) = linear_argument(g, b, q, dep)?;
+                    Ok(if sub { (-k, g.sub(a, r)) } else { (k, g.add(a, r)) })
+                }
+                _ => Err(Shape::NotLinearArgument),
+            }
+        }
+        _ => Err(Shape::NotLinearArgument),
+    }
+}
+
+/// Coefficients of `f` as a polynomial in q (degree <= 2).
+fn poly(g: &mut Graph, f: NodeId, q: Var) -> Result<[NodeId; 3], Shape> {
+    let dep = dependence(g, f, q);
+    let mut memo: Vec<Result<Poly, Shape>> = vec![Err(Shape::Degree); f.index() + 1];
+    let zero = g.zero();
+    for i in 0..=f.index() {
+        let id = NodeId(i as u32);
+        memo[i] = poly_node(g, id, &dep, &memo, zero);
+    }
+    memo.get(f.index()).copied().unwrap_or(Err(Shape::Degree))
+}
+
+type Poly = [NodeId; 3];
+
+/// One node of [`poly`].
+fn poly_node(g: &mut Graph, id: NodeId, dep: &[bool], memo: &[Result<Poly, Shape>], zero: NodeId) -> Result<Poly, Shape> {
+    let node = g.node(id);
+    Ok(if !dep[id.index()] {
+            [id, zero, zero]
+        } else {
+            let get = |c: NodeId, memo: &[Result<Poly, Shape>]| memo.get(c.index()).copied().unwrap_or(Err(Shape::Degree));
+            match node {
+                Node::Var(_) => [zero, g.one(), zero],
+                Node::Neg(a) => get(a, memo)?.map(|c| g.neg(c)),
+                Node::Add(a, b) | Node::Sub(a, b) => {
+                    let (pa, pb) = (get(a, memo)?, get(b, memo)?);
+                    let sub = matches!(node, Node::Sub(..));
+                    let mut p = [zero; 3];
+                    for m in 0..3 {
+                        p[m] = if sub { g.sub(pa[m], pb[m]) } else { g.add(pa[m], pb[m]) };
+                    }
+                    p
+                }
+                Node::Mul(a, b) => {
+                    let (pa, pb) = (get(a, memo)?, get(b, memo)?);
+                    let mut p = [zero; 3];
+                    for (da, &ca) in pa.iter().enumerate() {
+                        for (db, &cb) in pb.iter().enumerate() {
+                            if g.as_const(ca) == Some(0.0) || g.as_const(cb) == Some(0.0) {
+                                continue;
+                            }
+                            if da + db > 2 {
+                                return Err(Shape::Degree);
+                            }
+                            let t = g.mul(ca, cb);
+                            p[da + db] = g.add(p[da + db], t);
+                        }
+                    }
+                    p
+                }
+                Node::Div(a, b) => {
+                    if dep[b.index()] {
+                        return Err(Shape::Outside("a denominator"));
+                    }
+                    get(a, memo)?.map(|c| g.div(c, b))
+                }
+                Node::Sqrt(_) => return Err(Shape::Outside("a square root")),
+                Node::Sin(_) | Node::Cos(_) | Node::Tan(_) => return Err(Shape::Outside("a trigonometric function")),
+                Node::Asin(_) | Node::Acos(_) | Node::Atan2(..) => return Err(Shape::Outside("an inverse trigonometric function")),
+                Node::Const(_) => [zero; 3],
+            }
+        })
+}
+
+/// The quadratic part must be k (cos^2 + sin^2): check coef(CS) = 0 and coef(C^2) = coef(S^2)
+/// at random points (polynomial identity testing; a false identity fails with probability ~0).
+fn identity_holds(g: &Graph, model: &Model, c: &Trig) -> bool {
+    let mut rng = SplitMix(0x9e37_79b9_7f4a_7c15);
+    let nominal: Vec<f64> = model.params.iter().flat_map(|p| p.nominal.iter().copied()).collect();
+    for _ in 0..8 {
+        let pose: Vec<f64> = model
+            .pose
+            .iter()
+            .map(|v| match v.kind {
+                PoseKind::Length => rng.uniform(-0.5, 0.5),
+                PoseKind::Angle => rng.uniform(-1.0, 1.0),
+            })
+            .collect();
+        let params: Vec<f64> = nominal.iter().map(|v| v * rng.uniform(0.8, 1.2) + rng.uniform(-1e-3, 1e-3)).collect();
+        let env = |v: Var| match v {
+            Var::Pose(i) => pose.get(i as usize).copied().unwrap_or(0.0),
+            Var::Param(i) => params.get(i as usize).copied().unwrap_or(0.0),
+            Var::Joint(_) => 0.0,
+        };
+        let vals = eval::eval(g, c, &env);
+        let scale = vals.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(f64::MIN_POSITIVE);
+        let (cs, cc, ss) = (vals[4], vals[3], vals[5]);
+        if !(cs.abs() <= 1e-9 * scale && (cc - ss).abs() <= 1e-9 * scale) {
+            return false;
+        }
+    }
+    true
+}
+
+/// A small deterministic generator, so compilation is reproducible.
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * ((self.next() >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}

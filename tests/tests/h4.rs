@@ -1,0 +1,1 @@
+//! H4 numeric battery (placeholder replaced below).
