@@ -23,13 +23,25 @@ struct Compiled {
     before: OpCount,
 }
 
-fn compile(g: &Graph, outputs: &[NodeId], leaf: &dyn Fn(Var) -> TokenStream, rt: &TokenStream) -> Compiled {
+fn compile(
+    g: &Graph,
+    outputs: &[NodeId],
+    leaf: &dyn Fn(Var) -> TokenStream,
+    rt: &TokenStream,
+) -> Compiled {
     let p = schedule(g, outputs);
-    Compiled { code: emit(g, &p, leaf, rt), after: count_scheduled(g, &p), before: count_tree(g, outputs) }
+    Compiled {
+        code: emit(g, &p, leaf, rt),
+        after: count_scheduled(g, &p),
+        before: count_tree(g, outputs),
+    }
 }
 
 fn ops_doc(c: &Compiled) -> String {
-    format!("Op count: {} (before common-subexpression elimination: {}).", c.after, c.before)
+    format!(
+        "Op count: {} (before common-subexpression elimination: {}).",
+        c.after, c.before
+    )
 }
 
 fn counts(c: &OpCount) -> TokenStream {
@@ -39,7 +51,13 @@ fn counts(c: &OpCount) -> TokenStream {
 
 /// Emit the module `vis mod name { ... }` for `model`. `anchor` is the absolute path of the
 /// model file (an `include_bytes!` of it makes cargo rebuild when it changes).
-pub fn module(model: &Model, kin: &Kinematics, vis: &TokenStream, name: &syn::Ident, anchor: Option<&str>) -> TokenStream {
+pub fn module(
+    model: &Model,
+    kin: &Kinematics,
+    vis: &TokenStream,
+    name: &syn::Ident,
+    anchor: Option<&str>,
+) -> TokenStream {
     let rt = runtime_path();
     let n = kin.n;
     let r = kin.r;
@@ -84,7 +102,32 @@ pub fn module(model: &Model, kin: &Kinematics, vis: &TokenStream, name: &syn::Id
             ChainSolution::Linear { k1, k0 } => ikm_outputs.extend([k1, k0]),
         }
     }
-    let ikm = compile(g, &ikm_outputs, &leaf, &rt);
+    let mut ikm = compile(g, &ikm_outputs, &leaf, &rt);
+    // The per-chain solve below is emitted by hand; count it too.
+    for s in &kin.ikm {
+        let extra = match s {
+            ChainSolution::Revolute { .. } => OpCount {
+                adds: 4,
+                muls: 7,
+                divs: 0,
+                calls: 2,
+            },
+            ChainSolution::Quadratic { .. } => OpCount {
+                adds: 3,
+                muls: 5,
+                divs: 1,
+                calls: 1,
+            },
+            ChainSolution::Linear { .. } => OpCount {
+                adds: 1,
+                muls: 0,
+                divs: 1,
+                calls: 0,
+            },
+        };
+        ikm.after += extra;
+        ikm.before += extra;
+    }
     let ikm_stmts = &ikm.code.statements;
     let mut outs = ikm.code.outputs.iter();
     let mut next = || outs.next().cloned().unwrap_or_else(|| quote!(T::zero()));
@@ -99,7 +142,11 @@ pub fn module(model: &Model, kin: &Kinematics, vis: &TokenStream, name: &syn::Id
         match *s {
             ChainSolution::Revolute { branch, .. } => {
                 let (a, b, c) = (next(), next(), next());
-                let (sa, sb) = if branch == Branch::Plus { (quote!(+), quote!(-)) } else { (quote!(-), quote!(+)) };
+                let (sa, sb) = if branch == Branch::Plus {
+                    (quote!(+), quote!(-))
+                } else {
+                    (quote!(-), quote!(+))
+                };
                 solve.extend(quote! {
                     let (a, b, c): (T, T, T) = (#a, #b, #c);
                     let s = #rt::sqrt_discriminant(#chain, a * a + b * b - c * c)?;
@@ -108,7 +155,11 @@ pub fn module(model: &Model, kin: &Kinematics, vis: &TokenStream, name: &syn::Id
             }
             ChainSolution::Quadratic { branch, .. } => {
                 let (k2, k1, k0) = (next(), next(), next());
-                let sign = if branch == Branch::Max { quote!(+) } else { quote!(-) };
+                let sign = if branch == Branch::Max {
+                    quote!(+)
+                } else {
+                    quote!(-)
+                };
                 solve.extend(quote! {
                     let (k2, k1, k0): (T, T, T) = (#k2, #k1, #k0);
                     let s = #rt::sqrt_discriminant(#chain, k1 * k1 - #rt::lit::<T>(#four) * k2 * k0)?;
@@ -179,7 +230,11 @@ pub fn module(model: &Model, kin: &Kinematics, vis: &TokenStream, name: &syn::Id
     );
 
     // ---- types ----
-    let pose_fields: Vec<syn::Ident> = model.pose.iter().map(|v| format_ident!("{}", v.name)).collect();
+    let pose_fields: Vec<syn::Ident> = model
+        .pose
+        .iter()
+        .map(|v| format_ident!("{}", v.name))
+        .collect();
     let pose_docs: Vec<String> = model
         .pose
         .iter()
@@ -189,17 +244,31 @@ pub fn module(model: &Model, kin: &Kinematics, vis: &TokenStream, name: &syn::Id
         })
         .collect();
     let pose_names: Vec<&str> = model.pose.iter().map(|v| v.name.as_str()).collect();
-    let joint_fields: Vec<syn::Ident> = model.chains.iter().map(|c| format_ident!("{}", c.joint_name)).collect();
+    let joint_fields: Vec<syn::Ident> = model
+        .chains
+        .iter()
+        .map(|c| format_ident!("{}", c.joint_name))
+        .collect();
     let joint_docs: Vec<String> = model
         .chains
         .iter()
         .map(|c| match c.actuator {
-            ActuatorKind::Revolute => format!("`{}`: revolute actuator of chain {} (rad).", c.joint_name, c.number),
-            ActuatorKind::Prismatic => format!("`{}`: prismatic actuator of chain {} (m).", c.joint_name, c.number),
+            ActuatorKind::Revolute => format!(
+                "`{}`: revolute actuator of chain {} (rad).",
+                c.joint_name, c.number
+            ),
+            ActuatorKind::Prismatic => format!(
+                "`{}`: prismatic actuator of chain {} (m).",
+                c.joint_name, c.number
+            ),
         })
         .collect();
     let joint_names: Vec<&str> = model.chains.iter().map(|c| c.joint_name.as_str()).collect();
-    let sensor_fields: Vec<syn::Ident> = model.sensors.iter().map(|s| format_ident!("{}", s.name)).collect();
+    let sensor_fields: Vec<syn::Ident> = model
+        .sensors
+        .iter()
+        .map(|s| format_ident!("{}", s.name))
+        .collect();
     let sensor_docs: Vec<String> = model
         .sensors
         .iter()
@@ -207,9 +276,15 @@ pub fn module(model: &Model, kin: &Kinematics, vis: &TokenStream, name: &syn::Id
             let unit = s.dim.si_unit();
             let mut d = s.doc.join(" ");
             if !d.is_empty() {
-                d.push_str(" ");
+                d.push(' ');
             }
-            format!("{d}Reading = {} x measured ({}); resolution {:e} {unit}, weight {}.", s.ratio, if unit.is_empty() { "-" } else { &unit }, s.resolution, s.weight)
+            format!(
+                "{d}Reading = {} x measured ({}); resolution {:e} {unit}, weight {}.",
+                s.ratio,
+                if unit.is_empty() { "-" } else { &unit },
+                s.resolution,
+                s.weight
+            )
         })
         .collect();
     let sensor_infos: Vec<TokenStream> = model
@@ -234,7 +309,11 @@ pub fn module(model: &Model, kin: &Kinematics, vis: &TokenStream, name: &syn::Id
         pose_names.join(", "),
         if r == 1 { "" } else { "s" }
     );
-    let anchor_item = anchor.map(|path| quote!(const _MODEL_FILE: &[u8] = include_bytes!(#path);));
+    let anchor_item = anchor.map(|path| {
+        quote!(
+            const _MODEL_FILE: &[u8] = include_bytes!(#path);
+        )
+    });
     let (ikm_after, ikm_before) = (counts(&ikm.after), counts(&ikm.before));
     let (cons_after, cons_before) = (counts(&cons.after), counts(&cons.before));
     let (jac_after, jac_before) = (counts(&jac.after), counts(&jac.before));
@@ -494,7 +573,10 @@ fn params_struct(model: &Model, rt: &TokenStream) -> TokenStream {
             doc = format!("Parameter `{}`.", p.name);
         }
         let doc = match p.len {
-            Some(k) => format!("{doc} One value per chain ({k}), in {}.", if unit.is_empty() { "-" } else { &unit }),
+            Some(k) => format!(
+                "{doc} One value per chain ({k}), in {}.",
+                if unit.is_empty() { "-" } else { &unit }
+            ),
             None => format!("{doc} In {}.", if unit.is_empty() { "-" } else { &unit }),
         };
         let lits: Vec<TokenStream> = p
@@ -502,7 +584,11 @@ fn params_struct(model: &Model, rt: &TokenStream) -> TokenStream {
             .iter()
             .map(|v| {
                 let l = Literal::f64_unsuffixed(v.abs());
-                if *v < 0.0 { quote!(-#rt::lit::<T>(#l)) } else { quote!(#rt::lit::<T>(#l)) }
+                if *v < 0.0 {
+                    quote!(-#rt::lit::<T>(#l))
+                } else {
+                    quote!(#rt::lit::<T>(#l))
+                }
             })
             .collect();
         match p.len {
@@ -535,7 +621,11 @@ fn params_struct(model: &Model, rt: &TokenStream) -> TokenStream {
             None => quote!(p.#f = v[#s];),
         });
     }
-    let finite = if finite.is_empty() { quote!(true) } else { quote!(#(#finite)&&*) };
+    let finite = if finite.is_empty() {
+        quote!(true)
+    } else {
+        quote!(#(#finite)&&*)
+    };
     quote! {
         /// Calibratable geometry (SI). Structural constants of the model file are folded into
         /// the generated code; these are runtime values, so a calibration can change them.

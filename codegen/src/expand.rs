@@ -30,7 +30,10 @@ impl Parse for Input {
         let inline = if input.peek(Ident) {
             let kw: Ident = input.parse()?;
             if kw != "inline" {
-                return Err(syn::Error::new(kw.span(), "expected a path string or `inline \"...\"`"));
+                return Err(syn::Error::new(
+                    kw.span(),
+                    "expected a path string or `inline \"...\"`",
+                ));
             }
             true
         } else {
@@ -40,7 +43,12 @@ impl Parse for Input {
         if !input.is_empty() {
             return Err(input.error("unexpected tokens after the model path"));
         }
-        Ok(Input { vis, name, lit, inline })
+        Ok(Input {
+            vis,
+            name,
+            lit,
+            inline,
+        })
     }
 }
 
@@ -69,7 +77,10 @@ pub fn expand(input: TokenStream, manifest_dir: Option<&str>) -> TokenStream {
 }
 
 /// Model source and its display name, and the absolute path to anchor, if from a file.
-pub fn read_model(input: &Input, manifest_dir: Option<&str>) -> Result<(String, String, Option<String>), String> {
+pub fn read_model(
+    input: &Input,
+    manifest_dir: Option<&str>,
+) -> Result<(String, String, Option<String>), String> {
     if input.inline {
         return Ok((input.lit.value(), format!("<inline {}>", input.name), None));
     }
@@ -85,7 +96,10 @@ pub fn read_model(input: &Input, manifest_dir: Option<&str>) -> Result<(String, 
     };
     let full = std::path::Path::new(dir).join(path);
     if full.is_dir() {
-        return Err(format!("model path `{rel}` is a directory\n  = hint: name a .robot file, e.g. \"{}/h4.robot\"", rel.trim_end_matches('/')));
+        return Err(format!(
+            "model path `{rel}` is a directory\n  = hint: name a .robot file, e.g. \"{}/h4.robot\"",
+            rel.trim_end_matches('/')
+        ));
     }
     let bytes = std::fs::read(&full).map_err(|e| {
         format!(
@@ -103,12 +117,25 @@ fn try_expand(input: &Input, manifest_dir: Option<&str>) -> Result<TokenStream, 
     let span = input.lit.span();
     let fail = |message: String| Failure { message, span };
     let (source, display, anchor) = read_model(input, manifest_dir).map_err(fail)?;
-    let tokens = compile_source(&source, &display, &input.vis, &input.name, anchor.as_deref()).map_err(fail)?;
+    let tokens = compile_source(
+        &source,
+        &display,
+        &input.vis,
+        &input.name,
+        anchor.as_deref(),
+    )
+    .map_err(fail)?;
     Ok(tokens)
 }
 
 /// Compile model text to the module tokens, or the rendered diagnostics.
-pub fn compile_source(source: &str, display: &str, vis: &Visibility, name: &Ident, anchor: Option<&str>) -> Result<TokenStream, String> {
+pub fn compile_source(
+    source: &str,
+    display: &str,
+    vis: &Visibility,
+    name: &Ident,
+    anchor: Option<&str>,
+) -> Result<TokenStream, String> {
     let model = pkm_dsl::compile(source).map_err(|d| d.render(display, source))?;
     let kin = kin::derive(&model).map_err(|d| {
         let mut d = pkm_dsl::Diagnostics(d);

@@ -62,7 +62,12 @@ enum Shape {
 }
 
 /// Recognise chain `k`'s closure `f` and return its closed-form solution.
-pub fn solve(g: &mut Graph, model: &Model, k: usize, f: NodeId) -> Result<ChainSolution, Diagnostic> {
+pub fn solve(
+    g: &mut Graph,
+    model: &Model,
+    k: usize,
+    f: NodeId,
+) -> Result<ChainSolution, Diagnostic> {
     let chain = &model.chains[k];
     let q = Var::Joint(k as u16);
     match chain.actuator {
@@ -79,14 +84,24 @@ pub fn solve(g: &mut Graph, model: &Model, k: usize, f: NodeId) -> Result<ChainS
             let [k0, kc, ks, kcc, _, _] = coeffs;
             let sum = g.add(k0, kcc);
             let c = g.neg(sum);
-            Ok(ChainSolution::Revolute { a: kc, b: ks, c, branch: chain.branch })
+            Ok(ChainSolution::Revolute {
+                a: kc,
+                b: ks,
+                c,
+                branch: chain.branch,
+            })
         }
         ActuatorKind::Prismatic => {
             let [k0, k1, k2] = poly(g, f, q).map_err(|s| shape_error(model, k, s))?;
             if g.as_const(k2) == Some(0.0) {
                 Ok(ChainSolution::Linear { k1, k0 })
             } else {
-                Ok(ChainSolution::Quadratic { k2, k1, k0, branch: chain.branch })
+                Ok(ChainSolution::Quadratic {
+                    k2,
+                    k1,
+                    k0,
+                    branch: chain.branch,
+                })
             }
         }
     }
@@ -99,9 +114,10 @@ fn shape_error(model: &Model, k: usize, s: Shape) -> Diagnostic {
             format!("`{}` appears inside {f}", chain.joint_name),
             "a revolute joint may only appear as cos(q) and sin(q) (or of q plus a constant)",
         ),
-        (Shape::Outside(f), ActuatorKind::Prismatic) => {
-            (format!("`{}` appears inside {f}", chain.joint_name), "a prismatic joint may only appear polynomially (degree 2 at most)")
-        }
+        (Shape::Outside(f), ActuatorKind::Prismatic) => (
+            format!("`{}` appears inside {f}", chain.joint_name),
+            "a prismatic joint may only appear polynomially (degree 2 at most)",
+        ),
         (Shape::Degree, _) => (
             "the closure has degree above 2 in the joint".to_string(),
             "write the arm end as an affine function of cos(q), sin(q) (revolute) or of q (prismatic)",
@@ -111,9 +127,15 @@ fn shape_error(model: &Model, k: usize, s: Shape) -> Diagnostic {
             "use cos(q), sin(q), cos(q + c) or sin(q - c)",
         ),
     };
-    Diagnostic::new(format!("the IKM solver cannot handle the closure of chain {}: {what}", chain.number), chain.closure_span)
-        .label("closure shape not recognised")
-        .hint(hint)
+    Diagnostic::new(
+        format!(
+            "the IKM solver cannot handle the closure of chain {}: {what}",
+            chain.number
+        ),
+        chain.closure_span,
+    )
+    .label("closure shape not recognised")
+    .hint(hint)
 }
 
 /// Forward pass over the graph: which nodes depend on `q`.
@@ -123,7 +145,11 @@ fn dependence(g: &Graph, upto: NodeId, q: Var) -> Vec<bool> {
         let node = g.node(NodeId(i as u32));
         dep[i] = match node {
             Node::Var(v) => v == q,
-            _ => node.children().iter().flatten().any(|c| dep.get(c.index()).copied().unwrap_or(false)),
+            _ => node
+                .children()
+                .iter()
+                .flatten()
+                .any(|c| dep.get(c.index()).copied().unwrap_or(false)),
         };
     }
     dep
@@ -144,74 +170,94 @@ fn trig_poly(g: &mut Graph, f: NodeId, q: Var) -> Result<Trig, Shape> {
 }
 
 /// One node of [`trig_poly`]; failures are stored, and only matter if a parent uses them.
-fn trig_node(g: &mut Graph, id: NodeId, q: Var, dep: &[bool], memo: &[Result<Trig, Shape>], zero: NodeId) -> Result<Trig, Shape> {
+fn trig_node(
+    g: &mut Graph,
+    id: NodeId,
+    q: Var,
+    dep: &[bool],
+    memo: &[Result<Trig, Shape>],
+    zero: NodeId,
+) -> Result<Trig, Shape> {
     let node = g.node(id);
     Ok(if !dep[id.index()] {
-            let mut p = [zero; 6];
-            p[0] = id;
-            p
-        } else {
-            let get = |c: NodeId, memo: &[Result<Trig, Shape>]| memo.get(c.index()).copied().unwrap_or(Err(Shape::Degree));
-            match node {
-                Node::Var(_) => return Err(Shape::Outside("a polynomial term (not as cos or sin)")),
-                Node::Neg(a) => get(a, memo)?.map(|c| g.neg(c)),
-                Node::Add(a, b) | Node::Sub(a, b) => {
-                    let (pa, pb) = (get(a, memo)?, get(b, memo)?);
-                    let sub = matches!(node, Node::Sub(..));
-                    let mut p = [zero; 6];
-                    for m in 0..6 {
-                        p[m] = if sub { g.sub(pa[m], pb[m]) } else { g.add(pa[m], pb[m]) };
-                    }
-                    p
-                }
-                Node::Mul(a, b) => {
-                    let (pa, pb) = (get(a, memo)?, get(b, memo)?);
-                    let mut p = [zero; 6];
-                    for (ma, &(ca, sa)) in MONOMIALS.iter().enumerate() {
-                        for (mb, &(cb, sb)) in MONOMIALS.iter().enumerate() {
-                            if g.as_const(pa[ma]) == Some(0.0) || g.as_const(pb[mb]) == Some(0.0) {
-                                continue;
-                            }
-                            let m = monomial(ca + cb, sa + sb).ok_or(Shape::Degree)?;
-                            let t = g.mul(pa[ma], pb[mb]);
-                            p[m] = g.add(p[m], t);
-                        }
-                    }
-                    p
-                }
-                Node::Div(a, b) => {
-                    if dep[b.index()] {
-                        return Err(Shape::Outside("a denominator"));
-                    }
-                    get(a, memo)?.map(|c| g.div(c, b))
-                }
-                Node::Cos(arg) | Node::Sin(arg) => {
-                    let r = linear_argument(g, arg, q, dep)?;
-                    let (kq, r) = r;
-                    let (cr, sr) = (g.cos(r), g.sin(r));
-                    let mut p = [zero; 6];
-                    // cos(kq + r) = cos q cos r - k sin q sin r;  sin(kq + r) = k sin q cos r + cos q sin r
-                    let ks = if kq > 0.0 { g.one() } else { g.constant(-1.0) };
-                    if matches!(node, Node::Cos(_)) {
-                        p[1] = cr;
-                        let t = g.mul(ks, sr);
-                        p[2] = g.neg(t);
+        let mut p = [zero; 6];
+        p[0] = id;
+        p
+    } else {
+        let get = |c: NodeId, memo: &[Result<Trig, Shape>]| {
+            memo.get(c.index()).copied().unwrap_or(Err(Shape::Degree))
+        };
+        match node {
+            Node::Var(_) => return Err(Shape::Outside("a polynomial term (not as cos or sin)")),
+            Node::Neg(a) => get(a, memo)?.map(|c| g.neg(c)),
+            Node::Add(a, b) | Node::Sub(a, b) => {
+                let (pa, pb) = (get(a, memo)?, get(b, memo)?);
+                let sub = matches!(node, Node::Sub(..));
+                let mut p = [zero; 6];
+                for m in 0..6 {
+                    p[m] = if sub {
+                        g.sub(pa[m], pb[m])
                     } else {
-                        p[1] = sr;
-                        p[2] = g.mul(ks, cr);
-                    }
-                    p
+                        g.add(pa[m], pb[m])
+                    };
                 }
-                Node::Sqrt(_) => return Err(Shape::Outside("a square root")),
-                Node::Tan(_) => return Err(Shape::Outside("tan")),
-                Node::Asin(_) | Node::Acos(_) | Node::Atan2(..) => return Err(Shape::Outside("an inverse trigonometric function")),
-                Node::Const(_) => [zero; 6],
+                p
             }
-        })
+            Node::Mul(a, b) => {
+                let (pa, pb) = (get(a, memo)?, get(b, memo)?);
+                let mut p = [zero; 6];
+                for (ma, &(ca, sa)) in MONOMIALS.iter().enumerate() {
+                    for (mb, &(cb, sb)) in MONOMIALS.iter().enumerate() {
+                        if g.as_const(pa[ma]) == Some(0.0) || g.as_const(pb[mb]) == Some(0.0) {
+                            continue;
+                        }
+                        let m = monomial(ca + cb, sa + sb).ok_or(Shape::Degree)?;
+                        let t = g.mul(pa[ma], pb[mb]);
+                        p[m] = g.add(p[m], t);
+                    }
+                }
+                p
+            }
+            Node::Div(a, b) => {
+                if dep[b.index()] {
+                    return Err(Shape::Outside("a denominator"));
+                }
+                get(a, memo)?.map(|c| g.div(c, b))
+            }
+            Node::Cos(arg) | Node::Sin(arg) => {
+                let r = linear_argument(g, arg, q, dep)?;
+                let (kq, r) = r;
+                let (cr, sr) = (g.cos(r), g.sin(r));
+                let mut p = [zero; 6];
+                // cos(kq + r) = cos q cos r - k sin q sin r;  sin(kq + r) = k sin q cos r + cos q sin r
+                let ks = if kq > 0.0 { g.one() } else { g.constant(-1.0) };
+                if matches!(node, Node::Cos(_)) {
+                    p[1] = cr;
+                    let t = g.mul(ks, sr);
+                    p[2] = g.neg(t);
+                } else {
+                    p[1] = sr;
+                    p[2] = g.mul(ks, cr);
+                }
+                p
+            }
+            Node::Sqrt(_) => return Err(Shape::Outside("a square root")),
+            Node::Tan(_) => return Err(Shape::Outside("tan")),
+            Node::Asin(_) | Node::Acos(_) | Node::Atan2(..) => {
+                return Err(Shape::Outside("an inverse trigonometric function"));
+            }
+            Node::Const(_) => [zero; 6],
+        }
+    })
 }
 
 /// `arg` as k q + r with k = +-1 and r free of q.
-fn linear_argument(g: &mut Graph, arg: NodeId, q: Var, dep: &[bool]) -> Result<(f64, NodeId), Shape> {
+fn linear_argument(
+    g: &mut Graph,
+    arg: NodeId,
+    q: Var,
+    dep: &[bool],
+) -> Result<(f64, NodeId), Shape> {
     let is_dep = |n: NodeId| dep.get(n.index()).copied().unwrap_or(false);
     let node = g.node(arg);
     match node {
@@ -229,7 +275,11 @@ fn linear_argument(g: &mut Graph, arg: NodeId, q: Var, dep: &[bool]) -> Result<(
                 }
                 (false, true) => {
                     let (k, r) = linear_argument(g, b, q, dep)?;
-                    Ok(if sub { (-k, g.sub(a, r)) } else { (k, g.add(a, r)) })
+                    Ok(if sub {
+                        (-k, g.sub(a, r))
+                    } else {
+                        (k, g.add(a, r))
+                    })
                 }
                 _ => Err(Shape::NotLinearArgument),
             }
@@ -253,60 +303,80 @@ fn poly(g: &mut Graph, f: NodeId, q: Var) -> Result<[NodeId; 3], Shape> {
 type Poly = [NodeId; 3];
 
 /// One node of [`poly`].
-fn poly_node(g: &mut Graph, id: NodeId, dep: &[bool], memo: &[Result<Poly, Shape>], zero: NodeId) -> Result<Poly, Shape> {
+fn poly_node(
+    g: &mut Graph,
+    id: NodeId,
+    dep: &[bool],
+    memo: &[Result<Poly, Shape>],
+    zero: NodeId,
+) -> Result<Poly, Shape> {
     let node = g.node(id);
     Ok(if !dep[id.index()] {
-            [id, zero, zero]
-        } else {
-            let get = |c: NodeId, memo: &[Result<Poly, Shape>]| memo.get(c.index()).copied().unwrap_or(Err(Shape::Degree));
-            match node {
-                Node::Var(_) => [zero, g.one(), zero],
-                Node::Neg(a) => get(a, memo)?.map(|c| g.neg(c)),
-                Node::Add(a, b) | Node::Sub(a, b) => {
-                    let (pa, pb) = (get(a, memo)?, get(b, memo)?);
-                    let sub = matches!(node, Node::Sub(..));
-                    let mut p = [zero; 3];
-                    for m in 0..3 {
-                        p[m] = if sub { g.sub(pa[m], pb[m]) } else { g.add(pa[m], pb[m]) };
-                    }
-                    p
+        [id, zero, zero]
+    } else {
+        let get = |c: NodeId, memo: &[Result<Poly, Shape>]| {
+            memo.get(c.index()).copied().unwrap_or(Err(Shape::Degree))
+        };
+        match node {
+            Node::Var(_) => [zero, g.one(), zero],
+            Node::Neg(a) => get(a, memo)?.map(|c| g.neg(c)),
+            Node::Add(a, b) | Node::Sub(a, b) => {
+                let (pa, pb) = (get(a, memo)?, get(b, memo)?);
+                let sub = matches!(node, Node::Sub(..));
+                let mut p = [zero; 3];
+                for m in 0..3 {
+                    p[m] = if sub {
+                        g.sub(pa[m], pb[m])
+                    } else {
+                        g.add(pa[m], pb[m])
+                    };
                 }
-                Node::Mul(a, b) => {
-                    let (pa, pb) = (get(a, memo)?, get(b, memo)?);
-                    let mut p = [zero; 3];
-                    for (da, &ca) in pa.iter().enumerate() {
-                        for (db, &cb) in pb.iter().enumerate() {
-                            if g.as_const(ca) == Some(0.0) || g.as_const(cb) == Some(0.0) {
-                                continue;
-                            }
-                            if da + db > 2 {
-                                return Err(Shape::Degree);
-                            }
-                            let t = g.mul(ca, cb);
-                            p[da + db] = g.add(p[da + db], t);
-                        }
-                    }
-                    p
-                }
-                Node::Div(a, b) => {
-                    if dep[b.index()] {
-                        return Err(Shape::Outside("a denominator"));
-                    }
-                    get(a, memo)?.map(|c| g.div(c, b))
-                }
-                Node::Sqrt(_) => return Err(Shape::Outside("a square root")),
-                Node::Sin(_) | Node::Cos(_) | Node::Tan(_) => return Err(Shape::Outside("a trigonometric function")),
-                Node::Asin(_) | Node::Acos(_) | Node::Atan2(..) => return Err(Shape::Outside("an inverse trigonometric function")),
-                Node::Const(_) => [zero; 3],
+                p
             }
-        })
+            Node::Mul(a, b) => {
+                let (pa, pb) = (get(a, memo)?, get(b, memo)?);
+                let mut p = [zero; 3];
+                for (da, &ca) in pa.iter().enumerate() {
+                    for (db, &cb) in pb.iter().enumerate() {
+                        if g.as_const(ca) == Some(0.0) || g.as_const(cb) == Some(0.0) {
+                            continue;
+                        }
+                        if da + db > 2 {
+                            return Err(Shape::Degree);
+                        }
+                        let t = g.mul(ca, cb);
+                        p[da + db] = g.add(p[da + db], t);
+                    }
+                }
+                p
+            }
+            Node::Div(a, b) => {
+                if dep[b.index()] {
+                    return Err(Shape::Outside("a denominator"));
+                }
+                get(a, memo)?.map(|c| g.div(c, b))
+            }
+            Node::Sqrt(_) => return Err(Shape::Outside("a square root")),
+            Node::Sin(_) | Node::Cos(_) | Node::Tan(_) => {
+                return Err(Shape::Outside("a trigonometric function"));
+            }
+            Node::Asin(_) | Node::Acos(_) | Node::Atan2(..) => {
+                return Err(Shape::Outside("an inverse trigonometric function"));
+            }
+            Node::Const(_) => [zero; 3],
+        }
+    })
 }
 
 /// The quadratic part must be k (cos^2 + sin^2): check coef(CS) = 0 and coef(C^2) = coef(S^2)
 /// at random points (polynomial identity testing; a false identity fails with probability ~0).
 fn identity_holds(g: &Graph, model: &Model, c: &Trig) -> bool {
     let mut rng = SplitMix(0x9e37_79b9_7f4a_7c15);
-    let nominal: Vec<f64> = model.params.iter().flat_map(|p| p.nominal.iter().copied()).collect();
+    let nominal: Vec<f64> = model
+        .params
+        .iter()
+        .flat_map(|p| p.nominal.iter().copied())
+        .collect();
     for _ in 0..8 {
         let pose: Vec<f64> = model
             .pose
@@ -316,14 +386,20 @@ fn identity_holds(g: &Graph, model: &Model, c: &Trig) -> bool {
                 PoseKind::Angle => rng.uniform(-1.0, 1.0),
             })
             .collect();
-        let params: Vec<f64> = nominal.iter().map(|v| v * rng.uniform(0.8, 1.2) + rng.uniform(-1e-3, 1e-3)).collect();
+        let params: Vec<f64> = nominal
+            .iter()
+            .map(|v| v * rng.uniform(0.8, 1.2) + rng.uniform(-1e-3, 1e-3))
+            .collect();
         let env = |v: Var| match v {
             Var::Pose(i) => pose.get(i as usize).copied().unwrap_or(0.0),
             Var::Param(i) => params.get(i as usize).copied().unwrap_or(0.0),
             Var::Joint(_) => 0.0,
         };
         let vals = eval::eval(g, c, &env);
-        let scale = vals.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(f64::MIN_POSITIVE);
+        let scale = vals
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+            .max(f64::MIN_POSITIVE);
         let (cs, cc, ss) = (vals[4], vals[3], vals[5]);
         if !(cs.abs() <= 1e-9 * scale && (cc - ss).abs() <= 1e-9 * scale) {
             return false;

@@ -82,7 +82,18 @@ pub fn derive(model: &Model) -> Result<Kinematics, Vec<Diagnostic>> {
         hx.extend(diff::gradient(&mut g, h, &pose_vars));
         hq.extend(diff::gradient(&mut g, h, &joint_vars));
     }
-    Ok(Kinematics { graph: g, n, r: model.sensors.len(), constraints, ikm: solutions, jx, jq, sensors, hx, hq })
+    Ok(Kinematics {
+        graph: g,
+        n,
+        r: model.sensors.len(),
+        constraints,
+        ikm: solutions,
+        jx,
+        jq,
+        sensors,
+        hx,
+        hq,
+    })
 }
 
 /// IR expression -> graph node. Shared IR subtrees (`let` bindings) are lowered once.
@@ -95,14 +106,20 @@ pub fn lower(g: &mut Graph, memo: &mut HashMap<*const ir::Expr, NodeId>, e: &ir:
             continue;
         }
         let kids = children(cur);
-        if !expanded && kids.iter().any(|k| !memo.contains_key(&std::rc::Rc::as_ptr(k))) {
+        if !expanded
+            && kids
+                .iter()
+                .any(|k| !memo.contains_key(&std::rc::Rc::as_ptr(k)))
+        {
             stack.push((cur, true));
             for k in kids {
                 stack.push((k, false));
             }
             continue;
         }
-        let get = |m: &HashMap<*const ir::Expr, NodeId>, k: &ir::E| m.get(&std::rc::Rc::as_ptr(k)).copied();
+        let get = |m: &HashMap<*const ir::Expr, NodeId>, k: &ir::E| {
+            m.get(&std::rc::Rc::as_ptr(k)).copied()
+        };
         use ir::Expr as X;
         let node = match &**cur {
             X::Num(v) => g.try_constant(*v).unwrap_or_else(|| g.zero()),
@@ -138,14 +155,18 @@ pub fn lower(g: &mut Graph, memo: &mut HashMap<*const ir::Expr, NodeId>, e: &ir:
         };
         memo.insert(key, node);
     }
-    memo.get(&std::rc::Rc::as_ptr(e)).copied().unwrap_or_else(|| g.zero())
+    memo.get(&std::rc::Rc::as_ptr(e))
+        .copied()
+        .unwrap_or_else(|| g.zero())
 }
 
 fn children(e: &ir::E) -> Vec<&ir::E> {
     use ir::Expr as X;
     match &**e {
         X::Num(_) | X::Pose(_) | X::Joint(_) | X::Param(_) => vec![],
-        X::Neg(a) | X::Sqrt(a) | X::Sin(a) | X::Cos(a) | X::Tan(a) | X::Asin(a) | X::Acos(a) => vec![a],
+        X::Neg(a) | X::Sqrt(a) | X::Sin(a) | X::Cos(a) | X::Tan(a) | X::Asin(a) | X::Acos(a) => {
+            vec![a]
+        }
         X::Add(a, b) | X::Sub(a, b) | X::Mul(a, b) | X::Div(a, b) | X::Atan2(a, b) => vec![a, b],
     }
 }

@@ -40,7 +40,12 @@ pub struct Diagnostic {
 impl Diagnostic {
     /// A diagnostic with a message and a location; add a label and a hint with the builders.
     pub fn new(message: impl Into<String>, span: Span) -> Self {
-        Diagnostic { message: message.into(), span, label: String::new(), hint: None }
+        Diagnostic {
+            message: message.into(),
+            span,
+            label: String::new(),
+            hint: None,
+        }
     }
 
     /// Text under the carets.
@@ -59,7 +64,10 @@ impl Diagnostic {
     pub fn render(&self, file: &str, source: &str) -> String {
         let (line_no, col, line_text) = locate(source, self.span.start);
         let caret_start = line_text[..col_byte(line_text, col)].chars().count();
-        let end_in_line = self.span.end.min(line_start(source, self.span.start) + line_text.len());
+        let end_in_line = self
+            .span
+            .end
+            .min(line_start(source, self.span.start) + line_text.len());
         let width = source
             .get(self.span.start.min(end_in_line)..end_in_line)
             .map_or(1, |s| s.chars().count())
@@ -71,7 +79,12 @@ impl Diagnostic {
         let _ = writeln!(out, "{pad}--> {file}:{line_no}:{}", col + 1);
         let _ = writeln!(out, "{pad} |");
         let _ = writeln!(out, "{line_no} | {}", line_text.trim_end());
-        let _ = write!(out, "{pad} | {}{}", " ".repeat(caret_start), "^".repeat(width));
+        let _ = write!(
+            out,
+            "{pad} | {}{}",
+            " ".repeat(caret_start),
+            "^".repeat(width)
+        );
         if self.label.is_empty() {
             out.push('\n');
         } else {
@@ -93,14 +106,18 @@ impl Diagnostics {
     pub fn render(&self, file: &str, source: &str) -> String {
         let mut parts: Vec<String> = self.0.iter().map(|d| d.render(file, source)).collect();
         if self.0.len() > 1 {
-            parts.push(format!("error: aborting due to {} previous errors\n", self.0.len()));
+            parts.push(format!(
+                "error: aborting due to {} previous errors\n",
+                self.0.len()
+            ));
         }
         parts.join("\n")
     }
 
     /// Sort by position and drop exact duplicates, so output is stable.
     pub fn normalise(&mut self) {
-        self.0.sort_by(|a, b| a.span.cmp(&b.span).then(a.message.cmp(&b.message)));
+        self.0
+            .sort_by(|a, b| a.span.cmp(&b.span).then(a.message.cmp(&b.message)));
         self.0.dedup();
     }
 }
@@ -122,7 +139,9 @@ fn clamp_to_char(source: &str, offset: usize) -> usize {
 fn locate(source: &str, offset: usize) -> (usize, usize, &str) {
     let offset = clamp_to_char(source, offset);
     let start = line_start(source, offset);
-    let end = source[start..].find('\n').map_or(source.len(), |i| start + i);
+    let end = source[start..]
+        .find('\n')
+        .map_or(source.len(), |i| start + i);
     let line_no = source[..start].matches('\n').count() + 1;
     let col = source[start..offset].chars().count();
     (line_no, col, &source[start..end])

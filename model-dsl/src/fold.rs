@@ -106,10 +106,10 @@ pub fn mul(a: &E, b: &E) -> E {
 
 /// `a / b`
 pub fn div(a: &E, b: &E) -> E {
-    if let (Some(x), Some(y)) = (as_num(a), as_num(b)) {
-        if y != 0.0 {
-            return finite_or(x / y, || Rc::new(Expr::Div(a.clone(), b.clone())));
-        }
+    if let (Some(x), Some(y)) = (as_num(a), as_num(b))
+        && y != 0.0
+    {
+        return finite_or(x / y, || Rc::new(Expr::Div(a.clone(), b.clone())));
     }
     if is(b, 1.0) {
         return a.clone();

@@ -29,7 +29,9 @@ pub struct Token {
     pub span: Span,
 }
 
-const PUNCTS: [&str; 16] = ["..", "{", "}", "(", ")", "[", "]", ",", ";", ":", "=", "+", "-", "*", "/", "^"];
+const PUNCTS: [&str; 16] = [
+    "..", "{", "}", "(", ")", "[", "]", ",", ";", ":", "=", "+", "-", "*", "/", "^",
+];
 
 /// Split `source` into tokens. Lexical errors are pushed to `errors`; the token stream always
 /// ends with `Eof`.
@@ -46,7 +48,10 @@ pub fn lex(source: &str, errors: &mut Vec<Diagnostic>) -> Vec<Token> {
         if source[i..].starts_with("///") {
             let end = source[i..].find('\n').map_or(source.len(), |n| i + n);
             let text = source[i + 3..end].trim().to_string();
-            out.push(Token { tok: Tok::Doc(text), span: Span::new(i, end) });
+            out.push(Token {
+                tok: Tok::Doc(text),
+                span: Span::new(i, end),
+            });
             i = end;
             continue;
         }
@@ -59,7 +64,10 @@ pub fn lex(source: &str, errors: &mut Vec<Diagnostic>) -> Vec<Token> {
             while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_') {
                 i += 1;
             }
-            out.push(Token { tok: Tok::Ident(source[start..i].to_string()), span: Span::new(start, i) });
+            out.push(Token {
+                tok: Tok::Ident(source[start..i].to_string()),
+                span: Span::new(start, i),
+            });
             continue;
         }
         if c.is_ascii_digit() || (c == b'.' && bytes.get(i + 1).is_some_and(u8::is_ascii_digit)) {
@@ -75,7 +83,10 @@ pub fn lex(source: &str, errors: &mut Vec<Diagnostic>) -> Vec<Token> {
                 i += 1;
             }
             if i < bytes.len() && bytes[i] == b'"' {
-                out.push(Token { tok: Tok::Str(source[start + 1..i].to_string()), span: Span::new(start, i + 1) });
+                out.push(Token {
+                    tok: Tok::Str(source[start + 1..i].to_string()),
+                    span: Span::new(start, i + 1),
+                });
                 i += 1;
             } else {
                 errors.push(
@@ -87,12 +98,18 @@ pub fn lex(source: &str, errors: &mut Vec<Diagnostic>) -> Vec<Token> {
             continue;
         }
         if let Some(p) = PUNCTS.iter().find(|p| source[i..].starts_with(**p)) {
-            out.push(Token { tok: Tok::Punct(p), span: Span::new(i, i + p.len()) });
+            out.push(Token {
+                tok: Tok::Punct(p),
+                span: Span::new(i, i + p.len()),
+            });
             i += p.len();
             continue;
         }
         if c == b'.' {
-            out.push(Token { tok: Tok::Punct("."), span: Span::new(i, i + 1) });
+            out.push(Token {
+                tok: Tok::Punct("."),
+                span: Span::new(i, i + 1),
+            });
             i += 1;
             continue;
         }
@@ -100,13 +117,19 @@ pub fn lex(source: &str, errors: &mut Vec<Diagnostic>) -> Vec<Token> {
         let ch = source[i..].chars().next().unwrap_or('?');
         let len = ch.len_utf8();
         errors.push(
-            Diagnostic::new(format!("unexpected character `{}`", ch.escape_default()), Span::new(i, i + len))
-                .label("not part of the model language")
-                .hint("names use ASCII letters, digits and `_`; operators are + - * / ^"),
+            Diagnostic::new(
+                format!("unexpected character `{}`", ch.escape_default()),
+                Span::new(i, i + len),
+            )
+            .label("not part of the model language")
+            .hint("names use ASCII letters, digits and `_`; operators are + - * / ^"),
         );
         i += len;
     }
-    out.push(Token { tok: Tok::Eof, span: Span::new(source.len(), source.len()) });
+    out.push(Token {
+        tok: Tok::Eof,
+        span: Span::new(source.len(), source.len()),
+    });
     out
 }
 
@@ -137,7 +160,11 @@ fn lex_number(source: &str, start: usize, errors: &mut Vec<Diagnostic>) -> (Toke
     }
     // Letters glued to digits (`12abc`, `1.2.3`) make a malformed number.
     let mut end = i;
-    while end < bytes.len() && (bytes[end].is_ascii_alphanumeric() || bytes[end] == b'_' || (bytes[end] == b'.' && bytes.get(end + 1) != Some(&b'.'))) {
+    while end < bytes.len()
+        && (bytes[end].is_ascii_alphanumeric()
+            || bytes[end] == b'_'
+            || (bytes[end] == b'.' && bytes.get(end + 1) != Some(&b'.')))
+    {
         end += 1;
     }
     let span = Span::new(start, end);
@@ -145,24 +172,53 @@ fn lex_number(source: &str, start: usize, errors: &mut Vec<Diagnostic>) -> (Toke
         errors.push(
             Diagnostic::new(format!("malformed number `{}`", &source[start..end]), span)
                 .label("not a number")
-                .hint("write numbers like 12, 0.5 or 1.5e-3, and put a space before a unit: `300 mm`"),
+                .hint(
+                    "write numbers like 12, 0.5 or 1.5e-3, and put a space before a unit: `300 mm`",
+                ),
         );
-        return (Token { tok: Tok::Number(0.0), span }, end);
+        return (
+            Token {
+                tok: Tok::Number(0.0),
+                span,
+            },
+            end,
+        );
     }
     let value: f64 = source[start..i].parse().unwrap_or(f64::NAN);
     if !value.is_finite() {
         errors.push(
-            Diagnostic::new(format!("number `{}` is out of range", &source[start..i]), Span::new(start, i))
-                .label("does not fit in an f64")
-                .hint("model values must be finite"),
+            Diagnostic::new(
+                format!("number `{}` is out of range", &source[start..i]),
+                Span::new(start, i),
+            )
+            .label("does not fit in an f64")
+            .hint("model values must be finite"),
         );
-        return (Token { tok: Tok::Number(0.0), span: Span::new(start, i) }, i);
+        return (
+            Token {
+                tok: Tok::Number(0.0),
+                span: Span::new(start, i),
+            },
+            i,
+        );
     }
     if end > i {
         // `300mm`: accept the glued unit as a separate identifier token would be; split it.
-        return (Token { tok: Tok::Number(value), span: Span::new(start, i) }, i);
+        return (
+            Token {
+                tok: Tok::Number(value),
+                span: Span::new(start, i),
+            },
+            i,
+        );
     }
-    (Token { tok: Tok::Number(value), span }, end)
+    (
+        Token {
+            tok: Tok::Number(value),
+            span,
+        },
+        end,
+    )
 }
 
 fn is_glued_unit(text: &str) -> bool {

@@ -36,7 +36,10 @@ pub fn compile(source: &str) -> Result<Model, Diagnostics> {
         Some(m) if diags.0.is_empty() => Ok(m),
         _ => {
             if diags.0.is_empty() {
-                diags.0.push(Diagnostic::new("model could not be compiled", Span::default()));
+                diags.0.push(Diagnostic::new(
+                    "model could not be compiled",
+                    Span::default(),
+                ));
             }
             Err(diags)
         }

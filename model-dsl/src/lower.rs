@@ -21,7 +21,11 @@ enum Value {
     Scalar(E, Dim),
     Vector([E; 3], Dim),
     Rotation(Rotation),
-    Frame { origin: [E; 3], rot: Rotation, angle: Option<E> },
+    Frame {
+        origin: [E; 3],
+        rot: Rotation,
+        angle: Option<E>,
+    },
     Array(Vec<Value>),
     Error,
 }
@@ -58,20 +62,31 @@ struct Binding {
 }
 
 const FUNCTIONS: [&str; 15] = [
-    "sin", "cos", "tan", "asin", "acos", "atan2", "sqrt", "dot", "cross", "norm", "rot_x", "rot_y", "rot_z", "frame",
-    "pivot",
+    "sin", "cos", "tan", "asin", "acos", "atan2", "sqrt", "dot", "cross", "norm", "rot_x", "rot_y",
+    "rot_z", "frame", "pivot",
 ];
 
 /// Lower a parsed file. Returns the model only when no error was found.
 pub fn lower(file: &ast::File, errors: &mut Vec<Diagnostic>) -> Option<Model> {
     let before = errors.len();
-    let mut cx = Lowerer { errors, globals: BTreeMap::new(), locals: None, model: empty_model(), decl: Decls::default() };
+    let mut cx = Lowerer {
+        errors,
+        globals: BTreeMap::new(),
+        locals: None,
+        model: empty_model(),
+        decl: Decls::default(),
+    };
     cx.builtins();
     for stmt in &file.stmts {
         cx.top_stmt(stmt);
     }
     cx.finish();
-    let Lowerer { model, decl, errors, .. } = cx;
+    let Lowerer {
+        model,
+        decl,
+        errors,
+        ..
+    } = cx;
     crate::validate::validate(&model, &decl, errors);
     (errors.len() == before).then_some(model)
 }
@@ -129,17 +144,36 @@ impl Lowerer<'_> {
         let z = fold::num(0.0);
         let o = fold::num(1.0);
         let mut put = |name: &str, value: Value| {
-            self.globals.insert(name.into(), Binding { value, origin: Origin::Builtin, span: Span::default() });
+            self.globals.insert(
+                name.into(),
+                Binding {
+                    value,
+                    origin: Origin::Builtin,
+                    span: Span::default(),
+                },
+            );
         };
-        put("pi", Value::Scalar(fold::num(std::f64::consts::PI), Dim::NONE));
-        put("ex", Value::Vector([o.clone(), z.clone(), z.clone()], Dim::NONE));
-        put("ey", Value::Vector([z.clone(), o.clone(), z.clone()], Dim::NONE));
+        put(
+            "pi",
+            Value::Scalar(fold::num(std::f64::consts::PI), Dim::NONE),
+        );
+        put(
+            "ex",
+            Value::Vector([o.clone(), z.clone(), z.clone()], Dim::NONE),
+        );
+        put(
+            "ey",
+            Value::Vector([z.clone(), o.clone(), z.clone()], Dim::NONE),
+        );
         put("ez", Value::Vector([z.clone(), z, o], Dim::NONE));
         put("identity", Value::Rotation(Rotation(Vec::new())));
     }
 
     fn lookup(&self, name: &str) -> Option<&Binding> {
-        self.locals.as_ref().and_then(|l| l.get(name)).or_else(|| self.globals.get(name))
+        self.locals
+            .as_ref()
+            .and_then(|l| l.get(name))
+            .or_else(|| self.globals.get(name))
     }
 
     fn all_names(&self) -> Vec<String> {
@@ -150,18 +184,48 @@ impl Lowerer<'_> {
         v
     }
 
+    /// Names that become Rust fields or functions (pose, parameters, joints, sensors) must be
+    /// Rust identifiers.
+    fn check_field_name(&mut self, name: &ast::Ident, what: &str) -> bool {
+        if is_rust_ident(&name.name) && !name.name.starts_with("__") {
+            return true;
+        }
+        self.err(
+            Diagnostic::new(
+                format!("{what} name `{}` cannot be a Rust field name", name.name),
+                name.span,
+            )
+            .label("reserved word or invalid identifier")
+            .hint("it becomes a field of the generated Rust types; pick another name"),
+        );
+        false
+    }
+
     /// Bind a name, refusing duplicates and shadowing of pose variables and builtins.
     fn bind(&mut self, name: &ast::Ident, value: Value, origin: Origin) {
         if let Some(prev) = self.lookup(&name.name) {
             let (what, hint) = match prev.origin {
-                Origin::Pose => ("shadows the pose variable", "pose variables cannot be redefined; pick another name"),
-                Origin::Builtin => ("shadows the built-in", "built-in names (pi, ex, ey, ez, identity) are reserved"),
+                Origin::Pose => (
+                    "shadows the pose variable",
+                    "pose variables cannot be redefined; pick another name",
+                ),
+                Origin::Builtin => (
+                    "shadows the built-in",
+                    "built-in names (pi, ex, ey, ez, identity) are reserved",
+                ),
                 Origin::ChainIndex => ("shadows the chain index", "pick another name"),
-                _ => ("is already declared", "each name is declared once; rename one of them"),
+                _ => (
+                    "is already declared",
+                    "each name is declared once; rename one of them",
+                ),
             };
-            let mut d = Diagnostic::new(format!("`{}` {what}", name.name), name.span).label("declared again here");
+            let mut d = Diagnostic::new(format!("`{}` {what}", name.name), name.span)
+                .label("declared again here");
             if prev.span != Span::default() {
-                d = d.hint(format!("{hint} (first declared at byte {})", prev.span.start));
+                d = d.hint(format!(
+                    "{hint} (first declared at byte {})",
+                    prev.span.start
+                ));
             } else {
                 d = d.hint(hint);
             }
@@ -176,7 +240,11 @@ impl Lowerer<'_> {
             );
             return;
         }
-        let b = Binding { value, origin, span: name.span };
+        let b = Binding {
+            value,
+            origin,
+            span: name.span,
+        };
         match &mut self.locals {
             Some(l) => l.insert(name.name.clone(), b),
             None => self.globals.insert(name.name.clone(), b),
@@ -197,9 +265,12 @@ impl Lowerer<'_> {
                 self.decl.robot = Some(stmt.span);
                 if !is_rust_ident(&name.name) {
                     self.err(
-                        Diagnostic::new(format!("robot name `{}` is not a valid module name", name.name), name.span)
-                            .label("not a Rust identifier")
-                            .hint("use lowercase letters, digits and `_`"),
+                        Diagnostic::new(
+                            format!("robot name `{}` is not a valid module name", name.name),
+                            name.span,
+                        )
+                        .label("not a Rust identifier")
+                        .hint("use lowercase letters, digits and `_`"),
                     );
                 }
                 self.model.name = name.name.clone();
@@ -211,15 +282,27 @@ impl Lowerer<'_> {
                 let v = self.eval(value);
                 if !matches!(v, Value::Error) && !is_constant(&v) {
                     self.err(
-                        Diagnostic::new(format!("const `{}` is not a constant", name.name), value.span)
-                            .label("depends on the pose, a joint or a parameter")
-                            .hint("use `let` for expressions of the pose or of parameters"),
+                        Diagnostic::new(
+                            format!("const `{}` is not a constant", name.name),
+                            value.span,
+                        )
+                        .label("depends on the pose, a joint or a parameter")
+                        .hint("use `let` for expressions of the pose or of parameters"),
                     );
                 }
                 self.bind(name, v, Origin::Const);
             }
-            StmtKind::Let { name, value, is_body } => self.binding(name, value, *is_body),
-            StmtKind::Chain { var, range, range_span, body } => self.chains(stmt, var.as_ref(), *range, *range_span, body),
+            StmtKind::Let {
+                name,
+                value,
+                is_body,
+            } => self.binding(name, value, *is_body),
+            StmtKind::Chain {
+                var,
+                range,
+                range_span,
+                body,
+            } => self.chains(stmt, var.as_ref(), *range, *range_span, body),
             StmtKind::Sensor { name, fields } => self.sensor(stmt, name, fields, None),
             StmtKind::Actuator { .. } | StmtKind::Closure { .. } | StmtKind::Branch { .. } => {
                 let word = match &stmt.kind {
@@ -239,7 +322,11 @@ impl Lowerer<'_> {
 
     fn pose(&mut self, span: Span, vars: &[(ast::Ident, ast::Ident)]) {
         if self.decl.pose.is_some() {
-            self.err(Diagnostic::new("second `pose` block", span).label("pose already declared").hint("declare every pose variable in one `pose { }`"));
+            self.err(
+                Diagnostic::new("second `pose` block", span)
+                    .label("pose already declared")
+                    .hint("declare every pose variable in one `pose { }`"),
+            );
             return;
         }
         self.decl.pose = Some(span);
@@ -256,16 +343,36 @@ impl Lowerer<'_> {
                     continue;
                 }
             };
+            if !self.check_field_name(name, "pose variable") {
+                continue;
+            }
             let index = self.model.pose.len();
             let before = self.errors.len();
-            self.bind(name, Value::Scalar(Rc::new(ir::Expr::Pose(index)), dim), Origin::Pose);
+            self.bind(
+                name,
+                Value::Scalar(Rc::new(ir::Expr::Pose(index)), dim),
+                Origin::Pose,
+            );
             if self.errors.len() == before {
-                self.model.pose.push(PoseVar { name: name.name.clone(), kind: k, span: name.span });
+                self.model.pose.push(PoseVar {
+                    name: name.name.clone(),
+                    kind: k,
+                    span: name.span,
+                });
             }
         }
     }
 
-    fn param(&mut self, stmt: &ast::Stmt, name: &ast::Ident, len: Option<(f64, Span)>, value: &ast::Expr) {
+    fn param(
+        &mut self,
+        stmt: &ast::Stmt,
+        name: &ast::Ident,
+        len: Option<(f64, Span)>,
+        value: &ast::Expr,
+    ) {
+        if !self.check_field_name(name, "parameter") {
+            return;
+        }
         let v = self.eval(value);
         if matches!(v, Value::Error) {
             self.bind(name, Value::Error, Origin::Param);
@@ -275,9 +382,12 @@ impl Lowerer<'_> {
             Some((n, span)) => {
                 if n.fract() != 0.0 || !(1.0..=64.0).contains(&n) {
                     self.err(
-                        Diagnostic::new(format!("array length `{n}` is not a whole number from 1 to 64"), span)
-                            .label("bad length")
-                            .hint("give the number of chains, e.g. `param l[4] = 300 mm;`"),
+                        Diagnostic::new(
+                            format!("array length `{n}` is not a whole number from 1 to 64"),
+                            span,
+                        )
+                        .label("bad length")
+                        .hint("give the number of chains, e.g. `param l[4] = 300 mm;`"),
                     );
                     self.bind(name, Value::Error, Origin::Param);
                     return;
@@ -297,9 +407,12 @@ impl Lowerer<'_> {
                         other => {
                             let t = other.type_name();
                             self.err(
-                                Diagnostic::new(format!("parameter `{}` holds {t}", name.name), value.span)
-                                    .label("expected scalars")
-                                    .hint("parameters are scalars or arrays of scalars"),
+                                Diagnostic::new(
+                                    format!("parameter `{}` holds {t}", name.name),
+                                    value.span,
+                                )
+                                .label("expected scalars")
+                                .hint("parameters are scalars or arrays of scalars"),
                             );
                             return;
                         }
@@ -310,26 +423,42 @@ impl Lowerer<'_> {
             (Value::Vector(c, d), Some(3)) => c.iter().map(|e| (e.clone(), *d)).collect(),
             (Value::Array(items), Some(n)) => {
                 self.err(
-                    Diagnostic::new(format!("parameter `{}` has {} values but is declared with {n}", name.name, items.len()), value.span)
-                        .label("wrong number of values")
-                        .hint(format!("give one value (used for all) or exactly {n}")),
+                    Diagnostic::new(
+                        format!(
+                            "parameter `{}` has {} values but is declared with {n}",
+                            name.name,
+                            items.len()
+                        ),
+                        value.span,
+                    )
+                    .label("wrong number of values")
+                    .hint(format!("give one value (used for all) or exactly {n}")),
                 );
                 return;
             }
             (Value::Vector(..), Some(n)) => {
                 self.err(
-                    Diagnostic::new(format!("parameter `{}` has 3 values but is declared with {n}", name.name), value.span)
-                        .label("wrong number of values")
-                        .hint(format!("give one value (used for all) or exactly {n}")),
+                    Diagnostic::new(
+                        format!(
+                            "parameter `{}` has 3 values but is declared with {n}",
+                            name.name
+                        ),
+                        value.span,
+                    )
+                    .label("wrong number of values")
+                    .hint(format!("give one value (used for all) or exactly {n}")),
                 );
                 return;
             }
             (other, _) => {
                 let t = other.type_name();
                 self.err(
-                    Diagnostic::new(format!("parameter `{}` must be a scalar, found {t}", name.name), value.span)
-                        .label("not a scalar")
-                        .hint("declare per-chain values as `param l[4] = [..];`"),
+                    Diagnostic::new(
+                        format!("parameter `{}` must be a scalar, found {t}", name.name),
+                        value.span,
+                    )
+                    .label("not a scalar")
+                    .hint("declare per-chain values as `param l[4] = [..];`"),
                 );
                 return;
             }
@@ -339,9 +468,12 @@ impl Lowerer<'_> {
         for (e, d) in &scalars {
             if *d != dim {
                 self.err(
-                    Diagnostic::new(format!("values of `{}` mix {dim} and {d}", name.name), value.span)
-                        .label("one dimension per parameter")
-                        .hint("give every value the same unit kind"),
+                    Diagnostic::new(
+                        format!("values of `{}` mix {dim} and {d}", name.name),
+                        value.span,
+                    )
+                    .label("one dimension per parameter")
+                    .hint("give every value the same unit kind"),
                 );
                 return;
             }
@@ -358,9 +490,14 @@ impl Lowerer<'_> {
             }
         }
         let first_slot = self.model.param_slots;
-        let slots: Vec<Value> =
-            (0..nominal.len()).map(|k| Value::Scalar(Rc::new(ir::Expr::Param(first_slot + k)), dim)).collect();
-        let bound = if len.is_some() { Value::Array(slots) } else { slots.into_iter().next().unwrap_or(Value::Error) };
+        let slots: Vec<Value> = (0..nominal.len())
+            .map(|k| Value::Scalar(Rc::new(ir::Expr::Param(first_slot + k)), dim))
+            .collect();
+        let bound = if len.is_some() {
+            Value::Array(slots)
+        } else {
+            slots.into_iter().next().unwrap_or(Value::Error)
+        };
         let before = self.errors.len();
         self.bind(name, bound, Origin::Param);
         if self.errors.len() == before {
@@ -382,9 +519,12 @@ impl Lowerer<'_> {
         if is_body && !matches!(v, Value::Frame { .. } | Value::Error) {
             let t = v.type_name();
             self.err(
-                Diagnostic::new(format!("body `{}` is {t}, not a frame", name.name), value.span)
-                    .label("expected a frame")
-                    .hint("bodies are `frame(origin, rotation)` or `pivot(parent, at, axis, angle)`"),
+                Diagnostic::new(
+                    format!("body `{}` is {t}, not a frame", name.name),
+                    value.span,
+                )
+                .label("expected a frame")
+                .hint("bodies are `frame(origin, rotation)` or `pivot(parent, at, axis, angle)`"),
             );
             self.bind(name, Value::Error, Origin::Let);
             return;
@@ -392,13 +532,23 @@ impl Lowerer<'_> {
         self.bind(name, v, Origin::Let);
     }
 
-    fn chains(&mut self, stmt: &ast::Stmt, var: Option<&ast::Ident>, range: (f64, f64), range_span: Span, body: &[ast::Stmt]) {
+    fn chains(
+        &mut self,
+        stmt: &ast::Stmt,
+        var: Option<&ast::Ident>,
+        range: (f64, f64),
+        range_span: Span,
+        body: &[ast::Stmt],
+    ) {
         let (a, b) = range;
         if a.fract() != 0.0 || b.fract() != 0.0 || a < 1.0 || b < a || b > 64.0 {
             self.err(
-                Diagnostic::new("chain numbers must be whole numbers from 1 to 64, in increasing order", range_span)
-                    .label("bad chain range")
-                    .hint("write `chain i in 1..4 { ... }`"),
+                Diagnostic::new(
+                    "chain numbers must be whole numbers from 1 to 64, in increasing order",
+                    range_span,
+                )
+                .label("bad chain range")
+                .hint("write `chain i in 1..4 { ... }`"),
             );
             self.decl.broken_chains += 1;
             return;
@@ -406,7 +556,11 @@ impl Lowerer<'_> {
         for number in (a as usize)..=(b as usize) {
             self.locals = Some(BTreeMap::new());
             if let Some(v) = var {
-                self.bind(v, Value::Scalar(fold::num(number as f64), Dim::NONE), Origin::ChainIndex);
+                self.bind(
+                    v,
+                    Value::Scalar(fold::num(number as f64), Dim::NONE),
+                    Origin::ChainIndex,
+                );
             }
             // Report template errors once, not once per expanded chain.
             let before = self.errors.len();
@@ -426,12 +580,18 @@ impl Lowerer<'_> {
         let index = self.model.chains.len();
         for s in body {
             match &s.kind {
-                StmtKind::Let { name, value, is_body } => self.binding(name, value, *is_body),
+                StmtKind::Let {
+                    name,
+                    value,
+                    is_body,
+                } => self.binding(name, value, *is_body),
                 StmtKind::Const { name, value } => {
                     let v = self.eval(value);
                     self.bind(name, v, Origin::Const);
                 }
-                StmtKind::Actuator { name, kind } => self.actuator(&mut parts, s, name, kind, index, number),
+                StmtKind::Actuator { name, kind } => {
+                    self.actuator(&mut parts, s, name, kind, index, number)
+                }
                 StmtKind::Closure { lhs, rhs } => self.closure(&mut parts, s, lhs, rhs),
                 StmtKind::Branch { which } => self.branch(&mut parts, s, which),
                 StmtKind::Sensor { name, fields } => self.sensor(s, name, fields, Some(number)),
@@ -467,13 +627,20 @@ impl Lowerer<'_> {
         };
         let Some((branch, branch_span)) = parts.branch else {
             let hint = match actuator {
-                ActuatorKind::Revolute => "add `branch +;` or `branch -;` (which root of a cos q + b sin q = c)",
-                ActuatorKind::Prismatic => "add `branch max;` or `branch min;` (which root of the quadratic)",
+                ActuatorKind::Revolute => {
+                    "add `branch +;` or `branch -;` (which root of a cos q + b sin q = c)"
+                }
+                ActuatorKind::Prismatic => {
+                    "add `branch max;` or `branch min;` (which root of the quadratic)"
+                }
             };
             self.err(
-                Diagnostic::new(format!("chain {number} declares no IKM branch"), actuator_span)
-                    .label("its closure has two roots")
-                    .hint(hint),
+                Diagnostic::new(
+                    format!("chain {number} declares no IKM branch"),
+                    actuator_span,
+                )
+                .label("its closure has two roots")
+                .hint(hint),
             );
             return;
         };
@@ -491,13 +658,25 @@ impl Lowerer<'_> {
         });
     }
 
-    fn actuator(&mut self, parts: &mut ChainParts, s: &ast::Stmt, name: &ast::Ident, kind: &ast::Ident, index: usize, number: usize) {
+    fn actuator(
+        &mut self,
+        parts: &mut ChainParts,
+        s: &ast::Stmt,
+        name: &ast::Ident,
+        kind: &ast::Ident,
+        index: usize,
+        number: usize,
+    ) {
         if parts.actuator.is_some() {
             self.err(
                 Diagnostic::new("second actuator in one chain", s.span)
                     .label("a chain has one actuated joint")
                     .hint("split it into two chains"),
             );
+            return;
+        }
+        if !self.check_field_name(name, "joint") {
+            parts.failed = true;
             return;
         }
         let (k, dim) = match kind.name.as_str() {
@@ -513,7 +692,11 @@ impl Lowerer<'_> {
                 return;
             }
         };
-        self.bind(name, Value::Scalar(Rc::new(ir::Expr::Joint(index)), dim), Origin::Joint);
+        self.bind(
+            name,
+            Value::Scalar(Rc::new(ir::Expr::Joint(index)), dim),
+            Origin::Joint,
+        );
         parts.actuator = Some((format!("{}{number}", name.name), k, s.span));
     }
 
@@ -555,7 +738,9 @@ impl Lowerer<'_> {
                 self.err(
                     Diagnostic::new(format!("closure length is {t}"), rhs.span)
                         .label("expected a length")
-                        .hint("the distance between two points is a length, e.g. `L[i]` or `550 mm`"),
+                        .hint(
+                            "the distance between two points is a length, e.g. `L[i]` or `550 mm`",
+                        ),
                 );
                 None
             }
@@ -577,7 +762,10 @@ impl Lowerer<'_> {
         }
         let params = &self.model.params;
         eval_nominal(e, &|slot| {
-            params.iter().find(|p| slot >= p.first_slot && slot < p.first_slot + p.nominal.len()).map(|p| p.nominal[slot - p.first_slot])
+            params
+                .iter()
+                .find(|p| slot >= p.first_slot && slot < p.first_slot + p.nominal.len())
+                .map(|p| p.nominal[slot - p.first_slot])
         })
     }
 
@@ -615,17 +803,36 @@ impl Lowerer<'_> {
             }
         };
         if parts.branch.is_some() {
-            self.err(Diagnostic::new("second branch in one chain", s.span).label("already declared").hint("keep one `branch` statement"));
+            self.err(
+                Diagnostic::new("second branch in one chain", s.span)
+                    .label("already declared")
+                    .hint("keep one `branch` statement"),
+            );
             return;
         }
         if let Some((_, kind, _)) = &parts.actuator {
-            let ok = matches!((kind, b), (ActuatorKind::Revolute, Branch::Plus | Branch::Minus) | (ActuatorKind::Prismatic, Branch::Max | Branch::Min));
+            let ok = matches!(
+                (kind, b),
+                (ActuatorKind::Revolute, Branch::Plus | Branch::Minus)
+                    | (ActuatorKind::Prismatic, Branch::Max | Branch::Min)
+            );
             if !ok {
                 let hint = match kind {
-                    ActuatorKind::Revolute => "a revolute actuator takes `branch +;` or `branch -;`",
-                    ActuatorKind::Prismatic => "a prismatic actuator takes `branch max;` or `branch min;`",
+                    ActuatorKind::Revolute => {
+                        "a revolute actuator takes `branch +;` or `branch -;`"
+                    }
+                    ActuatorKind::Prismatic => {
+                        "a prismatic actuator takes `branch max;` or `branch min;`"
+                    }
                 };
-                self.err(Diagnostic::new(format!("branch `{}` does not fit the actuator", which.name), which.span).label("wrong kind of branch").hint(hint));
+                self.err(
+                    Diagnostic::new(
+                        format!("branch `{}` does not fit the actuator", which.name),
+                        which.span,
+                    )
+                    .label("wrong kind of branch")
+                    .hint(hint),
+                );
                 parts.failed = true;
                 return;
             }
@@ -633,13 +840,26 @@ impl Lowerer<'_> {
         parts.branch = Some((b, s.span));
     }
 
-    fn sensor(&mut self, stmt: &ast::Stmt, name: &ast::Ident, fields: &[(ast::Ident, ast::Expr)], chain: Option<usize>) {
+    fn sensor(
+        &mut self,
+        stmt: &ast::Stmt,
+        name: &ast::Ident,
+        fields: &[(ast::Ident, ast::Expr)],
+        chain: Option<usize>,
+    ) {
+        if !self.check_field_name(name, "sensor") {
+            return;
+        }
         let full = match chain {
             Some(n) => format!("{}{n}", name.name),
             None => name.name.clone(),
         };
         if self.model.sensors.iter().any(|s| s.name == full) {
-            self.err(Diagnostic::new(format!("sensor `{full}` is already declared"), name.span).label("duplicate sensor").hint("give each sensor its own name"));
+            self.err(
+                Diagnostic::new(format!("sensor `{full}` is already declared"), name.span)
+                    .label("duplicate sensor")
+                    .hint("give each sensor its own name"),
+            );
             return;
         }
         let mut measured: Option<(E, Dim)> = None;
@@ -650,7 +870,14 @@ impl Lowerer<'_> {
         let mut seen: Vec<&str> = Vec::new();
         for (field, value) in fields {
             if seen.contains(&field.name.as_str()) {
-                self.err(Diagnostic::new(format!("sensor field `{}` given twice", field.name), field.span).label("duplicate field").hint("keep one"));
+                self.err(
+                    Diagnostic::new(
+                        format!("sensor field `{}` given twice", field.name),
+                        field.span,
+                    )
+                    .label("duplicate field")
+                    .hint("keep one"),
+                );
                 ok = false;
                 continue;
             }
@@ -666,9 +893,12 @@ impl Lowerer<'_> {
                     other => {
                         let t = other.type_name();
                         self.err(
-                            Diagnostic::new(format!("a sensor measures a scalar, found {t}"), value.span)
-                                .label("expected a scalar")
-                                .hint("measure one component, e.g. `dot(D, ez)` or `norm(A - B)`"),
+                            Diagnostic::new(
+                                format!("a sensor measures a scalar, found {t}"),
+                                value.span,
+                            )
+                            .label("expected a scalar")
+                            .hint("measure one component, e.g. `dot(D, ez)` or `norm(A - B)`"),
                         );
                         ok = false;
                     }
@@ -694,9 +924,21 @@ impl Lowerer<'_> {
                                 self.err(Diagnostic::new("resolution must be positive", value.span).label("zero or negative").hint("give one count of the reading, e.g. `resolution 360 deg / 14400;`"));
                                 ok = false;
                             }
-                            if let Some((_, md)) = &measured {
-                                if d != *md && d != Dim::NONE {
-                                    self.err(Diagnostic::new(format!("resolution is {d} but the sensor measures {md}"), value.span).label("unit does not match").hint("the resolution is in the reading's unit"));
+                            if let Some((_, md)) = &measured
+                                && d != *md
+                                && d != Dim::NONE
+                            {
+                                {
+                                    self.err(
+                                        Diagnostic::new(
+                                            format!(
+                                                "resolution is {d} but the sensor measures {md}"
+                                            ),
+                                            value.span,
+                                        )
+                                        .label("unit does not match")
+                                        .hint("the resolution is in the reading's unit"),
+                                    );
                                     ok = false;
                                 }
                             }
@@ -704,7 +946,11 @@ impl Lowerer<'_> {
                         }
                         _ => {
                             if d != Dim::NONE || x <= 0.0 {
-                                self.err(Diagnostic::new("weight must be a positive number", value.span).label("bad weight").hint("weights are dimensionless and positive (default 1)"));
+                                self.err(
+                                    Diagnostic::new("weight must be a positive number", value.span)
+                                        .label("bad weight")
+                                        .hint("weights are dimensionless and positive (default 1)"),
+                                );
                                 ok = false;
                             }
                             weight = x;
@@ -744,18 +990,29 @@ impl Lowerer<'_> {
             self.err(
                 Diagnostic::new(format!("sensor `{full}` depends on nothing"), name.span)
                     .label("its reading is a constant")
-                    .hint("a sensor measures an expression of the pose, the joints or passive joints"),
+                    .hint(
+                        "a sensor measures an expression of the pose, the joints or passive joints",
+                    ),
             );
             return;
         }
-        self.model.sensors.push(Sensor { name: full, doc: stmt.doc.clone(), measured, dim, ratio, resolution, weight, span: name.span });
+        self.model.sensors.push(Sensor {
+            name: full,
+            doc: stmt.doc.clone(),
+            measured,
+            dim,
+            ratio,
+            resolution,
+            weight,
+            span: name.span,
+        });
     }
 
     fn constant_scalar(&mut self, v: &Value, span: Span, what: &str) -> Option<(f64, Dim)> {
-        if let Value::Scalar(e, d) = v {
-            if let Some(x) = fold::as_num(e) {
-                return Some((x, *d));
-            }
+        if let Value::Scalar(e, d) = v
+            && let Some(x) = fold::as_num(e)
+        {
+            return Some((x, *d));
         }
         self.err(
             Diagnostic::new(format!("sensor {what} must be a constant number"), span)
@@ -815,7 +1072,8 @@ impl Lowerer<'_> {
         if let Some(b) = self.lookup(&id.name) {
             return b.value.clone();
         }
-        let mut d = Diagnostic::new(format!("unknown name `{}`", id.name), id.span).label("not declared");
+        let mut d =
+            Diagnostic::new(format!("unknown name `{}`", id.name), id.span).label("not declared");
         if let Some(s) = closest(&id.name, &self.all_names()) {
             d = d.hint(format!("did you mean `{s}`?"));
         } else if FUNCTIONS.contains(&id.name.as_str()) {
@@ -829,7 +1087,11 @@ impl Lowerer<'_> {
 
     fn type_error(&mut self, span: Span, what: &str, v: &Value) -> Value {
         let t = v.type_name();
-        self.err(Diagnostic::new(format!("cannot {what} {t}"), span).label("wrong type").hint("see docs/model-language.md for the operators of each type"));
+        self.err(
+            Diagnostic::new(format!("cannot {what} {t}"), span)
+                .label("wrong type")
+                .hint("see docs/model-language.md for the operators of each type"),
+        );
         Value::Error
     }
 
@@ -837,9 +1099,21 @@ impl Lowerer<'_> {
         let hint = if (a == Dim::ANGLE && b == Dim::NONE) || (a == Dim::NONE && b == Dim::ANGLE) {
             "give the number a unit, e.g. `0.5 rad` or `30 deg`".to_string()
         } else {
-            format!("both sides of `{op}` must have the same dimension; convert with a unit (mm, m, deg, rad)")
+            format!(
+                "both sides of `{op}` must have the same dimension; convert with a unit (mm, m, deg, rad)"
+            )
         };
-        self.err(Diagnostic::new(format!("cannot {} {a} and {b}", if op == "+" { "add" } else { "subtract" }), span).label("dimensions differ").hint(hint));
+        self.err(
+            Diagnostic::new(
+                format!(
+                    "cannot {} {a} and {b}",
+                    if op == "+" { "add" } else { "subtract" }
+                ),
+                span,
+            )
+            .label("dimensions differ")
+            .hint(hint),
+        );
         Value::Error
     }
 
@@ -851,7 +1125,11 @@ impl Lowerer<'_> {
         match op {
             BinOp::Add | BinOp::Sub => {
                 let sym = if op == BinOp::Add { "+" } else { "-" };
-                let f = if op == BinOp::Add { fold::add } else { fold::sub };
+                let f = if op == BinOp::Add {
+                    fold::add
+                } else {
+                    fold::sub
+                };
                 match (a, b) {
                     (Scalar(x, dx), Scalar(y, dy)) => {
                         if dx != dy {
@@ -877,8 +1155,10 @@ impl Lowerer<'_> {
                 }
             }
             BinOp::Mul => match (a, b) {
-                (Scalar(x, dx), Scalar(y, dy)) => Scalar(fold::mul(&x, &y), dx.mul(dy)),
-                (Scalar(s, ds), Vector(v, dv)) | (Vector(v, dv), Scalar(s, ds)) => Vector(v.map(|c| fold::mul(&s, &c)), ds.mul(dv)),
+                (Scalar(x, dx), Scalar(y, dy)) => Scalar(fold::mul(&x, &y), dx.times(dy)),
+                (Scalar(s, ds), Vector(v, dv)) | (Vector(v, dv), Scalar(s, ds)) => {
+                    Vector(v.map(|c| fold::mul(&s, &c)), ds.times(dv))
+                }
                 (Rotation(r), Vector(v, d)) => Vector(r.apply(&v), d),
                 (Rotation(r), Rotation(s)) => Rotation(r.compose(&s)),
                 (Frame { origin, rot, .. }, Vector(v, d)) => {
@@ -891,7 +1171,14 @@ impl Lowerer<'_> {
                         return Error;
                     }
                     let r = rot.apply(&v);
-                    Vector([fold::add(&origin[0], &r[0]), fold::add(&origin[1], &r[1]), fold::add(&origin[2], &r[2])], Dim::LENGTH)
+                    Vector(
+                        [
+                            fold::add(&origin[0], &r[0]),
+                            fold::add(&origin[1], &r[1]),
+                            fold::add(&origin[2], &r[2]),
+                        ],
+                        Dim::LENGTH,
+                    )
                 }
                 (x, y) => {
                     let (tx, ty) = (x.type_name(), y.type_name());
@@ -904,17 +1191,23 @@ impl Lowerer<'_> {
                 }
             },
             BinOp::Div => match (a, b) {
-                (Scalar(x, dx), Scalar(y, dy)) => Scalar(fold::div(&x, &y), dx.div(dy)),
-                (Vector(v, dv), Scalar(s, ds)) => Vector(v.map(|c| fold::div(&c, &s)), dv.div(ds)),
+                (Scalar(x, dx), Scalar(y, dy)) => Scalar(fold::div(&x, &y), dx.per(dy)),
+                (Vector(v, dv), Scalar(s, ds)) => Vector(v.map(|c| fold::div(&c, &s)), dv.per(ds)),
                 (x, y) => {
                     let (tx, ty) = (x.type_name(), y.type_name());
-                    self.err(Diagnostic::new(format!("cannot divide {tx} by {ty}"), span).label("no such quotient").hint("divide scalars or vectors by scalars"));
+                    self.err(
+                        Diagnostic::new(format!("cannot divide {tx} by {ty}"), span)
+                            .label("no such quotient")
+                            .hint("divide scalars or vectors by scalars"),
+                    );
                     Error
                 }
             },
             BinOp::Pow => {
                 let n = match &b {
-                    Scalar(e, Dim::NONE) => fold::as_num(e).filter(|n| n.fract() == 0.0 && (-8.0..=8.0).contains(n)),
+                    Scalar(e, Dim::NONE) => {
+                        fold::as_num(e).filter(|n| n.fract() == 0.0 && (-8.0..=8.0).contains(n))
+                    }
                     _ => None,
                 };
                 let Some(n) = n else {
@@ -938,23 +1231,28 @@ impl Lowerer<'_> {
         if vals.iter().any(|v| matches!(v, Value::Error)) {
             return Value::Error;
         }
-        if vals.len() == 3 {
-            if let [Value::Scalar(a, da), Value::Scalar(b, db), Value::Scalar(c, dc)] = &vals[..] {
-                if da == db && db == dc {
-                    return Value::Vector([a.clone(), b.clone(), c.clone()], *da);
-                }
-                if da != db || db != dc {
-                    self.err(
-                        Diagnostic::new(format!("vector components mix {da}, {db} and {dc}"), span)
-                            .label("one dimension per vector")
-                            .hint("write every component with a unit of the same kind, e.g. `[h, 0 mm, 0 mm]`"),
-                    );
-                    return Value::Error;
-                }
+        if let [
+            Value::Scalar(a, da),
+            Value::Scalar(b, db),
+            Value::Scalar(c, dc),
+        ] = &vals[..]
+        {
+            if da == db && db == dc {
+                return Value::Vector([a.clone(), b.clone(), c.clone()], *da);
             }
+            self.err(
+                Diagnostic::new(format!("vector components mix {da}, {db} and {dc}"), span)
+                    .label("one dimension per vector")
+                    .hint("write every component with a unit of the same kind, e.g. `[h, 0 mm, 0 mm]`"),
+            );
+            return Value::Error;
         }
         if vals.is_empty() {
-            self.err(Diagnostic::new("empty list", span).label("no items").hint("lists hold at least one item"));
+            self.err(
+                Diagnostic::new("empty list", span)
+                    .label("no items")
+                    .hint("lists hold at least one item"),
+            );
             return Value::Error;
         }
         Value::Array(vals)
@@ -983,7 +1281,11 @@ impl Lowerer<'_> {
             Value::Vector(..) => 3,
             other => {
                 let t = other.type_name();
-                self.err(Diagnostic::new(format!("cannot index {t}"), base.span).label("not an array").hint("only arrays and vectors take `[i]`"));
+                self.err(
+                    Diagnostic::new(format!("cannot index {t}"), base.span)
+                        .label("not an array")
+                        .hint("only arrays and vectors take `[i]`"),
+                );
                 return Value::Error;
             }
         };
@@ -1018,7 +1320,9 @@ impl Lowerer<'_> {
                 self.err(
                     Diagnostic::new(format!("{t} has no field `{}`", field.name), field.span)
                         .label("unknown field")
-                        .hint("vectors have x, y, z; bodies have origin, rotation and (pivots) angle"),
+                        .hint(
+                            "vectors have x, y, z; bodies have origin, rotation and (pivots) angle",
+                        ),
                 );
                 Value::Error
             }
@@ -1027,11 +1331,13 @@ impl Lowerer<'_> {
 
     fn call(&mut self, f: &ast::Ident, args: &[ast::Expr], span: Span) -> Value {
         let arity = match f.name.as_str() {
-            "sin" | "cos" | "tan" | "asin" | "acos" | "sqrt" | "norm" | "rot_x" | "rot_y" | "rot_z" => 1,
+            "sin" | "cos" | "tan" | "asin" | "acos" | "sqrt" | "norm" | "rot_x" | "rot_y"
+            | "rot_z" => 1,
             "atan2" | "dot" | "cross" | "frame" | "distance" => 2,
             "pivot" => 4,
             name => {
-                let mut d = Diagnostic::new(format!("unknown function `{name}`"), f.span).label("not a function");
+                let mut d = Diagnostic::new(format!("unknown function `{name}`"), f.span)
+                    .label("not a function");
                 let names: Vec<String> = FUNCTIONS.iter().map(|s| s.to_string()).collect();
                 d = match closest(name, &names) {
                     Some(s) => d.hint(format!("did you mean `{s}`?")),
@@ -1043,9 +1349,17 @@ impl Lowerer<'_> {
         };
         if args.len() != arity {
             self.err(
-                Diagnostic::new(format!("`{}` takes {arity} argument{}, found {}", f.name, if arity == 1 { "" } else { "s" }, args.len()), span)
-                    .label("wrong number of arguments")
-                    .hint(signature(&f.name)),
+                Diagnostic::new(
+                    format!(
+                        "`{}` takes {arity} argument{}, found {}",
+                        f.name,
+                        if arity == 1 { "" } else { "s" },
+                        args.len()
+                    ),
+                    span,
+                )
+                .label("wrong number of arguments")
+                .hint(signature(&f.name)),
             );
             return Value::Error;
         }
@@ -1056,9 +1370,12 @@ impl Lowerer<'_> {
         let bad = |cx: &mut Self, k: usize, expected: &str| {
             let t = vals[k].type_name();
             cx.err(
-                Diagnostic::new(format!("`{}` expects {expected}, found {t}", f.name), args[k].span)
-                    .label(format!("expected {expected}"))
-                    .hint(signature(&f.name)),
+                Diagnostic::new(
+                    format!("`{}` expects {expected}, found {t}", f.name),
+                    args[k].span,
+                )
+                .label(format!("expected {expected}"))
+                .hint(signature(&f.name)),
             );
             Value::Error
         };
@@ -1076,7 +1393,11 @@ impl Lowerer<'_> {
             },
             "asin" | "acos" => match &vals[0] {
                 Value::Scalar(a, Dim::NONE) => {
-                    let e = if f.name == "asin" { fold::call1(ir::Expr::Asin, f64::asin, a) } else { fold::call1(ir::Expr::Acos, f64::acos, a) };
+                    let e = if f.name == "asin" {
+                        fold::call1(ir::Expr::Asin, f64::asin, a)
+                    } else {
+                        fold::call1(ir::Expr::Acos, f64::acos, a)
+                    };
                     Value::Scalar(e, Dim::ANGLE)
                 }
                 _ => bad(self, 0, "a dimensionless scalar"),
@@ -1089,23 +1410,33 @@ impl Lowerer<'_> {
                 _ => bad(self, 0, "a scalar"),
             },
             "atan2" => match (&vals[0], &vals[1]) {
-                (Value::Scalar(y, dy), Value::Scalar(x, dx)) if dy == dx => Value::Scalar(fold::atan2(y, x), Dim::ANGLE),
-                (Value::Scalar(..), Value::Scalar(..)) => bad(self, 1, "a scalar of the same dimension as the first"),
+                (Value::Scalar(y, dy), Value::Scalar(x, dx)) if dy == dx => {
+                    Value::Scalar(fold::atan2(y, x), Dim::ANGLE)
+                }
+                (Value::Scalar(..), Value::Scalar(..)) => {
+                    bad(self, 1, "a scalar of the same dimension as the first")
+                }
                 (Value::Scalar(..), _) => bad(self, 1, "a scalar"),
                 _ => bad(self, 0, "a scalar"),
             },
             "dot" => match (&vals[0], &vals[1]) {
-                (Value::Vector(a, da), Value::Vector(b, db)) => Value::Scalar(dot(a, b), da.mul(*db)),
+                (Value::Vector(a, da), Value::Vector(b, db)) => {
+                    Value::Scalar(dot(a, b), da.times(*db))
+                }
                 (Value::Vector(..), _) => bad(self, 1, "a vector"),
                 _ => bad(self, 0, "a vector"),
             },
             "cross" => match (&vals[0], &vals[1]) {
-                (Value::Vector(a, da), Value::Vector(b, db)) => Value::Vector(cross(a, b), da.mul(*db)),
+                (Value::Vector(a, da), Value::Vector(b, db)) => {
+                    Value::Vector(cross(a, b), da.times(*db))
+                }
                 (Value::Vector(..), _) => bad(self, 1, "a vector"),
                 _ => bad(self, 0, "a vector"),
             },
             "norm" => match &vals[0] {
-                Value::Vector(a, d) => Value::Scalar(fold::call1(ir::Expr::Sqrt, f64::sqrt, &dot(a, a)), *d),
+                Value::Vector(a, d) => {
+                    Value::Scalar(fold::call1(ir::Expr::Sqrt, f64::sqrt, &dot(a, a)), *d)
+                }
                 _ => bad(self, 0, "a vector"),
             },
             "distance" => {
@@ -1113,8 +1444,15 @@ impl Lowerer<'_> {
                 let pb = self.point(&args[1]);
                 match (pa, pb) {
                     (Some(a), Some(b)) => {
-                        let d = [fold::sub(&a[0], &b[0]), fold::sub(&a[1], &b[1]), fold::sub(&a[2], &b[2])];
-                        Value::Scalar(fold::call1(ir::Expr::Sqrt, f64::sqrt, &dot(&d, &d)), Dim::LENGTH)
+                        let d = [
+                            fold::sub(&a[0], &b[0]),
+                            fold::sub(&a[1], &b[1]),
+                            fold::sub(&a[2], &b[2]),
+                        ];
+                        Value::Scalar(
+                            fold::call1(ir::Expr::Sqrt, f64::sqrt, &dot(&d, &d)),
+                            Dim::LENGTH,
+                        )
                     }
                     _ => Value::Error,
                 }
@@ -1131,7 +1469,11 @@ impl Lowerer<'_> {
                 _ => bad(self, 0, "an angle"),
             },
             "frame" => match (&vals[0], &vals[1]) {
-                (Value::Vector(o, Dim::LENGTH), Value::Rotation(r)) => Value::Frame { origin: o.clone(), rot: r.clone(), angle: None },
+                (Value::Vector(o, Dim::LENGTH), Value::Rotation(r)) => Value::Frame {
+                    origin: o.clone(),
+                    rot: r.clone(),
+                    angle: None,
+                },
                 (Value::Vector(o, Dim::LENGTH), _) => {
                     let _ = o;
                     bad(self, 1, "a rotation")
@@ -1139,15 +1481,33 @@ impl Lowerer<'_> {
                 _ => bad(self, 0, "a point (vector of lengths)"),
             },
             "pivot" => {
-                let Value::Frame { origin, rot, .. } = &vals[0] else { return bad(self, 0, "a parent body") };
-                let Value::Vector(at, Dim::LENGTH) = &vals[1] else { return bad(self, 1, "a point in the parent (vector of lengths)") };
-                let Value::Vector(axis, Dim::NONE) = &vals[2] else { return bad(self, 2, "a constant unit axis, e.g. ez") };
-                let Some(axis) = unit_axis(axis) else { return bad(self, 2, "a constant unit axis, e.g. ez") };
-                let Value::Scalar(angle, Dim::ANGLE) = &vals[3] else { return bad(self, 3, "an angle") };
+                let Value::Frame { origin, rot, .. } = &vals[0] else {
+                    return bad(self, 0, "a parent body");
+                };
+                let Value::Vector(at, Dim::LENGTH) = &vals[1] else {
+                    return bad(self, 1, "a point in the parent (vector of lengths)");
+                };
+                let Value::Vector(axis, Dim::NONE) = &vals[2] else {
+                    return bad(self, 2, "a constant unit axis, e.g. ez");
+                };
+                let Some(axis) = unit_axis(axis) else {
+                    return bad(self, 2, "a constant unit axis, e.g. ez");
+                };
+                let Value::Scalar(angle, Dim::ANGLE) = &vals[3] else {
+                    return bad(self, 3, "an angle");
+                };
                 let p = rot.apply(at);
-                let origin = [fold::add(&origin[0], &p[0]), fold::add(&origin[1], &p[1]), fold::add(&origin[2], &p[2])];
+                let origin = [
+                    fold::add(&origin[0], &p[0]),
+                    fold::add(&origin[1], &p[1]),
+                    fold::add(&origin[2], &p[2]),
+                ];
                 let rot = rot.compose(&Rotation(vec![(axis, angle.clone())]));
-                Value::Frame { origin, rot, angle: Some(angle.clone()) }
+                Value::Frame {
+                    origin,
+                    rot,
+                    angle: Some(angle.clone()),
+                }
             }
             _ => Value::Error,
         }
@@ -1172,7 +1532,11 @@ fn signature(name: &str) -> String {
 }
 
 fn unit_axis(v: &[E; 3]) -> Option<[f64; 3]> {
-    let a = [fold::as_num(&v[0])?, fold::as_num(&v[1])?, fold::as_num(&v[2])?];
+    let a = [
+        fold::as_num(&v[0])?,
+        fold::as_num(&v[1])?,
+        fold::as_num(&v[2])?,
+    ];
     let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
     ((n - 1.0).abs() < 1e-9).then_some(a)
 }
@@ -1195,7 +1559,11 @@ fn power(x: &E, n: i32) -> E {
     for _ in 1..n.unsigned_abs() {
         acc = fold::mul(&acc, x);
     }
-    if n < 0 { fold::div(&fold::num(1.0), &acc) } else { acc }
+    if n < 0 {
+        fold::div(&fold::num(1.0), &acc)
+    } else {
+        acc
+    }
 }
 
 impl Rotation {
@@ -1203,8 +1571,10 @@ impl Rotation {
     fn simplified(self) -> Rotation {
         let mut out: Vec<([f64; 3], E)> = Vec::new();
         for (axis, angle) in self.0 {
-            if let Some((last_axis, last_angle)) = out.last_mut() {
-                if *last_axis == axis {
+            if let Some((last_axis, last_angle)) = out.last_mut()
+                && *last_axis == axis
+            {
+                {
                     *last_angle = fold::add(last_angle, &angle);
                     if fold::as_num(last_angle) == Some(0.0) {
                         out.pop();
@@ -1236,7 +1606,12 @@ impl Rotation {
             let udv = dot(&u, &out);
             let one_minus_c = fold::sub(&fold::num(1.0), &c);
             let k = fold::mul(&udv, &one_minus_c);
-            out = [0, 1, 2].map(|i| fold::add(&fold::add(&fold::mul(&out[i], &c), &fold::mul(&uxv[i], &s)), &fold::mul(&u[i], &k)));
+            out = [0, 1, 2].map(|i| {
+                fold::add(
+                    &fold::add(&fold::mul(&out[i], &c), &fold::mul(&uxv[i], &s)),
+                    &fold::mul(&u[i], &k),
+                )
+            });
         }
         out
     }
@@ -1279,7 +1654,46 @@ fn is_rust_ident(s: &str) -> bool {
     let mut chars = s.chars();
     matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-        && !matches!(s, "self" | "super" | "crate" | "fn" | "mod" | "type" | "struct" | "enum" | "impl" | "use" | "pub" | "let" | "const" | "static" | "match" | "if" | "else" | "loop" | "while" | "for" | "in" | "return" | "true" | "false" | "where" | "trait" | "ref" | "mut" | "move" | "as" | "break" | "continue" | "extern" | "unsafe" | "dyn" | "async" | "await")
+        && !matches!(
+            s,
+            "self"
+                | "super"
+                | "crate"
+                | "fn"
+                | "mod"
+                | "type"
+                | "struct"
+                | "enum"
+                | "impl"
+                | "use"
+                | "pub"
+                | "let"
+                | "const"
+                | "static"
+                | "match"
+                | "if"
+                | "else"
+                | "loop"
+                | "while"
+                | "for"
+                | "in"
+                | "return"
+                | "true"
+                | "false"
+                | "where"
+                | "trait"
+                | "ref"
+                | "mut"
+                | "move"
+                | "as"
+                | "break"
+                | "continue"
+                | "extern"
+                | "unsafe"
+                | "dyn"
+                | "async"
+                | "await"
+        )
 }
 
 /// The most similar known name (edit distance <= 2), for "did you mean" hints.
@@ -1287,7 +1701,10 @@ fn closest(name: &str, candidates: &[String]) -> Option<String> {
     let mut best: Option<(usize, &String)> = None;
     for c in candidates {
         let d = edit_distance(name, c);
-        if d <= 2 && d < name.len().max(1) && best.is_none_or(|(bd, bc)| d < bd || (d == bd && c < bc)) {
+        if d <= 2
+            && d < name.len().max(1)
+            && best.is_none_or(|(bd, bc)| d < bd || (d == bd && c < bc))
+        {
             best = Some((d, c));
         }
     }

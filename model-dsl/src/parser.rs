@@ -6,11 +6,16 @@ use crate::diagnostic::{Diagnostic, Span};
 use crate::lexer::{Tok, Token};
 
 /// Statement keywords, for hints.
-const STATEMENTS: &str = "robot, pose, param, const, let, body, chain, actuator, closure, branch, sensor";
+const STATEMENTS: &str =
+    "robot, pose, param, const, let, body, chain, actuator, closure, branch, sensor";
 
 /// Parse a token stream (ending with `Eof`).
 pub fn parse(tokens: &[Token], errors: &mut Vec<Diagnostic>) -> File {
-    let mut p = Parser { tokens, pos: 0, errors };
+    let mut p = Parser {
+        tokens,
+        pos: 0,
+        errors,
+    };
     let mut stmts = Vec::new();
     loop {
         p.skip_stray_closers();
@@ -52,7 +57,13 @@ impl Parser<'_, '_> {
     }
 
     fn prev_end(&self) -> usize {
-        if self.pos == 0 { 0 } else { self.tokens[(self.pos - 1).min(self.tokens.len() - 1)].span.end }
+        if self.pos == 0 {
+            0
+        } else {
+            self.tokens[(self.pos - 1).min(self.tokens.len() - 1)]
+                .span
+                .end
+        }
     }
 
     fn is_punct(&self, p: &str) -> bool {
@@ -81,9 +92,16 @@ impl Parser<'_, '_> {
 
     fn error_here(&mut self, expected: &str, hint: &str) {
         let t = self.peek().clone();
-        let span = if matches!(t.tok, Tok::Eof) { Span::new(self.prev_end(), self.prev_end()) } else { t.span };
-        let mut d = Diagnostic::new(format!("expected {expected}, found {}", Self::describe(&t.tok)), span)
-            .label(format!("expected {expected}"));
+        let span = if matches!(t.tok, Tok::Eof) {
+            Span::new(self.prev_end(), self.prev_end())
+        } else {
+            t.span
+        };
+        let mut d = Diagnostic::new(
+            format!("expected {expected}, found {}", Self::describe(&t.tok)),
+            span,
+        )
+        .label(format!("expected {expected}"));
         if !hint.is_empty() {
             d = d.hint(hint);
         }
@@ -120,7 +138,9 @@ impl Parser<'_, '_> {
                 }
                 Tok::Punct("{") | Tok::Punct("(") | Tok::Punct("[") => depth += 1,
                 Tok::Punct("}") if depth == 0 => return,
-                Tok::Punct("}") | Tok::Punct(")") | Tok::Punct("]") => depth = depth.saturating_sub(1),
+                Tok::Punct("}") | Tok::Punct(")") | Tok::Punct("]") => {
+                    depth = depth.saturating_sub(1)
+                }
                 _ => {}
             }
             self.bump();
@@ -131,7 +151,9 @@ impl Parser<'_, '_> {
         while self.is_punct("}") {
             let span = self.bump().span;
             self.errors.push(
-                Diagnostic::new("unmatched `}`", span).label("no block to close").hint("remove it, or add the `{` it closes"),
+                Diagnostic::new("unmatched `}`", span)
+                    .label("no block to close")
+                    .hint("remove it, or add the `{` it closes"),
             );
         }
     }
@@ -158,7 +180,11 @@ impl Parser<'_, '_> {
         let start = self.peek().span.start;
         let kind = self.stmt_kind();
         let end = self.prev_end().max(start);
-        Stmt { doc, kind, span: Span::new(start, end) }
+        Stmt {
+            doc,
+            kind,
+            span: Span::new(start, end),
+        }
     }
 
     fn stmt_kind(&mut self) -> StmtKind {
@@ -166,7 +192,10 @@ impl Parser<'_, '_> {
             Tok::Ident(w) => w.clone(),
             Tok::Eof => return StmtKind::Error,
             _ => {
-                self.error_here("a statement", &format!("statements start with one of: {STATEMENTS}"));
+                self.error_here(
+                    "a statement",
+                    &format!("statements start with one of: {STATEMENTS}"),
+                );
                 self.bump();
                 self.recover();
                 return StmtKind::Error;
@@ -208,7 +237,11 @@ impl Parser<'_, '_> {
         } else {
             None
         };
-        if self.end_stmt(true) { StmtKind::Robot { name, description } } else { StmtKind::Error }
+        if self.end_stmt(true) {
+            StmtKind::Robot { name, description }
+        } else {
+            StmtKind::Error
+        }
     }
 
     fn pose(&mut self) -> StmtKind {
@@ -229,7 +262,10 @@ impl Parser<'_, '_> {
                 self.recover_in_block();
                 continue;
             };
-            if !self.expect_punct(":", "give each pose variable a kind: `x: length;` or `theta: angle;`") {
+            if !self.expect_punct(
+                ":",
+                "give each pose variable a kind: `x: length;` or `theta: angle;`",
+            ) {
                 ok = false;
                 self.recover_in_block();
                 continue;
@@ -240,7 +276,7 @@ impl Parser<'_, '_> {
                 continue;
             };
             vars.push((name, kind));
-            if !(self.eat_punct(";") || self.eat_punct(",")) && !self.is_punct("}") {
+            if !(self.eat_punct(";") || self.eat_punct(",") || self.is_punct("}")) {
                 self.error_here("`;`", "separate pose variables with `;`");
                 ok = false;
                 self.recover_in_block();
@@ -248,7 +284,11 @@ impl Parser<'_, '_> {
         }
         self.bump();
         self.eat_punct(";");
-        if ok { StmtKind::Pose { vars } } else { StmtKind::Error }
+        if ok {
+            StmtKind::Pose { vars }
+        } else {
+            StmtKind::Error
+        }
     }
 
     /// Inside `{ }` lists: skip to the next `;` or the closing `}` (not consumed).
@@ -282,7 +322,10 @@ impl Parser<'_, '_> {
                 Tok::Number(n) => len = Some((n, t.span)),
                 _ => {
                     self.pos -= usize::from(!matches!(t.tok, Tok::Eof));
-                    self.error_here("an array length", "write `param l[4] = 300 mm;` for one value per chain");
+                    self.error_here(
+                        "an array length",
+                        "write `param l[4] = 300 mm;` for one value per chain",
+                    );
                     self.recover();
                     return StmtKind::Error;
                 }
@@ -297,7 +340,11 @@ impl Parser<'_, '_> {
             return StmtKind::Error;
         }
         let value = self.expr(0);
-        if self.end_stmt(value.kind != ExprKind::Error) { StmtKind::Param { name, len, value } } else { StmtKind::Error }
+        if self.end_stmt(value.kind != ExprKind::Error) {
+            StmtKind::Param { name, len, value }
+        } else {
+            StmtKind::Error
+        }
     }
 
     fn binding(&mut self, word: &str) -> StmtKind {
@@ -314,7 +361,15 @@ impl Parser<'_, '_> {
         if !self.end_stmt(value.kind != ExprKind::Error) {
             return StmtKind::Error;
         }
-        if word == "const" { StmtKind::Const { name, value } } else { StmtKind::Let { name, value, is_body: word == "body" } }
+        if word == "const" {
+            StmtKind::Const { name, value }
+        } else {
+            StmtKind::Let {
+                name,
+                value,
+                is_body: word == "body",
+            }
+        }
     }
 
     fn chain(&mut self) -> StmtKind {
@@ -322,7 +377,10 @@ impl Parser<'_, '_> {
         let var = if matches!(self.peek().tok, Tok::Ident(_)) {
             let v = self.ident("the chain index variable");
             if !matches!(&self.peek().tok, Tok::Ident(w) if w == "in") {
-                self.error_here("`in`", "write `chain i in 1..4 { ... }` or `chain 1 { ... }`");
+                self.error_here(
+                    "`in`",
+                    "write `chain i in 1..4 { ... }` or `chain 1 { ... }`",
+                );
                 self.recover();
                 return StmtKind::Error;
             }
@@ -334,7 +392,10 @@ impl Parser<'_, '_> {
         let first = self.bump();
         let Tok::Number(a) = first.tok else {
             self.pos -= usize::from(!matches!(first.tok, Tok::Eof));
-            self.error_here("a chain number", "write `chain i in 1..4 { ... }` or `chain 1 { ... }`");
+            self.error_here(
+                "a chain number",
+                "write `chain i in 1..4 { ... }` or `chain 1 { ... }`",
+            );
             self.recover();
             return StmtKind::Error;
         };
@@ -372,7 +433,12 @@ impl Parser<'_, '_> {
             }
             body.push(self.stmt());
         }
-        StmtKind::Chain { var, range, range_span, body }
+        StmtKind::Chain {
+            var,
+            range,
+            range_span,
+            body,
+        }
     }
 
     fn actuator(&mut self) -> StmtKind {
@@ -385,7 +451,11 @@ impl Parser<'_, '_> {
             self.recover();
             return StmtKind::Error;
         };
-        if self.end_stmt(true) { StmtKind::Actuator { name, kind } } else { StmtKind::Error }
+        if self.end_stmt(true) {
+            StmtKind::Actuator { name, kind }
+        } else {
+            StmtKind::Error
+        }
     }
 
     fn closure(&mut self) -> StmtKind {
@@ -400,15 +470,25 @@ impl Parser<'_, '_> {
             return StmtKind::Error;
         }
         let rhs = self.expr(0);
-        if self.end_stmt(rhs.kind != ExprKind::Error) { StmtKind::Closure { lhs, rhs } } else { StmtKind::Error }
+        if self.end_stmt(rhs.kind != ExprKind::Error) {
+            StmtKind::Closure { lhs, rhs }
+        } else {
+            StmtKind::Error
+        }
     }
 
     fn branch(&mut self) -> StmtKind {
         self.bump();
         let t = self.peek().clone();
         let which = match &t.tok {
-            Tok::Punct(p @ ("+" | "-")) => Ident { name: (*p).to_string(), span: t.span },
-            Tok::Ident(w) => Ident { name: w.clone(), span: t.span },
+            Tok::Punct(p @ ("+" | "-")) => Ident {
+                name: (*p).to_string(),
+                span: t.span,
+            },
+            Tok::Ident(w) => Ident {
+                name: w.clone(),
+                span: t.span,
+            },
             _ => {
                 self.error_here("a branch", "revolute actuators take `branch +;` or `branch -;`, prismatic ones `branch max;` or `branch min;`");
                 self.recover();
@@ -416,7 +496,11 @@ impl Parser<'_, '_> {
             }
         };
         self.bump();
-        if self.end_stmt(true) { StmtKind::Branch { which } } else { StmtKind::Error }
+        if self.end_stmt(true) {
+            StmtKind::Branch { which }
+        } else {
+            StmtKind::Error
+        }
     }
 
     fn sensor(&mut self) -> StmtKind {
@@ -426,7 +510,10 @@ impl Parser<'_, '_> {
             return StmtKind::Error;
         };
         let open = self.peek().span;
-        if !self.expect_punct("{", "a sensor reads `sensor s { measures theta; ratio 4; resolution 0.025 deg; }`") {
+        if !self.expect_punct(
+            "{",
+            "a sensor reads `sensor s { measures theta; ratio 4; resolution 0.025 deg; }`",
+        ) {
             self.recover();
             return StmtKind::Error;
         }
@@ -440,7 +527,9 @@ impl Parser<'_, '_> {
                 self.unclosed(open, "sensor");
                 return StmtKind::Error;
             }
-            let Some(field) = self.ident("a sensor field (`measures`, `ratio`, `resolution`, `weight`)") else {
+            let Some(field) =
+                self.ident("a sensor field (`measures`, `ratio`, `resolution`, `weight`)")
+            else {
                 ok = false;
                 self.recover_in_block();
                 continue;
@@ -460,11 +549,18 @@ impl Parser<'_, '_> {
             fields.push((field, value));
         }
         self.eat_punct(";");
-        if ok { StmtKind::Sensor { name, fields } } else { StmtKind::Error }
+        if ok {
+            StmtKind::Sensor { name, fields }
+        } else {
+            StmtKind::Error
+        }
     }
 
     fn err_expr(&self, span: Span) -> Expr {
-        Expr { kind: ExprKind::Error, span }
+        Expr {
+            kind: ExprKind::Error,
+            span,
+        }
     }
 
     fn expr(&mut self, depth: usize) -> Expr {
@@ -502,7 +598,9 @@ impl Parser<'_, '_> {
         self.errors.push(
             Diagnostic::new("expression too long", lhs.span)
                 .label("too many terms")
-                .hint(format!("split it with `let` (at most {MAX_TERMS} terms per sum or product)")),
+                .hint(format!(
+                    "split it with `let` (at most {MAX_TERMS} terms per sum or product)"
+                )),
         );
         self.recover();
         self.err_expr(lhs.span)
@@ -540,7 +638,10 @@ impl Parser<'_, '_> {
             if inner.kind == ExprKind::Error {
                 return self.err_expr(span);
             }
-            return Expr { kind: ExprKind::Neg(Box::new(inner)), span };
+            return Expr {
+                kind: ExprKind::Neg(Box::new(inner)),
+                span,
+            };
         }
         let base = self.postfix(depth);
         if self.is_punct("^") {
@@ -565,14 +666,20 @@ impl Parser<'_, '_> {
                     return self.err_expr(e.span.to(end));
                 }
                 let span = e.span.to(end);
-                e = Expr { kind: ExprKind::Index(Box::new(e), Box::new(idx)), span };
+                e = Expr {
+                    kind: ExprKind::Index(Box::new(e), Box::new(idx)),
+                    span,
+                };
             } else if self.is_punct(".") {
                 self.bump();
                 let Some(field) = self.ident("a field name") else {
                     return self.err_expr(e.span);
                 };
                 let span = e.span.to(field.span);
-                e = Expr { kind: ExprKind::Field(Box::new(e), field), span };
+                e = Expr {
+                    kind: ExprKind::Field(Box::new(e), field),
+                    span,
+                };
             } else {
                 return e;
             }
@@ -587,18 +694,30 @@ impl Parser<'_, '_> {
                 if let Tok::Ident(u) = &self.peek().tok {
                     let u = u.clone();
                     let us = self.bump().span;
-                    let unit = Ident { name: u.clone(), span: us };
+                    let unit = Ident {
+                        name: u.clone(),
+                        span: us,
+                    };
                     if crate::units::lookup(&u).is_none() {
                         self.errors.push(
                             Diagnostic::new(format!("unknown unit `{u}`"), us)
                                 .label("not a unit")
-                                .hint(format!("units are {}; to multiply write `{n} * {u}`", crate::units::names())),
+                                .hint(format!(
+                                    "units are {}; to multiply write `{n} * {u}`",
+                                    crate::units::names()
+                                )),
                         );
                         return self.err_expr(t.span.to(us));
                     }
-                    return Expr { kind: ExprKind::Quantity(n, unit), span: t.span.to(us) };
+                    return Expr {
+                        kind: ExprKind::Quantity(n, unit),
+                        span: t.span.to(us),
+                    };
                 }
-                Expr { kind: ExprKind::Number(n), span: t.span }
+                Expr {
+                    kind: ExprKind::Number(n),
+                    span: t.span,
+                }
             }
             Tok::Ident(name) => {
                 self.bump();
@@ -610,9 +729,15 @@ impl Parser<'_, '_> {
                     if !ok {
                         return self.err_expr(span);
                     }
-                    return Expr { kind: ExprKind::Call(id, args), span };
+                    return Expr {
+                        kind: ExprKind::Call(id, args),
+                        span,
+                    };
                 }
-                Expr { kind: ExprKind::Name(id), span: t.span }
+                Expr {
+                    kind: ExprKind::Name(id),
+                    span: t.span,
+                }
             }
             Tok::Punct("(") => {
                 self.bump();
@@ -624,7 +749,10 @@ impl Parser<'_, '_> {
                 if !self.expect_punct(")", "close the parenthesis") {
                     return self.err_expr(t.span.to(end));
                 }
-                Expr { kind: inner.kind, span: t.span.to(end) }
+                Expr {
+                    kind: inner.kind,
+                    span: t.span.to(end),
+                }
             }
             Tok::Punct("[") => {
                 self.bump();
@@ -633,7 +761,10 @@ impl Parser<'_, '_> {
                 if !ok {
                     return self.err_expr(span);
                 }
-                Expr { kind: ExprKind::List(items), span }
+                Expr {
+                    kind: ExprKind::List(items),
+                    span,
+                }
             }
             _ => {
                 self.error_here("an expression", "");
@@ -672,9 +803,15 @@ impl Parser<'_, '_> {
 fn binary(op: BinOp, lhs: Expr, rhs: Expr) -> Expr {
     let span = lhs.span.to(rhs.span);
     if lhs.kind == ExprKind::Error || rhs.kind == ExprKind::Error {
-        return Expr { kind: ExprKind::Error, span };
+        return Expr {
+            kind: ExprKind::Error,
+            span,
+        };
     }
-    Expr { kind: ExprKind::Binary(op, Box::new(lhs), Box::new(rhs)), span }
+    Expr {
+        kind: ExprKind::Binary(op, Box::new(lhs), Box::new(rhs)),
+        span,
+    }
 }
 
 #[cfg(test)]
@@ -693,8 +830,12 @@ mod tests {
     fn precedence() {
         let (f, e) = parse_src("let a = 1 + 2 * 3 ^ 2;");
         assert!(e.is_empty(), "{e:?}");
-        let StmtKind::Let { value, .. } = &f.stmts[0].kind else { panic!("not a let") };
-        let ExprKind::Binary(BinOp::Add, _, rhs) = &value.kind else { panic!("{value:?}") };
+        let StmtKind::Let { value, .. } = &f.stmts[0].kind else {
+            panic!("not a let")
+        };
+        let ExprKind::Binary(BinOp::Add, _, rhs) = &value.kind else {
+            panic!("{value:?}")
+        };
         assert!(matches!(rhs.kind, ExprKind::Binary(BinOp::Mul, _, _)));
     }
 
@@ -702,7 +843,10 @@ mod tests {
     fn recovers_and_reports_each_error() {
         let (f, e) = parse_src("param = 3;\nlet b = (1 + ;\nfoo bar;\nlet ok = 2;");
         assert_eq!(e.len(), 3, "{e:?}");
-        assert!(matches!(f.stmts.last().map(|s| &s.kind), Some(StmtKind::Let { .. })));
+        assert!(matches!(
+            f.stmts.last().map(|s| &s.kind),
+            Some(StmtKind::Let { .. })
+        ));
     }
 
     #[test]

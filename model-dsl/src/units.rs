@@ -14,30 +14,51 @@ pub struct Dim {
 
 impl Dim {
     /// A pure number.
-    pub const NONE: Dim = Dim { length: 0, angle: 0 };
+    pub const NONE: Dim = Dim {
+        length: 0,
+        angle: 0,
+    };
     /// Metres.
-    pub const LENGTH: Dim = Dim { length: 1, angle: 0 };
+    pub const LENGTH: Dim = Dim {
+        length: 1,
+        angle: 0,
+    };
     /// Radians.
-    pub const ANGLE: Dim = Dim { length: 0, angle: 1 };
+    pub const ANGLE: Dim = Dim {
+        length: 0,
+        angle: 1,
+    };
 
     /// Dimension of a product.
-    pub fn mul(self, o: Dim) -> Dim {
-        Dim { length: self.length.saturating_add(o.length), angle: self.angle.saturating_add(o.angle) }
+    pub fn times(self, o: Dim) -> Dim {
+        Dim {
+            length: self.length.saturating_add(o.length),
+            angle: self.angle.saturating_add(o.angle),
+        }
     }
 
     /// Dimension of a quotient.
-    pub fn div(self, o: Dim) -> Dim {
-        Dim { length: self.length.saturating_sub(o.length), angle: self.angle.saturating_sub(o.angle) }
+    pub fn per(self, o: Dim) -> Dim {
+        Dim {
+            length: self.length.saturating_sub(o.length),
+            angle: self.angle.saturating_sub(o.angle),
+        }
     }
 
     /// Dimension of an integer power.
     pub fn pow(self, n: i8) -> Dim {
-        Dim { length: self.length.saturating_mul(n), angle: self.angle.saturating_mul(n) }
+        Dim {
+            length: self.length.saturating_mul(n),
+            angle: self.angle.saturating_mul(n),
+        }
     }
 
     /// Dimension of a square root, if the exponents are even.
     pub fn sqrt(self) -> Option<Dim> {
-        (self.length % 2 == 0 && self.angle % 2 == 0).then_some(Dim { length: self.length / 2, angle: self.angle / 2 })
+        (self.length % 2 == 0 && self.angle % 2 == 0).then_some(Dim {
+            length: self.length / 2,
+            angle: self.angle / 2,
+        })
     }
 
     /// The SI unit symbol of this dimension ("m", "rad", "m^2", "" for none).
@@ -77,7 +98,10 @@ pub const UNITS: [(&str, f64, Dim); 6] = [
 
 /// Scale and dimension of a unit name.
 pub fn lookup(name: &str) -> Option<(f64, Dim)> {
-    UNITS.iter().find(|(n, _, _)| *n == name).map(|&(_, s, d)| (s, d))
+    UNITS
+        .iter()
+        .find(|(n, _, _)| *n == name)
+        .map(|&(_, s, d)| (s, d))
 }
 
 /// "m, cm, mm, um, rad, deg", for hints.

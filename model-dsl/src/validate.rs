@@ -25,7 +25,11 @@ fn check_chain_count(model: &Model, decl: &Decls, errors: &mut Vec<Diagnostic>) 
     if model.chains.len() != model.pose.len() {
         errors.push(
             Diagnostic::new(
-                format!("the pose has {} degrees of freedom but the model has {} chains", model.pose.len(), model.chains.len()),
+                format!(
+                    "the pose has {} degrees of freedom but the model has {} chains",
+                    model.pose.len(),
+                    model.chains.len()
+                ),
                 Span::new(pose.start, pose.start + 4),
             )
             .label("pose declared here")
@@ -39,9 +43,16 @@ fn check_chain_numbering(model: &Model, errors: &mut Vec<Diagnostic>) {
     for (k, c) in model.chains.iter().enumerate() {
         if c.number != k + 1 {
             errors.push(
-                Diagnostic::new(format!("chain {} is declared where chain {} was expected", c.number, k + 1), c.actuator_span)
-                    .label("out of order")
-                    .hint("number chains 1, 2, 3, ... in declaration order, each once"),
+                Diagnostic::new(
+                    format!(
+                        "chain {} is declared where chain {} was expected",
+                        c.number,
+                        k + 1
+                    ),
+                    c.actuator_span,
+                )
+                .label("out of order")
+                .hint("number chains 1, 2, 3, ... in declaration order, each once"),
             );
             return;
         }
@@ -52,16 +63,31 @@ fn check_chain_numbering(model: &Model, errors: &mut Vec<Diagnostic>) {
 /// has nothing to solve for.
 fn check_closure_uses_actuator(model: &Model, errors: &mut Vec<Diagnostic>) {
     for (k, c) in model.chains.iter().enumerate() {
-        let uses = c.closure_a.iter().chain(c.closure_b.iter()).any(|e| e.uses_joint(k)) || c.closure_length.uses_joint(k);
+        let uses = c
+            .closure_a
+            .iter()
+            .chain(c.closure_b.iter())
+            .any(|e| e.uses_joint(k))
+            || c.closure_length.uses_joint(k);
         if !uses {
             let what = match c.actuator {
-                ActuatorKind::Revolute => "the arm end should move with the motor, e.g. `P + l * (cos(q) * a - sin(q) * ez)`",
-                ActuatorKind::Prismatic => "the carriage or the leg length should depend on the joint, e.g. `base + q * ez`",
+                ActuatorKind::Revolute => {
+                    "the arm end should move with the motor, e.g. `P + l * (cos(q) * a - sin(q) * ez)`"
+                }
+                ActuatorKind::Prismatic => {
+                    "the carriage or the leg length should depend on the joint, e.g. `base + q * ez`"
+                }
             };
             errors.push(
-                Diagnostic::new(format!("the closure of chain {} does not depend on its actuator `{}`", c.number, c.joint_name), c.closure_span)
-                    .label("constant in the joint variable")
-                    .hint(what),
+                Diagnostic::new(
+                    format!(
+                        "the closure of chain {} does not depend on its actuator `{}`",
+                        c.number, c.joint_name
+                    ),
+                    c.closure_span,
+                )
+                .label("constant in the joint variable")
+                .hint(what),
             );
         }
     }
@@ -70,7 +96,12 @@ fn check_closure_uses_actuator(model: &Model, errors: &mut Vec<Diagnostic>) {
 /// A forearm that never reaches the platform leaves the pose free: J_x would have a zero row.
 fn check_closure_touches_platform(model: &Model, errors: &mut Vec<Diagnostic>) {
     for c in &model.chains {
-        let uses = c.closure_a.iter().chain(c.closure_b.iter()).any(|e| e.uses_pose()) || c.closure_length.uses_pose();
+        let uses = c
+            .closure_a
+            .iter()
+            .chain(c.closure_b.iter())
+            .any(|e| e.uses_pose())
+            || c.closure_length.uses_pose();
         if !uses {
             errors.push(
                 Diagnostic::new(format!("the closure of chain {} is not connected to the platform", c.number), c.closure_span)
@@ -84,11 +115,14 @@ fn check_closure_touches_platform(model: &Model, errors: &mut Vec<Diagnostic>) {
 /// A forearm of zero or negative nominal length is not a physical link.
 fn check_positive_lengths(decl: &Decls, errors: &mut Vec<Diagnostic>) {
     for (v, span) in &decl.lengths {
-        if !(*v > 0.0) {
+        if v.is_nan() || *v <= 0.0 {
             errors.push(
-                Diagnostic::new(format!("closure length is {v} m at its nominal value"), *span)
-                    .label("not a positive length")
-                    .hint("forearm lengths must be positive"),
+                Diagnostic::new(
+                    format!("closure length is {v} m at its nominal value"),
+                    *span,
+                )
+                .label("not a positive length")
+                .hint("forearm lengths must be positive"),
             );
         }
     }
@@ -99,9 +133,12 @@ fn check_finite_nominals(model: &Model, errors: &mut Vec<Diagnostic>) {
     for p in &model.params {
         if p.nominal.iter().any(|v| !v.is_finite()) {
             errors.push(
-                Diagnostic::new(format!("nominal value of `{}` is not finite", p.name), p.span)
-                    .label("infinite or NaN")
-                    .hint("give a finite number"),
+                Diagnostic::new(
+                    format!("nominal value of `{}` is not finite", p.name),
+                    p.span,
+                )
+                .label("infinite or NaN")
+                .hint("give a finite number"),
             );
         }
     }

@@ -2,7 +2,8 @@
 
 #[test]
 fn h4_compiles() {
-    let src = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/h4.robot")).expect("read h4.robot");
+    let src = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/h4.robot"))
+        .expect("read h4.robot");
     match pkm_dsl::compile(&src) {
         Ok(m) => {
             assert_eq!(m.name, "h4");

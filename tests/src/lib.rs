@@ -24,3 +24,35 @@ impl Rng {
         lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
     }
 }
+
+impl Rng {
+    /// A pose `[x, y, z, theta]` uniform in the H4 test workspace of the ICRA 2002 paper
+    /// (h4-model.md §3.1): x, y in [-0.1, 0.1] m, z in [-0.45, -0.35] m, theta in
+    /// [-30, 30] deg (in rad).
+    pub fn h4_pose(&mut self) -> [f64; 4] {
+        let t = 30f64.to_radians();
+        [
+            self.uniform(-0.1, 0.1),
+            self.uniform(-0.1, 0.1),
+            self.uniform(-0.45, -0.35),
+            self.uniform(-t, t),
+        ]
+    }
+}
+
+/// Relative error `|got - want|_F / |want|_F` (Frobenius norms) of two matrices of the same
+/// shape, in f64.
+pub fn rel_err<const R: usize, const C: usize>(
+    got: &nalgebra::SMatrix<f64, R, C>,
+    want: &nalgebra::SMatrix<f64, R, C>,
+) -> f64 {
+    (got - want).norm() / want.norm()
+}
+
+/// Largest absolute entry of `a - b`.
+pub fn max_abs_diff<const R: usize, const C: usize>(
+    a: &nalgebra::SMatrix<f64, R, C>,
+    b: &nalgebra::SMatrix<f64, R, C>,
+) -> f64 {
+    (a - b).amax()
+}
