@@ -110,7 +110,8 @@ pub fn read_model(
     let text = String::from_utf8(bytes).map_err(|e| {
         format!("model file `{rel}` is not UTF-8 (invalid byte at offset {})\n  = hint: save the file as UTF-8", e.utf8_error().valid_up_to())
     })?;
-    Ok((text, rel, Some(full.to_string_lossy().into_owned())))
+    let anchor = std::fs::canonicalize(&full).unwrap_or(full);
+    Ok((text, rel, Some(anchor.to_string_lossy().into_owned())))
 }
 
 fn try_expand(input: &Input, manifest_dir: Option<&str>) -> Result<TokenStream, Failure> {

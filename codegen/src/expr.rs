@@ -1,7 +1,7 @@
 //! Hash-consed scalar expression graph.
 //!
 //! Every node is interned: building the same operation on the same operands
-//! twice yields the same [`NodeId`], so common subexpressions are shared by
+//! twice yields the same [`NodeId`](crate::expr::NodeId), so common subexpressions are shared by
 //! construction. The constructors also fold constants and apply a small set
 //! of local identities, so the graph never holds a foldable node.
 //!

@@ -1,7 +1,7 @@
 //! `pkm-codegen`: compiles parallel-robot model files into Rust code.
 //!
 //! Stages, one module each: [`kin`] (IR -> constraint graph and Jacobians), [`ikm`] (closed-form
-//! IKM by equation-shape recognition), [`emit`] (module tokens), [`expand`] (the macro pipeline).
+//! IKM by equation-shape recognition), [`emit`] (module tokens), [`expand`](mod@expand) (the macro pipeline).
 //!
 //! The symbolic core is a hash-consed scalar expression graph ([`expr`]) with
 //! symbolic differentiation ([`diff`]), a numeric interpreter ([`eval`]), a

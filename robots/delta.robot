@@ -1,0 +1,75 @@
+// Clavel's rotary Delta (3 translations), with the ABB IRB 360 geometry used by
+// R. L. Williams II, "The Delta Parallel Robot: Kinematics Solutions", Ohio University,
+// 2016 revision (shared/design/anchors.md).
+//
+// Frames and numbering follow Williams exactly:
+// - base frame {B} at the centre of the base triangle, z up (the workspace is z < 0);
+// - wB = sB / (2 sqrt 3) (base in-radius), uP = sP / sqrt 3 (platform circum-radius),
+//   wP = sP / (2 sqrt 3) (platform in-radius);
+// - arm i lies in the vertical plane through the base centre along the unit vector a_i at
+//   alpha_i = -90 deg (arm 1, along -y), 30 deg (arm 2), 150 deg (arm 3). So
+//   B_1 = (0, -wB, 0), B_2 = (sqrt3/2 wB, wB/2, 0), B_3 = (-sqrt3/2 wB, wB/2, 0), and the
+//   platform points are P_1 = (0, -uP, 0), P_2 = (sP/2, wP, 0), P_3 = (-sP/2, wP, 0) in the
+//   platform frame, i.e. P_i = uP a_i;
+// - theta_i = 0 is a horizontal arm, theta_i > 0 turns the arm down:
+//   L_i = L (cos theta_i a_i - sin theta_i ez), Williams' (0, -L c1, -L s1) for arm 1;
+// - the joints are named theta1..theta3 = Williams' theta_1..theta_3.
+// Williams' worked examples: (0, 0, -900) mm -> theta_i = -20.5 deg each;
+// (300, 500, -1100) mm -> (theta_1, theta_2, theta_3) = (47.5, -11.6, 21.4) deg.
+robot delta "Delta: Clavel's 3-dof translational parallel robot with rotary motors (ABB IRB 360 geometry)";
+
+/// Centre of the travelling platform (z up, the workspace is below the base: z < 0).
+pose {
+    x: length;
+    y: length;
+    z: length;
+}
+
+/// Base triangle side sB (the motor axes lie on its sides).
+param sB = 567 mm;
+/// Platform triangle side sP.
+param sP = 76 mm;
+/// Upper arm length L_i (motor axis to elbow).
+param L[3] = 524 mm;
+/// Forearm (parallelogram) length l_i (elbow to platform).
+param l[3] = 1244 mm;
+
+// Williams' arm directions: arm 1 along -y, then counter-clockwise every 120 deg.
+const alpha = [-90 deg, 30 deg, 150 deg];
+
+let wB = sB / (2 * sqrt(3));     // base joint B_i at wB a_i
+let uP = sP / sqrt(3);           // platform point P_i at uP a_i from the platform centre
+let D = [x, y, z];               // platform centre
+
+// Chain 1 is written out on its own only because it carries the elbow encoder: a sensor
+// inside a chain template would be instantiated on every chain (see the report in
+// tests/tests/delta.rs). Chains 2 and 3 are the same statements with i = 2, 3.
+chain 1 {
+    let a = [cos(alpha[1]), sin(alpha[1]), 0];   // arm direction at theta = 0
+    let u = cross(ez, a);                        // motor (and elbow) axis
+    let B = wB * a;                              // motor joint B_1
+    actuator theta revolute;                     // theta > 0 turns the arm down
+    let arm = L[1] * (cos(theta) * a - sin(theta) * ez);
+    let E = B + arm;                             // elbow
+    let P = D + uP * a;                          // platform attachment P_1
+    closure distance(E, P) = l[1];
+    branch -;                                    // knee out (Williams' published solutions)
+
+    /// Elbow encoder on arm 1: the angle of the parallelogram about the elbow axis u,
+    /// from the upper arm to the forearm (0 when the forearm prolongs the arm).
+    sensor elbow {
+        measures atan2(dot(cross(arm, P - E), u), dot(arm, P - E));
+        resolution 360 deg / 16384;
+    }
+}
+
+chain i in 2..3 {
+    let a = [cos(alpha[i]), sin(alpha[i]), 0];
+    let B = wB * a;
+    actuator theta revolute;
+    let arm = L[i] * (cos(theta) * a - sin(theta) * ez);
+    let E = B + arm;
+    let P = D + uP * a;
+    closure distance(E, P) = l[i];
+    branch -;
+}

@@ -1,0 +1,58 @@
+// 6-6 Gough-Stewart platform (hexapod) with prismatic legs: the joint of leg i is its length,
+// the distance from its base joint b_i to its platform joint p_i.
+//
+// Symmetric geometry (a mid-size motion / positioning hexapod):
+// - base joints on a circle of radius 500 mm, in pairs centred on 0, 120 and 240 deg, 20 deg
+//   apart: at 350, 10, 110, 130, 230 and 250 deg;
+// - platform joints on a circle of radius 300 mm, in pairs centred on 60, 180 and 300 deg,
+//   20 deg apart: at 310, 50, 70, 170, 190 and 290 deg;
+// - leg i joins base joint i to platform joint i, so each base pair feeds the two
+//   neighbouring platform pairs and the legs alternate in inclination;
+// - base joints at z = 0 and platform joints in the platform plane; home pose
+//   (0, 0, 700 mm, 0, 0, 0), where every leg is about 775 mm long.
+// Orientation: R = rot_z(yaw) * rot_y(pitch) * rot_x(roll) (roll about x first, then pitch
+// about y, then yaw about z, all about fixed axes), platform point = t + R p_i.
+robot gough_stewart "Gough-Stewart: 6-dof hexapod with six prismatic legs (6-6, symmetric)";
+
+/// Platform pose: centre t = (x, y, z) of the platform joint circle and the fixed-axis
+/// angles roll (x), pitch (y), yaw (z), R = rot_z(yaw) rot_y(pitch) rot_x(roll).
+pose {
+    x: length;
+    y: length;
+    z: length;
+    roll: angle;
+    pitch: angle;
+    yaw: angle;
+}
+
+/// Radius of the base joint circle.
+param rb = 500 mm;
+/// Radius of the platform joint circle.
+param rp = 300 mm;
+
+const base_angle = [350 deg, 10 deg, 110 deg, 130 deg, 230 deg, 250 deg];
+const platform_angle = [310 deg, 50 deg, 70 deg, 170 deg, 190 deg, 290 deg];
+
+body platform = frame([x, y, z], rot_z(yaw) * rot_y(pitch) * rot_x(roll));
+
+chain i in 1..6 {
+    let b = rb * [cos(base_angle[i]), sin(base_angle[i]), 0];                 // base joint
+    let p = platform * (rp * [cos(platform_angle[i]), sin(platform_angle[i]), 0]);   // platform joint
+    actuator leg prismatic;                                                  // leg length (m)
+    closure distance(p, b) = leg;
+    branch max;                                                              // the positive length
+}
+
+/// Seventh, unactuated leg with a linear encoder (a telemeter), from the base centre to a
+/// platform point off its centre.
+sensor leg7 {
+    measures distance(platform * [0 mm, 100 mm, 0 mm], [0 mm, 0 mm, 0 mm]);
+    resolution 1 um;
+}
+
+/// Eighth instrumented leg, from a base point outside the joint circle to the platform
+/// rim: with two sensors the TEJ takes its general (non rank-one) form.
+sensor leg8 {
+    measures distance(platform * [rp, 0 mm, 0 mm], [700 mm, 200 mm, 0 mm]);
+    resolution 1 um;
+}

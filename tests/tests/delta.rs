@@ -1,0 +1,324 @@
+//! Rotary Delta (robots/delta.robot) numeric battery, against an independent implementation of
+//! R. L. Williams II, "The Delta Parallel Robot: Kinematics Solutions" (2016 revision): his base
+//! and platform points, his arm vectors and his closed-form IK (E_i cos + F_i sin + G_i = 0,
+//! tangent half-angle), written here from the paper and not from the generated code.
+//!
+//! Test workspace: the cylinder x^2 + y^2 <= (0.4 m)^2, z in [-1.2, -0.8] m (inside the
+//! IRB 360's 1130 mm working diameter). Every battery prints its worst error
+//! (`cargo test -p pkm-tests --test delta -- --nocapture`).
+
+use nalgebra::{Matrix3, SVector, Vector3};
+use pkm::robots::delta;
+use pkm::{Error, ParallelRobot};
+use pkm_tests::{
+    Rng, fd_ikm, fd_sensor_jacobian, fd_sensor_partials, max_abs_diff, pinv_extended, rel_err,
+    tej_matrix,
+};
+
+type V3 = Vector3<f64>;
+type Delta = delta::Robot;
+const N: usize = 3;
+const R: usize = 1;
+
+/// ABB IRB 360 geometry of Williams' paper (m).
+const SB: f64 = 0.567;
+const SP: f64 = 0.076;
+const L_ARM: f64 = 0.524;
+const L_FOREARM: f64 = 1.244;
+
+/// Number of random poses per battery.
+const POSES: usize = 2000;
+/// Finite-difference step (m for the pose, rad for the joints).
+const STEP: f64 = 1e-6;
+
+fn nominal() -> delta::Params<f64> {
+    delta::Params::nominal()
+}
+
+/// A pose uniform in the test cylinder.
+fn sample(rng: &mut Rng) -> V3 {
+    loop {
+        let (x, y) = (rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4));
+        if x * x + y * y <= 0.16 {
+            return V3::new(x, y, rng.uniform(-1.2, -0.8));
+        }
+    }
+}
+
+fn ikm(x: &V3) -> V3 {
+    <Delta as ParallelRobot<f64, N, R>>::ikm(&nominal(), x).expect("reachable")
+}
+
+// ---------------------------------------------------------------------------------------------
+// Williams' model, from the paper.
+
+fn w_b() -> f64 {
+    SB / (2.0 * 3f64.sqrt())
+}
+fn u_p() -> f64 {
+    SP / 3f64.sqrt()
+}
+fn w_p() -> f64 {
+    SP / (2.0 * 3f64.sqrt())
+}
+
+/// Base revolute joints B_i.
+fn base_joint(i: usize) -> V3 {
+    let (wb, s3) = (w_b(), 3f64.sqrt() / 2.0);
+    [
+        V3::new(0.0, -wb, 0.0),
+        V3::new(s3 * wb, 0.5 * wb, 0.0),
+        V3::new(-s3 * wb, 0.5 * wb, 0.0),
+    ][i]
+}
+
+/// Platform points P_i in the platform frame.
+fn platform_point(i: usize) -> V3 {
+    [
+        V3::new(0.0, -u_p(), 0.0),
+        V3::new(SP / 2.0, w_p(), 0.0),
+        V3::new(-SP / 2.0, w_p(), 0.0),
+    ][i]
+}
+
+/// Upper-arm vectors L_i(theta_i).
+fn arm(i: usize, t: f64) -> V3 {
+    let (c, s, s3) = (t.cos(), t.sin(), 3f64.sqrt() / 2.0);
+    [
+        V3::new(0.0, -L_ARM * c, -L_ARM * s),
+        V3::new(s3 * L_ARM * c, 0.5 * L_ARM * c, -L_ARM * s),
+        V3::new(-s3 * L_ARM * c, 0.5 * L_ARM * c, -L_ARM * s),
+    ][i]
+}
+
+/// Elbow A_i = B_i + L_i.
+fn elbow(i: usize, t: f64) -> V3 {
+    base_joint(i) + arm(i, t)
+}
+
+/// Both roots of Williams' E_i cos + F_i sin + G_i = 0 (tangent half-angle), [+, -].
+fn williams_roots(x: &V3) -> [[f64; 2]; 3] {
+    let (px, py, pz) = (x[0], x[1], x[2]);
+    let (wb, up, wp) = (w_b(), u_p(), w_p());
+    let (l, ll, s3) = (L_ARM, L_FOREARM, 3f64.sqrt());
+    let a = wb - up;
+    let b = SP / 2.0 - s3 / 2.0 * wb;
+    let c = wp - wb / 2.0;
+    let r2 = px * px + py * py + pz * pz;
+    let efg = [
+        (
+            2.0 * l * (py + a),
+            2.0 * pz * l,
+            r2 + a * a + l * l + 2.0 * py * a - ll * ll,
+        ),
+        (
+            -l * (s3 * (px + b) + py + c),
+            2.0 * pz * l,
+            r2 + b * b + c * c + l * l + 2.0 * (px * b + py * c) - ll * ll,
+        ),
+        (
+            l * (s3 * (px - b) - py - c),
+            2.0 * pz * l,
+            r2 + b * b + c * c + l * l + 2.0 * (-px * b + py * c) - ll * ll,
+        ),
+    ];
+    efg.map(|(e, f, g)| {
+        let d = (e * e + f * f - g * g).sqrt();
+        [
+            2.0 * ((-f + d) / (g - e)).atan(),
+            2.0 * ((-f - d) / (g - e)).atan(),
+        ]
+    })
+}
+
+/// Williams' knee-out solution: of the two roots, the one whose elbow is farther out along
+/// the arm's horizontal direction B_i / |B_i|.
+fn williams_knee_out(x: &V3) -> V3 {
+    let roots = williams_roots(x);
+    V3::from_fn(|i, _| {
+        let out = base_joint(i).normalize();
+        let [r1, r2] = roots[i];
+        if elbow(i, r1).dot(&out) >= elbow(i, r2).dot(&out) {
+            r1
+        } else {
+            r2
+        }
+    })
+}
+
+/// The elbow encoder of arm 1: angle about u_1 = ez x a_1 = +x from the upper arm L_1 to the
+/// forearm P_1 - A_1.
+fn elbow_angle(x: &V3, q: &V3) -> f64 {
+    let arm1 = arm(0, q[0]);
+    let fore = x + platform_point(0) - elbow(0, q[0]);
+    let u = V3::new(1.0, 0.0, 0.0);
+    arm1.cross(&fore).dot(&u).atan2(arm1.dot(&fore))
+}
+
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn williams_published_examples() {
+    // (0, 0, -900) mm -> -20.5 deg on every arm.
+    let q = ikm(&V3::new(0.0, 0.0, -0.9)).map(f64::to_degrees);
+    println!("(0, 0, -900) mm -> {:.4} {:.4} {:.4} deg", q[0], q[1], q[2]);
+    for k in 0..3 {
+        assert!((q[k] + 20.5).abs() < 0.05, "arm {}: {}", k + 1, q[k]);
+    }
+    // (300, 500, -1100) mm -> (47.5, -11.6, 21.4) deg, in Williams' arm numbering (arm 1 on
+    // -y, arm 2 at +30 deg, arm 3 at +150 deg) = the model's chains 1, 2, 3.
+    let q = ikm(&V3::new(0.3, 0.5, -1.1)).map(f64::to_degrees);
+    println!(
+        "(300, 500, -1100) mm -> {:.4} {:.4} {:.4} deg",
+        q[0], q[1], q[2]
+    );
+    for (k, want) in [47.5, -11.6, 21.4].into_iter().enumerate() {
+        assert!((q[k] - want).abs() < 0.05, "arm {}: {} vs {want}", k + 1, q[k]);
+    }
+    // The generated Joints are named after Williams' theta_i.
+    let j = delta::ikm(&nominal(), &delta::Pose::new(0.3, 0.5, -1.1)).unwrap();
+    assert!((j.theta1.to_degrees() - 47.5).abs() < 0.05);
+    assert!((j.theta2.to_degrees() + 11.6).abs() < 0.05);
+    assert!((j.theta3.to_degrees() - 21.4).abs() < 0.05);
+}
+
+#[test]
+fn closure_residuals_and_knee_out_branch() {
+    let p = nominal();
+    let mut rng = Rng::new(1);
+    let (mut worst, mut worst_f, mut worst_w) = (0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..POSES {
+        let x = sample(&mut rng);
+        let q = ikm(&x);
+        for i in 0..3 {
+            let d = (elbow(i, q[i]) - (x + platform_point(i))).norm() - L_FOREARM;
+            worst = worst.max(d.abs());
+        }
+        let f = <Delta as ParallelRobot<f64, N, R>>::constraints(&p, &x, &q);
+        worst_f = worst_f.max(f.amax());
+        worst_w = worst_w.max((q - williams_knee_out(&x)).amax());
+    }
+    println!(
+        "max |A_i P_i| - l = {worst:e} m, max f = {worst_f:e} m^2, max |q - Williams knee out| = {worst_w:e} rad"
+    );
+    assert!(worst < 1e-9);
+    assert!(worst_f < 1e-9);
+    assert!(worst_w < 1e-9);
+}
+
+#[test]
+fn inverse_jacobian_matches_finite_differences() {
+    let p = nominal();
+    let mut rng = Rng::new(2);
+    let mut worst = 0.0f64;
+    for _ in 0..POSES {
+        let x = sample(&mut rng);
+        let q = ikm(&x);
+        let jac = <Delta as ParallelRobot<f64, N, R>>::jacobians(&p, &x, &q).expect("regular");
+        let jinv = jac.jq.try_inverse().expect("no serial singularity") * jac.jx;
+        let fd = fd_ikm::<Delta, N, R>(&p, &x, STEP);
+        worst = worst.max(rel_err(&jinv, &fd));
+        assert!(max_abs_diff(&(jac.j * fd), &Matrix3::identity()) < 1e-6);
+    }
+    println!("max relative error of J^-1 = J_q^-1 J_x vs central FD (step {STEP}): {worst:e}");
+    assert!(worst < 1e-6);
+}
+
+#[test]
+fn sensor_matches_independent_model_and_finite_differences() {
+    let p = nominal();
+    let mut rng = Rng::new(3);
+    let (mut worst_h, mut worst_part, mut worst_tot) = (0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..POSES {
+        let x = sample(&mut rng);
+        let q = ikm(&x);
+        let r = <Delta as ParallelRobot<f64, N, R>>::rkm(&p, &x, &q);
+        worst_h = worst_h.max((r[0] - elbow_angle(&x, &q)).abs());
+        let (hx, hq) = <Delta as ParallelRobot<f64, N, R>>::sensor_jacobians(&p, &x, &q);
+        let (fx, fq) = fd_sensor_partials::<Delta, N, R>(&p, &x, &q, STEP);
+        worst_part = worst_part.max(rel_err(&hx, &fx)).max(rel_err(&hq, &fq));
+        let h = <Delta as ParallelRobot<f64, N, R>>::sensor_jacobian(&p, &x, &q).unwrap();
+        let fd = fd_sensor_jacobian::<Delta, N, R>(&p, &x, STEP);
+        worst_tot = worst_tot.max(rel_err(&h, &fd));
+    }
+    println!(
+        "elbow angle vs independent: {worst_h:e} rad; partials vs FD: {worst_part:e}; H vs FD: {worst_tot:e}"
+    );
+    assert!(worst_h < 1e-12);
+    assert!(worst_part < 1e-6);
+    assert!(worst_tot < 1e-6);
+}
+
+#[test]
+fn tej_is_the_pseudo_inverse_of_the_extended_jacobian() {
+    let p = nominal();
+    let mut rng = Rng::new(4);
+    let mut worst = 0.0f64;
+    for _ in 0..POSES {
+        let x = sample(&mut rng);
+        let q = ikm(&x);
+        let h = <Delta as ParallelRobot<f64, N, R>>::sensor_jacobian(&p, &x, &q).unwrap();
+        let t = <Delta as ParallelRobot<f64, N, R>>::tej(&p, &x, &q).unwrap();
+        let d = (tej_matrix(&t) - pinv_extended(&h)).amax();
+        worst = worst.max(d);
+        // The module function returns the same matrix, N x (N + R).
+        let m = delta::tej(
+            &p,
+            &delta::Pose::from_vector(&x),
+            &delta::Joints::from_vector(&q),
+        )
+        .unwrap();
+        assert_eq!(m.shape(), (3, 4));
+        assert!((nalgebra::DMatrix::from_column_slice(3, 4, m.as_slice()) - tej_matrix(&t)).amax() == 0.0);
+    }
+    println!("max |TEJ - pinv([I; H])| = {worst:e}");
+    assert!(worst < 1e-12);
+}
+
+#[test]
+fn f32_agrees_with_f64() {
+    let p64 = nominal();
+    let p32 = delta::Params::<f32>::nominal();
+    let mut rng = Rng::new(5);
+    let (mut wq, mut wj, mut wt) = (0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..POSES {
+        let x = sample(&mut rng);
+        let x32: SVector<f32, 3> = x.cast();
+        let q = ikm(&x);
+        let q32 = <Delta as ParallelRobot<f32, N, R>>::ikm(&p32, &x32).unwrap();
+        wq = wq.max((q32.cast::<f64>() - q).amax());
+        let j = <Delta as ParallelRobot<f64, N, R>>::jacobians(&p64, &x, &q).unwrap();
+        let j32 = <Delta as ParallelRobot<f32, N, R>>::jacobians(&p32, &x32, &q32).unwrap();
+        wj = wj.max(rel_err(&j32.j.cast::<f64>(), &j.j));
+        let t = <Delta as ParallelRobot<f64, N, R>>::tej(&p64, &x, &q).unwrap();
+        let t32 = <Delta as ParallelRobot<f32, N, R>>::tej(&p32, &x32, &q32).unwrap();
+        wt = wt
+            .max((t32.motor.cast::<f64>() - t.motor).amax())
+            .max((t32.sensor.cast::<f64>() - t.sensor).amax());
+    }
+    println!("f32 vs f64: q {wq:e} rad, J (relative) {wj:e}, TEJ {wt:e}");
+    assert!(wq < 1e-4);
+    assert!(wj < 1e-4);
+    assert!(wt < 1e-4);
+}
+
+#[test]
+fn unreachable_poses_are_refused() {
+    let p = nominal();
+    for x in [
+        V3::new(0.0, 0.0, -2.0),  // below the reach of every arm
+        V3::new(0.0, 0.0, 0.0),   // in the base plane
+        V3::new(1.6, 0.0, -0.9),  // far outside
+        V3::new(0.0, -1.5, -1.0), // beyond arm 1
+    ] {
+        let got = <Delta as ParallelRobot<f64, N, R>>::ikm(&p, &x);
+        assert!(
+            matches!(got, Err(Error::Unreachable { discriminant, .. }) if discriminant < 0.0),
+            "{x:?}: {got:?}"
+        );
+    }
+    assert_eq!(
+        <Delta as ParallelRobot<f64, N, R>>::ikm(&p, &V3::new(f64::NAN, 0.0, -1.0)),
+        Err(Error::NonFinite { what: "pose" })
+    );
+}
