@@ -27,6 +27,8 @@ pub struct Token {
     pub tok: Tok,
     /// Where.
     pub span: Span,
+    /// Whether it is the first token on its line (error recovery resynchronises there).
+    pub line_start: bool,
 }
 
 const PUNCTS: [&str; 16] = [
@@ -51,6 +53,7 @@ pub fn lex(source: &str, errors: &mut Vec<Diagnostic>) -> Vec<Token> {
             out.push(Token {
                 tok: Tok::Doc(text),
                 span: Span::new(i, end),
+                line_start: false,
             });
             i = end;
             continue;
@@ -67,6 +70,7 @@ pub fn lex(source: &str, errors: &mut Vec<Diagnostic>) -> Vec<Token> {
             out.push(Token {
                 tok: Tok::Ident(source[start..i].to_string()),
                 span: Span::new(start, i),
+                line_start: false,
             });
             continue;
         }
@@ -86,6 +90,7 @@ pub fn lex(source: &str, errors: &mut Vec<Diagnostic>) -> Vec<Token> {
                 out.push(Token {
                     tok: Tok::Str(source[start + 1..i].to_string()),
                     span: Span::new(start, i + 1),
+                    line_start: false,
                 });
                 i += 1;
             } else {
@@ -94,6 +99,12 @@ pub fn lex(source: &str, errors: &mut Vec<Diagnostic>) -> Vec<Token> {
                         .label("string starts here")
                         .hint("close the string with `\"` on the same line"),
                 );
+                // Keep the text as a string so parsing goes on normally.
+                out.push(Token {
+                    tok: Tok::Str(source[start + 1..i].to_string()),
+                    span: Span::new(start, i),
+                    line_start: false,
+                });
             }
             continue;
         }
@@ -101,6 +112,7 @@ pub fn lex(source: &str, errors: &mut Vec<Diagnostic>) -> Vec<Token> {
             out.push(Token {
                 tok: Tok::Punct(p),
                 span: Span::new(i, i + p.len()),
+                line_start: false,
             });
             i += p.len();
             continue;
@@ -109,6 +121,7 @@ pub fn lex(source: &str, errors: &mut Vec<Diagnostic>) -> Vec<Token> {
             out.push(Token {
                 tok: Tok::Punct("."),
                 span: Span::new(i, i + 1),
+                line_start: false,
             });
             i += 1;
             continue;
@@ -129,8 +142,22 @@ pub fn lex(source: &str, errors: &mut Vec<Diagnostic>) -> Vec<Token> {
     out.push(Token {
         tok: Tok::Eof,
         span: Span::new(source.len(), source.len()),
+        line_start: false,
     });
+    mark_line_starts(source, &mut out);
     out
+}
+
+/// Mark tokens that start a line.
+fn mark_line_starts(source: &str, tokens: &mut [Token]) {
+    let mut prev_end = 0;
+    for t in tokens.iter_mut() {
+        let gap = source
+            .get(prev_end.min(t.span.start)..t.span.start)
+            .unwrap_or("");
+        t.line_start = prev_end == 0 || gap.contains('\n');
+        prev_end = t.span.end;
+    }
 }
 
 fn lex_number(source: &str, start: usize, errors: &mut Vec<Diagnostic>) -> (Token, usize) {
@@ -180,6 +207,7 @@ fn lex_number(source: &str, start: usize, errors: &mut Vec<Diagnostic>) -> (Toke
             Token {
                 tok: Tok::Number(0.0),
                 span,
+                line_start: false,
             },
             end,
         );
@@ -198,6 +226,7 @@ fn lex_number(source: &str, start: usize, errors: &mut Vec<Diagnostic>) -> (Toke
             Token {
                 tok: Tok::Number(0.0),
                 span: Span::new(start, i),
+                line_start: false,
             },
             i,
         );
@@ -208,6 +237,7 @@ fn lex_number(source: &str, start: usize, errors: &mut Vec<Diagnostic>) -> (Toke
             Token {
                 tok: Tok::Number(value),
                 span: Span::new(start, i),
+                line_start: false,
             },
             i,
         );
@@ -216,6 +246,7 @@ fn lex_number(source: &str, start: usize, errors: &mut Vec<Diagnostic>) -> (Toke
         Token {
             tok: Tok::Number(value),
             span,
+            line_start: false,
         },
         end,
     )

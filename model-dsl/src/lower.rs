@@ -87,7 +87,10 @@ pub fn lower(file: &ast::File, errors: &mut Vec<Diagnostic>) -> Option<Model> {
         errors,
         ..
     } = cx;
-    crate::validate::validate(&model, &decl, errors);
+    // Whole-model rules only make sense on a model that parsed and lowered cleanly.
+    if errors.is_empty() {
+        crate::validate::validate(&model, &decl, errors);
+    }
     (errors.len() == before).then_some(model)
 }
 
@@ -334,6 +337,11 @@ impl Lowerer<'_> {
             let (k, dim) = match kind.name.as_str() {
                 "length" => (PoseKind::Length, Dim::LENGTH),
                 "angle" => (PoseKind::Angle, Dim::ANGLE),
+                // Already reported by the parser: declare the name, silently broken.
+                "?" => {
+                    self.bind(name, Value::Error, Origin::Pose);
+                    continue;
+                }
                 other => {
                     self.err(
                         Diagnostic::new(format!("unknown pose kind `{other}`"), kind.span)
@@ -363,7 +371,28 @@ impl Lowerer<'_> {
         }
     }
 
+    /// Declare a parameter; if that fails, its name is still declared (as an error value) so
+    /// uses of it are not reported again.
     fn param(
+        &mut self,
+        stmt: &ast::Stmt,
+        name: &ast::Ident,
+        len: Option<(f64, Span)>,
+        value: &ast::Expr,
+    ) {
+        let before = self.errors.len();
+        self.param_inner(stmt, name, len, value);
+        if self.errors.len() > before && self.lookup(&name.name).is_none() {
+            let b = Binding {
+                value: Value::Error,
+                origin: Origin::Param,
+                span: name.span,
+            };
+            self.globals.insert(name.name.clone(), b);
+        }
+    }
+
+    fn param_inner(
         &mut self,
         stmt: &ast::Stmt,
         name: &ast::Ident,
@@ -688,6 +717,7 @@ impl Lowerer<'_> {
                         .label("expected `revolute` or `prismatic`")
                         .hint("a motor turning an arm is `revolute`, a linear axis or a leg is `prismatic`"),
                 );
+                self.bind(name, Value::Error, Origin::Joint);
                 parts.failed = true;
                 return;
             }

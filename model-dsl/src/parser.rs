@@ -129,7 +129,17 @@ impl Parser<'_, '_> {
     /// Skip to the end of the current statement: past `;`, or up to an unmatched `}`.
     fn recover(&mut self) {
         let mut depth = 0usize;
+        let mut moved = false;
         loop {
+            let t = self.peek();
+            if moved
+                && depth == 0
+                && t.line_start
+                && matches!(&t.tok, Tok::Ident(w) if is_keyword(w))
+            {
+                return;
+            }
+            moved = true;
             match &self.peek().tok {
                 Tok::Eof => return,
                 Tok::Punct(";") if depth == 0 => {
@@ -158,6 +168,8 @@ impl Parser<'_, '_> {
         }
     }
 
+    /// Expect the closing `;`. A missing one is reported, but a statement that parsed is kept
+    /// (so its name stays declared and later uses do not cascade).
     fn end_stmt(&mut self, ok: bool) -> bool {
         if !ok {
             self.recover();
@@ -167,8 +179,10 @@ impl Parser<'_, '_> {
             return true;
         }
         self.error_here("`;`", "end each statement with `;`");
-        self.recover();
-        false
+        if !self.peek().line_start {
+            self.recover();
+        }
+        true
     }
 
     fn stmt(&mut self) -> Stmt {
@@ -213,13 +227,24 @@ impl Parser<'_, '_> {
             "sensor" => self.sensor(),
             _ => {
                 let span = self.bump().span;
+                // `parameter l = ...`: treat `l` as declared, so its uses are not reported too.
+                let declared = match (
+                    &self.peek().tok,
+                    self.tokens.get(self.pos + 1).map(|t| &t.tok),
+                ) {
+                    (Tok::Ident(n), Some(Tok::Punct("=" | "["))) => Some(Ident {
+                        name: n.clone(),
+                        span: self.peek().span,
+                    }),
+                    _ => None,
+                };
                 self.errors.push(
                     Diagnostic::new(format!("unknown statement `{word}`"), span)
                         .label("not a statement keyword")
                         .hint(format!("statements start with one of: {STATEMENTS}")),
                 );
                 self.recover();
-                StmtKind::Error
+                declared.map_or(StmtKind::Error, poisoned_let)
             }
         }
     }
@@ -251,44 +276,42 @@ impl Parser<'_, '_> {
             return StmtKind::Error;
         }
         let mut vars = Vec::new();
-        let mut ok = true;
         while !self.is_punct("}") {
             if self.at_eof() {
                 self.unclosed(open_span, "pose");
                 return StmtKind::Error;
             }
             let Some(name) = self.ident("a pose variable name") else {
-                ok = false;
                 self.recover_in_block();
                 continue;
+            };
+            // On a malformed entry the name is kept with kind `?`, declared but broken.
+            let unknown = Ident {
+                name: "?".into(),
+                span: name.span,
             };
             if !self.expect_punct(
                 ":",
                 "give each pose variable a kind: `x: length;` or `theta: angle;`",
             ) {
-                ok = false;
+                vars.push((name, unknown));
                 self.recover_in_block();
                 continue;
             }
             let Some(kind) = self.ident("`length` or `angle`") else {
-                ok = false;
+                vars.push((name, unknown));
                 self.recover_in_block();
                 continue;
             };
             vars.push((name, kind));
             if !(self.eat_punct(";") || self.eat_punct(",") || self.is_punct("}")) {
                 self.error_here("`;`", "separate pose variables with `;`");
-                ok = false;
                 self.recover_in_block();
             }
         }
         self.bump();
         self.eat_punct(";");
-        if ok {
-            StmtKind::Pose { vars }
-        } else {
-            StmtKind::Error
-        }
+        StmtKind::Pose { vars }
     }
 
     /// Inside `{ }` lists: skip to the next `;` or the closing `}` (not consumed).
@@ -337,13 +360,13 @@ impl Parser<'_, '_> {
         }
         if !self.expect_punct("=", "give the nominal value: `param l = 300 mm;`") {
             self.recover();
-            return StmtKind::Error;
+            return poisoned_param(name);
         }
         let value = self.expr(0);
         if self.end_stmt(value.kind != ExprKind::Error) {
             StmtKind::Param { name, len, value }
         } else {
-            StmtKind::Error
+            poisoned_param(name)
         }
     }
 
@@ -355,11 +378,11 @@ impl Parser<'_, '_> {
         };
         if !self.expect_punct("=", &format!("write `{word} {} = ...;`", name.name)) {
             self.recover();
-            return StmtKind::Error;
+            return poisoned_let(name);
         }
         let value = self.expr(0);
         if !self.end_stmt(value.kind != ExprKind::Error) {
-            return StmtKind::Error;
+            return poisoned_let(name);
         }
         if word == "const" {
             StmtKind::Const { name, value }
@@ -798,6 +821,49 @@ impl Parser<'_, '_> {
             return (items, end, false);
         }
     }
+}
+
+/// A declaration whose value failed to parse: the name stays declared (as an error value) so
+/// its uses are not reported again.
+fn poisoned_param(name: Ident) -> StmtKind {
+    let span = name.span;
+    StmtKind::Param {
+        name,
+        len: None,
+        value: Expr {
+            kind: ExprKind::Error,
+            span,
+        },
+    }
+}
+
+fn poisoned_let(name: Ident) -> StmtKind {
+    let span = name.span;
+    StmtKind::Let {
+        name,
+        value: Expr {
+            kind: ExprKind::Error,
+            span,
+        },
+        is_body: false,
+    }
+}
+
+fn is_keyword(w: &str) -> bool {
+    matches!(
+        w,
+        "robot"
+            | "pose"
+            | "param"
+            | "const"
+            | "let"
+            | "body"
+            | "chain"
+            | "actuator"
+            | "closure"
+            | "branch"
+            | "sensor"
+    )
 }
 
 fn binary(op: BinOp, lhs: Expr, rhs: Expr) -> Expr {

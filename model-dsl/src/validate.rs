@@ -63,6 +63,9 @@ fn check_chain_numbering(model: &Model, errors: &mut Vec<Diagnostic>) {
 /// has nothing to solve for.
 fn check_closure_uses_actuator(model: &Model, errors: &mut Vec<Diagnostic>) {
     for (k, c) in model.chains.iter().enumerate() {
+        if first_of_template(model, k) != k {
+            continue;
+        }
         let uses = c
             .closure_a
             .iter()
@@ -95,7 +98,10 @@ fn check_closure_uses_actuator(model: &Model, errors: &mut Vec<Diagnostic>) {
 
 /// A forearm that never reaches the platform leaves the pose free: J_x would have a zero row.
 fn check_closure_touches_platform(model: &Model, errors: &mut Vec<Diagnostic>) {
-    for c in &model.chains {
+    for (k, c) in model.chains.iter().enumerate() {
+        if first_of_template(model, k) != k {
+            continue;
+        }
         let uses = c
             .closure_a
             .iter()
@@ -142,4 +148,15 @@ fn check_finite_nominals(model: &Model, errors: &mut Vec<Diagnostic>) {
             );
         }
     }
+}
+
+/// Index of the first chain expanded from the same template as chain `k` (same closure
+/// statement), so a template mistake is reported once, not once per chain.
+fn first_of_template(model: &Model, k: usize) -> usize {
+    let span = model.chains[k].closure_span;
+    model
+        .chains
+        .iter()
+        .position(|c| c.closure_span == span)
+        .unwrap_or(k)
 }

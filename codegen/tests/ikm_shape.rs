@@ -1,0 +1,87 @@
+//! Closures the IKM solver cannot handle are reported at the closure, with a hint.
+
+fn compile(src: &str) -> Result<String, String> {
+    let vis: syn::Visibility = syn::parse_quote!(pub);
+    let name: syn::Ident = syn::parse_quote!(robot);
+    pkm_codegen::expand::compile_source(src, "shape.robot", &vis, &name, None)
+        .map(|t| t.to_string())
+}
+
+fn one_chain(arm: &str, kind: &str, branch: &str) -> String {
+    format!(
+        "robot r;\npose {{ z: length; }}\nchain 1 {{\n    actuator q {kind};\n    let B = {arm};\n    closure distance([0 m, 0 m, z], B) = 0.5 m;\n    branch {branch};\n}}\n"
+    )
+}
+
+#[test]
+fn joint_inside_sqrt_is_refused() {
+    let e = compile(&one_chain(
+        "[0.1 m * sqrt(q / 1 rad), 0 m, 0 m]",
+        "revolute",
+        "+",
+    ))
+    .expect_err("refused");
+    assert!(
+        e.contains(
+            "the IKM solver cannot handle the closure of chain 1: `q1` appears inside a square root"
+        ),
+        "{e}"
+    );
+    assert!(
+        e.contains("--> shape.robot:6:5") && e.contains("= hint:"),
+        "{e}"
+    );
+}
+
+#[test]
+fn degree_above_two_is_refused() {
+    let e = compile(&one_chain(
+        "[0.1 m * cos(q) * cos(q) * cos(q), 0 m, 0 m]",
+        "revolute",
+        "+",
+    ))
+    .expect_err("refused");
+    assert!(e.contains("degree above 2"), "{e}");
+}
+
+#[test]
+fn ellipse_is_not_a_circle() {
+    // cos^2 and sin^2 have different coefficients: not a cos q + b sin q = c.
+    let e = compile(&one_chain(
+        "[0.1 m * cos(q), 0.2 m * sin(q), 0 m]",
+        "revolute",
+        "+",
+    ))
+    .expect_err("refused");
+    assert!(
+        e.contains("is not of the form a cos q + b sin q = c"),
+        "{e}"
+    );
+}
+
+#[test]
+fn prismatic_joint_inside_sin_is_refused() {
+    let e = compile(&one_chain(
+        "[0.1 m * sin(q / 1 m * 1 rad), 0 m, 0 m]",
+        "prismatic",
+        "max",
+    ))
+    .expect_err("refused");
+    assert!(e.contains("appears inside a trigonometric function"), "{e}");
+}
+
+#[test]
+fn shifted_argument_is_accepted() {
+    compile(&one_chain(
+        "[0.3 m * cos(q + 0.2 rad), 0 m, 0.3 m * sin(q - 0.1 rad) - 0.3 m]",
+        "revolute",
+        "+",
+    ))
+    .expect_err("different phases: an ellipse");
+    compile(&one_chain(
+        "[0.3 m * cos(q + 0.2 rad), 0 m, 0.3 m * sin(q + 0.2 rad)]",
+        "revolute",
+        "+",
+    ))
+    .expect("circle with a phase");
+}
