@@ -11,6 +11,8 @@ use syn::{Ident, LitStr, Token, Visibility};
 
 /// `vis mod name = "path"` or `vis mod name = inline "source"`.
 pub struct Input {
+    /// Outer attributes (e.g. doc comments) put on the generated module.
+    pub attrs: Vec<syn::Attribute>,
     /// Visibility of the generated module.
     pub vis: Visibility,
     /// Module name.
@@ -23,6 +25,7 @@ pub struct Input {
 
 impl Parse for Input {
     fn parse(input: ParseStream) -> syn::Result<Self> {
+        let attrs = syn::Attribute::parse_outer(input)?;
         let vis: Visibility = input.parse()?;
         input.parse::<Token![mod]>()?;
         let name: Ident = input.parse()?;
@@ -44,6 +47,7 @@ impl Parse for Input {
             return Err(input.error("unexpected tokens after the model path"));
         }
         Ok(Input {
+            attrs,
             vis,
             name,
             lit,
@@ -137,11 +141,13 @@ pub fn compile_source(
     name: &Ident,
     anchor: Option<&str>,
 ) -> Result<TokenStream, String> {
-    let model = pkm_dsl::compile(source).map_err(|d| d.render(display, source))?;
+    // rustc prints its own "error: " before a compile_error! message.
+    let strip = |s: String| s.strip_prefix("error: ").map(str::to_string).unwrap_or(s);
+    let model = pkm_dsl::compile(source).map_err(|d| strip(d.render(display, source)))?;
     let kin = kin::derive(&model).map_err(|d| {
         let mut d = pkm_dsl::Diagnostics(d);
         d.normalise();
-        d.render(display, source)
+        strip(d.render(display, source))
     })?;
     let vis = quote!(#vis);
     Ok(emit::module(&model, &kin, &vis, name, anchor))
@@ -149,8 +155,11 @@ pub fn compile_source(
 
 /// After an error: the same public names, so user code referring to them does not add errors.
 fn fallback(input: &Input) -> TokenStream {
-    let Input { vis, name, .. } = input;
+    let Input {
+        attrs, vis, name, ..
+    } = input;
     quote! {
+        #(#attrs)*
         #[allow(missing_docs, dead_code, unused_variables, clippy::all)]
         #vis mod #name {
             pub const N: usize = 0;

@@ -1,0 +1,2 @@
+pkm::parallel_robot!(mod r = "/etc/robots/h4.robot");
+fn main() {}

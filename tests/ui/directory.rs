@@ -1,0 +1,2 @@
+pkm::parallel_robot!(mod r = ".");
+fn main() {}

@@ -1,0 +1,2 @@
+pkm::parallel_robot!(mod r = "no_such_file.robot");
+fn main() {}

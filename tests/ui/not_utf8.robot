@@ -1,0 +1,2 @@
+robot bad;
+// café in Latin-1: not UTF-8
