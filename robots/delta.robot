@@ -42,8 +42,8 @@ let uP = sP / sqrt(3);           // platform point P_i at uP a_i from the platfo
 let D = [x, y, z];               // platform centre
 
 // Chain 1 is written out on its own only because it carries the elbow encoder: a sensor
-// inside a chain template would be instantiated on every chain (see the report in
-// tests/tests/delta.rs). Chains 2 and 3 are the same statements with i = 2, 3.
+// inside a chain template is instantiated on every chain of the template, and the language
+// has no per-chain condition. Chains 2 and 3 are the same statements with i = 2, 3.
 chain 1 {
     let a = [cos(alpha[1]), sin(alpha[1]), 0];   // arm direction at theta = 0
     let u = cross(ez, a);                        // motor (and elbow) axis
@@ -53,7 +53,7 @@ chain 1 {
     let E = B + arm;                             // elbow
     let P = D + uP * a;                          // platform attachment P_1
     closure distance(E, P) = l[1];
-    branch -;                                    // knee out (Williams' published solutions)
+    branch +;                                    // knee out: Williams' published solutions
 
     /// Elbow encoder on arm 1: the angle of the parallelogram about the elbow axis u,
     /// from the upper arm to the forearm (0 when the forearm prolongs the arm).
@@ -71,5 +71,5 @@ chain i in 2..3 {
     let E = B + arm;
     let P = D + uP * a;
     closure distance(E, P) = l[i];
-    branch -;
+    branch +;
 }

@@ -38,7 +38,7 @@ body platform = frame([x, y, z], rot_z(yaw) * rot_y(pitch) * rot_x(roll));
 chain i in 1..6 {
     let b = rb * [cos(base_angle[i]), sin(base_angle[i]), 0];                 // base joint
     let p = platform * (rp * [cos(platform_angle[i]), sin(platform_angle[i]), 0]);   // platform joint
-    actuator leg prismatic;                                                  // leg length (m)
+    actuator leg prismatic in 550 mm .. 1050 mm;                             // leg length, 500 mm stroke
     closure distance(p, b) = leg;
     branch max;                                                              // the positive length
 }

@@ -35,8 +35,8 @@ chain i in 1..3 {
     branch max;                                               // carriage above the nozzle
 }
 
-/// Draw-wire encoder anchored under the bed, in front of the C tower's opposite side, and
-/// hooked to the effector: a redundant measurement of the nozzle position.
+/// Draw-wire encoder anchored 40 mm under the bed and 150 mm from the axis on the side opposite
+/// tower C, hooked to the effector: a redundant measurement of the nozzle position.
 sensor wire {
     measures distance(N, [0 mm, -150 mm, -40 mm]);
     resolution 0.01 mm;

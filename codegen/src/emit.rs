@@ -176,6 +176,22 @@ pub fn module(
             }
         }
     }
+    // Declared joint ranges: a pose needing a joint outside its range is unreachable.
+    let mut limit_checks = TokenStream::new();
+    let mut limits_const = Vec::new();
+    for (k, c) in model.chains.iter().enumerate() {
+        let chain = k + 1;
+        match c.limits {
+            Some((lo, hi)) => {
+                let (lo_t, hi_t) = (signed_lit(lo), signed_lit(hi));
+                limit_checks.extend(quote! {
+                    #rt::check_joint_range(#chain, q[#k], #lo_t, #hi_t)?;
+                });
+                limits_const.push(quote!(Some((#lo_t, #hi_t))));
+            }
+            None => limits_const.push(quote!(None)),
+        }
+    }
     let ikm_doc = format!(
         "Inverse kinematic model q = IKM(x) in closed form ({n} pose variables -> {n} joints).\n\n\
          Each revolute chain solves a cos q + b sin q = c with \
@@ -335,6 +351,9 @@ pub fn module(
             pub const POSE_NAMES: [&str; N] = [#(#pose_names),*];
             /// Joint names, in vector order.
             pub const JOINT_NAMES: [&str; N] = [#(#joint_names),*];
+            /// Declared joint ranges (SI), in [`JOINT_NAMES`] order; the IKM returns
+            /// `Unreachable` for poses needing a joint outside its range.
+            pub const JOINT_LIMITS: [Option<(f64, f64)>; N] = [#(#limits_const),*];
             /// The redundant sensors.
             pub const SENSORS: [#rt::SensorInfo; R] = [#(#sensor_infos),*];
             /// Operation counts of each generated function: (name, after CSE, before CSE), each
@@ -437,6 +456,7 @@ pub fn module(
                 #solve
                 let q = SVector::<T, N>::from([#(#qs),*]);
                 #rt::check_finite("result", &q)?;
+                #limit_checks
                 Ok(q)
             }
 
@@ -545,6 +565,12 @@ pub fn module(
             }
         }
     }
+}
+
+/// An f64 literal token, with a leading `-` for negative values.
+fn signed_lit(v: f64) -> TokenStream {
+    let l = Literal::f64_unsuffixed(v.abs());
+    if v < 0.0 { quote!(-#l) } else { quote!(#l) }
 }
 
 /// `SMatrix::<T, rows, cols>::from([[col 0], [col 1], ...])` from row-major entries.

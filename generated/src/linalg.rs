@@ -29,17 +29,20 @@ pub fn singularity_limit<T: RealField + Copy>() -> f64 {
     1.0 / eps.sqrt()
 }
 
-/// Column-equilibrated 1-norm condition number of the `N x N` matrix `a`.
+/// Row-equilibrated 1-norm condition number of the `N x N` matrix `a`.
 ///
-/// With `D = diag(max_i |a_ij|)` (each column scaled to unit max-abs) and
-/// `A_s = a D^-1`, returns `κ_1(A_s) = ||A_s||_1 ||A_s^-1||_1`, the inverse
+/// With `D = diag(max_j |a_ij|)` (each row scaled to unit max-abs) and
+/// `A_s = D^-1 a`, returns `κ_1(A_s) = ||A_s||_1 ||A_s^-1||_1`, the inverse
 /// coming from an LU factorisation with partial pivoting.
 ///
-/// Columns are scaled because a Jacobian `J_x` mixes units (metres for
-/// translations, radians for rotations): a plain condition number would then
-/// depend on the choice of units, the equilibrated one does not.
+/// Rows are scaled because each row of `J_x` is one closure equation, whose
+/// scale is arbitrary (`|A - B|^2 - L^2` or `|A - B| - L` give the same
+/// kinematics). Columns stay in SI (m for translations, rad for rotations):
+/// a parallel singularity is a pose direction the constraints stop holding,
+/// i.e. a column (or combination of columns) going to zero, and scaling the
+/// columns would hide exactly that.
 ///
-/// Returns `f64::INFINITY` when a column is exactly zero, a pivot is exactly
+/// Returns `f64::INFINITY` when a row is exactly zero, a pivot is exactly
 /// zero, or the inverse overflows; `f64::NAN` when `a` holds a NaN.
 pub fn equilibrated_condition<T: RealField + Copy, const N: usize>(a: &SMatrix<T, N, N>) -> f64 {
     if !all_finite(a) {
@@ -54,7 +57,7 @@ pub fn equilibrated_condition<T: RealField + Copy, const N: usize>(a: &SMatrix<T
 /// Velocity Jacobian `J = jx^-1 jq` (`N x N`), so that `xdot = J qdot` when the
 /// closure gives `jx xdot = jq qdot`.
 ///
-/// Solved with a column-equilibrated LU factorisation of `jx`.
+/// Solved with a row-equilibrated LU factorisation of `jx`.
 ///
 /// # Errors
 /// - [`Error::NonFinite`] `{ what: "jacobian" }` if `jx` or `jq` holds a NaN or
@@ -77,11 +80,12 @@ pub fn solve_jacobian<T: RealField + Copy, const N: usize>(
             condition: eq.condition,
         });
     }
-    // jx = A_s D, so jx^-1 jq = D^-1 (A_s^-1 jq): undo the scaling row-wise.
-    let mut j = eq.lu.solve(jq);
-    for (mut row, &s) in j.row_iter_mut().zip(eq.scale.iter()) {
+    // jx = D A_s, so jx^-1 jq = A_s^-1 (D^-1 jq): scale the rows of jq alike.
+    let mut rhs = *jq;
+    for (mut row, &s) in rhs.row_iter_mut().zip(eq.scale.iter()) {
         row /= s;
     }
+    let j = eq.lu.solve(&rhs);
     if !all_finite(&j) {
         return Err(Error::NonFinite { what: "result" });
     }
@@ -209,25 +213,25 @@ pub(crate) fn to_f64<T: RealField + Copy>(v: T) -> f64 {
 /// Column-equilibrated LU factorisation of a square matrix, with its
 /// condition number.
 struct Equilibrated<T, const N: usize> {
-    /// LU of `A_s = a D^-1`.
+    /// LU of `A_s = D^-1 a`.
     lu: Lu<T, N>,
-    /// `D`: the max-abs of each column of `a`.
+    /// `D`: the max-abs of each row of `a`.
     scale: SVector<T, N>,
     /// `κ_1(A_s)`.
     condition: f64,
 }
 
 impl<T: RealField + Copy, const N: usize> Equilibrated<T, N> {
-    /// `None` when a column or a pivot is exactly zero. Expects finite input.
+    /// `None` when a row or a pivot is exactly zero. Expects finite input.
     fn new(a: &SMatrix<T, N, N>) -> Option<Self> {
         let mut scaled = *a;
         let mut scale = SVector::<T, N>::zeros();
-        for (mut col, s) in scaled.column_iter_mut().zip(scale.iter_mut()) {
-            let m = col.iter().fold(T::zero(), |m, v| m.max(v.abs()));
+        for (mut row, s) in scaled.row_iter_mut().zip(scale.iter_mut()) {
+            let m = row.iter().fold(T::zero(), |m, v| m.max(v.abs()));
             if m == T::zero() {
                 return None;
             }
-            col /= m;
+            row /= m;
             *s = m;
         }
         let norm = norm1(&scaled);
@@ -520,14 +524,23 @@ mod tests {
     }
 
     #[test]
-    fn solve_jacobian_ignores_units() {
-        // A well-posed Jacobian whose columns differ by 1e9 (e.g. nanometres vs
-        // radians): the plain condition is ~1e9, the equilibrated one is ~3.
-        let jx = Matrix2::new(1.0e-9, 0.5, 0.5e-9, 1.0);
+    fn solve_jacobian_ignores_row_scale() {
+        // One closure written in mm^2 and another in m^2: rows differ by 1e9, the
+        // plain condition is ~1e9, the row-equilibrated one ~3.
+        let jx = Matrix2::new(1.0e9, 0.5e9, 0.5, 1.0);
         assert!(equilibrated_condition(&jx) < 10.0);
-        let jq = Matrix2::identity();
+        let jq = Matrix2::new(2.0e9, 0.0, 0.0, 1.0);
         let j = solve_jacobian(&jx, &jq).unwrap();
-        assert_abs_diff_eq!(jx * j, jq, epsilon = 1e-12);
+        assert_abs_diff_eq!(jx * j, jq, epsilon = 1e-6);
+    }
+
+    #[test]
+    fn solve_jacobian_vanishing_column_is_singular() {
+        // A pose direction the constraints barely see (a parallel singularity).
+        let jx = Matrix2::new(1.0, 1.0e-9, 0.5, 0.5e-9 + 1.0e-10);
+        let c = equilibrated_condition(&jx);
+        assert!(c > singularity_limit::<f64>(), "{c}");
+        assert!(matches!(solve_jacobian(&jx, &Matrix2::identity()), Err(Error::Singular { .. })));
     }
 
     #[test]

@@ -80,12 +80,14 @@ pub enum StmtKind {
         /// Statements of the chain.
         body: Vec<Stmt>,
     },
-    /// `actuator q revolute;`
+    /// `actuator q revolute;` or `actuator q prismatic in 600 mm .. 1000 mm;`
     Actuator {
         /// Joint variable name.
         name: Ident,
         /// `revolute` or `prismatic`.
         kind: Ident,
+        /// Optional joint range `in LO .. HI`.
+        range: Option<(Expr, Expr)>,
     },
     /// `closure distance(A, B) = L;`
     Closure {

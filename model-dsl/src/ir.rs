@@ -189,6 +189,8 @@ pub struct Chain {
     pub actuator: ActuatorKind,
     /// Where the actuator is declared.
     pub actuator_span: Span,
+    /// Joint range (SI), if declared: the IKM refuses poses that need a joint outside it.
+    pub limits: Option<(f64, f64)>,
     /// Closure: |a - b| = length.
     pub closure_a: Point,
     /// Second point of the closure.

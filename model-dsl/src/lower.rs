@@ -133,6 +133,7 @@ struct Lowerer<'e> {
 #[derive(Default)]
 struct ChainParts {
     actuator: Option<(String, ActuatorKind, Span)>,
+    limits: Option<(f64, f64)>,
     closure: Option<([E; 3], [E; 3], E, Span)>,
     branch: Option<(Branch, Span)>,
     failed: bool,
@@ -618,8 +619,11 @@ impl Lowerer<'_> {
                     let v = self.eval(value);
                     self.bind(name, v, Origin::Const);
                 }
-                StmtKind::Actuator { name, kind } => {
-                    self.actuator(&mut parts, s, name, kind, index, number)
+                StmtKind::Actuator { name, kind, range } => {
+                    self.actuator(&mut parts, s, name, kind, index, number);
+                    if let Some((lo, hi)) = range {
+                        parts.limits = self.joint_range(&parts, lo, hi);
+                    }
                 }
                 StmtKind::Closure { lhs, rhs } => self.closure(&mut parts, s, lhs, rhs),
                 StmtKind::Branch { which } => self.branch(&mut parts, s, which),
@@ -678,6 +682,7 @@ impl Lowerer<'_> {
             joint_name,
             actuator,
             actuator_span,
+            limits: parts.limits,
             closure_a,
             closure_b,
             closure_length,
@@ -728,6 +733,40 @@ impl Lowerer<'_> {
             Origin::Joint,
         );
         parts.actuator = Some((format!("{}{number}", name.name), k, s.span));
+    }
+
+    /// `in LO .. HI`: constants of the joint's dimension, LO < HI.
+    fn joint_range(&mut self, parts: &ChainParts, lo: &ast::Expr, hi: &ast::Expr) -> Option<(f64, f64)> {
+        let (_, kind, _) = parts.actuator.as_ref()?;
+        let dim = match kind {
+            ActuatorKind::Revolute => Dim::ANGLE,
+            ActuatorKind::Prismatic => Dim::LENGTH,
+        };
+        let mut bound = |e: &ast::Expr| -> Option<f64> {
+            match self.eval(e) {
+                Value::Scalar(v, d) if d == dim && fold::as_num(&v).is_some() => fold::as_num(&v),
+                Value::Error => None,
+                other => {
+                    let t = other.type_name();
+                    self.err(
+                        Diagnostic::new(format!("joint range bound is {t}, expected a constant {dim}"), e.span)
+                            .label("bad bound")
+                            .hint("write the range with units of the joint, e.g. `in 600 mm .. 1000 mm` or `in -90 deg .. 90 deg`"),
+                    );
+                    None
+                }
+            }
+        };
+        let (l, h) = (bound(lo)?, bound(hi)?);
+        if l >= h {
+            self.err(
+                Diagnostic::new("empty joint range", lo.span.to(hi.span))
+                    .label("the lower bound is not below the upper one")
+                    .hint("write `in LOW .. HIGH` with LOW < HIGH"),
+            );
+            return None;
+        }
+        Some((l, h))
     }
 
     fn closure(&mut self, parts: &mut ChainParts, s: &ast::Stmt, lhs: &ast::Expr, rhs: &ast::Expr) {

@@ -173,7 +173,12 @@ fn williams_published_examples() {
         q[0], q[1], q[2]
     );
     for (k, want) in [47.5, -11.6, 21.4].into_iter().enumerate() {
-        assert!((q[k] - want).abs() < 0.05, "arm {}: {} vs {want}", k + 1, q[k]);
+        assert!(
+            (q[k] - want).abs() < 0.05,
+            "arm {}: {} vs {want}",
+            k + 1,
+            q[k]
+        );
     }
     // The generated Joints are named after Williams' theta_i.
     let j = delta::ikm(&nominal(), &delta::Pose::new(0.3, 0.5, -1.1)).unwrap();
@@ -269,7 +274,10 @@ fn tej_is_the_pseudo_inverse_of_the_extended_jacobian() {
         )
         .unwrap();
         assert_eq!(m.shape(), (3, 4));
-        assert!((nalgebra::DMatrix::from_column_slice(3, 4, m.as_slice()) - tej_matrix(&t)).amax() == 0.0);
+        assert!(
+            (nalgebra::DMatrix::from_column_slice(3, 4, m.as_slice()) - tej_matrix(&t)).amax()
+                == 0.0
+        );
     }
     println!("max |TEJ - pinv([I; H])| = {worst:e}");
     assert!(worst < 1e-12);
@@ -320,5 +328,21 @@ fn unreachable_poses_are_refused() {
     assert_eq!(
         <Delta as ParallelRobot<f64, N, R>>::ikm(&p, &V3::new(f64::NAN, 0.0, -1.0)),
         Err(Error::NonFinite { what: "pose" })
+    );
+}
+
+#[test]
+fn generated_api_names() {
+    assert_eq!(delta::POSE_NAMES, ["x", "y", "z"]);
+    assert_eq!(delta::JOINT_NAMES, ["theta1", "theta2", "theta3"]);
+    assert_eq!(delta::SENSORS[0].name, "elbow1");
+    assert_eq!(delta::SENSORS[0].unit, "rad");
+    assert_eq!(
+        delta::PARAM_NAMES,
+        ["sB", "sP", "L[1]", "L[2]", "L[3]", "l[1]", "l[2]", "l[3]"]
+    );
+    println!(
+        "op counts [add, mul, div, call] (after CSE, before): {:?}",
+        delta::OP_COUNTS
     );
 }

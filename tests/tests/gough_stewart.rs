@@ -1,0 +1,280 @@
+//! Gough-Stewart platform (robots/gough_stewart.robot) numeric battery, against an independent
+//! implementation: leg lengths |t + R p_i - b_i| with R = Rz(yaw) Ry(pitch) Rx(roll) written
+//! out entry by entry here (and cross-checked against nalgebra's Euler angles), base joints at
+//! 500 mm and 350, 10, 110, 130, 230, 250 deg, platform joints at 300 mm and 310, 50, 70, 170,
+//! 190, 290 deg. Two redundant telemeters (R = 2), so the TEJ takes its general form.
+//!
+//! Test workspace: x, y in [-100, 100] mm, z in [600, 800] mm, roll, pitch, yaw in
+//! [-10, 10] deg. Every battery prints its worst error
+//! (`cargo test -p pkm-tests --test gough_stewart -- --nocapture`).
+
+use nalgebra::{Matrix3, Matrix6, Rotation3, SVector, Vector3, Vector6};
+use pkm::robots::gough_stewart as gs;
+use pkm::{Error, ParallelRobot};
+use pkm_tests::{
+    Rng, fd_ikm, fd_sensor_jacobian, fd_sensor_partials, max_abs_diff, pinv_extended, rel_err,
+    tej_matrix,
+};
+
+type V3 = Vector3<f64>;
+type V6 = Vector6<f64>;
+type Hexapod = gs::Robot;
+const N: usize = 6;
+const R: usize = 2;
+
+const RB: f64 = 0.500;
+const RP: f64 = 0.300;
+const BASE_DEG: [f64; 6] = [350.0, 10.0, 110.0, 130.0, 230.0, 250.0];
+const PLATFORM_DEG: [f64; 6] = [310.0, 50.0, 70.0, 170.0, 190.0, 290.0];
+
+const POSES: usize = 2000;
+/// Finite-difference step (m for translations, rad for rotations and joints).
+const STEP: f64 = 1e-6;
+
+fn nominal() -> gs::Params<f64> {
+    gs::Params::nominal()
+}
+
+fn sample(rng: &mut Rng) -> V6 {
+    let a = 10f64.to_radians();
+    V6::new(
+        rng.uniform(-0.1, 0.1),
+        rng.uniform(-0.1, 0.1),
+        rng.uniform(0.6, 0.8),
+        rng.uniform(-a, a),
+        rng.uniform(-a, a),
+        rng.uniform(-a, a),
+    )
+}
+
+fn ikm(x: &V6) -> V6 {
+    <Hexapod as ParallelRobot<f64, N, R>>::ikm(&nominal(), x).expect("reachable")
+}
+
+/// R = Rz(yaw) Ry(pitch) Rx(roll), entry by entry.
+fn rotation(roll: f64, pitch: f64, yaw: f64) -> Matrix3<f64> {
+    let (cr, sr) = (roll.cos(), roll.sin());
+    let (cp, sp) = (pitch.cos(), pitch.sin());
+    let (cy, sy) = (yaw.cos(), yaw.sin());
+    Matrix3::new(
+        cy * cp,
+        cy * sp * sr - sy * cr,
+        cy * sp * cr + sy * sr,
+        sy * cp,
+        sy * sp * sr + cy * cr,
+        sy * sp * cr - cy * sr,
+        -sp,
+        cp * sr,
+        cp * cr,
+    )
+}
+
+fn on_circle(r: f64, deg: f64) -> V3 {
+    let a = deg.to_radians();
+    V3::new(r * a.cos(), r * a.sin(), 0.0)
+}
+
+/// Platform point t + R p in the base frame.
+fn world(x: &V6, p: &V3) -> V3 {
+    V3::new(x[0], x[1], x[2]) + rotation(x[3], x[4], x[5]) * p
+}
+
+/// Independent leg lengths |t + R p_i - b_i|.
+fn leg_lengths(x: &V6) -> V6 {
+    V6::from_fn(|i, _| {
+        (world(x, &on_circle(RP, PLATFORM_DEG[i])) - on_circle(RB, BASE_DEG[i])).norm()
+    })
+}
+
+/// Independent telemeters: base centre -> platform (0, 100 mm, 0); (700, 200, 0) mm ->
+/// platform rim (rp, 0, 0).
+fn telemeters(x: &V6) -> SVector<f64, 2> {
+    SVector::<f64, 2>::new(
+        world(x, &V3::new(0.0, 0.1, 0.0)).norm(),
+        (world(x, &V3::new(RP, 0.0, 0.0)) - V3::new(0.7, 0.2, 0.0)).norm(),
+    )
+}
+
+#[test]
+fn own_rotation_matches_nalgebra_euler_angles() {
+    let mut rng = Rng::new(20);
+    for _ in 0..100 {
+        let (r, p, y) = (
+            rng.uniform(-3.0, 3.0),
+            rng.uniform(-1.5, 1.5),
+            rng.uniform(-3.0, 3.0),
+        );
+        let m = Rotation3::from_euler_angles(r, p, y).into_inner();
+        assert!(max_abs_diff(&rotation(r, p, y), &m) < 1e-15);
+    }
+}
+
+#[test]
+fn leg_lengths_match_the_independent_model() {
+    let p = nominal();
+    let mut rng = Rng::new(21);
+    let (mut worst, mut worst_f) = (0.0f64, 0.0f64);
+    for _ in 0..POSES {
+        let x = sample(&mut rng);
+        let q = ikm(&x);
+        worst = worst.max((q - leg_lengths(&x)).amax());
+        let f = <Hexapod as ParallelRobot<f64, N, R>>::constraints(&p, &x, &q);
+        worst_f = worst_f.max(f.amax());
+    }
+    println!("max |q_i - |t + R p_i - b_i|| = {worst:e} m, max f = {worst_f:e} m^2");
+    assert!(worst < 1e-9);
+    assert!(worst_f < 1e-12);
+    // Home: every leg equal by symmetry, about 775 mm.
+    let q = gs::ikm(&p, &gs::Pose::new(0.0, 0.0, 0.7, 0.0, 0.0, 0.0)).unwrap();
+    let legs = [q.leg1, q.leg2, q.leg3, q.leg4, q.leg5, q.leg6];
+    println!("home legs: {legs:?}");
+    assert!(
+        legs.iter()
+            .all(|l| (l - legs[0]).abs() < 1e-12 && (l - 0.775).abs() < 0.005)
+    );
+}
+
+#[test]
+fn inverse_jacobian_matches_finite_differences() {
+    let p = nominal();
+    let mut rng = Rng::new(22);
+    let mut worst = 0.0f64;
+    for _ in 0..POSES {
+        let x = sample(&mut rng);
+        let q = ikm(&x);
+        let jac = <Hexapod as ParallelRobot<f64, N, R>>::jacobians(&p, &x, &q).expect("regular");
+        let jinv = jac.jq.try_inverse().expect("no serial singularity") * jac.jx;
+        let fd = fd_ikm::<Hexapod, N, R>(&p, &x, STEP);
+        worst = worst.max(rel_err(&jinv, &fd));
+        assert!(max_abs_diff(&(jac.j * fd), &Matrix6::identity()) < 1e-6);
+    }
+    println!("max relative error of J^-1 = J_q^-1 J_x vs central FD (step {STEP}): {worst:e}");
+    assert!(worst < 1e-6);
+}
+
+#[test]
+fn sensors_match_independent_model_and_finite_differences() {
+    let p = nominal();
+    let mut rng = Rng::new(23);
+    let (mut worst_h, mut worst_part, mut worst_tot) = (0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..POSES {
+        let x = sample(&mut rng);
+        let q = ikm(&x);
+        let r = gs::rkm(&p, &gs::Pose::from_vector(&x), &gs::Joints::from_vector(&q));
+        let want = telemeters(&x);
+        worst_h = worst_h
+            .max((r.leg7 - want[0]).abs())
+            .max((r.leg8 - want[1]).abs());
+        let (hx, hq) = <Hexapod as ParallelRobot<f64, N, R>>::sensor_jacobians(&p, &x, &q);
+        let (fx, fq) = fd_sensor_partials::<Hexapod, N, R>(&p, &x, &q, STEP);
+        worst_part = worst_part.max(rel_err(&hx, &fx));
+        assert_eq!(hq, fq, "the telemeters do not depend on the legs directly");
+        let h = <Hexapod as ParallelRobot<f64, N, R>>::sensor_jacobian(&p, &x, &q).unwrap();
+        let fd = fd_sensor_jacobian::<Hexapod, N, R>(&p, &x, STEP);
+        worst_tot = worst_tot.max(rel_err(&h, &fd));
+    }
+    println!(
+        "telemeters vs independent: {worst_h:e} m; dh/dx vs FD: {worst_part:e}; H vs FD: {worst_tot:e}"
+    );
+    assert!(worst_h < 1e-12);
+    assert!(worst_part < 1e-6);
+    assert!(worst_tot < 1e-6);
+}
+
+#[test]
+fn tej_is_the_pseudo_inverse_of_the_extended_jacobian() {
+    let p = nominal();
+    let mut rng = Rng::new(24);
+    let mut worst = 0.0f64;
+    for _ in 0..POSES {
+        let x = sample(&mut rng);
+        let q = ikm(&x);
+        let h = <Hexapod as ParallelRobot<f64, N, R>>::sensor_jacobian(&p, &x, &q).unwrap();
+        let t = <Hexapod as ParallelRobot<f64, N, R>>::tej(&p, &x, &q).unwrap();
+        worst = worst.max((tej_matrix(&t) - pinv_extended(&h)).amax());
+        let m = gs::tej(&p, &gs::Pose::from_vector(&x), &gs::Joints::from_vector(&q)).unwrap();
+        assert_eq!(m.shape(), (6, 8));
+    }
+    println!("max |TEJ - pinv([I; H])| = {worst:e}");
+    assert!(worst < 1e-12);
+}
+
+#[test]
+fn f32_agrees_with_f64() {
+    let p64 = nominal();
+    let p32 = gs::Params::<f32>::nominal();
+    let mut rng = Rng::new(25);
+    let (mut wq, mut wj, mut wt) = (0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..POSES {
+        let x = sample(&mut rng);
+        let x32: SVector<f32, 6> = x.cast();
+        let q = ikm(&x);
+        let q32 = <Hexapod as ParallelRobot<f32, N, R>>::ikm(&p32, &x32).unwrap();
+        wq = wq.max((q32.cast::<f64>() - q).amax());
+        let j = <Hexapod as ParallelRobot<f64, N, R>>::jacobians(&p64, &x, &q).unwrap();
+        let j32 = <Hexapod as ParallelRobot<f32, N, R>>::jacobians(&p32, &x32, &q32).unwrap();
+        wj = wj.max(rel_err(&j32.j.cast::<f64>(), &j.j));
+        let t = <Hexapod as ParallelRobot<f64, N, R>>::tej(&p64, &x, &q).unwrap();
+        let t32 = <Hexapod as ParallelRobot<f32, N, R>>::tej(&p32, &x32, &q32).unwrap();
+        wt = wt
+            .max((t32.motor.cast::<f64>() - t.motor).amax())
+            .max((t32.sensor.cast::<f64>() - t.sensor).amax());
+    }
+    println!("f32 vs f64: q {wq:e} m, J (relative) {wj:e}, TEJ {wt:e}");
+    assert!(wq < 1e-4);
+    assert!(wj < 1e-4);
+    assert!(wt < 1e-4);
+}
+
+/// A leg length always exists (the discriminant of |A - b|^2 - q^2 = 0 is 4 |A - b|^2 >= 0), so
+/// unreachability comes from the legs' declared stroke (550 mm .. 1050 mm): a pose needing a leg
+/// outside it is `Unreachable` with that leg named. Non-finite input is `NonFinite`.
+#[test]
+fn poses_beyond_the_stroke_are_unreachable_and_non_finite_input_is_refused() {
+    let p = nominal();
+    assert_eq!(gs::JOINT_LIMITS, [Some((0.55, 1.05)); 6]);
+    for (x, why) in [
+        (V6::new(5.0, -3.0, -2.0, 3.0, -1.4, 2.0), "far away"),
+        (V6::new(0.0, 0.0, 0.3, 0.0, 0.0, 0.0), "too low: legs shorter than 550 mm"),
+        (V6::new(0.0, 0.0, 1.2, 0.0, 0.0, 0.0), "too high: legs longer than 1050 mm"),
+    ] {
+        let legs = leg_lengths(&x);
+        match <Hexapod as ParallelRobot<f64, N, R>>::ikm(&p, &x) {
+            Err(Error::Unreachable { chain, discriminant }) => {
+                let l = legs[chain - 1];
+                assert!(!(0.55..=1.05).contains(&l), "{why}: leg {chain} = {l} is inside the stroke");
+                assert!(discriminant < 0.0);
+            }
+            other => panic!("{why}: {other:?}"),
+        }
+    }
+    // Every pose of the test workspace is inside the stroke.
+    let mut rng = Rng::new(99);
+    for _ in 0..2000 {
+        let x = sample(&mut rng);
+        assert!(<Hexapod as ParallelRobot<f64, N, R>>::ikm(&p, &x).is_ok());
+    }
+    for k in 0..6 {
+        let mut x = V6::new(0.0, 0.0, 0.7, 0.0, 0.0, 0.0);
+        x[k] = f64::NAN;
+        assert_eq!(
+            <Hexapod as ParallelRobot<f64, N, R>>::ikm(&p, &x),
+            Err(Error::NonFinite { what: "pose" })
+        );
+    }
+}
+
+#[test]
+fn generated_api_names() {
+    assert_eq!(gs::POSE_NAMES, ["x", "y", "z", "roll", "pitch", "yaw"]);
+    assert_eq!(
+        gs::JOINT_NAMES,
+        ["leg1", "leg2", "leg3", "leg4", "leg5", "leg6"]
+    );
+    assert_eq!(gs::SENSORS.map(|s| s.name), ["leg7", "leg8"]);
+    assert_eq!(gs::PARAM_NAMES, ["rb", "rp"]);
+    println!(
+        "op counts [add, mul, div, call] (after CSE, before): {:?}",
+        gs::OP_COUNTS
+    );
+}

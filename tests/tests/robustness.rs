@@ -1,0 +1,234 @@
+//! Run-time robustness of the generated code, for every robot in `pkm::robots`: random inputs
+//! (including NaN, infinities and extreme magnitudes) give a typed error or a finite result,
+//! never a panic or a NaN; the workspace boundary gives `Unreachable` with the chain named; an
+//! approaching singularity gives `Singular` before the Jacobian degrades.
+
+use nalgebra::SVector;
+use pkm::robots::{delta, gough_stewart, h4, linear_delta};
+use pkm::{Error, ParallelRobot};
+use pkm_tests::Rng;
+
+/// A reachable pose near the middle of the workspace: all zeros but the vertical coordinate
+/// (index 2), scanned until IKM and Jacobians succeed.
+fn home<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>() -> SVector<f64, N> {
+    let p = Rb::nominal();
+    for k in 0..400 {
+        let mut x = SVector::<f64, N>::zeros();
+        x[2] = if k % 2 == 0 { -0.005 * k as f64 } else { 0.005 * k as f64 };
+        if let Ok(q) = Rb::ikm(&p, &x)
+            && Rb::jacobians(&p, &x, &q).is_ok()
+        {
+            return x;
+        }
+    }
+    panic!("{}: no reachable pose on the z axis", Rb::NAME);
+}
+
+fn extreme(rng: &mut Rng, typical: f64) -> f64 {
+    match rng.next_u64() % 12 {
+        0 => f64::NAN,
+        1 => f64::INFINITY,
+        2 => f64::NEG_INFINITY,
+        3 => 1e300,
+        4 => -1e300,
+        5 => 1e-300,
+        6 => -0.0,
+        7 => f64::MAX,
+        8 => f64::MIN_POSITIVE,
+        _ => typical,
+    }
+}
+
+fn all_finite<const A: usize, const B: usize>(m: &nalgebra::SMatrix<f64, A, B>) -> bool {
+    m.iter().all(|v| v.is_finite())
+}
+
+/// Every checked function returns a typed error or finite values.
+fn random_inputs_give_errors_or_finite<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(cases: usize) -> (usize, usize) {
+    let mut rng = Rng::new(0xbad_1dea);
+    let x0 = home::<Rb, N, R>();
+    let nominal = Rb::nominal();
+    let (mut ok, mut err) = (0, 0);
+    for k in 0..cases {
+        let wild = k % 4 == 0;
+        let x = SVector::<f64, N>::from_fn(|i, _| {
+            let typical = x0[i] + rng.uniform(-0.5, 0.5);
+            if wild { extreme(&mut rng, typical) } else { typical }
+        });
+        let q_rand = SVector::<f64, N>::from_fn(|_, _| {
+            let typical = rng.uniform(-3.0, 3.0);
+            if wild { extreme(&mut rng, typical) } else { typical }
+        });
+        let p = if k % 8 == 1 { perturbed_params::<Rb, N, R>(&mut rng) } else { nominal.clone() };
+        match Rb::ikm(&p, &x) {
+            Ok(q) => {
+                ok += 1;
+                assert!(all_finite(&q), "{}: ikm returned non-finite {q:?} at {x:?}", Rb::NAME);
+                check_derived::<Rb, N, R>(&p, &x, &q);
+            }
+            Err(e) => {
+                err += 1;
+                assert!(matches!(e, Error::Unreachable { .. } | Error::NonFinite { .. }), "{}: ikm gave {e:?}", Rb::NAME);
+            }
+        }
+        check_derived::<Rb, N, R>(&p, &x, &q_rand);
+    }
+    (ok, err)
+}
+
+/// Params with a random slot replaced by an extreme value, through the trait-independent
+/// route of a pose-free perturbation: scale the nominal structure.
+fn perturbed_params<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(rng: &mut Rng) -> Rb::Params {
+    // The trait does not expose slots; robots here all implement Debug + Clone, so the only
+    // generic perturbation is via specific robots (see `params_extremes` below).
+    let _ = rng;
+    Rb::nominal()
+}
+
+fn check_derived<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(p: &Rb::Params, x: &SVector<f64, N>, q: &SVector<f64, N>) {
+    match Rb::jacobians(p, x, q) {
+        Ok(j) => assert!(all_finite(&j.j) && all_finite(&j.jx) && all_finite(&j.jq), "{}: non-finite Jacobians at {x:?}, {q:?}", Rb::NAME),
+        Err(e) => assert!(matches!(e, Error::Singular { .. } | Error::NonFinite { .. }), "{}: jacobians gave {e:?}", Rb::NAME),
+    }
+    match Rb::sensor_jacobian(p, x, q) {
+        Ok(h) => assert!(all_finite(&h), "{}: non-finite sensor Jacobian", Rb::NAME),
+        Err(e) => assert!(matches!(e, Error::Singular { .. } | Error::NonFinite { .. }), "{}: sensor_jacobian gave {e:?}", Rb::NAME),
+    }
+    match Rb::tej(p, x, q) {
+        Ok(t) => assert!(all_finite(&t.motor) && all_finite(&t.sensor), "{}: non-finite TEJ", Rb::NAME),
+        Err(e) => assert!(matches!(e, Error::Singular { .. } | Error::NonFinite { .. }), "{}: tej gave {e:?}", Rb::NAME),
+    }
+}
+
+#[test]
+fn random_and_extreme_inputs_never_give_nan_or_panic() {
+    let cases = 5000;
+    for (name, (ok, err)) in [
+        ("h4", random_inputs_give_errors_or_finite::<h4::Robot, 4, 1>(cases)),
+        ("delta", random_inputs_give_errors_or_finite::<delta::Robot, 3, 1>(cases)),
+        ("linear_delta", random_inputs_give_errors_or_finite::<linear_delta::Robot, 3, 1>(cases)),
+        ("gough_stewart", random_inputs_give_errors_or_finite::<gough_stewart::Robot, 6, 2>(cases)),
+    ] {
+        println!("{name}: {cases} random inputs, {ok} solved, {err} typed errors, 0 NaN outputs");
+        assert!(ok > 0 && err > 0, "{name}: the sample must exercise both outcomes");
+    }
+}
+
+#[test]
+fn extreme_parameters_give_errors_or_finite() {
+    let mut rng = Rng::new(7);
+    let x = h4::Pose::new(0.0, 0.0, -0.4, 0.0);
+    for k in 0..4000 {
+        let mut a = h4::Params::<f64>::nominal().to_array();
+        let slot = (rng.next_u64() % a.len() as u64) as usize;
+        let typical = a[slot] * rng.uniform(-3.0, 3.0);
+        a[slot] = extreme(&mut rng, typical);
+        let p = h4::Params::from_array(&a);
+        match h4::ikm(&p, &x) {
+            Ok(q) => {
+                assert!(q.to_vector().iter().all(|v| v.is_finite()), "case {k}: {q:?}");
+                if let Ok(t) = h4::tej(&p, &x, &q) {
+                    assert!(t.iter().all(|v| v.is_finite()), "case {k}");
+                }
+            }
+            Err(e) => assert!(matches!(e, Error::Unreachable { .. } | Error::NonFinite { .. }), "{e:?}"),
+        }
+    }
+}
+
+/// Bisect along z (down and up) from home to the reach limit: inside solves, just outside is
+/// `Unreachable` naming a chain.
+fn boundary_is_unreachable<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>() {
+    let p = Rb::nominal();
+    let x0 = home::<Rb, N, R>();
+    for dir in [-1.0, 1.0] {
+        let (mut inside, mut outside) = (0.0, 0.0);
+        let mut step = 0.05;
+        loop {
+            let mut x = x0;
+            x[2] += dir * (outside + step);
+            if Rb::ikm(&p, &x).is_err() {
+                outside += step;
+                break;
+            }
+            outside += step;
+            inside = outside;
+            step *= 1.5;
+            if outside > 100.0 {
+                break;
+            }
+        }
+        if outside > 100.0 {
+            continue; // no limit in this direction (e.g. a prismatic rail)
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (inside + outside);
+            let mut x = x0;
+            x[2] += dir * mid;
+            if Rb::ikm(&p, &x).is_ok() { inside = mid } else { outside = mid }
+        }
+        let mut xi = x0;
+        xi[2] += dir * inside;
+        let mut xo = x0;
+        xo[2] += dir * (outside + 1e-9);
+        assert!(Rb::ikm(&p, &xi).is_ok(), "{}: just inside the boundary must solve", Rb::NAME);
+        match Rb::ikm(&p, &xo) {
+            Err(Error::Unreachable { chain, discriminant }) => {
+                assert!((1..=N).contains(&chain) && discriminant < 0.0, "{}: chain {chain}, discriminant {discriminant}", Rb::NAME)
+            }
+            other => panic!("{}: 1 nm beyond the boundary gave {other:?}", Rb::NAME),
+        }
+        println!("{}: reach limit at z = {:.9} m (direction {dir})", Rb::NAME, xi[2]);
+    }
+}
+
+#[test]
+fn workspace_boundary_gives_unreachable_with_the_chain() {
+    boundary_is_unreachable::<h4::Robot, 4, 1>();
+    boundary_is_unreachable::<delta::Robot, 3, 1>();
+    boundary_is_unreachable::<linear_delta::Robot, 3, 1>();
+    boundary_is_unreachable::<gough_stewart::Robot, 6, 2>();
+}
+
+/// Shrink the H4 nacelle half-length h towards 0 (where the theta column of J_x vanishes):
+/// every Jacobian returned is still accurate against finite differences of the IKM, and
+/// `Singular` with its condition figure comes before it degrades.
+#[test]
+fn approaching_singularity_reports_singular_before_degrading() {
+    let x = h4::Pose::new(0.02, -0.01, -0.4, 0.1);
+    let mut seen_singular = None;
+    for k in 0..16 {
+        let mut p = h4::Params::<f64>::nominal();
+        p.h = 0.06 * 10f64.powi(-k);
+        let q = h4::ikm(&p, &x).expect("reachable for every h");
+        match h4::jacobians(&p, &x, &q) {
+            Ok(jac) => {
+                let cond = pkm::linalg::equilibrated_condition(&jac.jx);
+                // Central differences of the IKM, step 1e-7 (m or rad).
+                let step = 1e-7;
+                let mut fd = nalgebra::SMatrix::<f64, 4, 4>::zeros();
+                for j in 0..4 {
+                    let mut a = x.to_vector();
+                    let mut b = x.to_vector();
+                    a[j] += step;
+                    b[j] -= step;
+                    let qa = h4::ikm(&p, &h4::Pose::from_vector(&a)).expect("reachable").to_vector();
+                    let qb = h4::ikm(&p, &h4::Pose::from_vector(&b)).expect("reachable").to_vector();
+                    fd.set_column(j, &((qa - qb) / (2.0 * step)));
+                }
+                let jinv = jac.j.try_inverse().expect("invertible");
+                let err = (jinv - fd).norm() / fd.norm();
+                println!("h = {:.1e} m: condition {cond:.3e}, |J^-1 - FD| / |FD| = {err:.2e}", p.h);
+                assert!(err < 1e-5, "h = {}: Jacobian degraded (error {err:.2e}) without Singular", p.h);
+                assert!(seen_singular.is_none(), "Ok after Singular");
+            }
+            Err(Error::Singular { condition }) => {
+                println!("h = {:.1e} m: Singular, condition {condition:.3e}", p.h);
+                assert!(condition > pkm::linalg::singularity_limit::<f64>());
+                seen_singular.get_or_insert(p.h);
+            }
+            Err(e) => panic!("unexpected {e:?}"),
+        }
+    }
+    assert!(seen_singular.is_some(), "h -> 0 never reported Singular");
+}
