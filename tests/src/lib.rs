@@ -184,3 +184,37 @@ pub fn tej_matrix<const N: usize, const R: usize>(
         }
     })
 }
+
+// ---------------------------------------------------------------------------------------------
+// FKM and control tests (tests/tests/fkm.rs, tests/tests/control.rs): Gaussian noise and random
+// directions.
+
+impl Rng {
+    /// Standard normal deviate (Box-Muller on two uniforms).
+    pub fn normal(&mut self) -> f64 {
+        let u1 = 1.0 - self.uniform(0.0, 1.0); // in (0, 1]
+        let u2 = self.uniform(0.0, 1.0);
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+
+    /// A vector of `N` coordinates in which the coordinates flagged in `group` form a random
+    /// direction (uniform on their sphere) of norm `norm`, the others being zero.
+    pub fn direction<const N: usize>(
+        &mut self,
+        group: &[bool; N],
+        norm: f64,
+    ) -> nalgebra::SVector<f64, N> {
+        loop {
+            let v =
+                nalgebra::SVector::<f64, N>::from_fn(
+                    |i, _| {
+                        if group[i] { self.normal() } else { 0.0 }
+                    },
+                );
+            let n = v.norm();
+            if n > 1e-6 || !group.iter().any(|&g| g) {
+                return if n > 0.0 { v * (norm / n) } else { v };
+            }
+        }
+    }
+}
