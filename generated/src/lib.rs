@@ -21,7 +21,9 @@
 // Lets code generated inside this crate name it as `::pkm`, like outside users do.
 extern crate self as pkm;
 
+pub mod control;
 pub mod error;
+pub mod fkm;
 pub mod linalg;
 pub mod robot;
 
@@ -32,6 +34,11 @@ pub use pkm_macros::parallel_robot;
 #[path = "private.rs"]
 pub mod __private;
 
+pub use control::{
+    CartesianPd, Command, Fault, FaultConfig, JointPd, Mode, PidGains, RedundantPd, SensorMonitor,
+    Status,
+};
 pub use error::{Error, Result};
+pub use fkm::{FkmConfig, FkmSolution, RedundantFkmConfig, fkm, fkm_redundant};
 pub use nalgebra;
 pub use robot::{Jacobians, ParallelRobot, SensorInfo, Tej};

@@ -540,7 +540,10 @@ mod tests {
         let jx = Matrix2::new(1.0, 1.0e-9, 0.5, 0.5e-9 + 1.0e-10);
         let c = equilibrated_condition(&jx);
         assert!(c > singularity_limit::<f64>(), "{c}");
-        assert!(matches!(solve_jacobian(&jx, &Matrix2::identity()), Err(Error::Singular { .. })));
+        assert!(matches!(
+            solve_jacobian(&jx, &Matrix2::identity()),
+            Err(Error::Singular { .. })
+        ));
     }
 
     #[test]

@@ -78,6 +78,30 @@ pub fn acos_checked<T: RealField + Copy>(chain: usize, c: T) -> Result<T> {
     Ok(c.acos())
 }
 
+/// `Ok` when joint `value` of chain `chain` (1-based) lies in `[lo, hi]` (its declared range).
+///
+/// # Errors
+/// [`Error::Unreachable`] with `discriminant = -(distance outside the range)` (< 0), so a pose
+/// needing a leg longer than its stroke is reported like one outside the closure's reach.
+#[inline]
+pub fn check_joint_range<T: RealField + Copy>(
+    chain: usize,
+    value: T,
+    lo: f64,
+    hi: f64,
+) -> Result<()> {
+    let v = to_f64(value);
+    if v >= lo && v <= hi {
+        Ok(())
+    } else {
+        let outside = if v < lo { lo - v } else { v - hi };
+        Err(Error::Unreachable {
+            chain,
+            discriminant: -outside,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -108,21 +132,5 @@ mod tests {
             check_finite("pose", &SVector::<f64, 2>::new(0.0, f64::INFINITY)),
             Err(Error::NonFinite { what: "pose" })
         );
-    }
-}
-
-/// `Ok` when joint `value` of chain `chain` (1-based) lies in `[lo, hi]` (its declared range).
-///
-/// # Errors
-/// [`Error::Unreachable`] with `discriminant = -(distance outside the range)` (< 0), so a pose
-/// needing a leg longer than its stroke is reported like one outside the closure's reach.
-#[inline]
-pub fn check_joint_range<T: RealField + Copy>(chain: usize, value: T, lo: f64, hi: f64) -> Result<()> {
-    let v = to_f64(value);
-    if v >= lo && v <= hi {
-        Ok(())
-    } else {
-        let outside = if v < lo { lo - v } else { v - hi };
-        Err(Error::Unreachable { chain, discriminant: -outside })
     }
 }

@@ -1,0 +1,403 @@
+//! Forward kinematics (FKM), written once for every [`ParallelRobot`]: the
+//! pose `x` (`N`) from the motor positions `q` (`N`), and the best pose
+//! estimate from the motors *and* the `R` redundant sensors.
+//!
+//! - [`fkm`]: Newton's method on the closure equations `f(x, q) = 0`,
+//!   `x <- x - J_x^-1 f(x, q)` with `J_x = df/dx`, from a start pose (the
+//!   previous pose when tracking).
+//! - [`fkm_redundant`]: Gauss-Newton on the closure equations plus the
+//!   redundant sensor equations `h(x, q) = reading / ratio`, each weighted by
+//!   the inverse variance of its sensor.
+//!
+//! Both are allocation-free (fixed-size `nalgebra` only), never panic, and
+//! return a typed [`Error`] (`NotConverged`, `Singular`, `NonFinite`) instead
+//! of a wrong pose.
+//!
+//! ```
+//! use pkm::fkm::{fkm, FkmConfig};
+//! use pkm::robots::h4;
+//! use pkm::ParallelRobot;
+//!
+//! let p = h4::Params::<f64>::nominal();
+//! let x = h4::Pose::new(0.05, -0.02, -0.41, 0.3).to_vector();
+//! let q = <h4::Robot as ParallelRobot<f64, 4, 1>>::ikm(&p, &x)?;
+//! let start = h4::Pose::new(0.0, 0.0, -0.4, 0.0).to_vector();
+//! let sol = fkm::<h4::Robot, f64, 4, 1>(&p, &q, &start, &FkmConfig::default())?;
+//! assert!((sol.pose - x).amax() < 1e-12);
+//! assert!(sol.iterations <= 8);
+//! # Ok::<(), pkm::Error>(())
+//! ```
+
+use nalgebra::{Cholesky, RealField, SMatrix, SVector};
+
+use crate::error::{Error, Result};
+use crate::linalg;
+use crate::robot::{ParallelRobot, SensorInfo};
+
+/// Stopping rules and step limiting of the Newton / Gauss-Newton iterations.
+///
+/// An iteration has converged when **both**
+/// - the last step was small: `|dx|_inf <= step_tolerance * (1 + |x|_inf)`
+///   (relative to the pose, absolute near the origin; pose units m / rad), and
+/// - the closure residual at the new pose is small:
+///   `|f(x, q)|_inf <= residual_tolerance` (constraint units; the generated
+///   closures `|A - B|^2 - L^2` are in m^2).
+///
+/// Each step is limited to `max_step` (pose units, max-norm) by scaling the
+/// whole step, so Newton's direction is kept: `dx <- dx * min(1, max_step / |dx|_inf)`.
+/// This damps the first steps from a far start and never changes the final
+/// quadratic convergence (the last steps are tiny).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FkmConfig<T> {
+    /// Iteration limit; past it the solver returns [`Error::NotConverged`].
+    pub max_iterations: usize,
+    /// Relative step tolerance (default `max(1e-12, 100 eps)`).
+    pub step_tolerance: T,
+    /// Closure residual tolerance, constraint units (default `max(1e-14, 100 eps)`).
+    pub residual_tolerance: T,
+    /// Largest step, max-norm in pose units (m or rad; default 0.1).
+    pub max_step: T,
+    /// Largest accepted `|IKM(x) - q|_inf` (joint units) when checking that
+    /// the solution is in the IKM's working mode (default `max(1e-6, 1e3 eps)`).
+    /// A pose that closes the loops in another assembly or working mode is
+    /// refused (see [`fkm`]).
+    pub branch_tolerance: T,
+}
+
+impl<T: RealField + Copy> Default for FkmConfig<T> {
+    /// 50 iterations, step `1e-12` relative, residual `1e-14`, step limit 0.1,
+    /// working-mode check `1e-6` (floored at a few hundred `eps` of `T`, so
+    /// `f32` can converge too).
+    fn default() -> Self {
+        let eps = T::default_epsilon();
+        let floor = |v: f64, k: f64| {
+            let v: T = nalgebra::convert(v);
+            let e = eps * nalgebra::convert::<f64, T>(k);
+            if v > e { v } else { e }
+        };
+        Self {
+            max_iterations: 50,
+            step_tolerance: floor(1e-12, 100.0),
+            residual_tolerance: floor(1e-14, 100.0),
+            max_step: nalgebra::convert(0.1),
+            branch_tolerance: floor(1e-6, 1e3),
+        }
+    }
+}
+
+/// A converged forward-kinematics solution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FkmSolution<T, const N: usize> {
+    /// The pose `x` (`N`, m / rad).
+    pub pose: SVector<T, N>,
+    /// Newton (or Gauss-Newton) iterations used.
+    pub iterations: usize,
+    /// [`fkm`]: closure residual `|f(x, q)|_inf` at `pose` (constraint units).
+    /// [`fkm_redundant`]: weighted residual norm `sqrt(e^T W e)` of the
+    /// stacked motor and sensor residuals (dimensionless, in standard
+    /// deviations).
+    pub residual: T,
+}
+
+/// Forward kinematics by Newton's method on the closure equations.
+///
+/// Solves `f(x, q) = 0` (`N` equations, `N` unknowns) for `x`, from `start`
+/// (`N`, the previous pose when tracking), with the iteration
+///
+/// `x_{k+1} = x_k - s_k J_x(x_k, q)^-1 f(x_k, q)`, `J_x = df/dx` (`N x N`),
+///
+/// where `s_k <= 1` is the step limit of [`FkmConfig`] and the stopping rule
+/// is that of [`FkmConfig`]. The solve uses [`linalg::solve_jacobian`]
+/// (column-equilibrated LU with a conditioning check).
+///
+/// After convergence the pose is checked against the IKM: the closure
+/// equations also hold in the other assembly modes of the robot, so unless
+/// `IKM(x)` reproduces `q` within `branch_tolerance` the pose is refused.
+///
+/// # Errors
+/// - [`Error::NonFinite`] `{ what: "joints" }` / `{ what: "pose" }` for
+///   non-finite `q` / `start`, `{ what: "result" }` if an iterate or residual
+///   overflows;
+/// - [`Error::Singular`] if `J_x` is (near) singular at an iterate (a
+///   parallel singularity on the way);
+/// - [`Error::NotConverged`] `{ iterations, residual }` after
+///   `max_iterations` (residual `|f|_inf`, constraint units), and also when
+///   the converged pose is in another working mode than the IKM's (an IKM
+///   failure or `|IKM(x) - q|_inf > branch_tolerance`; `residual` is then that
+///   joint mismatch, infinite if the IKM fails).
+pub fn fkm<Rb, T, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    q: &SVector<T, N>,
+    start: &SVector<T, N>,
+    config: &FkmConfig<T>,
+) -> Result<FkmSolution<T, N>>
+where
+    Rb: ParallelRobot<T, N, R>,
+    T: RealField + Copy,
+{
+    if !linalg::all_finite(q) {
+        return Err(Error::NonFinite { what: "joints" });
+    }
+    if !linalg::all_finite(start) {
+        return Err(Error::NonFinite { what: "pose" });
+    }
+    let mut x = *start;
+    let mut f = Rb::constraints(p, &x, q);
+    if !linalg::all_finite(&f) {
+        return Err(Error::NonFinite { what: "result" });
+    }
+    for k in 1..=config.max_iterations {
+        let (jx, _) = Rb::constraint_jacobians(p, &x, q);
+        let dx = solve_vector(&jx, &f)?;
+        let dx = limit_step(dx, config.max_step);
+        x -= dx;
+        f = Rb::constraints(p, &x, q);
+        if !linalg::all_finite(&x) || !linalg::all_finite(&f) {
+            return Err(Error::NonFinite { what: "result" });
+        }
+        let residual = f.amax();
+        if small_step(&dx, &x, config.step_tolerance) && residual <= config.residual_tolerance {
+            check_branch::<Rb, T, N, R>(p, &x, q, k, config.branch_tolerance)?;
+            return Ok(FkmSolution {
+                pose: x,
+                iterations: k,
+                residual,
+            });
+        }
+    }
+    Err(Error::NotConverged {
+        iterations: config.max_iterations,
+        residual: linalg::to_f64(f.amax()),
+    })
+}
+
+/// Noise model and stopping rules of [`fkm_redundant`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RedundantFkmConfig<T, const N: usize, const R: usize> {
+    /// Stopping rules and step limit, for the initial [`fkm`] solve and for
+    /// the Gauss-Newton iterations (which use the step test only).
+    pub newton: FkmConfig<T>,
+    /// Standard deviation of each motor measurement (`N`, joint units: rad or
+    /// m). Must be finite and `> 0`.
+    pub motor_sigma: SVector<T, N>,
+    /// Standard deviation of each measured quantity `h_k = reading_k / ratio_k`
+    /// (`R`, measured units). Must be finite and `> 0`.
+    pub sensor_sigma: SVector<T, R>,
+}
+
+impl<T: RealField + Copy, const N: usize, const R: usize> RedundantFkmConfig<T, N, R> {
+    /// Default stopping rules, motor standard deviation `motor_sigma` on
+    /// every motor, and the quantisation noise of each sensor of `Rb`:
+    /// `sigma_k = resolution_k / |ratio_k| / sqrt(12)` (see
+    /// [`quantisation_sigma`]).
+    pub fn quantisation<Rb: ParallelRobot<T, N, R>>(motor_sigma: T) -> Self {
+        Self {
+            newton: FkmConfig::default(),
+            motor_sigma: SVector::repeat(motor_sigma),
+            sensor_sigma: SVector::from_fn(|k, _| {
+                Rb::SENSORS
+                    .get(k)
+                    .map_or_else(T::one, |s| nalgebra::convert(quantisation_sigma(s)))
+            }),
+        }
+    }
+}
+
+/// Standard deviation of the quantisation noise of a sensor, in measured
+/// units: `resolution / |ratio| / sqrt(12)` (a uniform error over one count).
+pub fn quantisation_sigma(s: &SensorInfo) -> f64 {
+    s.resolution / s.ratio.abs() / 12f64.sqrt()
+}
+
+/// Best pose estimate from the motor readings `q` (`N`) and the redundant
+/// readings `r` (`R`, reading units), by weighted Gauss-Newton.
+///
+/// **Model.** The motor readings are measurements too (`q = q_true + noise`),
+/// so the closure `f(x, q) = 0` is *not* imposed as a hard constraint: with
+/// the measured `q` it alone fixes `x` (`N` equations, `N` unknowns) and the
+/// redundant sensors would be ignored. Instead the closure rows are weighted
+/// by the motor noise mapped through `J_q`: to first order
+/// `f(x, q) = J_q (q(x) - q)` with `q(x)` the joints consistent with `x`, so
+/// the closure residual expressed in joint units is
+///
+/// `e_q(x) = J_q^-1 f(x, q)` (`N`), weight `W_q = diag(1 / motor_sigma^2)`,
+///
+/// i.e. the closure block has weight `(J_q W_q^-1 J_q^T)^-1`. The sensor rows
+/// are `e_r(x) = h(x, q + e_q) - r / ratio` (`R`, measured units), weight
+/// `W_r = diag(1 / sensor_sigma^2)` (for quantisation
+/// `sigma = resolution / ratio / sqrt(12)`, see
+/// [`RedundantFkmConfig::quantisation`]). The estimate minimises
+/// `e_q^T W_q e_q + e_r^T W_r e_r`, the first-order maximum-likelihood pose.
+/// A very small `motor_sigma` (a "hard" closure) gives back [`fkm`].
+///
+/// **Iteration.** From the [`fkm`] solution for `q` (started at `start`,
+/// which also fixes the working mode), with `G_q = J_q^-1 J_x` (`N x N`) and
+/// `G_r = dh/dx + dh/dq G_q` (`R x N`):
+///
+/// `(G_q^T W_q G_q + G_r^T W_r G_r) dx = -(G_q^T W_q e_q + G_r^T W_r e_r)`,
+/// `x <- x + dx` (step-limited),
+///
+/// solved by Cholesky, until the step test of [`FkmConfig`] holds.
+/// `iterations` counts the Newton and Gauss-Newton iterations together.
+///
+/// # Errors
+/// - those of [`fkm`];
+/// - [`Error::NonFinite`] `{ what: "readings" }` for non-finite `r`,
+///   `{ what: "sigma" }` for a non-finite or non-positive standard deviation;
+/// - [`Error::Singular`] when `J_q` is near singular (serial singularity) or
+///   the normal matrix is not positive definite;
+/// - [`Error::NotConverged`] after `max_iterations` Gauss-Newton iterations
+///   (`residual`: the weighted residual norm).
+pub fn fkm_redundant<Rb, T, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    q: &SVector<T, N>,
+    r: &SVector<T, R>,
+    start: &SVector<T, N>,
+    config: &RedundantFkmConfig<T, N, R>,
+) -> Result<FkmSolution<T, N>>
+where
+    Rb: ParallelRobot<T, N, R>,
+    T: RealField + Copy,
+{
+    if !linalg::all_finite(r) {
+        return Err(Error::NonFinite { what: "readings" });
+    }
+    let positive = |v: &T| v.is_finite() && *v > T::zero();
+    if !config.motor_sigma.iter().all(positive) || !config.sensor_sigma.iter().all(positive) {
+        return Err(Error::NonFinite { what: "sigma" });
+    }
+    let wq = config.motor_sigma.map(|s| T::one() / (s * s));
+    let wr = config.sensor_sigma.map(|s| T::one() / (s * s));
+    // Measured quantities h = reading / ratio.
+    let target = SVector::<T, R>::from_fn(|k, _| {
+        let ratio = Rb::SENSORS
+            .get(k)
+            .map_or_else(T::one, |s| nalgebra::convert(s.ratio));
+        r[k] / ratio
+    });
+
+    let plain = fkm::<Rb, T, N, R>(p, q, start, &config.newton)?;
+    let mut x = plain.pose;
+    let mut used = plain.iterations;
+    let mut chi = T::zero();
+    for _ in 0..config.newton.max_iterations {
+        used += 1;
+        let f = Rb::constraints(p, &x, q);
+        let (jx, jq) = Rb::constraint_jacobians(p, &x, q);
+        let gq = linalg::solve_jacobian(&jq, &jx)?;
+        let eq = solve_vector(&jq, &f)?;
+        let qhat = q + eq;
+        let (hx, hq) = Rb::sensor_jacobians(p, &x, &qhat);
+        let hr = Rb::rkm(p, &x, &qhat);
+        let er = SVector::<T, R>::from_fn(|k, _| {
+            let ratio = Rb::SENSORS
+                .get(k)
+                .map_or_else(T::one, |s| nalgebra::convert(s.ratio));
+            hr[k] / ratio - target[k]
+        });
+        let gr = hx + hq * gq;
+        if !linalg::all_finite(&gr) || !linalg::all_finite(&er) {
+            return Err(Error::NonFinite { what: "result" });
+        }
+        chi = (eq.component_mul(&eq).dot(&wq) + er.component_mul(&er).dot(&wr)).sqrt();
+        let gqw = weighted_transpose(&gq, &wq);
+        let grw = weighted_transpose(&gr, &wr);
+        let a = gqw * gq + grw * gr;
+        let b = gqw * eq + grw * er;
+        let chol = Cholesky::new(a).ok_or(Error::Singular {
+            condition: f64::INFINITY,
+        })?;
+        let dx = limit_step(-chol.solve(&b), config.newton.max_step);
+        x += dx;
+        if !linalg::all_finite(&x) {
+            return Err(Error::NonFinite { what: "result" });
+        }
+        if small_step(&dx, &x, config.newton.step_tolerance) {
+            return Ok(FkmSolution {
+                pose: x,
+                iterations: used,
+                residual: chi,
+            });
+        }
+    }
+    Err(Error::NotConverged {
+        iterations: used,
+        residual: linalg::to_f64(chi),
+    })
+}
+
+/// `a^-1 b` for a vector `b` (`N`), with the conditioning check of
+/// [`linalg::solve_jacobian`] on `a` (`N x N`).
+fn solve_vector<T: RealField + Copy, const N: usize>(
+    a: &SMatrix<T, N, N>,
+    b: &SVector<T, N>,
+) -> Result<SVector<T, N>> {
+    let rhs = SMatrix::<T, N, N>::from_fn(|i, j| if j == 0 { b[i] } else { T::zero() });
+    let sol = linalg::solve_jacobian(a, &rhs)?;
+    Ok(SVector::<T, N>::from_fn(|i, _| sol[(i, 0)]))
+}
+
+/// `g^T diag(w)` (`N x C`) of a `C x N` matrix `g`.
+fn weighted_transpose<T: RealField + Copy, const C: usize, const N: usize>(
+    g: &SMatrix<T, C, N>,
+    w: &SVector<T, C>,
+) -> SMatrix<T, N, C> {
+    let mut gt = g.transpose();
+    for (mut col, &wk) in gt.column_iter_mut().zip(w.iter()) {
+        col *= wk;
+    }
+    gt
+}
+
+/// The step scaled to max-norm at most `max_step` (a NaN limit leaves it as is).
+fn limit_step<T: RealField + Copy, const N: usize>(
+    dx: SVector<T, N>,
+    max_step: T,
+) -> SVector<T, N> {
+    let s = dx.amax();
+    if s > max_step && max_step > T::zero() {
+        dx * (max_step / s)
+    } else {
+        dx
+    }
+}
+
+/// `|dx|_inf <= tol (1 + |x|_inf)`.
+fn small_step<T: RealField + Copy, const N: usize>(
+    dx: &SVector<T, N>,
+    x: &SVector<T, N>,
+    tol: T,
+) -> bool {
+    dx.amax() <= tol * (T::one() + x.amax())
+}
+
+/// `NotConverged` unless `IKM(x)` reproduces `q` within `tol` (same working mode).
+fn check_branch<Rb, T, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    x: &SVector<T, N>,
+    q: &SVector<T, N>,
+    iterations: usize,
+    tol: T,
+) -> Result<()>
+where
+    Rb: ParallelRobot<T, N, R>,
+    T: RealField + Copy,
+{
+    let mismatch = match Rb::ikm(p, x) {
+        Ok(qx) => (qx - q).amax(),
+        Err(_) => {
+            return Err(Error::NotConverged {
+                iterations,
+                residual: f64::INFINITY,
+            });
+        }
+    };
+    if mismatch <= tol {
+        Ok(())
+    } else {
+        Err(Error::NotConverged {
+            iterations,
+            residual: linalg::to_f64(mismatch),
+        })
+    }
+}

@@ -1,0 +1,359 @@
+//! Forward kinematics (`pkm::fkm`) on every robot of `pkm::robots`.
+//!
+//! - Round trip `FKM(IKM(x)) = x` within 1e-9 m / 1e-9 rad at 2000 random poses per robot,
+//!   Newton started 10 mm (translations) and 5 deg (rotations) away in a random direction;
+//!   iteration counts (median, max) printed.
+//! - Redundant FKM on H4 with noisy motors: its theta estimate beats the plain FKM's (rms).
+//! - Exact readings: the redundant FKM gives back the exact pose on every robot.
+//! - Typed errors: NaN, iteration limit, singular Jacobian, other assembly mode.
+//!
+//! Workspaces: H4, the paper's Table 2 box (x, y in [-0.1, 0.1] m, z in [-0.45, -0.35] m,
+//! theta in [-30, 30] deg); Delta, linear delta and Gough-Stewart, the test workspaces of
+//! their own batteries (tests/tests/{delta,linear_delta,gough_stewart}.rs).
+//! `cargo test -p pkm-tests --test fkm -- --nocapture` prints the figures.
+
+use nalgebra::{SVector, Vector4};
+use pkm::fkm::{FkmConfig, RedundantFkmConfig, fkm, fkm_redundant};
+use pkm::robots::{delta, gough_stewart, h4, linear_delta};
+use pkm::{Error, ParallelRobot};
+use pkm_tests::Rng;
+
+type H4 = h4::Robot;
+
+/// Round trip on `count` poses drawn by `sample` (unreachable draws are redrawn): the FKM
+/// from a start `10 mm` / `5 deg` away (random directions in the translation and rotation
+/// coordinates, flagged by `angular`) must give back `x` within `1e-9` (m or rad).
+/// Returns (median, max) iterations.
+fn roundtrip<Rb, const N: usize, const R: usize>(
+    seed: u64,
+    count: usize,
+    angular: [bool; N],
+    mut sample: impl FnMut(&mut Rng) -> SVector<f64, N>,
+) -> (usize, usize)
+where
+    Rb: ParallelRobot<f64, N, R>,
+{
+    let p = Rb::nominal();
+    let mut rng = Rng::new(seed);
+    let linear = angular.map(|a| !a);
+    let config = FkmConfig::default();
+    let mut iterations = Vec::with_capacity(count);
+    let (mut worst_lin, mut worst_ang) = (0.0f64, 0.0f64);
+    let mut redraws = 0;
+    while iterations.len() < count {
+        let x = sample(&mut rng);
+        let Ok(q) = Rb::ikm(&p, &x) else {
+            redraws += 1;
+            assert!(redraws < count, "{}: too many unreachable draws", Rb::NAME);
+            continue;
+        };
+        let start = x + rng.direction(&linear, 0.010) + rng.direction(&angular, 5f64.to_radians());
+        let sol = fkm::<Rb, f64, N, R>(&p, &q, &start, &config)
+            .unwrap_or_else(|e| panic!("{}: FKM failed at {x:?}: {e}", Rb::NAME));
+        for i in 0..N {
+            let err = (sol.pose[i] - x[i]).abs();
+            if angular[i] {
+                worst_ang = worst_ang.max(err);
+            } else {
+                worst_lin = worst_lin.max(err);
+            }
+        }
+        assert!(
+            (sol.pose - x).amax() <= 1e-9,
+            "{}: FKM error {:e} at {x:?}",
+            Rb::NAME,
+            (sol.pose - x).amax()
+        );
+        assert!(sol.residual <= config.residual_tolerance);
+        iterations.push(sol.iterations);
+    }
+    iterations.sort_unstable();
+    let median = iterations[count / 2];
+    let max = iterations[count - 1];
+    println!(
+        "{}: {count} poses ({redraws} unreachable draws redrawn), start 10 mm / 5 deg away: \
+         iterations median {median}, max {max}; worst error {worst_lin:.2e} m, {worst_ang:.2e} rad",
+        Rb::NAME
+    );
+    (median, max)
+}
+
+fn h4_sample(rng: &mut Rng) -> Vector4<f64> {
+    Vector4::from(rng.h4_pose())
+}
+
+#[test]
+fn h4_fkm_roundtrip_2000_poses() {
+    let (median, max) =
+        roundtrip::<H4, 4, 1>(0x4_f4b, 2000, [false, false, false, true], h4_sample);
+    assert!(max <= 10, "Newton should converge quadratically: max {max}");
+    assert!(median <= max);
+}
+
+#[test]
+fn delta_fkm_roundtrip_2000_poses() {
+    // x^2 + y^2 <= 0.4^2, z in [-1.2, -0.8] m (tests/tests/delta.rs).
+    roundtrip::<delta::Robot, 3, 1>(0xde17a, 2000, [false; 3], |rng| {
+        loop {
+            let (x, y) = (rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4));
+            if x * x + y * y <= 0.16 {
+                return SVector::<f64, 3>::new(x, y, rng.uniform(-1.2, -0.8));
+            }
+        }
+    });
+}
+
+#[test]
+fn linear_delta_fkm_roundtrip_2000_poses() {
+    // x^2 + y^2 <= 0.09^2, z in [0, 0.25] m (tests/tests/linear_delta.rs).
+    roundtrip::<linear_delta::Robot, 3, 1>(0x11d, 2000, [false; 3], |rng| {
+        loop {
+            let (x, y) = (rng.uniform(-0.09, 0.09), rng.uniform(-0.09, 0.09));
+            if x * x + y * y <= 0.09 * 0.09 {
+                return SVector::<f64, 3>::new(x, y, rng.uniform(0.0, 0.25));
+            }
+        }
+    });
+}
+
+#[test]
+fn gough_stewart_fkm_roundtrip_2000_poses() {
+    // x, y in [-0.1, 0.1] m, z in [0.6, 0.8] m, angles in [-10, 10] deg
+    // (tests/tests/gough_stewart.rs).
+    let a = 10f64.to_radians();
+    roundtrip::<gough_stewart::Robot, 6, 2>(
+        0x6057,
+        2000,
+        [false, false, false, true, true, true],
+        |rng| {
+            SVector::<f64, 6>::new(
+                rng.uniform(-0.1, 0.1),
+                rng.uniform(-0.1, 0.1),
+                rng.uniform(0.6, 0.8),
+                rng.uniform(-a, a),
+                rng.uniform(-a, a),
+                rng.uniform(-a, a),
+            )
+        },
+    );
+}
+
+/// With exact readings (no noise) the redundant FKM returns the exact pose, on every robot.
+fn redundant_exact<Rb, const N: usize, const R: usize>(
+    seed: u64,
+    angular: [bool; N],
+    mut sample: impl FnMut(&mut Rng) -> SVector<f64, N>,
+) where
+    Rb: ParallelRobot<f64, N, R>,
+{
+    let p = Rb::nominal();
+    let mut rng = Rng::new(seed);
+    let config = RedundantFkmConfig::<f64, N, R>::quantisation::<Rb>(1e-4);
+    let linear = angular.map(|a| !a);
+    let mut worst = 0.0f64;
+    let mut done = 0;
+    while done < 200 {
+        let x = sample(&mut rng);
+        let Ok(q) = Rb::ikm(&p, &x) else { continue };
+        let r = Rb::rkm(&p, &x, &q);
+        let start = x + rng.direction(&linear, 0.010) + rng.direction(&angular, 5f64.to_radians());
+        let sol = fkm_redundant::<Rb, f64, N, R>(&p, &q, &r, &start, &config)
+            .unwrap_or_else(|e| panic!("{}: redundant FKM failed at {x:?}: {e}", Rb::NAME));
+        worst = worst.max((sol.pose - x).amax());
+        done += 1;
+    }
+    println!(
+        "{}: redundant FKM, exact readings, 200 poses: worst error {worst:.2e}",
+        Rb::NAME
+    );
+    assert!(worst <= 1e-9, "{}: {worst:e}", Rb::NAME);
+}
+
+#[test]
+fn redundant_fkm_exact_readings_give_exact_pose() {
+    redundant_exact::<H4, 4, 1>(1, [false, false, false, true], h4_sample);
+    redundant_exact::<delta::Robot, 3, 1>(2, [false; 3], |rng| {
+        SVector::<f64, 3>::new(
+            rng.uniform(-0.25, 0.25),
+            rng.uniform(-0.25, 0.25),
+            rng.uniform(-1.2, -0.8),
+        )
+    });
+    redundant_exact::<linear_delta::Robot, 3, 1>(3, [false; 3], |rng| {
+        SVector::<f64, 3>::new(
+            rng.uniform(-0.06, 0.06),
+            rng.uniform(-0.06, 0.06),
+            rng.uniform(0.0, 0.25),
+        )
+    });
+    let a = 10f64.to_radians();
+    redundant_exact::<gough_stewart::Robot, 6, 2>(
+        4,
+        [false, false, false, true, true, true],
+        |rng| {
+            SVector::<f64, 6>::new(
+                rng.uniform(-0.1, 0.1),
+                rng.uniform(-0.1, 0.1),
+                rng.uniform(0.6, 0.8),
+                rng.uniform(-a, a),
+                rng.uniform(-a, a),
+                rng.uniform(-a, a),
+            )
+        },
+    );
+}
+
+/// H4, 1000 poses of the Table 2 box. Noise: each motor encoder reads q + N(0, (1e-4 rad)^2);
+/// the gripper encoder reads 4 theta quantised to its resolution (2 pi / 14400 rad, i.e.
+/// 1.09e-4 rad of nacelle angle per count, sigma 3.15e-5 rad). The redundant FKM (motor sigma
+/// 1e-4 rad, quantisation sigma for the gripper) must estimate theta better than the plain
+/// FKM from the motors alone: rms error at most half of the plain one.
+#[test]
+fn redundant_fkm_beats_plain_fkm_on_theta_with_noise() {
+    let p = h4::Params::<f64>::nominal();
+    let mut rng = Rng::new(0x5e5);
+    let sigma_q = 1e-4;
+    let res = h4::SENSORS[0].resolution;
+    let config = RedundantFkmConfig::<f64, 4, 1>::quantisation::<H4>(sigma_q);
+    let plain_config = FkmConfig::default();
+    let n = 1000;
+    let (mut se_plain, mut se_red, mut sxyz_plain, mut sxyz_red) = (0.0, 0.0, 0.0, 0.0);
+    let (mut it_max, mut better) = (0, 0);
+    for _ in 0..n {
+        let x = h4_sample(&mut rng);
+        let q_true = <H4 as ParallelRobot<f64, 4, 1>>::ikm(&p, &x).expect("reachable");
+        let r_true = <H4 as ParallelRobot<f64, 4, 1>>::rkm(&p, &x, &q_true);
+        let q = q_true + Vector4::from_fn(|_, _| sigma_q * rng.normal());
+        let r = r_true.map(|v| (v / res).round() * res);
+        let start = x + Vector4::new(0.01, -0.01, 0.01, 0.05);
+        let plain = fkm::<H4, f64, 4, 1>(&p, &q, &start, &plain_config).expect("plain FKM");
+        let red = fkm_redundant::<H4, f64, 4, 1>(&p, &q, &r, &start, &config).expect("redundant");
+        let (ep, er) = (plain.pose[3] - x[3], red.pose[3] - x[3]);
+        se_plain += ep * ep;
+        se_red += er * er;
+        sxyz_plain += (plain.pose - x).fixed_rows::<3>(0).norm_squared();
+        sxyz_red += (red.pose - x).fixed_rows::<3>(0).norm_squared();
+        it_max = it_max.max(red.iterations);
+        better += usize::from(er.abs() < ep.abs());
+    }
+    let nf = n as f64;
+    let (rms_plain, rms_red) = ((se_plain / nf).sqrt(), (se_red / nf).sqrt());
+    let (xyz_plain, xyz_red) = ((sxyz_plain / nf).sqrt(), (sxyz_red / nf).sqrt());
+    println!(
+        "H4 noisy FKM, {n} poses (motor noise 1e-4 rad, gripper reading quantised at {res:.3e} rad, \
+         {:.3e} rad of theta): theta rms plain {rms_plain:.3e} rad, redundant {rms_red:.3e} rad (ratio {:.3}), \
+         redundant closer at {better}/{n} poses; xyz rms plain {xyz_plain:.3e} m, redundant \
+         {xyz_red:.3e} m; max iterations (Newton + Gauss-Newton) {it_max}",
+        res / h4::SENSORS[0].ratio,
+        rms_red / rms_plain
+    );
+    assert!(rms_red < 0.5 * rms_plain, "{rms_red:e} vs {rms_plain:e}");
+    assert!(
+        xyz_red <= xyz_plain * 1.05,
+        "xyz got worse: {xyz_red:e} vs {xyz_plain:e}"
+    );
+}
+
+#[test]
+fn fkm_typed_errors() {
+    let p = h4::Params::<f64>::nominal();
+    let x = Vector4::new(0.05, 0.02, -0.4, 0.3);
+    let q = <H4 as ParallelRobot<f64, 4, 1>>::ikm(&p, &x).unwrap();
+    let cfg = FkmConfig::default();
+    let fk = |p: &h4::Params<f64>, q: &Vector4<f64>, s: &Vector4<f64>, c: &FkmConfig<f64>| {
+        fkm::<H4, f64, 4, 1>(p, q, s, c)
+    };
+    // Non-finite inputs.
+    let mut bad = q;
+    bad[2] = f64::NAN;
+    assert_eq!(
+        fk(&p, &bad, &x, &cfg),
+        Err(Error::NonFinite { what: "joints" })
+    );
+    let mut bad = x;
+    bad[0] = f64::INFINITY;
+    assert_eq!(
+        fk(&p, &q, &bad, &cfg),
+        Err(Error::NonFinite { what: "pose" })
+    );
+    let mut bad_p = p;
+    bad_p.h = f64::NAN;
+    assert!(matches!(
+        fk(&bad_p, &q, &x, &cfg),
+        Err(Error::NonFinite { .. })
+    ));
+    // Iteration limit: one step from 10 mm away is not enough.
+    let one = FkmConfig {
+        max_iterations: 1,
+        ..cfg
+    };
+    let far = x + Vector4::new(0.01, 0.0, 0.0, 0.0);
+    match fk(&p, &q, &far, &one) {
+        Err(Error::NotConverged {
+            iterations,
+            residual,
+        }) => assert!(iterations == 1 && residual > 0.0 && residual.is_finite()),
+        other => panic!("expected NotConverged, got {other:?}"),
+    }
+    // A zero nacelle half-length removes theta from the closure: J_x is singular.
+    let mut flat = p;
+    flat.h = 0.0;
+    let qf = <H4 as ParallelRobot<f64, 4, 1>>::ikm(&flat, &x).unwrap();
+    assert!(matches!(
+        fk(&flat, &qf, &x, &cfg),
+        Err(Error::Singular { .. })
+    ));
+    // Redundant FKM: NaN reading and bad sigma.
+    let rc = RedundantFkmConfig::<f64, 4, 1>::quantisation::<H4>(1e-4);
+    let nan_r = SVector::<f64, 1>::new(f64::NAN);
+    assert_eq!(
+        fkm_redundant::<H4, f64, 4, 1>(&p, &q, &nan_r, &x, &rc),
+        Err(Error::NonFinite { what: "readings" })
+    );
+    let r = <H4 as ParallelRobot<f64, 4, 1>>::rkm(&p, &x, &q);
+    let zero = RedundantFkmConfig {
+        motor_sigma: Vector4::zeros(),
+        ..rc
+    };
+    assert_eq!(
+        fkm_redundant::<H4, f64, 4, 1>(&p, &q, &r, &x, &zero),
+        Err(Error::NonFinite { what: "sigma" })
+    );
+}
+
+/// A start near the mirror assembly mode (nacelle above the arms) converges to a pose that
+/// closes the loops but is not in the IKM's working mode: refused, not returned.
+#[test]
+fn fkm_refuses_other_assembly_mode() {
+    let p = h4::Params::<f64>::nominal();
+    let x = Vector4::new(0.0, 0.0, -0.4, 0.0);
+    let q = <H4 as ParallelRobot<f64, 4, 1>>::ikm(&p, &x).unwrap();
+    let mut refused = 0;
+    let mut wrong = 0;
+    for z in [0.2, 0.3, 0.4, 0.5] {
+        let start = Vector4::new(0.0, 0.0, z, 0.0);
+        match fkm::<H4, f64, 4, 1>(&p, &q, &start, &FkmConfig::default()) {
+            Ok(sol) => {
+                // Any accepted pose must be the true one.
+                if (sol.pose - x).amax() > 1e-9 {
+                    wrong += 1;
+                }
+            }
+            Err(Error::NotConverged { .. } | Error::Singular { .. }) => refused += 1,
+            Err(e) => panic!("unexpected {e}"),
+        }
+    }
+    println!("starts above the base: {refused} refused, {wrong} wrong poses accepted");
+    assert_eq!(wrong, 0);
+}
+
+/// The f32 instantiation converges too (looser tolerances of `FkmConfig::default`).
+#[test]
+fn fkm_f32() {
+    let p = h4::Params::<f32>::nominal();
+    let x = nalgebra::Vector4::<f32>::new(0.05, -0.05, -0.4, 0.2);
+    let q = <H4 as ParallelRobot<f32, 4, 1>>::ikm(&p, &x).unwrap();
+    let start = nalgebra::Vector4::<f32>::new(0.0, 0.0, -0.4, 0.0);
+    let sol = fkm::<H4, f32, 4, 1>(&p, &q, &start, &FkmConfig::default()).unwrap();
+    assert!((sol.pose - x).amax() < 1e-4, "{:?}", sol.pose - x);
+}
