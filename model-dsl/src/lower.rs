@@ -736,7 +736,12 @@ impl Lowerer<'_> {
     }
 
     /// `in LO .. HI`: constants of the joint's dimension, LO < HI.
-    fn joint_range(&mut self, parts: &ChainParts, lo: &ast::Expr, hi: &ast::Expr) -> Option<(f64, f64)> {
+    fn joint_range(
+        &mut self,
+        parts: &ChainParts,
+        lo: &ast::Expr,
+        hi: &ast::Expr,
+    ) -> Option<(f64, f64)> {
         let (_, kind, _) = parts.actuator.as_ref()?;
         let dim = match kind {
             ActuatorKind::Revolute => Dim::ANGLE,

@@ -478,7 +478,9 @@ impl Parser<'_, '_> {
         if matches!(&self.peek().tok, Tok::Ident(w) if w == "in") {
             self.bump();
             let lo = self.expr(0);
-            if lo.kind == ExprKind::Error || !self.expect_punct("..", "a joint range reads `in 600 mm .. 1000 mm`") {
+            if lo.kind == ExprKind::Error
+                || !self.expect_punct("..", "a joint range reads `in 600 mm .. 1000 mm`")
+            {
                 self.recover();
                 return StmtKind::Error;
             }

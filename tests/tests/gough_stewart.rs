@@ -235,14 +235,26 @@ fn poses_beyond_the_stroke_are_unreachable_and_non_finite_input_is_refused() {
     assert_eq!(gs::JOINT_LIMITS, [Some((0.55, 1.05)); 6]);
     for (x, why) in [
         (V6::new(5.0, -3.0, -2.0, 3.0, -1.4, 2.0), "far away"),
-        (V6::new(0.0, 0.0, 0.3, 0.0, 0.0, 0.0), "too low: legs shorter than 550 mm"),
-        (V6::new(0.0, 0.0, 1.2, 0.0, 0.0, 0.0), "too high: legs longer than 1050 mm"),
+        (
+            V6::new(0.0, 0.0, 0.3, 0.0, 0.0, 0.0),
+            "too low: legs shorter than 550 mm",
+        ),
+        (
+            V6::new(0.0, 0.0, 1.2, 0.0, 0.0, 0.0),
+            "too high: legs longer than 1050 mm",
+        ),
     ] {
         let legs = leg_lengths(&x);
         match <Hexapod as ParallelRobot<f64, N, R>>::ikm(&p, &x) {
-            Err(Error::Unreachable { chain, discriminant }) => {
+            Err(Error::Unreachable {
+                chain,
+                discriminant,
+            }) => {
                 let l = legs[chain - 1];
-                assert!(!(0.55..=1.05).contains(&l), "{why}: leg {chain} = {l} is inside the stroke");
+                assert!(
+                    !(0.55..=1.05).contains(&l),
+                    "{why}: leg {chain} = {l} is inside the stroke"
+                );
                 assert!(discriminant < 0.0);
             }
             other => panic!("{why}: {other:?}"),

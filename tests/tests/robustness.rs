@@ -14,7 +14,11 @@ fn home<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>() -> SVect
     let p = Rb::nominal();
     for k in 0..400 {
         let mut x = SVector::<f64, N>::zeros();
-        x[2] = if k % 2 == 0 { -0.005 * k as f64 } else { 0.005 * k as f64 };
+        x[2] = if k % 2 == 0 {
+            -0.005 * k as f64
+        } else {
+            0.005 * k as f64
+        };
         if let Ok(q) = Rb::ikm(&p, &x)
             && Rb::jacobians(&p, &x, &q).is_ok()
         {
@@ -44,7 +48,13 @@ fn all_finite<const A: usize, const B: usize>(m: &nalgebra::SMatrix<f64, A, B>) 
 }
 
 /// Every checked function returns a typed error or finite values.
-fn random_inputs_give_errors_or_finite<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(cases: usize) -> (usize, usize) {
+fn random_inputs_give_errors_or_finite<
+    Rb: ParallelRobot<f64, N, R>,
+    const N: usize,
+    const R: usize,
+>(
+    cases: usize,
+) -> (usize, usize) {
     let mut rng = Rng::new(0xbad_1dea);
     let x0 = home::<Rb, N, R>();
     let nominal = Rb::nominal();
@@ -53,22 +63,42 @@ fn random_inputs_give_errors_or_finite<Rb: ParallelRobot<f64, N, R>, const N: us
         let wild = k % 4 == 0;
         let x = SVector::<f64, N>::from_fn(|i, _| {
             let typical = x0[i] + rng.uniform(-0.5, 0.5);
-            if wild { extreme(&mut rng, typical) } else { typical }
+            if wild {
+                extreme(&mut rng, typical)
+            } else {
+                typical
+            }
         });
         let q_rand = SVector::<f64, N>::from_fn(|_, _| {
             let typical = rng.uniform(-3.0, 3.0);
-            if wild { extreme(&mut rng, typical) } else { typical }
+            if wild {
+                extreme(&mut rng, typical)
+            } else {
+                typical
+            }
         });
-        let p = if k % 8 == 1 { perturbed_params::<Rb, N, R>(&mut rng) } else { nominal.clone() };
+        let p = if k % 8 == 1 {
+            perturbed_params::<Rb, N, R>(&mut rng)
+        } else {
+            nominal.clone()
+        };
         match Rb::ikm(&p, &x) {
             Ok(q) => {
                 ok += 1;
-                assert!(all_finite(&q), "{}: ikm returned non-finite {q:?} at {x:?}", Rb::NAME);
+                assert!(
+                    all_finite(&q),
+                    "{}: ikm returned non-finite {q:?} at {x:?}",
+                    Rb::NAME
+                );
                 check_derived::<Rb, N, R>(&p, &x, &q);
             }
             Err(e) => {
                 err += 1;
-                assert!(matches!(e, Error::Unreachable { .. } | Error::NonFinite { .. }), "{}: ikm gave {e:?}", Rb::NAME);
+                assert!(
+                    matches!(e, Error::Unreachable { .. } | Error::NonFinite { .. }),
+                    "{}: ikm gave {e:?}",
+                    Rb::NAME
+                );
             }
         }
         check_derived::<Rb, N, R>(&p, &x, &q_rand);
@@ -78,25 +108,51 @@ fn random_inputs_give_errors_or_finite<Rb: ParallelRobot<f64, N, R>, const N: us
 
 /// Params with a random slot replaced by an extreme value, through the trait-independent
 /// route of a pose-free perturbation: scale the nominal structure.
-fn perturbed_params<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(rng: &mut Rng) -> Rb::Params {
+fn perturbed_params<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    rng: &mut Rng,
+) -> Rb::Params {
     // The trait does not expose slots; robots here all implement Debug + Clone, so the only
     // generic perturbation is via specific robots (see `params_extremes` below).
     let _ = rng;
     Rb::nominal()
 }
 
-fn check_derived<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(p: &Rb::Params, x: &SVector<f64, N>, q: &SVector<f64, N>) {
+fn check_derived<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    x: &SVector<f64, N>,
+    q: &SVector<f64, N>,
+) {
     match Rb::jacobians(p, x, q) {
-        Ok(j) => assert!(all_finite(&j.j) && all_finite(&j.jx) && all_finite(&j.jq), "{}: non-finite Jacobians at {x:?}, {q:?}", Rb::NAME),
-        Err(e) => assert!(matches!(e, Error::Singular { .. } | Error::NonFinite { .. }), "{}: jacobians gave {e:?}", Rb::NAME),
+        Ok(j) => assert!(
+            all_finite(&j.j) && all_finite(&j.jx) && all_finite(&j.jq),
+            "{}: non-finite Jacobians at {x:?}, {q:?}",
+            Rb::NAME
+        ),
+        Err(e) => assert!(
+            matches!(e, Error::Singular { .. } | Error::NonFinite { .. }),
+            "{}: jacobians gave {e:?}",
+            Rb::NAME
+        ),
     }
     match Rb::sensor_jacobian(p, x, q) {
         Ok(h) => assert!(all_finite(&h), "{}: non-finite sensor Jacobian", Rb::NAME),
-        Err(e) => assert!(matches!(e, Error::Singular { .. } | Error::NonFinite { .. }), "{}: sensor_jacobian gave {e:?}", Rb::NAME),
+        Err(e) => assert!(
+            matches!(e, Error::Singular { .. } | Error::NonFinite { .. }),
+            "{}: sensor_jacobian gave {e:?}",
+            Rb::NAME
+        ),
     }
     match Rb::tej(p, x, q) {
-        Ok(t) => assert!(all_finite(&t.motor) && all_finite(&t.sensor), "{}: non-finite TEJ", Rb::NAME),
-        Err(e) => assert!(matches!(e, Error::Singular { .. } | Error::NonFinite { .. }), "{}: tej gave {e:?}", Rb::NAME),
+        Ok(t) => assert!(
+            all_finite(&t.motor) && all_finite(&t.sensor),
+            "{}: non-finite TEJ",
+            Rb::NAME
+        ),
+        Err(e) => assert!(
+            matches!(e, Error::Singular { .. } | Error::NonFinite { .. }),
+            "{}: tej gave {e:?}",
+            Rb::NAME
+        ),
     }
 }
 
@@ -104,13 +160,28 @@ fn check_derived<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(p
 fn random_and_extreme_inputs_never_give_nan_or_panic() {
     let cases = 5000;
     for (name, (ok, err)) in [
-        ("h4", random_inputs_give_errors_or_finite::<h4::Robot, 4, 1>(cases)),
-        ("delta", random_inputs_give_errors_or_finite::<delta::Robot, 3, 1>(cases)),
-        ("linear_delta", random_inputs_give_errors_or_finite::<linear_delta::Robot, 3, 1>(cases)),
-        ("gough_stewart", random_inputs_give_errors_or_finite::<gough_stewart::Robot, 6, 2>(cases)),
+        (
+            "h4",
+            random_inputs_give_errors_or_finite::<h4::Robot, 4, 1>(cases),
+        ),
+        (
+            "delta",
+            random_inputs_give_errors_or_finite::<delta::Robot, 3, 1>(cases),
+        ),
+        (
+            "linear_delta",
+            random_inputs_give_errors_or_finite::<linear_delta::Robot, 3, 1>(cases),
+        ),
+        (
+            "gough_stewart",
+            random_inputs_give_errors_or_finite::<gough_stewart::Robot, 6, 2>(cases),
+        ),
     ] {
         println!("{name}: {cases} random inputs, {ok} solved, {err} typed errors, 0 NaN outputs");
-        assert!(ok > 0 && err > 0, "{name}: the sample must exercise both outcomes");
+        assert!(
+            ok > 0 && err > 0,
+            "{name}: the sample must exercise both outcomes"
+        );
     }
 }
 
@@ -126,12 +197,18 @@ fn extreme_parameters_give_errors_or_finite() {
         let p = h4::Params::from_array(&a);
         match h4::ikm(&p, &x) {
             Ok(q) => {
-                assert!(q.to_vector().iter().all(|v| v.is_finite()), "case {k}: {q:?}");
+                assert!(
+                    q.to_vector().iter().all(|v| v.is_finite()),
+                    "case {k}: {q:?}"
+                );
                 if let Ok(t) = h4::tej(&p, &x, &q) {
                     assert!(t.iter().all(|v| v.is_finite()), "case {k}");
                 }
             }
-            Err(e) => assert!(matches!(e, Error::Unreachable { .. } | Error::NonFinite { .. }), "{e:?}"),
+            Err(e) => assert!(
+                matches!(e, Error::Unreachable { .. } | Error::NonFinite { .. }),
+                "{e:?}"
+            ),
         }
     }
 }
@@ -165,20 +242,39 @@ fn boundary_is_unreachable<Rb: ParallelRobot<f64, N, R>, const N: usize, const R
             let mid = 0.5 * (inside + outside);
             let mut x = x0;
             x[2] += dir * mid;
-            if Rb::ikm(&p, &x).is_ok() { inside = mid } else { outside = mid }
+            if Rb::ikm(&p, &x).is_ok() {
+                inside = mid
+            } else {
+                outside = mid
+            }
         }
         let mut xi = x0;
         xi[2] += dir * inside;
         let mut xo = x0;
         xo[2] += dir * (outside + 1e-9);
-        assert!(Rb::ikm(&p, &xi).is_ok(), "{}: just inside the boundary must solve", Rb::NAME);
+        assert!(
+            Rb::ikm(&p, &xi).is_ok(),
+            "{}: just inside the boundary must solve",
+            Rb::NAME
+        );
         match Rb::ikm(&p, &xo) {
-            Err(Error::Unreachable { chain, discriminant }) => {
-                assert!((1..=N).contains(&chain) && discriminant < 0.0, "{}: chain {chain}, discriminant {discriminant}", Rb::NAME)
+            Err(Error::Unreachable {
+                chain,
+                discriminant,
+            }) => {
+                assert!(
+                    (1..=N).contains(&chain) && discriminant < 0.0,
+                    "{}: chain {chain}, discriminant {discriminant}",
+                    Rb::NAME
+                )
             }
             other => panic!("{}: 1 nm beyond the boundary gave {other:?}", Rb::NAME),
         }
-        println!("{}: reach limit at z = {:.9} m (direction {dir})", Rb::NAME, xi[2]);
+        println!(
+            "{}: reach limit at z = {:.9} m (direction {dir})",
+            Rb::NAME,
+            xi[2]
+        );
     }
 }
 
@@ -212,14 +308,25 @@ fn approaching_singularity_reports_singular_before_degrading() {
                     let mut b = x.to_vector();
                     a[j] += step;
                     b[j] -= step;
-                    let qa = h4::ikm(&p, &h4::Pose::from_vector(&a)).expect("reachable").to_vector();
-                    let qb = h4::ikm(&p, &h4::Pose::from_vector(&b)).expect("reachable").to_vector();
+                    let qa = h4::ikm(&p, &h4::Pose::from_vector(&a))
+                        .expect("reachable")
+                        .to_vector();
+                    let qb = h4::ikm(&p, &h4::Pose::from_vector(&b))
+                        .expect("reachable")
+                        .to_vector();
                     fd.set_column(j, &((qa - qb) / (2.0 * step)));
                 }
                 let jinv = jac.j.try_inverse().expect("invertible");
                 let err = (jinv - fd).norm() / fd.norm();
-                println!("h = {:.1e} m: condition {cond:.3e}, |J^-1 - FD| / |FD| = {err:.2e}", p.h);
-                assert!(err < 1e-5, "h = {}: Jacobian degraded (error {err:.2e}) without Singular", p.h);
+                println!(
+                    "h = {:.1e} m: condition {cond:.3e}, |J^-1 - FD| / |FD| = {err:.2e}",
+                    p.h
+                );
+                assert!(
+                    err < 1e-5,
+                    "h = {}: Jacobian degraded (error {err:.2e}) without Singular",
+                    p.h
+                );
                 assert!(seen_singular.is_none(), "Ok after Singular");
             }
             Err(Error::Singular { condition }) => {
