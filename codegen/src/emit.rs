@@ -498,6 +498,21 @@ pub fn module(
                 const JOINT_NAMES: [&'static str; N] = JOINT_NAMES;
                 const SENSORS: [#rt::SensorInfo; R] = SENSORS;
                 fn nominal() -> Params<T> { Params::nominal() }
+                const PARAM_NAMES: &'static [&'static str] = &PARAM_NAMES;
+                fn param(p: &Params<T>, slot: usize) -> Option<T> {
+                    p.to_array().get(slot).copied()
+                }
+                fn set_param(p: &mut Params<T>, slot: usize, value: T) -> bool {
+                    let mut a = p.to_array();
+                    match a.get_mut(slot) {
+                        Some(v) => {
+                            *v = value;
+                            *p = Params::from_array(&a);
+                            true
+                        }
+                        None => false,
+                    }
+                }
                 fn ikm(p: &Params<T>, x: &SVector<T, N>) -> #rt::Result<SVector<T, N>> { ikm_vector(p, x) }
                 fn constraints(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> SVector<T, N> { constraints_vector(p, x, q) }
                 fn constraint_jacobians(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> (SMatrix<T, N, N>, SMatrix<T, N, N>) { constraint_jacobians_vector(p, x, q) }

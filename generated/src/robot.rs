@@ -83,6 +83,22 @@ pub trait ParallelRobot<T: RealField + Copy, const N: usize, const R: usize> {
     /// Nominal parameters from the model file.
     fn nominal() -> Self::Params;
 
+    /// Names of the calibratable parameter slots (arrays 1-based, e.g. `L[2]`), so generic code
+    /// (calibration, error draws) can address parameters without knowing the robot.
+    const PARAM_NAMES: &'static [&'static str] = &[];
+
+    /// Value of parameter slot `slot` (SI), `None` past the last slot.
+    fn param(p: &Self::Params, slot: usize) -> Option<T> {
+        let _ = (p, slot);
+        None
+    }
+
+    /// Set parameter slot `slot` (SI); `false` (and no change) past the last slot.
+    fn set_param(p: &mut Self::Params, slot: usize, value: T) -> bool {
+        let _ = (p, slot, value);
+        false
+    }
+
     /// Inverse kinematic model `q = ikm(x)` (`N -> N`).
     ///
     /// # Errors

@@ -1,0 +1,540 @@
+//! Generated kinematics vs a generic run-time baseline, and macro expansion times.
+//!
+//! `cargo bench -p pkm-bench` runs criterion on every generated function of every robot of
+//! `pkm::robots` (ikm, rkm, jacobians, tej and the full redundant control step), on the macro
+//! expansion of each model, then times the same functions and the baseline of
+//! [`pkm_bench::Baseline`] with a plain harness (10 batches, median per call) and prints the
+//! table `name generated_ns baseline_ns ratio tape_ns tape_ratio`. Before any timing it asserts
+//! that baseline and generated outputs agree within 1e-6.
+//!
+//! Without `--bench` (`cargo test --benches`) everything runs once, as a test.
+//!
+//! FKM (`pkm::fkm::fkm`, Newton from the previous pose of the trajectory) is timed against a
+//! baseline Newton on the interpreted constraints with finite-difference `J_x`.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use criterion::Criterion;
+use nalgebra::{SMatrix, SVector};
+use pkm::ParallelRobot;
+use pkm::fkm::{FkmConfig, fkm};
+use pkm_bench::{Baseline, Interp};
+
+/// Poses per trajectory (a closed Lissajous loop around the centre pose).
+const K: usize = 64;
+/// Timed batches per function in the ratio table.
+const BATCHES: usize = 10;
+/// Agreement required of the baseline before timing.
+const AGREE: f64 = 1e-6;
+
+/// One row of the ratio table.
+struct Row {
+    name: String,
+    generated: f64,
+    baseline: Option<f64>,
+    tape: Option<f64>,
+}
+
+/// Median ns per call of `f(i)` (i = call index): calibrate a batch of about 10 ms, then time
+/// `BATCHES` batches. In quick mode, one call.
+fn median_ns(quick: bool, mut f: impl FnMut(usize)) -> f64 {
+    if quick {
+        let t = Instant::now();
+        f(0);
+        return t.elapsed().as_nanos() as f64;
+    }
+    let mut n = 1usize;
+    let batch = loop {
+        let t = Instant::now();
+        for i in 0..n {
+            f(i);
+        }
+        let e = t.elapsed();
+        if e >= Duration::from_millis(2) || n >= 1 << 26 {
+            let per = e.as_secs_f64() / n as f64;
+            break ((0.01 / per) as usize).max(1);
+        }
+        n *= 2;
+    };
+    let mut v: Vec<f64> = (0..BATCHES)
+        .map(|_| {
+            let t = Instant::now();
+            for i in 0..batch {
+                f(i);
+            }
+            t.elapsed().as_nanos() as f64 / batch as f64
+        })
+        .collect();
+    v.sort_by(f64::total_cmp);
+    (v[BATCHES / 2 - 1] + v[BATCHES / 2]) / 2.0
+}
+
+/// `|a - b| <= AGREE * max(1, |b|)` entry by entry.
+fn agree(what: &str, a: &[f64], b: &[f64]) {
+    assert_eq!(a.len(), b.len(), "{what}: sizes");
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!(
+            (x - y).abs() <= AGREE * y.abs().max(1.0),
+            "{what}[{i}]: baseline {x} vs generated {y}"
+        );
+    }
+}
+
+/// Row-major entries of a fixed-size matrix (the baseline's DMatrix is compared column-major
+/// too, so use nalgebra's storage order on both sides).
+fn entries<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Vec<f64> {
+    m.as_slice().to_vec()
+}
+
+/// The full redundant control step of the generated code: IKM of the set-point, its readings,
+/// the Jacobians, the TEJ and the modified joint error `M+ [q - q_meas; (r - r_meas) / ratio]`.
+fn step<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    xd: &SVector<f64, N>,
+    q_meas: &SVector<f64, N>,
+    r_meas: &SVector<f64, R>,
+) -> pkm::Result<SVector<f64, N>> {
+    let q = Rb::ikm(p, xd)?;
+    let r = Rb::rkm(p, xd, &q);
+    let jac = Rb::jacobians(p, xd, &q)?;
+    black_box(&jac);
+    let t = Rb::tej(p, xd, &q)?;
+    let er = SVector::<f64, R>::from_fn(|k, _| (r[k] - r_meas[k]) / Rb::SENSORS[k].ratio);
+    Ok(t.apply(&(q - q_meas), &er))
+}
+
+/// Benchmarks and table rows for one robot.
+fn robot<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    c: &mut Criterion,
+    rows: &mut Vec<Row>,
+    quick: bool,
+    name: &str,
+    source: &str,
+    centre: [f64; N],
+    amplitude: [f64; N],
+) {
+    let p = Rb::nominal();
+    let xs: Vec<SVector<f64, N>> = (0..K)
+        .map(|k| {
+            let t = std::f64::consts::TAU * k as f64 / K as f64;
+            SVector::from_fn(|j, _| {
+                centre[j] + amplitude[j] * (t * (1 + j % 3) as f64 + 1.1 * j as f64).sin()
+            })
+        })
+        .collect();
+    let qs: Vec<SVector<f64, N>> = xs
+        .iter()
+        .map(|x| Rb::ikm(&p, x).expect("trajectory reachable"))
+        .collect();
+    // Measured joints and readings: a small tracking error around the set-point.
+    let q_meas: Vec<SVector<f64, N>> = qs
+        .iter()
+        .map(|q| q + SVector::from_fn(|j, _| 1e-4 * (j as f64 - 1.5)))
+        .collect();
+    let r_meas: Vec<SVector<f64, R>> = xs
+        .iter()
+        .zip(&qs)
+        .map(|(x, q)| Rb::rkm(&p, x, q) + SVector::repeat(2e-4))
+        .collect();
+
+    // The baseline must agree before anything is timed.
+    let base = [
+        Baseline::new(source, Interp::Graph),
+        Baseline::new(source, Interp::Tape),
+    ];
+    let bp = base[0].nominal().to_vec();
+    let sl = |v: &SVector<f64, N>| v.as_slice().to_vec();
+    let prev = |k: usize| (k + K - 1) % K;
+    for b in &base {
+        for k in 0..K {
+            let (x, q) = (sl(&xs[k]), sl(&qs[k]));
+            let bq = b.ikm(&bp, &x, &sl(&qs[prev(k)])).expect("Newton converges");
+            agree(&format!("{name} ikm"), &bq, &q);
+            agree(
+                &format!("{name} rkm"),
+                &b.rkm(&bp, &x, &q),
+                Rb::rkm(&p, &xs[k], &qs[k]).as_slice(),
+            );
+            let gj = Rb::jacobians(&p, &xs[k], &qs[k]).expect("regular");
+            let bj = b.jacobians(&bp, &x, &q).expect("regular");
+            agree(&format!("{name} jx"), bj.jx.as_slice(), &entries(&gj.jx));
+            agree(&format!("{name} jq"), bj.jq.as_slice(), &entries(&gj.jq));
+            agree(&format!("{name} j"), bj.j.as_slice(), &entries(&gj.j));
+            let gt = Rb::tej(&p, &xs[k], &qs[k]).expect("tej");
+            let bt = b.tej(&bp, &x, &q).expect("tej");
+            agree(
+                &format!("{name} tej motor"),
+                bt.columns(0, N).into_owned().as_slice(),
+                &entries(&gt.motor),
+            );
+            agree(
+                &format!("{name} tej sensor"),
+                bt.columns(N, R).into_owned().as_slice(),
+                &entries(&gt.sensor),
+            );
+            let ge = step::<Rb, N, R>(&p, &xs[k], &q_meas[k], &r_meas[k]).expect("step");
+            let (_, be) = b
+                .step(
+                    &bp,
+                    &x,
+                    &sl(&qs[prev(k)]),
+                    &sl(&q_meas[k]),
+                    r_meas[k].as_slice(),
+                )
+                .expect("step");
+            agree(&format!("{name} step"), be.as_slice(), ge.as_slice());
+            let gf = fkm::<Rb, f64, N, R>(&p, &qs[k], &xs[prev(k)], &FkmConfig::default())
+                .expect("FKM converges");
+            let (bf, _) = b
+                .fkm(&bp, &q, &sl(&xs[prev(k)]))
+                .expect("baseline FKM converges");
+            agree(&format!("{name} fkm"), &bf, gf.pose.as_slice());
+            agree(&format!("{name} fkm pose"), gf.pose.as_slice(), &x);
+        }
+    }
+
+    // Criterion: the generated functions.
+    let mut g = c.benchmark_group(name);
+    let mut k = 0usize;
+    let mut next = move || {
+        k = (k + 1) % K;
+        k
+    };
+    g.bench_function("ikm", |b| {
+        b.iter(|| {
+            let k = next();
+            Rb::ikm(black_box(&p), black_box(&xs[k]))
+        })
+    });
+    g.bench_function("rkm", |b| {
+        b.iter(|| {
+            let k = next();
+            Rb::rkm(black_box(&p), black_box(&xs[k]), black_box(&qs[k]))
+        })
+    });
+    g.bench_function("jacobians", |b| {
+        b.iter(|| {
+            let k = next();
+            Rb::jacobians(black_box(&p), black_box(&xs[k]), black_box(&qs[k]))
+        })
+    });
+    g.bench_function("tej", |b| {
+        b.iter(|| {
+            let k = next();
+            Rb::tej(black_box(&p), black_box(&xs[k]), black_box(&qs[k]))
+        })
+    });
+    g.bench_function("step", |b| {
+        b.iter(|| {
+            let k = next();
+            step::<Rb, N, R>(
+                black_box(&p),
+                black_box(&xs[k]),
+                black_box(&q_meas[k]),
+                black_box(&r_meas[k]),
+            )
+        })
+    });
+    let cfg = FkmConfig::default();
+    g.bench_function("fkm", |b| {
+        b.iter(|| {
+            let k = next();
+            fkm::<Rb, f64, N, R>(
+                black_box(&p),
+                black_box(&qs[k]),
+                black_box(&xs[prev(k)]),
+                &cfg,
+            )
+        })
+    });
+    g.finish();
+    let iterations: usize = (0..K)
+        .map(|k| fkm::<Rb, f64, N, R>(&p, &qs[k], &xs[prev(k)], &cfg).map_or(0, |s| s.iterations))
+        .sum();
+    let step_max = (0..K)
+        .map(|k| (xs[k] - xs[prev(k)]).amax())
+        .fold(0.0, f64::max);
+    println!(
+        "{name}: FKM from the previous pose (max-norm distance up to {step_max:.4}): {:.2} Newton iterations on average",
+        iterations as f64 / K as f64
+    );
+
+    // The ratio table: generated, then both baselines, same poses.
+    let bx: Vec<Vec<f64>> = xs.iter().map(sl).collect();
+    let bq: Vec<Vec<f64>> = qs.iter().map(sl).collect();
+    let bqm: Vec<Vec<f64>> = q_meas.iter().map(sl).collect();
+    let brm: Vec<Vec<f64>> = r_meas.iter().map(|r| r.as_slice().to_vec()).collect();
+    let time_base = |f: &dyn Fn(&Baseline, usize)| -> [f64; 2] {
+        [0, 1].map(|m| median_ns(quick, |i| f(&base[m], i % K)))
+    };
+    let mut push = |func: &str, generated: f64, [graph, tape]: [f64; 2]| {
+        rows.push(Row {
+            name: format!("{name}/{func}"),
+            generated,
+            baseline: Some(graph),
+            tape: Some(tape),
+        });
+    };
+    push(
+        "ikm",
+        median_ns(quick, |i| {
+            black_box(Rb::ikm(black_box(&p), black_box(&xs[i % K])).ok());
+        }),
+        time_base(&|b, k| {
+            black_box(b.ikm(&bp, black_box(&bx[k]), &bq[prev(k)]));
+        }),
+    );
+    push(
+        "rkm",
+        median_ns(quick, |i| {
+            let k = i % K;
+            black_box(Rb::rkm(black_box(&p), black_box(&xs[k]), black_box(&qs[k])));
+        }),
+        time_base(&|b, k| {
+            black_box(b.rkm(&bp, black_box(&bx[k]), &bq[k]));
+        }),
+    );
+    push(
+        "jacobians",
+        median_ns(quick, |i| {
+            let k = i % K;
+            black_box(Rb::jacobians(black_box(&p), black_box(&xs[k]), black_box(&qs[k])).ok());
+        }),
+        time_base(&|b, k| {
+            black_box(b.jacobians(&bp, black_box(&bx[k]), &bq[k]));
+        }),
+    );
+    push(
+        "tej",
+        median_ns(quick, |i| {
+            let k = i % K;
+            black_box(Rb::tej(black_box(&p), black_box(&xs[k]), black_box(&qs[k])).ok());
+        }),
+        time_base(&|b, k| {
+            black_box(b.tej(&bp, black_box(&bx[k]), &bq[k]));
+        }),
+    );
+    push(
+        "step",
+        median_ns(quick, |i| {
+            let k = i % K;
+            black_box(
+                step::<Rb, N, R>(
+                    black_box(&p),
+                    black_box(&xs[k]),
+                    black_box(&q_meas[k]),
+                    black_box(&r_meas[k]),
+                )
+                .ok(),
+            );
+        }),
+        time_base(&|b, k| {
+            black_box(b.step(&bp, black_box(&bx[k]), &bq[prev(k)], &bqm[k], &brm[k]));
+        }),
+    );
+    push(
+        "fkm",
+        median_ns(quick, |i| {
+            let k = i % K;
+            black_box(
+                fkm::<Rb, f64, N, R>(black_box(&p), black_box(&qs[k]), &xs[prev(k)], &cfg).ok(),
+            );
+        }),
+        time_base(&|b, k| {
+            black_box(b.fkm(&bp, black_box(&bq[k]), &bx[prev(k)]));
+        }),
+    );
+    // FKM while tracking: the start is 0.1 mm / 0.1 mrad from the solution per coordinate
+    // (a 1 kHz loop moving at 0.1 m/s).
+    let near: Vec<SVector<f64, N>> = xs
+        .iter()
+        .map(|x| x + SVector::from_fn(|j, _| if j % 2 == 0 { 1e-4 } else { -1e-4 }))
+        .collect();
+    let bnear: Vec<Vec<f64>> = near.iter().map(sl).collect();
+    let tracking: usize = (0..K)
+        .map(|k| fkm::<Rb, f64, N, R>(&p, &qs[k], &near[k], &cfg).map_or(0, |s| s.iterations))
+        .sum();
+    println!(
+        "{name}: FKM from 1e-4 away: {:.2} Newton iterations on average",
+        tracking as f64 / K as f64
+    );
+    push(
+        "fkm_tracking",
+        median_ns(quick, |i| {
+            let k = i % K;
+            black_box(fkm::<Rb, f64, N, R>(black_box(&p), black_box(&qs[k]), &near[k], &cfg).ok());
+        }),
+        time_base(&|b, k| {
+            black_box(b.fkm(&bp, black_box(&bq[k]), &bnear[k]));
+        }),
+    );
+    // Where the time goes: the parts of jacobians and tej, generated only.
+    let jac: Vec<_> = (0..K)
+        .map(|k| Rb::constraint_jacobians(&p, &xs[k], &qs[k]))
+        .collect();
+    let mut part = |func: &str, f: &mut dyn FnMut(usize)| {
+        rows.push(Row {
+            name: format!("{name}/{func}"),
+            generated: median_ns(quick, |i| f(i % K)),
+            baseline: None,
+            tape: None,
+        });
+    };
+    part("  constraints", &mut |k| {
+        black_box(Rb::constraints(
+            black_box(&p),
+            black_box(&xs[k]),
+            black_box(&qs[k]),
+        ));
+    });
+    part("  constraint_jacobians", &mut |k| {
+        black_box(Rb::constraint_jacobians(
+            black_box(&p),
+            black_box(&xs[k]),
+            black_box(&qs[k]),
+        ));
+    });
+    part("  linalg::solve_jacobian", &mut |k| {
+        black_box(pkm::linalg::solve_jacobian(black_box(&jac[k].0), black_box(&jac[k].1)).ok());
+    });
+    part("  sensor_jacobians", &mut |k| {
+        black_box(Rb::sensor_jacobians(
+            black_box(&p),
+            black_box(&xs[k]),
+            black_box(&qs[k]),
+        ));
+    });
+    part("  sensor_jacobian (H)", &mut |k| {
+        black_box(Rb::sensor_jacobian(black_box(&p), black_box(&xs[k]), black_box(&qs[k])).ok());
+    });
+}
+
+/// The macro pipeline on each model file.
+fn expansion(c: &mut Criterion, rows: &mut Vec<Row>, quick: bool, models: &[(&str, &str)]) {
+    let vis: syn::Visibility = syn::parse_quote!(pub);
+    let mut g = c.benchmark_group("expand");
+    g.sample_size(10);
+    for &(name, source) in models {
+        let ident = syn::Ident::new(name, proc_macro2::Span::call_site());
+        let display = format!("robots/{name}.robot");
+        let run = || {
+            pkm_codegen::expand::compile_source(source, &display, &vis, &ident, None)
+                .expect("model compiles")
+        };
+        g.bench_function(name, |b| b.iter(|| black_box(run())));
+        rows.push(Row {
+            name: format!("expand/{name}"),
+            generated: median_ns(quick, |_| {
+                black_box(run());
+            }),
+            baseline: None,
+            tape: None,
+        });
+    }
+    g.finish();
+}
+
+fn main() {
+    let quick = !std::env::args().any(|a| a == "--bench");
+    let mut c = Criterion::default()
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(1))
+        .sample_size(20)
+        .configure_from_args();
+    let mut rows = Vec::new();
+
+    use pkm::robots::{delta, gough_stewart, h4, linear_delta};
+    const H4: &str = include_str!("../../robots/h4.robot");
+    const DELTA: &str = include_str!("../../robots/delta.robot");
+    const LINEAR_DELTA: &str = include_str!("../../robots/linear_delta.robot");
+    const GOUGH_STEWART: &str = include_str!("../../robots/gough_stewart.robot");
+    let deg = std::f64::consts::PI / 180.0;
+    robot::<h4::Robot, 4, 1>(
+        &mut c,
+        &mut rows,
+        quick,
+        "h4",
+        H4,
+        [0.0, 0.0, -0.4, 0.0],
+        [0.08, 0.08, 0.04, 25.0 * deg],
+    );
+    robot::<delta::Robot, 3, 1>(
+        &mut c,
+        &mut rows,
+        quick,
+        "delta",
+        DELTA,
+        [0.0, 0.0, -0.95],
+        [0.25, 0.25, 0.1],
+    );
+    robot::<linear_delta::Robot, 3, 1>(
+        &mut c,
+        &mut rows,
+        quick,
+        "linear_delta",
+        LINEAR_DELTA,
+        [0.0, 0.0, 0.1],
+        [0.05, 0.05, 0.08],
+    );
+    robot::<gough_stewart::Robot, 6, 2>(
+        &mut c,
+        &mut rows,
+        quick,
+        "gough_stewart",
+        GOUGH_STEWART,
+        [0.0, 0.0, 0.7, 0.0, 0.0, 0.0],
+        [0.08, 0.08, 0.08, 8.0 * deg, 8.0 * deg, 8.0 * deg],
+    );
+    expansion(
+        &mut c,
+        &mut rows,
+        quick,
+        &[
+            ("h4", H4),
+            ("delta", DELTA),
+            ("linear_delta", LINEAR_DELTA),
+            ("gough_stewart", GOUGH_STEWART),
+        ],
+    );
+    c.final_summary();
+
+    println!();
+    println!(
+        "ratio table: median ns per call over {BATCHES} batches; baseline = pkm_codegen::eval \
+         interpreter, tape = pre-scheduled tape interpreter{}",
+        if quick {
+            " (quick mode: one call each, not a measurement)"
+        } else {
+            ""
+        }
+    );
+    println!(
+        "{:<24} {:>14} {:>14} {:>10} {:>14} {:>10}",
+        "name", "generated_ns", "baseline_ns", "ratio", "tape_ns", "tape_ratio"
+    );
+    for r in &rows {
+        let f = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v:.1}"));
+        let ratio =
+            |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{:.0}", v / r.generated));
+        println!(
+            "{:<24} {:>14.1} {:>14} {:>10} {:>14} {:>10}",
+            r.name,
+            r.generated,
+            f(r.baseline),
+            ratio(r.baseline),
+            f(r.tape),
+            ratio(r.tape)
+        );
+    }
+    let (_, after, before) = h4::OP_COUNTS
+        .iter()
+        .find(|(n, ..)| *n == "constraint_jacobians")
+        .copied()
+        .expect("listed");
+    println!(
+        "h4 constraint_jacobians op count: {} after CSE, {} before",
+        after.iter().sum::<u64>(),
+        before.iter().sum::<u64>()
+    );
+}

@@ -1,0 +1,499 @@
+//! Run-time evaluation of a model: the derived expression graph interpreted with
+//! [`pkm_codegen::eval::eval`], and the same closed forms and matrix steps as the generated
+//! code, on dynamically sized nalgebra matrices.
+//!
+//! - IKM: each chain's coefficients from the graph, then the solve that `pkm_codegen::emit`
+//!   emits: revolute `q = atan2(b c +- a s, a c -+ b s)`, `s = sqrt(a^2 + b^2 - c^2)`;
+//!   quadratic `q = (-k1 +- sign(k2) s) / (2 k2)`, `s = sqrt(k1^2 - 4 k2 k0)`; linear
+//!   `q = -k0 / k1`;
+//! - `J = J_x^-1 J_q` by a column-equilibrated LU with the generated code's conditioning check
+//!   (refused past `1 / sqrt(eps)`);
+//! - `H = dh/dx J + dh/dq`, and `TEJ = M+ = (M^T W M)^-1 M^T W` with `M = [I; H]` and
+//!   `W = diag(1, .., 1, weights)`, by a Cholesky factorisation of `I + H^T diag(w) H`.
+//!
+//! Errors are reported the way the generated code reports them (same kinds, chains and
+//! discriminants), as [`EvalError`].
+
+use std::fmt;
+
+use nalgebra::DMatrix;
+use pkm_codegen::eval::eval;
+use pkm_codegen::expr::{NodeId, Var};
+use pkm_codegen::ikm::ChainSolution;
+use pkm_codegen::kin::Kinematics;
+use pkm_dsl::ir::{Branch, Model};
+use serde_json::{Value, json};
+
+use crate::ops::ikm_outputs;
+use crate::params::slot_names;
+
+/// Why an evaluation failed; the variants of `pkm::Error` that the generated code returns.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EvalError {
+    /// Chain `chain` (1-based) cannot reach the pose: its discriminant is negative.
+    Unreachable {
+        /// 1-based chain number.
+        chain: usize,
+        /// The negative discriminant.
+        discriminant: f64,
+    },
+    /// `J_x` (or the TEJ's normal matrix) is singular or too ill-conditioned.
+    Singular {
+        /// Column-equilibrated 1-norm condition number (infinite for an exact zero pivot).
+        condition: f64,
+    },
+    /// A NaN or infinity in `what`.
+    NonFinite {
+        /// Which quantity.
+        what: &'static str,
+    },
+}
+
+impl EvalError {
+    /// `{"error": {"kind": .., .., "message": ..}}`.
+    pub fn to_json(&self) -> Value {
+        let mut e = match *self {
+            EvalError::Unreachable {
+                chain,
+                discriminant,
+            } => json!({"kind": "unreachable", "chain": chain, "discriminant": discriminant}),
+            EvalError::Singular { condition } => json!({
+                "kind": "singular",
+                "condition": if condition.is_finite() { json!(condition) } else { json!("inf") },
+            }),
+            EvalError::NonFinite { what } => json!({"kind": "non_finite", "what": what}),
+        };
+        e["message"] = json!(self.to_string());
+        json!({ "error": e })
+    }
+}
+
+impl fmt::Display for EvalError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            EvalError::Unreachable {
+                chain,
+                discriminant,
+            } => write!(
+                f,
+                "pose is outside the workspace: the closure equation of chain {chain} has no real root (discriminant {discriminant:e})"
+            ),
+            EvalError::Singular { condition } => write!(
+                f,
+                "matrix is singular or too ill-conditioned to invert (equilibrated condition number {condition:e})"
+            ),
+            EvalError::NonFinite { what } => write!(f, "non-finite value in {what}"),
+        }
+    }
+}
+
+impl std::error::Error for EvalError {}
+
+/// Velocity Jacobians, as the generated `pkm::Jacobians`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Jacobians {
+    /// `df/dx` (N x N).
+    pub jx: DMatrix<f64>,
+    /// `-df/dq` (N x N).
+    pub jq: DMatrix<f64>,
+    /// `J_x^-1 J_q` (N x N).
+    pub j: DMatrix<f64>,
+}
+
+/// Everything `pkmc eval` prints for one pose.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    /// The pose (N).
+    pub pose: Vec<f64>,
+    /// The parameter slots used.
+    pub params: Vec<f64>,
+    /// IKM joints (N).
+    pub q: Vec<f64>,
+    /// Closure residuals at (x, q) (N; about zero).
+    pub constraints: Vec<f64>,
+    /// The Jacobians.
+    pub jacobians: Jacobians,
+    /// Sensor readings `ratio * h` (R).
+    pub readings: Vec<f64>,
+    /// `H = dh/dx J + dh/dq` (R x N).
+    pub h: DMatrix<f64>,
+    /// `M+` (N x (N + R)).
+    pub tej: DMatrix<f64>,
+}
+
+/// A compiled model ready to evaluate: its IR, its derived graph and the output lists.
+#[derive(Debug)]
+pub struct Evaluator {
+    model: Model,
+    kin: Kinematics,
+    ikm_outputs: Vec<NodeId>,
+    jac_outputs: Vec<NodeId>,
+    sensor_jac_outputs: Vec<NodeId>,
+}
+
+/// `Var -> value` for pose `x`, joints `q` and parameters `p` (NaN outside them).
+fn env<'a>(p: &'a [f64], x: &'a [f64], q: &'a [f64]) -> impl Fn(Var) -> f64 + 'a {
+    move |v| {
+        let (vals, i) = match v {
+            Var::Pose(i) => (x, i),
+            Var::Joint(i) => (q, i),
+            Var::Param(i) => (p, i),
+        };
+        vals.get(i as usize).copied().unwrap_or(f64::NAN)
+    }
+}
+
+fn sqrt_discriminant(chain: usize, d: f64) -> Result<f64, EvalError> {
+    if !d.is_finite() {
+        return Err(EvalError::NonFinite {
+            what: "discriminant",
+        });
+    }
+    if d < 0.0 {
+        return Err(EvalError::Unreachable {
+            chain,
+            discriminant: d,
+        });
+    }
+    Ok(d.sqrt())
+}
+
+fn all_finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// Row-major `rows x cols` entries as a matrix.
+fn matrix(rows: usize, cols: usize, entries: &[f64]) -> DMatrix<f64> {
+    DMatrix::from_fn(rows, cols, |i, j| {
+        entries.get(i * cols + j).copied().unwrap_or(f64::NAN)
+    })
+}
+
+/// Largest acceptable equilibrated condition number in f64, as `pkm::linalg`.
+fn singularity_limit() -> f64 {
+    1.0 / f64::EPSILON.sqrt()
+}
+
+/// `a^-1 b` through the column-equilibrated LU of `a` (`a = A_s D`), refusing a condition of
+/// `A_s` above [`singularity_limit`].
+fn solve_equilibrated(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<DMatrix<f64>, EvalError> {
+    let n = a.nrows();
+    let mut scaled = a.clone();
+    let mut scale = vec![0.0; n];
+    for (j, s) in scale.iter_mut().enumerate() {
+        let m = scaled.column(j).amax();
+        if m == 0.0 {
+            return Err(EvalError::Singular {
+                condition: f64::INFINITY,
+            });
+        }
+        scaled.column_mut(j).unscale_mut(m);
+        *s = m;
+    }
+    let norm1 = |m: &DMatrix<f64>| {
+        m.column_iter()
+            .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    let lu = scaled.clone().lu();
+    let inv = lu.try_inverse().ok_or(EvalError::Singular {
+        condition: f64::INFINITY,
+    })?;
+    let condition = if inv.iter().all(|v| v.is_finite()) {
+        norm1(&scaled) * norm1(&inv)
+    } else {
+        f64::INFINITY
+    };
+    if condition.is_nan() || condition > singularity_limit() {
+        return Err(EvalError::Singular { condition });
+    }
+    let mut x = lu.solve(b).ok_or(EvalError::Singular {
+        condition: f64::INFINITY,
+    })?;
+    for (i, s) in scale.iter().enumerate() {
+        x.row_mut(i).unscale_mut(*s);
+    }
+    if !all_finite(x.as_slice()) {
+        return Err(EvalError::NonFinite { what: "result" });
+    }
+    Ok(x)
+}
+
+impl Evaluator {
+    /// An evaluator of an already derived model.
+    pub fn new(model: Model, kin: Kinematics) -> Self {
+        let ikm_outputs = ikm_outputs(&kin);
+        let mut jac_outputs = kin.jx.clone();
+        jac_outputs.extend(&kin.jq);
+        let mut sensor_jac_outputs = kin.hx.clone();
+        sensor_jac_outputs.extend(&kin.hq);
+        Self {
+            model,
+            kin,
+            ikm_outputs,
+            jac_outputs,
+            sensor_jac_outputs,
+        }
+    }
+
+    /// Compile model text (diagnostics rendered against `display`, as the macro renders them).
+    ///
+    /// # Errors
+    /// The rendered diagnostics.
+    pub fn from_source(text: &str, display: &str) -> Result<Self, String> {
+        let (model, kin) = crate::model::Source::inline(text, display, "robot").compile()?;
+        Ok(Self::new(model, kin))
+    }
+
+    /// The IR.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The derived kinematics (graph and output nodes).
+    pub fn kinematics(&self) -> &Kinematics {
+        &self.kin
+    }
+
+    /// Degrees of freedom.
+    pub fn n(&self) -> usize {
+        self.kin.n
+    }
+
+    /// Redundant sensors.
+    pub fn r(&self) -> usize {
+        self.kin.r
+    }
+
+    /// The nominal parameter slots.
+    pub fn nominal(&self) -> Vec<f64> {
+        crate::params::nominal(&self.model)
+    }
+
+    /// Closed-form IKM `q(x)` (N).
+    ///
+    /// # Errors
+    /// `NonFinite` for a non-finite pose (`"pose"`), parameters (`"params"`), discriminant or
+    /// result; `Unreachable` when a chain cannot reach the pose.
+    pub fn ikm(&self, p: &[f64], x: &[f64]) -> Result<Vec<f64>, EvalError> {
+        if x.len() != self.n() || !all_finite(x) {
+            return Err(EvalError::NonFinite { what: "pose" });
+        }
+        if p.len() != self.model.param_slots || !all_finite(p) {
+            return Err(EvalError::NonFinite { what: "params" });
+        }
+        let coeffs = eval(&self.kin.graph, &self.ikm_outputs, &env(p, x, &[]));
+        let mut next = coeffs.into_iter();
+        let mut c = || next.next().unwrap_or(f64::NAN);
+        let mut q = Vec::with_capacity(self.n());
+        for (k, s) in self.kin.ikm.iter().enumerate() {
+            let chain = k + 1;
+            let qk = match *s {
+                ChainSolution::Revolute { branch, .. } => {
+                    let (a, b, c) = (c(), c(), c());
+                    let s = sqrt_discriminant(chain, a * a + b * b - c * c)?;
+                    if branch == Branch::Plus {
+                        (b * c + a * s).atan2(a * c - b * s)
+                    } else {
+                        (b * c - a * s).atan2(a * c + b * s)
+                    }
+                }
+                ChainSolution::Quadratic { branch, .. } => {
+                    let (k2, k1, k0) = (c(), c(), c());
+                    let s = sqrt_discriminant(chain, k1 * k1 - 4.0 * k2 * k0)?;
+                    let sg = if k2 > 0.0 { 1.0 } else { -1.0 };
+                    if branch == Branch::Max {
+                        (-k1 + sg * s) / (2.0 * k2)
+                    } else {
+                        (-k1 - sg * s) / (2.0 * k2)
+                    }
+                }
+                ChainSolution::Linear { .. } => {
+                    let (k1, k0) = (c(), c());
+                    -k0 / k1
+                }
+            };
+            q.push(qk);
+        }
+        if !all_finite(&q) {
+            return Err(EvalError::NonFinite { what: "result" });
+        }
+        Ok(q)
+    }
+
+    /// Closure residuals `f(x, q)` (N).
+    pub fn constraints(&self, p: &[f64], x: &[f64], q: &[f64]) -> Vec<f64> {
+        eval(&self.kin.graph, &self.kin.constraints, &env(p, x, q))
+    }
+
+    /// `(J_x, J_q) = (df/dx, -df/dq)`, each N x N.
+    pub fn constraint_jacobians(
+        &self,
+        p: &[f64],
+        x: &[f64],
+        q: &[f64],
+    ) -> (DMatrix<f64>, DMatrix<f64>) {
+        let n = self.n();
+        let v = eval(&self.kin.graph, &self.jac_outputs, &env(p, x, q));
+        let (jx, jq) = v.split_at(n * n);
+        (matrix(n, n, jx), matrix(n, n, jq))
+    }
+
+    /// `J_x`, `J_q` and `J = J_x^-1 J_q`.
+    ///
+    /// # Errors
+    /// `NonFinite` for non-finite inputs (`"pose"`, `"joints"`) or Jacobians (`"jacobian"`),
+    /// `Singular` near a parallel singularity.
+    pub fn jacobians(&self, p: &[f64], x: &[f64], q: &[f64]) -> Result<Jacobians, EvalError> {
+        if !all_finite(x) {
+            return Err(EvalError::NonFinite { what: "pose" });
+        }
+        if !all_finite(q) {
+            return Err(EvalError::NonFinite { what: "joints" });
+        }
+        let (jx, jq) = self.constraint_jacobians(p, x, q);
+        if !all_finite(jx.as_slice()) || !all_finite(jq.as_slice()) {
+            return Err(EvalError::NonFinite { what: "jacobian" });
+        }
+        let j = solve_equilibrated(&jx, &jq)?;
+        Ok(Jacobians { jx, jq, j })
+    }
+
+    /// Readings `ratio * h(x, q)` (R).
+    pub fn readings(&self, p: &[f64], x: &[f64], q: &[f64]) -> Vec<f64> {
+        let h = eval(&self.kin.graph, &self.kin.sensors, &env(p, x, q));
+        self.model
+            .sensors
+            .iter()
+            .zip(h)
+            .map(|(s, h)| s.ratio * h)
+            .collect()
+    }
+
+    /// `(dh/dx, dh/dq)`, each R x N.
+    pub fn sensor_jacobians(
+        &self,
+        p: &[f64],
+        x: &[f64],
+        q: &[f64],
+    ) -> (DMatrix<f64>, DMatrix<f64>) {
+        let (n, r) = (self.n(), self.r());
+        let v = eval(&self.kin.graph, &self.sensor_jac_outputs, &env(p, x, q));
+        let (hx, hq) = v.split_at(r * n);
+        (matrix(r, n, hx), matrix(r, n, hq))
+    }
+
+    /// `H = dh/dx J + dh/dq` (R x N) given the Jacobians at (x, q).
+    ///
+    /// # Errors
+    /// `NonFinite` for non-finite sensor Jacobians or result.
+    pub fn sensor_jacobian(
+        &self,
+        p: &[f64],
+        x: &[f64],
+        q: &[f64],
+        jac: &Jacobians,
+    ) -> Result<DMatrix<f64>, EvalError> {
+        let (hx, hq) = self.sensor_jacobians(p, x, q);
+        if !all_finite(hx.as_slice()) || !all_finite(hq.as_slice()) {
+            return Err(EvalError::NonFinite {
+                what: "sensor jacobian",
+            });
+        }
+        let h = hx * &jac.j + hq;
+        if !all_finite(h.as_slice()) {
+            return Err(EvalError::NonFinite { what: "result" });
+        }
+        Ok(h)
+    }
+
+    /// `M+ = (M^T W M)^-1 M^T W` (N x (N + R)) for `M = [I; H]`, `W = diag(1, .., weights)`.
+    ///
+    /// # Errors
+    /// `Singular` when `I + H^T W H` is not positive definite (non-positive weights),
+    /// `NonFinite` for an overflowing result.
+    pub fn tej_from_h(&self, h: &DMatrix<f64>) -> Result<DMatrix<f64>, EvalError> {
+        let (n, r) = (self.n(), self.r());
+        let mut htw = h.transpose();
+        for (k, s) in self.model.sensors.iter().enumerate() {
+            htw.column_mut(k).scale_mut(s.weight);
+        }
+        let a = DMatrix::<f64>::identity(n, n) + &htw * h;
+        let chol = a.cholesky().ok_or(EvalError::Singular {
+            condition: f64::INFINITY,
+        })?;
+        let mut rhs = DMatrix::<f64>::zeros(n, n + r);
+        rhs.view_mut((0, 0), (n, n)).fill_with_identity();
+        rhs.view_mut((0, n), (n, r)).copy_from(&htw);
+        let tej = chol.solve(&rhs);
+        if !all_finite(tej.as_slice()) {
+            return Err(EvalError::NonFinite { what: "result" });
+        }
+        Ok(tej)
+    }
+
+    /// The TEJ at (x, q) (N x (N + R)); the identity without sensors.
+    ///
+    /// # Errors
+    /// As [`jacobians`](Self::jacobians), [`sensor_jacobian`](Self::sensor_jacobian) and
+    /// [`tej_from_h`](Self::tej_from_h).
+    pub fn tej(&self, p: &[f64], x: &[f64], q: &[f64]) -> Result<DMatrix<f64>, EvalError> {
+        let jac = self.jacobians(p, x, q)?;
+        let h = self.sensor_jacobian(p, x, q, &jac)?;
+        self.tej_from_h(&h)
+    }
+
+    /// IKM at `x`, then everything else at (x, q).
+    ///
+    /// # Errors
+    /// The first error of the chain IKM -> Jacobians -> H -> TEJ.
+    pub fn evaluate(&self, p: &[f64], x: &[f64]) -> Result<Evaluation, EvalError> {
+        let q = self.ikm(p, x)?;
+        let constraints = self.constraints(p, x, &q);
+        let jacobians = self.jacobians(p, x, &q)?;
+        let readings = self.readings(p, x, &q);
+        let h = self.sensor_jacobian(p, x, &q, &jacobians)?;
+        let tej = self.tej_from_h(&h)?;
+        Ok(Evaluation {
+            pose: x.to_vec(),
+            params: p.to_vec(),
+            q,
+            constraints,
+            jacobians,
+            readings,
+            h,
+            tej,
+        })
+    }
+
+    /// The JSON that `pkmc eval` prints.
+    pub fn to_json(&self, e: &Evaluation) -> Value {
+        let rows = |m: &DMatrix<f64>| -> Value {
+            m.row_iter()
+                .map(|r| r.iter().copied().collect::<Vec<f64>>())
+                .collect::<Vec<_>>()
+                .into()
+        };
+        let params: serde_json::Map<String, Value> = slot_names(&self.model)
+            .into_iter()
+            .zip(&e.params)
+            .map(|(k, v)| (k, json!(v)))
+            .collect();
+        json!({
+            "robot": self.model.name,
+            "pose_names": self.model.pose.iter().map(|v| v.name.as_str()).collect::<Vec<_>>(),
+            "pose": e.pose,
+            "params": params,
+            "joint_names": self.model.chains.iter().map(|c| c.joint_name.as_str()).collect::<Vec<_>>(),
+            "q": e.q,
+            "constraints": e.constraints,
+            "jx": rows(&e.jacobians.jx),
+            "jq": rows(&e.jacobians.jq),
+            "j": rows(&e.jacobians.j),
+            "sensor_names": self.model.sensors.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(),
+            "readings": e.readings,
+            "h": rows(&e.h),
+            "tej": rows(&e.tej),
+        })
+    }
+}

@@ -1,0 +1,15 @@
+//! `pkmc`: the command-line front end of the pkm compiler, as a library so that its tests and
+//! benchmarks can call the same code as the binary.
+//!
+//! - [`model`]: reading a model file and running the macro's pipeline on it
+//!   ([`pkm_codegen::expand::compile_source`]), pretty-printing the expansion;
+//! - [`ops`]: operation counts of every generated function, after and before common
+//!   subexpression elimination, computed the way `pkm_codegen::emit` computes its `OP_COUNTS`;
+//! - [`eval`]: a run-time evaluator of a model that interprets the expression graph with
+//!   [`pkm_codegen::eval`] (IKM, Jacobians, readings, TEJ) and prints JSON;
+//! - [`params`]: parsing of `--pose` and `--params` arguments.
+
+pub mod eval;
+pub mod model;
+pub mod ops;
+pub mod params;

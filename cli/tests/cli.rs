@@ -1,0 +1,189 @@
+//! The `pkmc` binary: exit codes, diagnostics and output.
+
+mod common;
+
+use std::process::{Command, Output};
+
+use common::{assert_close, robot_path};
+use pkm::robots::h4;
+
+fn pkmc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pkmc"))
+        .args(args)
+        .output()
+        .expect("pkmc runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).expect("UTF-8")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8(o.stderr.clone()).expect("UTF-8")
+}
+
+/// A copy of h4.robot with `edit` applied, written to a scratch file.
+fn broken(name: &str, from: &str, to: &str) -> (String, String) {
+    let text = common::robot_source("h4");
+    assert!(text.contains(from));
+    let text = text.replacen(from, to, 1);
+    let path = format!("{}/{name}.robot", env!("CARGO_TARGET_TMPDIR"));
+    std::fs::write(&path, &text).expect("scratch file");
+    (path, text)
+}
+
+fn macro_diagnostics(text: &str, display: &str) -> String {
+    let vis: syn::Visibility = syn::parse_quote!(pub);
+    let name: syn::Ident = syn::parse_quote!(broken);
+    pkm_codegen::expand::compile_source(text, display, &vis, &name, None)
+        .expect_err("the model is broken")
+}
+
+#[test]
+fn check_reports_the_macro_diagnostics_and_exits_1() {
+    for (name, from, to) in [
+        (
+            "unknown_name",
+            "let P = R[i] * a + s[i] * u;",
+            "let P = R[i] * a + s[i] * w;",
+        ),
+        ("bad_unit", "param h = 60 mm;", "param h = 60 deg;"),
+        ("syntax", "branch +;", "branch +"),
+    ] {
+        let (path, text) = broken(name, from, to);
+        let out = pkmc(&["check", &path]);
+        assert_eq!(out.status.code(), Some(1), "{name}: exit code");
+        let want = macro_diagnostics(&text, &path);
+        assert_eq!(stderr(&out), format!("{want}\n"), "{name}: diagnostics");
+        assert!(stdout(&out).is_empty());
+    }
+}
+
+#[test]
+fn check_summarises_a_good_model() {
+    let out = pkmc(&["check", &robot_path("h4")]);
+    assert_eq!(out.status.code(), Some(0));
+    let s = stdout(&out);
+    assert_eq!(s.lines().count(), 1);
+    assert!(s.contains("robot `h4`, 4 dof (x, y, z, theta)"), "{s}");
+}
+
+#[test]
+fn missing_file_is_an_error() {
+    let out = pkmc(&["check", "no/such/model.robot"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("cannot read model file `no/such/model.robot`"));
+}
+
+/// The entries row by row (the JSON's order; nalgebra stores columns).
+fn row_major<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> Vec<f64> {
+    (0..R)
+        .flat_map(|i| (0..C).map(move |j| m[(i, j)]))
+        .collect()
+}
+
+#[test]
+fn eval_prints_json_that_agrees_with_the_generated_code() {
+    let out = pkmc(&["eval", &robot_path("h4"), "--pose", "0.1,-0.1,-0.4,0.2"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+    let nums = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array()
+            .expect("array")
+            .iter()
+            .flat_map(|e| match e.as_array() {
+                Some(row) => row.iter().map(|x| x.as_f64().expect("number")).collect(),
+                None => vec![e.as_f64().expect("number")],
+            })
+            .collect()
+    };
+    let p = h4::Params::<f64>::nominal();
+    let x = h4::Pose::new(0.1, -0.1, -0.4, 0.2);
+    let q = h4::ikm(&p, &x).expect("reachable");
+    let jac = h4::jacobians(&p, &x, &q).expect("regular");
+    let tej = h4::tej(&p, &x, &q).expect("tej");
+    assert_close("q", &nums(&v["q"]), q.to_vector().as_slice(), 1e-12);
+    assert_close("j", &nums(&v["j"]), &row_major(&jac.j), 1e-12);
+    assert_close("tej", &nums(&v["tej"]), &row_major(&tej), 1e-12);
+    assert_close("readings", &nums(&v["readings"]), &[0.8], 1e-12);
+    assert_eq!(
+        v["joint_names"],
+        serde_json::json!(["q1", "q2", "q3", "q4"])
+    );
+}
+
+#[test]
+fn eval_unreachable_is_a_json_error_with_exit_1() {
+    let out = pkmc(&["eval", &robot_path("h4"), "--pose", "0,0,-2,0", "--compact"]);
+    assert_eq!(out.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+    assert_eq!(v["error"]["kind"], "unreachable");
+    let want = h4::ikm(&h4::Params::nominal(), &h4::Pose::new(0.0, 0.0, -2.0, 0.0));
+    let Err(pkm::Error::Unreachable { chain, .. }) = want else {
+        panic!("generated code reaches z = -2 m: {want:?}");
+    };
+    assert_eq!(v["error"]["chain"], chain);
+    // Usage errors are JSON too.
+    let out = pkmc(&["eval", &robot_path("h4"), "--pose", "0,0,-0.4"]);
+    assert_eq!(out.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+    assert_eq!(v["error"]["kind"], "usage");
+}
+
+#[test]
+fn eval_params_overrides() {
+    let args = |params: &str| {
+        let o = pkmc(&[
+            "eval",
+            &robot_path("h4"),
+            "--pose",
+            "0,0,-0.4,0",
+            "--params",
+            params,
+            "--compact",
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
+        serde_json::from_str::<serde_json::Value>(&stdout(&o)).expect("JSON")
+    };
+    let mut p = h4::Params::<f64>::nominal();
+    p.l[1] = 0.31;
+    p.h = 0.07;
+    let q = h4::ikm(&p, &h4::Pose::new(0.0, 0.0, -0.4, 0.0)).expect("reachable");
+    let v = args("nominal,l[2]=0.31,h=0.07");
+    assert_eq!(v["params"]["l[2]"], 0.31);
+    let got: Vec<f64> = v["q"]
+        .as_array()
+        .expect("q")
+        .iter()
+        .map(|x| x.as_f64().expect("f64"))
+        .collect();
+    assert_close("q", &got, q.to_vector().as_slice(), 1e-12);
+}
+
+#[test]
+fn expand_prints_formatted_rust_and_ops_prints_counts() {
+    let out = pkmc(&["expand", &robot_path("h4")]);
+    assert_eq!(out.status.code(), Some(0));
+    let code = stdout(&out);
+    syn::parse_file(&code).expect("valid Rust");
+    assert!(code.contains("pub mod h4 {"));
+    assert!(code.contains("pub fn ikm<T: RealField + Copy>("));
+    let file = format!("{}/h4_expanded.rs", env!("CARGO_TARGET_TMPDIR"));
+    let out = pkmc(&["expand", &robot_path("h4"), "-o", &file, "--name", "my_h4"]);
+    assert_eq!(out.status.code(), Some(0));
+    assert!(
+        std::fs::read_to_string(&file)
+            .expect("written")
+            .contains("pub mod my_h4 {")
+    );
+
+    let out = pkmc(&["ops", &robot_path("h4")]);
+    assert_eq!(out.status.code(), Some(0));
+    let table = stdout(&out);
+    let line = table
+        .lines()
+        .find(|l| l.starts_with("constraint_jacobians"))
+        .expect("row");
+    let cols: Vec<&str> = line.split_whitespace().collect();
+    assert_eq!((cols[5], cols[10]), ("108", "457"), "{line}");
+}

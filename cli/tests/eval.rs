@@ -1,0 +1,178 @@
+//! The graph-interpreting evaluator of `pkmc eval` agrees with the generated code.
+
+mod common;
+
+use common::{Rng, assert_close, robot_source};
+use nalgebra::{DMatrix, SMatrix, SVector};
+use pkm::ParallelRobot;
+use pkm::robots::h4;
+use pkmc::eval::{EvalError, Evaluator};
+
+const TOL: f64 = 1e-12;
+
+fn evaluator(name: &str) -> Evaluator {
+    Evaluator::from_source(&robot_source(name), name).expect("model compiles")
+}
+
+fn same<const R: usize, const C: usize>(what: &str, d: &DMatrix<f64>, s: &SMatrix<f64, R, C>) {
+    assert_eq!(d.shape(), (R, C), "{what}: shape");
+    // Both column-major.
+    assert_close(what, d.as_slice(), s.as_slice(), TOL);
+}
+
+/// Uniform in the H4 test workspace (h4-model.md 3.1), widened a little.
+fn h4_pose(rng: &mut Rng) -> [f64; 4] {
+    let t = 35f64.to_radians();
+    [
+        rng.uniform(-0.12, 0.12),
+        rng.uniform(-0.12, 0.12),
+        rng.uniform(-0.5, -0.3),
+        rng.uniform(-t, t),
+    ]
+}
+
+#[test]
+fn h4_agrees_with_generated_code_at_1000_random_poses() {
+    let ev = evaluator("h4");
+    let p = ev.nominal();
+    let gp = h4::Params::<f64>::nominal();
+    assert_eq!(p, gp.to_array().to_vec(), "nominal parameters");
+    let mut rng = Rng(2002);
+    for _ in 0..1000 {
+        let x = h4_pose(&mut rng);
+        let pose = h4::Pose::new(x[0], x[1], x[2], x[3]);
+        let q = ev.ikm(&p, &x).expect("reachable");
+        let gq = h4::ikm(&gp, &pose).expect("reachable");
+        assert_close("q", &q, gq.to_vector().as_slice(), TOL);
+        let jac = ev.jacobians(&p, &x, &q).expect("regular");
+        let gjac = h4::jacobians(&gp, &pose, &gq).expect("regular");
+        same("jx", &jac.jx, &gjac.jx);
+        same("jq", &jac.jq, &gjac.jq);
+        same("j", &jac.j, &gjac.j);
+        let r = ev.readings(&p, &x, &q);
+        assert_close(
+            "readings",
+            &r,
+            h4::rkm(&gp, &pose, &gq).to_vector().as_slice(),
+            TOL,
+        );
+        let t = ev.tej(&p, &x, &q).expect("tej");
+        same("tej", &t, &h4::tej(&gp, &pose, &gq).expect("tej"));
+        // The whole evaluation is the same pipeline.
+        let e = ev.evaluate(&p, &x).expect("evaluates");
+        assert_eq!((e.q, e.tej), (q, t));
+    }
+}
+
+#[test]
+fn h4_errors_match_generated_code() {
+    let ev = evaluator("h4");
+    let p = ev.nominal();
+    let gp = h4::Params::<f64>::nominal();
+    let mut rng = Rng(7);
+    let mut unreachable = 0;
+    for _ in 0..300 {
+        let x = [
+            rng.uniform(-0.6, 0.6),
+            rng.uniform(-0.6, 0.6),
+            rng.uniform(-1.2, 0.0),
+            rng.uniform(-1.0, 1.0),
+        ];
+        let ours = ev.ikm(&p, &x);
+        let generated = h4::ikm(&gp, &h4::Pose::new(x[0], x[1], x[2], x[3]));
+        match (ours, generated) {
+            (Ok(q), Ok(gq)) => assert_close("q", &q, gq.to_vector().as_slice(), TOL),
+            (
+                Err(EvalError::Unreachable {
+                    chain,
+                    discriminant,
+                }),
+                Err(pkm::Error::Unreachable {
+                    chain: gc,
+                    discriminant: gd,
+                }),
+            ) => {
+                unreachable += 1;
+                assert_eq!(chain, gc);
+                assert_close("discriminant", &[discriminant], &[gd], TOL);
+            }
+            (a, b) => panic!("at {x:?}: evaluator {a:?}, generated {b:?}"),
+        }
+    }
+    assert!(unreachable > 30, "the sample reaches outside the workspace");
+    assert_eq!(
+        ev.ikm(&p, &[f64::NAN, 0.0, -0.4, 0.0]),
+        Err(EvalError::NonFinite { what: "pose" })
+    );
+}
+
+/// Agreement through the `ParallelRobot` trait for another robot.
+fn agree<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    name: &str,
+    sample: impl Fn(&mut Rng) -> [f64; N],
+) {
+    let ev = evaluator(name);
+    let p = ev.nominal();
+    let gp = Rb::nominal();
+    let mut rng = Rng(11);
+    let mut checked = 0;
+    for _ in 0..200 {
+        let x = sample(&mut rng);
+        let xv = SVector::<f64, N>::from(x);
+        let Ok(gq) = Rb::ikm(&gp, &xv) else {
+            assert!(
+                ev.ikm(&p, &x).is_err(),
+                "{name} at {x:?}: generated refuses"
+            );
+            continue;
+        };
+        let q = ev.ikm(&p, &x).expect("reachable");
+        assert_close("q", &q, gq.as_slice(), TOL);
+        let (Ok(gj), Ok(jac)) = (Rb::jacobians(&gp, &xv, &gq), ev.jacobians(&p, &x, &q)) else {
+            continue;
+        };
+        same("j", &jac.j, &gj.j);
+        assert_close(
+            "readings",
+            &ev.readings(&p, &x, &q),
+            Rb::rkm(&gp, &xv, &gq).as_slice(),
+            TOL,
+        );
+        let t = ev.tej(&p, &x, &q).expect("tej");
+        let gt = Rb::tej(&gp, &xv, &gq).expect("tej");
+        same("tej motor", &t.columns(0, N).into_owned(), &gt.motor);
+        same("tej sensor", &t.columns(N, R).into_owned(), &gt.sensor);
+        checked += 1;
+    }
+    assert!(checked > 100, "{name}: only {checked} poses checked");
+}
+
+#[test]
+fn other_robots_agree_with_generated_code() {
+    use pkm::robots::{delta, gough_stewart, linear_delta};
+    agree::<delta::Robot, 3, 1>("delta", |r| {
+        [
+            r.uniform(-0.3, 0.3),
+            r.uniform(-0.3, 0.3),
+            r.uniform(-1.1, -0.8),
+        ]
+    });
+    agree::<linear_delta::Robot, 3, 1>("linear_delta", |r| {
+        [
+            r.uniform(-0.06, 0.06),
+            r.uniform(-0.06, 0.06),
+            r.uniform(0.0, 0.2),
+        ]
+    });
+    let a = 10f64.to_radians();
+    agree::<gough_stewart::Robot, 6, 2>("gough_stewart", |r| {
+        [
+            r.uniform(-0.1, 0.1),
+            r.uniform(-0.1, 0.1),
+            r.uniform(0.6, 0.8),
+            r.uniform(-a, a),
+            r.uniform(-a, a),
+            r.uniform(-a, a),
+        ]
+    });
+}

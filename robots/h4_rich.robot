@@ -1,0 +1,83 @@
+// H4 with a richer set of redundant sensors, "beyond the paper": the paper concludes that more
+// sensors would raise accuracy on every axis. Same geometry as robots/h4.robot (keep the two in
+// step); besides the gripper encoder, three laser telemeters fixed to the base measure their
+// distance to the nacelle centre D, which observes x, y and z.
+robot h4_rich "H4 with a richer sensor set: the gripper encoder plus three base-mounted telemeters to the nacelle";
+
+/// Nacelle pose: the centre D of the bar C1-C2 and its yaw theta about z (z up, workspace z < 0).
+pose {
+    x: length;
+    y: length;
+    z: length;
+    theta: angle;
+}
+
+/// Arm length l_i: the motor-driven link P_i -> B_i.
+param l[4] = 300 mm;
+/// Forearm length L_i: the parallelogram A_i -> B_i.
+param L[4] = 550 mm;
+/// Motor radius R_i: distance of motor i from the z axis along a_i (R_1,2 = R + h, R_3,4 = R).
+param R[4] = [260 mm, 260 mm, 200 mm, 200 mm];
+/// Pivot-to-attachment distance d_i: from C_k to A_i along a_i.
+param d[4] = 50 mm;
+/// Nacelle half-length h: from D to C1 and to C2.
+param h = 60 mm;
+
+// Structural constants, folded at compile time: motor placement angles alpha_i and axial
+// offsets s_i of the motors along their axes (h4-model.md 2.1, 2.2).
+const alpha = [0 deg, 180 deg, 270 deg, 270 deg];
+const s = [0 mm, 0 mm, 60 mm, -60 mm];
+
+// The articulated nacelle: a bar of yaw theta, and two lateral parts pivoted on it about
+// vertical axes at C1 = D + h (cos theta, sin theta, 0) and C2 = D - h (cos theta, sin theta, 0).
+// The parallelograms keep the lateral parts level, so each pivot turns by -theta on the bar.
+body bar = frame([x, y, z], rot_z(theta));
+body side1 = pivot(bar, [h, 0 mm, 0 mm], ez, -theta);
+body side2 = pivot(bar, [-h, 0 mm, 0 mm], ez, -theta);
+// Chains {1, 3} are carried by the part at C1, chains {2, 4} by the part at C2.
+let carrier = [side1, side2, side1, side2];
+
+chain i in 1..4 {
+    let a = [cos(alpha[i]), sin(alpha[i]), 0];   // arm direction at q = 0
+    let u = cross(ez, a);                        // motor axis u_i (a_i = u_i x ez)
+    let P = R[i] * a + s[i] * u;                 // motor centre P_i
+    actuator q revolute;                         // q > 0 turns the arm down
+    let B = P + l[i] * (cos(q) * a - sin(q) * ez);
+    let A = carrier[i] * (d[i] * a);             // attachment A_i = C_k + d_i a_i
+    closure distance(A, B) = L[i];
+    branch +;                                    // knee out: (p_i x w_i) . u_i > 0
+}
+
+/// Gripper encoder: 14 400 counts per revolution on the tool axis, which turns 4 theta
+/// through the nacelle's amplification.
+sensor gripper {
+    measures theta;
+    ratio 4;
+    resolution 360 deg / 14400;
+}
+
+// Three telemeters on the base plane (z = 0), around the workspace, aimed at D. Their rows of
+// the error mapping are in metres; weight 100 = (1e-4 rad / 1e-5 m)^2 trusts 10 um of distance
+// like 0.1 mrad of motor angle (motor encoder vs telemeter noise).
+const T1 = [300 mm, 300 mm, 0 mm];
+const T2 = [-300 mm, 300 mm, 0 mm];
+const T3 = [0 mm, -400 mm, 0 mm];
+
+/// Telemeter 1: distance from base point T1 = (300, 300, 0) mm to the nacelle centre D.
+sensor tele1 {
+    measures distance([x, y, z], T1);
+    resolution 1 um;
+    weight 100;
+}
+/// Telemeter 2: distance from base point T2 = (-300, 300, 0) mm to D.
+sensor tele2 {
+    measures distance([x, y, z], T2);
+    resolution 1 um;
+    weight 100;
+}
+/// Telemeter 3: distance from base point T3 = (0, -400, 0) mm to D.
+sensor tele3 {
+    measures distance([x, y, z], T3);
+    resolution 1 um;
+    weight 100;
+}
