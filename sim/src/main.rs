@@ -1,11 +1,86 @@
-//! `pkm-sim`: the main command. For now it prints the compiled H4 model's summary and evaluates
-//! it at the poses of the paper's simulated move (Marquet et al., ICRA 2002, section 4).
+//! `pkm-sim`: the main command.
+//!
+//! `pkm-sim reproduce [--out DIR] [--seed N] [--draws N] [--quick]` reproduces the paper's
+//! simulation (Figures 11-13) and accuracy experiment (Tables 2-3) on the compiled H4 model,
+//! adds the Cartesian controller, a Monte Carlo over error draws and a richer sensor set, and
+//! writes a markdown report with CSV and SVG files. `pkm-sim summary` prints the compiled model.
 
-use pkm::robots::h4;
+use nalgebra::SVector;
+use pkm::fkm::RedundantFkmConfig;
+use pkm::robots::{h4, h4_rich};
+use pkm_sim::equilibrium::Law;
+use pkm_sim::errors::{ErrorDraw, PAPER_RANGES};
+use pkm_sim::experiment::{Measurement, accuracy, monte_carlo, table2_grid};
+use pkm_sim::plant::{Dynamics, SensorModel};
+use pkm_sim::report::{
+    Report, error_line, pm, run_csv, run_figure, spread, table3_csv, table3_markdown,
+};
+use pkm_sim::rng::Rng;
+use pkm_sim::scenario::{Move, Timing, simulate};
+use pkm_sim::stats::{ROWS, Table3};
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Instant;
+
+struct Options {
+    out: PathBuf,
+    seed: u64,
+    draws: usize,
+}
+
+const USAGE: &str =
+    "usage: pkm-sim reproduce [--out DIR] [--seed N] [--draws N] [--quick]\n       pkm-sim summary";
+
+fn parse(args: &[String]) -> Result<(String, Options), String> {
+    let mut it = args.iter();
+    let cmd = it.next().cloned().unwrap_or_else(|| "reproduce".into());
+    let mut o = Options {
+        out: PathBuf::from("report"),
+        seed: 2002,
+        draws: 100,
+    };
+    while let Some(a) = it.next() {
+        let mut value = |name: &str| it.next().cloned().ok_or(format!("{name} needs a value"));
+        match a.as_str() {
+            "--out" => o.out = PathBuf::from(value("--out")?),
+            "--seed" => {
+                o.seed = value("--seed")?
+                    .parse()
+                    .map_err(|e| format!("--seed: {e}"))?
+            }
+            "--draws" => {
+                o.draws = value("--draws")?
+                    .parse()
+                    .map_err(|e| format!("--draws: {e}"))?
+            }
+            "--quick" => o.draws = 4,
+            "-h" | "--help" => return Err(String::new()),
+            other => return Err(format!("unknown option `{other}`")),
+        }
+    }
+    Ok((cmd, o))
+}
 
 fn main() -> ExitCode {
-    match run() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (cmd, opts) = match parse(&args) {
+        Ok(v) => v,
+        Err(e) => {
+            if !e.is_empty() {
+                eprintln!("error: {e}");
+            }
+            eprintln!("{USAGE}");
+            return ExitCode::from(2);
+        }
+    };
+    let result = match cmd.as_str() {
+        "reproduce" => reproduce(&opts),
+        "summary" => summary().map_err(|e| e.to_string()),
+        other => Err(format!("unknown command `{other}`\n{USAGE}")),
+    };
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
@@ -14,64 +89,397 @@ fn main() -> ExitCode {
     }
 }
 
-fn run() -> Result<(), pkm::Error> {
+fn summary() -> Result<(), pkm::Error> {
     let p = h4::Params::<f64>::nominal();
-    println!("pkm: compiled model `h4` (robots/h4.robot)");
-    println!("  pose ({} dof): {}", h4::N, h4::POSE_NAMES.join(", "));
-    println!("  joints: {}", h4::JOINT_NAMES.join(", "));
+    println!(
+        "compiled model `h4` (robots/h4.robot): {} dof ({}), joints {}",
+        h4::N,
+        h4::POSE_NAMES.join(", "),
+        h4::JOINT_NAMES.join(", ")
+    );
     for s in &h4::SENSORS {
         println!(
-            "  sensor `{}`: reading = {} x measured, resolution {:.6e} {} ({:.1} counts/rev), weight {}",
-            s.name,
-            s.ratio,
-            s.resolution,
-            s.unit,
-            std::f64::consts::TAU / s.resolution,
-            s.weight
+            "  sensor `{}`: reading = {} x measured, resolution {:.4e} {}",
+            s.name, s.ratio, s.resolution, s.unit
         );
     }
-    println!("  calibratable parameters ({} slots):", h4::PARAM_SLOTS);
-    for (name, v) in h4::PARAM_NAMES.iter().zip(p.to_array()) {
-        println!("    {name:<6} = {:>8.3} mm", v * 1e3);
-    }
-    println!("  generated functions (op counts after CSE | before CSE; add, mul, div, call):");
     for (name, after, before) in h4::OP_COUNTS {
-        println!("    {name:<22} {after:?} | {before:?}");
+        println!("  {name:<22} ops after CSE {after:?}, before {before:?} (add, mul, div, call)");
     }
-
-    let poses = [
-        ("home", h4::Pose::new(0.0, 0.0, -0.400, 0.0)),
-        ("x_i (move start)", h4::Pose::new(0.0, 0.0, -0.500, 0.0)),
-        ("x_f (move end)", h4::Pose::new(0.100, -0.100, -0.400, 0.2)),
-    ];
-    for (label, x) in poses {
-        let q = h4::ikm(&p, &x)?;
-        let r = h4::rkm(&p, &x, &q);
-        let jac = h4::jacobians(&p, &x, &q)?;
-        let tej = h4::tej(&p, &x, &q)?;
-        let qd = q.to_vector().map(f64::to_degrees);
-        println!(
-            "\n{label}: x = ({:.3} m, {:.3} m, {:.3} m, {:.3} rad)",
-            x.x, x.y, x.z, x.theta
-        );
-        println!(
-            "  q (deg)          = [{:.4}, {:.4}, {:.4}, {:.4}]",
-            qd[0], qd[1], qd[2], qd[3]
-        );
-        println!("  gripper reading  = {:.6} rad (= 4 theta)", r.gripper);
-        let j = jac.j;
-        println!(
-            "  dtheta/dq        = [{:.4}, {:.4}, {:.4}, {:.4}]",
-            j[(3, 0)],
-            j[(3, 1)],
-            j[(3, 2)],
-            j[(3, 3)]
-        );
-        println!("  TEJ = M+ (4 x 5):");
-        for i in 0..4 {
-            let row: Vec<String> = (0..5).map(|k| format!("{:>8.4}", tej[(i, k)])).collect();
-            println!("    [{}]", row.join(" "));
-        }
-    }
+    let x = h4::Pose::new(0.1, -0.1, -0.4, 0.2);
+    let q = h4::ikm(&p, &x)?;
+    println!(
+        "  ikm(0.1, -0.1, -0.4, 0.2) = {:?} deg",
+        q.to_vector().map(f64::to_degrees).as_slice()
+    );
     Ok(())
 }
+
+fn io(e: std::io::Error) -> String {
+    format!("cannot write the report: {e}")
+}
+
+fn reproduce(o: &Options) -> Result<(), String> {
+    let started = Instant::now();
+    let mut rep = Report::new(&o.out).map_err(io)?;
+    let nominal = h4::Params::<f64>::nominal();
+    let dynamics = Dynamics::h4();
+    let timing = Timing::default();
+    let measurement = Measurement::default();
+    // Cartesian estimator: motor-side uncertainty 1e-4 rad (model error dominates the encoders'
+    // noise), the gripper at its quantisation.
+    let est = RedundantFkmConfig::quantisation::<h4::Robot>(1e-4);
+    let est_rich = RedundantFkmConfig::quantisation::<h4_rich::Robot>(1e-4);
+    let mut rng = Rng::new(o.seed);
+    let draws: Vec<ErrorDraw> = (0..o.draws.max(1))
+        .map(|_| ErrorDraw::sample::<h4::Robot, 4, 1>(&PAPER_RANGES, &mut rng))
+        .collect();
+    let real = draws[0].apply::<h4::Robot, 4, 1>(&nominal);
+
+    println!(
+        "pkm-sim reproduce: H4 (robots/h4.robot), seed {}, {} error draws, output {}",
+        o.seed,
+        draws.len(),
+        o.out.display()
+    );
+    rep.md("# Redundant sensors on H4: reproduction of Marquet et al., ICRA 2002\n");
+    let mut params = String::new();
+    let _ = writeln!(
+        params,
+        "Generated by `pkm-sim reproduce --seed {} --draws {}` (robots/h4.robot, robots/h4_rich.robot).\n",
+        o.seed,
+        draws.len()
+    );
+    let _ = writeln!(params, "## Run parameters\n");
+    let _ = writeln!(
+        params,
+        "- seed {}; Monte Carlo draws N = {}",
+        o.seed,
+        draws.len()
+    );
+    let _ = writeln!(
+        params,
+        "- control period {} ms, plant integration step {} ms (RK4), joint loop bandwidth {:.0} Hz (PID: kp = m w^2, kd = 2 m w, ki = kp w / 10 on the nominal joint inertia)",
+        timing.control_period * 1e3,
+        timing.sim_step * 1e3,
+        timing.bandwidth / std::f64::consts::TAU
+    );
+    let _ = writeln!(
+        params,
+        "- geometric errors, uniform per chain (the paper's ranges, section 4):"
+    );
+    for r in &PAPER_RANGES {
+        let _ = writeln!(
+            params,
+            "  - `{}[i]` {:+.1} .. {:+.1} mm: the paper's {}",
+            r.name,
+            r.lo * 1e3,
+            r.hi * 1e3,
+            r.paper_name
+        );
+    }
+    let _ = writeln!(
+        params,
+        "- the erroneous robot of scenarios 1 and 2 (draw 1): {}",
+        draws[0].describe().join(", ")
+    );
+    let _ = writeln!(
+        params,
+        "- dynamics (h4-model.md section 5 placeholders): arm inertia {:.4} kg m^2, arm gravity {:.3} N m, nacelle mass {:.2} kg, nacelle rotational inertia {:.2e} kg m^2, viscous friction {} N m s/rad",
+        dynamics.arm_inertia[0],
+        dynamics.arm_gravity[0],
+        dynamics.platform_inertia[0],
+        dynamics.platform_inertia[3],
+        dynamics.viscous[0]
+    );
+    let _ = writeln!(
+        params,
+        "- sensors: motor encoders {} counts/rev when quantised; gripper encoder 14 400 counts/rev on the tool axis (4 theta); telemeters (rich set) 1 um",
+        (std::f64::consts::TAU / SensorModel::QUANTISED.motor_resolution).round()
+    );
+    let _ = writeln!(
+        params,
+        "- external measurement noise (scenario 2): {} mm on x, y, z, {} deg on theta (Gaussian)",
+        measurement.position_sigma * 1e3,
+        measurement.angle_sigma.to_degrees()
+    );
+    rep.md(&format!("\n{params}"));
+
+    // ---- Scenario 1 ----
+    println!("scenario 1: the 0.2 s move of Figures 11-13 ...");
+    let mv = Move {
+        from: SVector::<f64, 4>::new(0.0, 0.0, -0.5, 0.0),
+        to: SVector::<f64, 4>::new(0.1, -0.1, -0.4, 0.2),
+        duration: 0.2,
+        hold: 1.0,
+    };
+    let cases: [(&str, &str, Law, bool); 4] = [
+        (
+            "fig11_joint_ideal",
+            "Joint PD, ideal robot (paper Figure 11)",
+            Law::Joint,
+            false,
+        ),
+        (
+            "fig12_joint_erroneous",
+            "Joint PD, robot with geometric errors (paper Figure 12)",
+            Law::Joint,
+            true,
+        ),
+        (
+            "fig13_redundant_erroneous",
+            "Redundant-sensor control, robot with errors (paper Figure 13)",
+            Law::Redundant,
+            true,
+        ),
+        (
+            "cartesian_erroneous",
+            "Cartesian control on the redundant FKM, robot with errors (beyond the paper)",
+            Law::Cartesian,
+            true,
+        ),
+    ];
+    let mut s1 = String::from(
+        "## Scenario 1: the move of Figures 11-13\n\nThe 0.2 s fifth-degree move from (0, 0, -500 mm, 0) to (100, -100, -400 mm, 0.2 rad), then a 1.0 s hold; the plant is the dynamic model above, started at rest where each law holds the start pose. Errors are true pose minus desired pose.\n\n| case | static error at 1.2 s, exact sensors | static error at 1.2 s, quantised sensors | fallbacks |\n|---|---|---|---|\n",
+    );
+    let mut runs_csv = String::new();
+    for (file, title, law, erroneous) in cases {
+        let robot = if erroneous { &real } else { &nominal };
+        let exact = simulate::<h4::Robot, 4, 1>(
+            law,
+            &nominal,
+            robot,
+            &dynamics,
+            SensorModel::IDEAL,
+            &timing,
+            &mv,
+            &est,
+        )
+        .map_err(|e| format!("{title}: {e}"))?;
+        let quant = simulate::<h4::Robot, 4, 1>(
+            law,
+            &nominal,
+            robot,
+            &dynamics,
+            SensorModel::QUANTISED,
+            &timing,
+            &mv,
+            &est,
+        )
+        .map_err(|e| format!("{title}: {e}"))?;
+        rep.write(&format!("{file}.svg"), &run_figure(title, &exact))
+            .map_err(io)?;
+        rep.write(&format!("{file}.csv"), &run_csv(&exact))
+            .map_err(io)?;
+        let _ = writeln!(
+            s1,
+            "| {title} ([svg]({file}.svg), [csv]({file}.csv)) | {} | {} | {} |",
+            error_line(&exact.final_error()),
+            error_line(&quant.final_error()),
+            exact.fallbacks + quant.fallbacks
+        );
+        let _ = writeln!(
+            runs_csv,
+            "{file},{}",
+            exact
+                .final_error()
+                .iter()
+                .map(|v| format!("{v:e}"))
+                .collect::<Vec<_>>()
+                .join(",")
+        );
+        println!("  {title}: {}", error_line(&exact.final_error()));
+    }
+    rep.write(
+        "scenario1_static_errors.csv",
+        &format!("case,ex_m,ey_m,ez_m,etheta_rad\n{runs_csv}"),
+    )
+    .map_err(io)?;
+    s1.push_str("\nAs in the paper: without geometric errors the joint PD has no static error (Figure 11); with them a millimetre-level static error remains while the joints are on target (Figure 12); the redundant-sensor control lowers the theta error and leaves x, y, z nearly unchanged (Figure 13). Quantised sensors leave the static errors within a few counts of the exact-sensor figures.\n");
+    rep.md(&format!("\n{s1}"));
+
+    // ---- Scenario 2 ----
+    println!("scenario 2: the 625 locations of Table 2 ...");
+    let grid = table2_grid();
+    let mut mrng = Rng::new(o.seed ^ 0x7ab1e3);
+    let acc = accuracy::<h4::Robot, 1>(
+        &nominal,
+        &real,
+        &grid,
+        &Law::ALL,
+        &est,
+        &measurement,
+        &mut mrng,
+    );
+    let tables: Vec<(Law, Table3)> = acc.iter().map(|a| (a.law, a.table)).collect();
+    let mut s2 = String::from(
+        "## Scenario 2: the accuracy experiment of Tables 2 and 3\n\nEach of the 625 locations of Table 2 (theta = nacelle angle -30..+30 deg, step 15) is reached and held by each controller on the erroneous robot (draw 1); the resting pose is the controller's quasi-static equilibrium (validated against the dynamic simulation by `cargo test -p pkm-sim`), measured with the noise above. Statistics as in Table 3; the paper's experimental values beside ours.\n",
+    );
+    s2.push_str(&table3_markdown(&tables));
+    let failures: usize = acc.iter().map(|a| a.failures).sum();
+    let _ = writeln!(
+        s2,
+        "\nEquilibria that failed to converge: {failures} of {}.",
+        grid.len() * acc.len()
+    );
+    let mut per_loc = String::from("law,x_mm,y_mm,z_mm,theta_deg,ex_mm,ey_mm,ez_mm,etheta_deg\n");
+    for a in &acc {
+        for (x, e) in grid.iter().zip(&a.errors) {
+            let _ = writeln!(
+                per_loc,
+                "{},{:.1},{:.1},{:.1},{:.1},{:.6},{:.6},{:.6},{:.6}",
+                a.law.name(),
+                x[0] * 1e3,
+                x[1] * 1e3,
+                x[2] * 1e3,
+                x[3].to_degrees(),
+                e[0] * 1e3,
+                e[1] * 1e3,
+                e[2] * 1e3,
+                e[3].to_degrees()
+            );
+        }
+    }
+    rep.write("scenario2_locations.csv", &per_loc).map_err(io)?;
+    rep.write(
+        "scenario2_table3.csv",
+        &table3_csv(
+            &tables
+                .iter()
+                .map(|(l, t)| (l.name().to_string(), *t))
+                .collect::<Vec<_>>(),
+        ),
+    )
+    .map_err(io)?;
+    rep.md(&format!("\n{s2}"));
+
+    // ---- Monte Carlo, two sensor sets ----
+    let total = 2 * draws.len();
+    let mut done = 0usize;
+    let mut tick = |k: usize, label: &str| {
+        done += 1;
+        eprint!(
+            "\rmonte carlo: {label} draw {k}/{} [{done}/{total}] {:.0} s",
+            draws.len(),
+            started.elapsed().as_secs_f64()
+        );
+        let _ = std::io::stderr().flush();
+    };
+    let mc = monte_carlo::<h4::Robot, 1>(&draws, &grid, &est, &measurement, o.seed, &mut |k| {
+        tick(k, "h4")
+    });
+    let mc_rich = monte_carlo::<h4_rich::Robot, 4>(
+        &draws,
+        &grid,
+        &est_rich,
+        &measurement,
+        o.seed,
+        &mut |k| tick(k, "h4_rich"),
+    );
+    eprintln!();
+    let mut s3 = format!(
+        "## Monte Carlo: {} robots with independent error draws\n\nMean ± standard deviation over the draws of each Table 3 statistic (625 locations each).\n\n",
+        draws.len()
+    );
+    let mut csv = String::from("sensor_set,law,row,statistic,mean,std\n");
+    for (set, m) in [
+        ("h4 (gripper encoder, as the paper)", &mc),
+        ("h4_rich (gripper + 3 telemeters)", &mc_rich),
+    ] {
+        let _ = writeln!(
+            s3,
+            "**{set}**\n\n| | statistic | joint | redundant | cartesian |\n|---|---|---:|---:|---:|"
+        );
+        for (r, row) in ROWS.iter().enumerate() {
+            for (c, col) in [(0, "average"), (2, "sum of squares")] {
+                let cells: Vec<String> = (0..3)
+                    .map(|l| {
+                        let tabs: Vec<Table3> = m.tables.iter().map(|t| t[l]).collect();
+                        let sp = spread(&tabs, r, c);
+                        let _ = writeln!(
+                            csv,
+                            "{},{},{},{},{},{}",
+                            set.split(' ').next().unwrap_or(set),
+                            Law::ALL[l].name(),
+                            row,
+                            col,
+                            sp.0,
+                            sp.1
+                        );
+                        pm(sp)
+                    })
+                    .collect();
+                let _ = writeln!(
+                    s3,
+                    "| {row} | {col} | {} | {} | {} |",
+                    cells[0], cells[1], cells[2]
+                );
+            }
+        }
+        let _ = writeln!(s3, "\nEquilibria that failed: {}.\n", m.failures);
+    }
+    rep.write("montecarlo.csv", &csv).map_err(io)?;
+    rep.md(&format!("\n{s3}"));
+
+    // ---- Beyond the paper: what each sensor set buys ----
+    let norm_mean = |m: &pkm_sim::experiment::MonteCarlo, l: usize| {
+        spread(&m.tables.iter().map(|t| t[l]).collect::<Vec<_>>(), 4, 0).0
+    };
+    let theta_ss = |m: &pkm_sim::experiment::MonteCarlo, l: usize| {
+        spread(&m.tables.iter().map(|t| t[l]).collect::<Vec<_>>(), 3, 2).0
+    };
+    let mut s4 = String::from(
+        "## Beyond the paper: a richer sensor set\n\nThe paper concludes that more sensors on the passive joints would raise accuracy on all axes. `robots/h4_rich.robot` is the same geometry with three base-mounted telemeters to the nacelle centre in addition to the gripper encoder (weight 100 in the error mapping). Mean over the draws:\n\n| law | x-y-z norm, average (mm): h4 | h4_rich | change | theta sum of squares (deg^2): h4 | h4_rich |\n|---|---:|---:|---:|---:|---:|\n",
+    );
+    for (l, law) in Law::ALL.iter().enumerate() {
+        let (a, b) = (norm_mean(&mc, l), norm_mean(&mc_rich, l));
+        let _ = writeln!(
+            s4,
+            "| {} | {:.3} | {:.3} | {:+.1} % | {:.2} | {:.2} |",
+            law.name(),
+            a,
+            b,
+            100.0 * (b - a) / a,
+            theta_ss(&mc, l),
+            theta_ss(&mc_rich, l)
+        );
+    }
+    rep.md(&format!("\n{s4}"));
+    // Figures quoted by the discussion, measured in this run.
+    let (j, r) = (&acc[0].table, &acc[1].table);
+    let ss_cut = 100.0 * (1.0 - r.rows[3].sum_sq / j.rows[3].sum_sq);
+    let mut worst_xyz: f64 = 0.0;
+    for row in 0..3 {
+        for col in 0..4 {
+            let (a, b) = (j.rows[row].get(col), r.rows[row].get(col));
+            worst_xyz = worst_xyz.max((b - a).abs() / a.abs().max(1e-12));
+        }
+    }
+    let _ = writeln!(
+        rep.markdown,
+        "\n## Comparison with the paper\n\nIn this run (scenario 2, draw 1) the redundant-sensor control cuts the theta sum of squares by {ss_cut:.1} % (the paper's experiment: 44.6 %, 231 -> 128 deg^2), moves the theta bias from {:.3} to {:.3} deg (paper: -0.32 -> 0.02 deg), and changes every x, y, z statistic by at most {:.1} % (the paper: 'no change for the others dof').\n",
+        j.rows[3].mean,
+        r.rows[3].mean,
+        100.0 * worst_xyz
+    );
+    rep.md(DISCUSSION);
+    let _ = writeln!(
+        rep.markdown,
+        "\nRun time: {:.1} s. Files: {}.",
+        started.elapsed().as_secs_f64(),
+        rep.files.join(", ")
+    );
+    let path = rep.finish().map_err(io)?;
+    println!(
+        "report written to {} ({:.1} s)",
+        path.display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+const DISCUSSION: &str = "\
+- **What matches.** Joint control of the ideal robot has no static error; with geometric errors the joints reach their targets while the nacelle does not (millimetres); the redundant-sensor control removes most of the theta error (bias and sum of squares) while x, y and z stay within a few percent of joint control, which is the paper's claim for Figure 13 and Table 3.\n\
+- **Why the numbers differ.** The paper's Table 3 is an experiment on the real prototype: its errors are the prototype's actual (unknown) geometric errors plus elasticity, backlash and the vision system's own calibration error, and its x, y, z statistics may include offsets of the measurement system's own calibration (the paper reports a -6.4 mm mean on y). Here the errors are drawn in the ranges of the paper's *simulation* (section 4), the model is rigid and the measurement noise is small and unbiased, so our x, y, z errors are set by the drawn link errors alone (mostly z, through the 550 mm parallelograms) and our theta improvement is larger than the experiment's: at equilibrium the residual theta error is about e_joint / (1 + |j|^2), with |j|^2 between about 10 and 20 on this geometry (row theta of J), whereas on the prototype the unmodelled errors the encoder cannot see remain.\n\
+- **Geometry.** The prototype's dimensions are not published; the geometry is h4-model.md section 3.2 (proposed), so absolute figures are illustrative.\n\
+- **Cartesian control** (the paper's conclusion) also corrects x, y and z as far as the sensors observe them; with the gripper alone it mainly improves theta, with the telemeters all axes.\n";

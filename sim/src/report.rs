@@ -1,0 +1,206 @@
+//! Output: CSV tables, SVG figures and the markdown report, all in one folder.
+
+use crate::equilibrium::Law;
+use crate::scenario::Run;
+use crate::stats::{COLUMNS, PAPER_TABLE3, ROWS, Table3, mean_std};
+use crate::svg::{Panel, Series, figure};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Where the report goes, and what it holds so far.
+#[derive(Debug)]
+pub struct Report {
+    /// Output folder.
+    pub dir: PathBuf,
+    /// The markdown text.
+    pub markdown: String,
+    /// Files written, relative to `dir`.
+    pub files: Vec<String>,
+}
+
+impl Report {
+    /// A report writing into `dir` (created if missing).
+    pub fn new(dir: &Path) -> std::io::Result<Self> {
+        std::fs::create_dir_all(dir)?;
+        Ok(Report {
+            dir: dir.to_path_buf(),
+            markdown: String::new(),
+            files: Vec::new(),
+        })
+    }
+
+    /// Write a file of the report.
+    pub fn write(&mut self, name: &str, contents: &str) -> std::io::Result<()> {
+        std::fs::write(self.dir.join(name), contents)?;
+        self.files.push(name.to_string());
+        Ok(())
+    }
+
+    /// Append markdown.
+    pub fn md(&mut self, text: &str) {
+        self.markdown.push_str(text);
+        if !text.ends_with('\n') {
+            self.markdown.push('\n');
+        }
+    }
+
+    /// Write `report.md`.
+    pub fn finish(&mut self) -> std::io::Result<PathBuf> {
+        let md = self.markdown.clone();
+        self.write("report.md", &md)?;
+        Ok(self.dir.join("report.md"))
+    }
+}
+
+/// Pose errors of a run in display units: (t s, x mm, y mm, z mm, theta deg).
+fn display(run: &Run<4>) -> Vec<[f64; 5]> {
+    run.t
+        .iter()
+        .zip(&run.error)
+        .map(|(t, e)| [*t, e[0] * 1e3, e[1] * 1e3, e[2] * 1e3, e[3].to_degrees()])
+        .collect()
+}
+
+/// The four error-versus-time panels of one case (like the paper's Figures 11-13).
+pub fn run_figure(title: &str, run: &Run<4>) -> String {
+    let d = display(run);
+    let pts = |k: usize| -> Vec<(f64, f64)> { d.iter().map(|r| (r[0], r[k])).collect() };
+    let (px, py, pz, pt) = (pts(1), pts(2), pts(3), pts(4));
+    let panels = vec![
+        Panel {
+            title: "error on x",
+            x_label: "time (s)",
+            y_label: "x error (mm)",
+            series: vec![Series {
+                label: "x",
+                points: &px,
+            }],
+        },
+        Panel {
+            title: "error on y",
+            x_label: "time (s)",
+            y_label: "y error (mm)",
+            series: vec![Series {
+                label: "y",
+                points: &py,
+            }],
+        },
+        Panel {
+            title: "error on z",
+            x_label: "time (s)",
+            y_label: "z error (mm)",
+            series: vec![Series {
+                label: "z",
+                points: &pz,
+            }],
+        },
+        Panel {
+            title: "error on theta",
+            x_label: "time (s)",
+            y_label: "theta error (deg)",
+            series: vec![Series {
+                label: "theta",
+                points: &pt,
+            }],
+        },
+    ];
+    figure(title, &panels, 2)
+}
+
+/// CSV of a run: `t_s,ex_mm,ey_mm,ez_mm,etheta_deg`.
+pub fn run_csv(run: &Run<4>) -> String {
+    let mut s = String::from("t_s,ex_mm,ey_mm,ez_mm,etheta_deg\n");
+    for r in display(run) {
+        let _ = writeln!(
+            s,
+            "{:.4},{:.6},{:.6},{:.6},{:.6}",
+            r[0], r[1], r[2], r[3], r[4]
+        );
+    }
+    s
+}
+
+fn fmt(v: f64) -> String {
+    if !v.is_finite() {
+        return "-".into();
+    }
+    let a = v.abs();
+    if a >= 1000.0 {
+        format!("{v:.0}")
+    } else if a >= 10.0 {
+        format!("{v:.1}")
+    } else if a >= 0.1 || a == 0.0 {
+        format!("{v:.2}")
+    } else {
+        format!("{v:.3}")
+    }
+}
+
+/// Table 3 in markdown: ours (one column per law) beside the paper's (usual, redundant).
+pub fn table3_markdown(tables: &[(Law, Table3)]) -> String {
+    let mut s = String::new();
+    for (c, col) in COLUMNS.iter().enumerate() {
+        let _ = writeln!(s, "\n**{col}**\n");
+        let mut header = String::from("| |");
+        let mut rule = String::from("|---|");
+        for (law, _) in tables {
+            let _ = write!(header, " {} |", law.name());
+            rule.push_str("---:|");
+        }
+        header.push_str(" paper usual | paper red. |");
+        rule.push_str("---:|---:|");
+        let _ = writeln!(s, "{header}\n{rule}");
+        for (r, row) in ROWS.iter().enumerate() {
+            if r == 4 && c == 3 {
+                continue; // the paper gives no average of |.| for the norm
+            }
+            let mut line = format!("| {row} |");
+            for (_, t) in tables {
+                let _ = write!(line, " {} |", fmt(t.rows[r].get(c)));
+            }
+            match PAPER_TABLE3[r][c] {
+                Some((u, red)) => {
+                    let _ = write!(line, " {} | {} |", fmt(u), fmt(red));
+                }
+                None => line.push_str(" - | - |"),
+            }
+            let _ = writeln!(s, "{line}");
+        }
+    }
+    s
+}
+
+/// CSV of a Table 3: `law,row,statistic,value`.
+pub fn table3_csv(tables: &[(String, Table3)]) -> String {
+    let mut s = String::from("set,row,statistic,value\n");
+    for (name, t) in tables {
+        for (r, row) in ROWS.iter().enumerate() {
+            for (c, col) in COLUMNS.iter().enumerate() {
+                let _ = writeln!(s, "{name},{row},{col},{}", t.rows[r].get(c));
+            }
+        }
+    }
+    s
+}
+
+/// Mean and standard deviation over draws of statistic (row, column) of each table.
+pub fn spread(tables: &[Table3], row: usize, col: usize) -> (f64, f64) {
+    let v: Vec<f64> = tables.iter().map(|t| t.rows[row].get(col)).collect();
+    mean_std(&v)
+}
+
+/// `mean ± std` text.
+pub fn pm((m, s): (f64, f64)) -> String {
+    format!("{} ± {}", fmt(m), fmt(s))
+}
+
+/// A one-line summary of a final error: `x +0.12 mm, y ..., theta ... deg`.
+pub fn error_line(e: &nalgebra::SVector<f64, 4>) -> String {
+    format!(
+        "x {:+.4} mm, y {:+.4} mm, z {:+.4} mm, theta {:+.5} deg",
+        e[0] * 1e3,
+        e[1] * 1e3,
+        e[2] * 1e3,
+        e[3].to_degrees()
+    )
+}
