@@ -6,7 +6,7 @@
 //!   emits: revolute `q = atan2(b c +- a s, a c -+ b s)`, `s = sqrt(a^2 + b^2 - c^2)`;
 //!   quadratic `q = (-k1 +- sign(k2) s) / (2 k2)`, `s = sqrt(k1^2 - 4 k2 k0)`; linear
 //!   `q = -k0 / k1`;
-//! - `J = J_x^-1 J_q` by a column-equilibrated LU with the generated code's conditioning check
+//! - `J = J_x^-1 J_q` by a row-equilibrated LU with the generated code's conditioning check
 //!   (refused past `1 / sqrt(eps)`);
 //! - `H = dh/dx J + dh/dq`, and `TEJ = M+ = (M^T W M)^-1 M^T W` with `M = [I; H]` and
 //!   `W = diag(1, .., 1, weights)`, by a Cholesky factorisation of `I + H^T diag(w) H`.
@@ -39,7 +39,7 @@ pub enum EvalError {
     },
     /// `J_x` (or the TEJ's normal matrix) is singular or too ill-conditioned.
     Singular {
-        /// Column-equilibrated 1-norm condition number (infinite for an exact zero pivot).
+        /// Row-equilibrated 1-norm condition number (infinite for an exact zero pivot).
         condition: f64,
     },
     /// A NaN or infinity in `what`.
@@ -174,21 +174,21 @@ fn singularity_limit() -> f64 {
     1.0 / f64::EPSILON.sqrt()
 }
 
-/// `a^-1 b` through the column-equilibrated LU of `a` (`a = A_s D`), refusing a condition of
-/// `A_s` above [`singularity_limit`].
+/// `a^-1 b` through the row-equilibrated LU of `a` (`a = D A_s`, each closure row scaled to
+/// unit max-abs as in `pkm::linalg`), refusing a condition of `A_s` above [`singularity_limit`].
 fn solve_equilibrated(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<DMatrix<f64>, EvalError> {
     let n = a.nrows();
     let mut scaled = a.clone();
-    let mut scale = vec![0.0; n];
-    for (j, s) in scale.iter_mut().enumerate() {
-        let m = scaled.column(j).amax();
+    let mut rhs = b.clone();
+    for i in 0..n {
+        let m = scaled.row(i).amax();
         if m == 0.0 {
             return Err(EvalError::Singular {
                 condition: f64::INFINITY,
             });
         }
-        scaled.column_mut(j).unscale_mut(m);
-        *s = m;
+        scaled.row_mut(i).unscale_mut(m);
+        rhs.row_mut(i).unscale_mut(m);
     }
     let norm1 = |m: &DMatrix<f64>| {
         m.column_iter()
@@ -207,12 +207,9 @@ fn solve_equilibrated(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<DMatrix<f64>
     if condition.is_nan() || condition > singularity_limit() {
         return Err(EvalError::Singular { condition });
     }
-    let mut x = lu.solve(b).ok_or(EvalError::Singular {
+    let x = lu.solve(&rhs).ok_or(EvalError::Singular {
         condition: f64::INFINITY,
     })?;
-    for (i, s) in scale.iter().enumerate() {
-        x.row_mut(i).unscale_mut(*s);
-    }
     if !all_finite(x.as_slice()) {
         return Err(EvalError::NonFinite { what: "result" });
     }
@@ -317,6 +314,18 @@ impl Evaluator {
         }
         if !all_finite(&q) {
             return Err(EvalError::NonFinite { what: "result" });
+        }
+        // Declared joint ranges, as the generated code checks them.
+        for (k, (chain, v)) in self.model.chains.iter().zip(&q).enumerate() {
+            if let Some((lo, hi)) = chain.limits
+                && !(*v >= lo && *v <= hi)
+            {
+                let outside = if *v < lo { lo - v } else { v - hi };
+                return Err(EvalError::Unreachable {
+                    chain: k + 1,
+                    discriminant: -outside,
+                });
+            }
         }
         Ok(q)
     }

@@ -20,11 +20,11 @@ pub enum Error {
         discriminant: f64,
     },
     /// A matrix that must be inverted is (near) singular. `condition` is the
-    /// column-equilibrated 1-norm condition estimate (`f64::INFINITY` when a
+    /// row-equilibrated 1-norm condition estimate (`f64::INFINITY` when a
     /// column or pivot is exactly zero, or when a matrix that must be positive
     /// definite is not).
     Singular {
-        /// Column-equilibrated 1-norm condition number of the refused matrix.
+        /// Row-equilibrated 1-norm condition number of the refused matrix.
         condition: f64,
     },
     /// A non-finite value appeared in `what` (e.g. "pose", "params", "joints",
