@@ -339,3 +339,66 @@ fn approaching_singularity_reports_singular_before_degrading() {
     }
     assert!(seen_singular.is_some(), "h -> 0 never reported Singular");
 }
+
+/// FKM from starts far from the answer (up to 3 m and 3 rad away): either the true pose or a
+/// typed error (`NotConverged`, `Singular`, ...), never a wrong pose.
+fn far_start_fkm_is_clean<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>()
+-> (usize, usize) {
+    let p = Rb::nominal();
+    let x0 = home::<Rb, N, R>();
+    let q = Rb::ikm(&p, &x0).expect("home is reachable");
+    let mut rng = Rng::new(0xfa4);
+    let (mut solved, mut refused) = (0, 0);
+    for _ in 0..300 {
+        let start = SVector::<f64, N>::from_fn(|i, _| x0[i] + rng.uniform(-3.0, 3.0));
+        match pkm::fkm::fkm::<Rb, f64, N, R>(&p, &q, &start, &pkm::fkm::FkmConfig::default()) {
+            Ok(sol) => {
+                solved += 1;
+                let back = Rb::ikm(&p, &sol.pose).expect("a converged pose is reachable");
+                assert!(
+                    (back - q).amax() < 1e-6,
+                    "{}: FKM returned a pose whose IKM differs: {:?}",
+                    Rb::NAME,
+                    sol.pose
+                );
+            }
+            Err(e) => {
+                refused += 1;
+                assert!(
+                    matches!(
+                        e,
+                        Error::NotConverged { .. }
+                            | Error::Singular { .. }
+                            | Error::Unreachable { .. }
+                            | Error::NonFinite { .. }
+                    ),
+                    "{}: {e:?}",
+                    Rb::NAME
+                );
+            }
+        }
+    }
+    (solved, refused)
+}
+
+#[test]
+fn fkm_from_far_starts_is_the_pose_or_a_typed_error() {
+    for (name, (ok, err)) in [
+        ("h4", far_start_fkm_is_clean::<h4::Robot, 4, 1>()),
+        ("delta", far_start_fkm_is_clean::<delta::Robot, 3, 1>()),
+        (
+            "linear_delta",
+            far_start_fkm_is_clean::<linear_delta::Robot, 3, 1>(),
+        ),
+        (
+            "gough_stewart",
+            far_start_fkm_is_clean::<gough_stewart::Robot, 6, 2>(),
+        ),
+    ] {
+        println!("{name}: 300 far starts: {ok} converged to a consistent pose, {err} typed errors");
+        assert!(
+            err > 0,
+            "{name}: some far starts must be refused (the test would be vacuous)"
+        );
+    }
+}
