@@ -41,35 +41,21 @@ let wB = sB / (2 * sqrt(3));     // base joint B_i at wB a_i
 let uP = sP / sqrt(3);           // platform point P_i at uP a_i from the platform centre
 let D = [x, y, z];               // platform centre
 
-// Chain 1 is written out on its own only because it carries the elbow encoder: a sensor
-// inside a chain template is instantiated on every chain of the template, and the language
-// has no per-chain condition. Chains 2 and 3 are the same statements with i = 2, 3.
-chain 1 {
-    let a = [cos(alpha[1]), sin(alpha[1]), 0];   // arm direction at theta = 0
+chain i in 1..3 {
+    let a = [cos(alpha[i]), sin(alpha[i]), 0];   // arm direction at theta = 0
     let u = cross(ez, a);                        // motor (and elbow) axis
-    let B = wB * a;                              // motor joint B_1
+    let B = wB * a;                              // motor joint B_i
     actuator theta revolute;                     // theta > 0 turns the arm down
-    let arm = L[1] * (cos(theta) * a - sin(theta) * ez);
+    let arm = L[i] * (cos(theta) * a - sin(theta) * ez);
     let E = B + arm;                             // elbow
-    let P = D + uP * a;                          // platform attachment P_1
-    closure distance(E, P) = l[1];
+    let P = D + uP * a;                          // platform attachment P_i
+    closure distance(E, P) = l[i];
     branch +;                                    // knee out: Williams' published solutions
 
-    /// Elbow encoder on arm 1: the angle of the parallelogram about the elbow axis u,
+    /// Elbow encoder on arm 1 only: the angle of the parallelogram about the elbow axis u,
     /// from the upper arm to the forearm (0 when the forearm prolongs the arm).
-    sensor elbow {
+    sensor elbow in 1 {
         measures atan2(dot(cross(arm, P - E), u), dot(arm, P - E));
         resolution 360 deg / 16384;
     }
-}
-
-chain i in 2..3 {
-    let a = [cos(alpha[i]), sin(alpha[i]), 0];
-    let B = wB * a;
-    actuator theta revolute;
-    let arm = L[i] * (cos(theta) * a - sin(theta) * ez);
-    let E = B + arm;
-    let P = D + uP * a;
-    closure distance(E, P) = l[i];
-    branch +;
 }

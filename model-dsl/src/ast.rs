@@ -101,10 +101,13 @@ pub enum StmtKind {
         /// The branch word.
         which: Ident,
     },
-    /// `sensor NAME { measures E; ratio E; resolution E; weight E; }`
+    /// `sensor NAME { measures E; ratio E; resolution E; weight E; }`; inside a chain template,
+    /// `sensor NAME in 1 { ... }` or `in 1..2` puts it on those chains only.
     Sensor {
         /// Sensor name.
         name: Ident,
+        /// Chains of the template that carry it (inclusive), if restricted.
+        chains: Option<((f64, f64), Span)>,
         /// Fields in order.
         fields: Vec<(Ident, Expr)>,
     },

@@ -307,7 +307,16 @@ impl Lowerer<'_> {
                 range_span,
                 body,
             } => self.chains(stmt, var.as_ref(), *range, *range_span, body),
-            StmtKind::Sensor { name, fields } => self.sensor(stmt, name, fields, None),
+            StmtKind::Sensor { name, chains, fields } => {
+                if let Some((_, span)) = chains {
+                    self.err(
+                        Diagnostic::new("`in` chains on a sensor outside a chain", *span)
+                            .label("only inside a chain template")
+                            .hint("move the sensor into the chain template, or drop `in ...`"),
+                    );
+                }
+                self.sensor(stmt, name, fields, None)
+            }
             StmtKind::Actuator { .. } | StmtKind::Closure { .. } | StmtKind::Branch { .. } => {
                 let word = match &stmt.kind {
                     StmtKind::Actuator { .. } => "actuator",
@@ -583,6 +592,18 @@ impl Lowerer<'_> {
             self.decl.broken_chains += 1;
             return;
         }
+        // A sensor restricted to chains outside the template would silently vanish.
+        for st in body {
+            if let StmtKind::Sensor { chains: Some(((lo, hi), span)), .. } = &st.kind
+                && (*lo < a || *hi > b)
+            {
+                self.err(
+                    Diagnostic::new(format!("sensor chains {lo}..{hi} are not all in this template's chains {a}..{b}"), *span)
+                        .label("no such chain here")
+                        .hint("name chains of this template"),
+                );
+            }
+        }
         for number in (a as usize)..=(b as usize) {
             self.locals = Some(BTreeMap::new());
             if let Some(v) = var {
@@ -627,7 +648,26 @@ impl Lowerer<'_> {
                 }
                 StmtKind::Closure { lhs, rhs } => self.closure(&mut parts, s, lhs, rhs),
                 StmtKind::Branch { which } => self.branch(&mut parts, s, which),
-                StmtKind::Sensor { name, fields } => self.sensor(s, name, fields, Some(number)),
+                StmtKind::Sensor { name, chains, fields } => {
+                    let on_this_chain = match chains {
+                        Some(((a, b), span)) => {
+                            if a.fract() != 0.0 || b.fract() != 0.0 || b < a {
+                                self.err(
+                                    Diagnostic::new("sensor chains must be whole numbers in increasing order", *span)
+                                        .label("bad chain range")
+                                        .hint("write `sensor s in 1 { ... }` or `in 1..2`"),
+                                );
+                                false
+                            } else {
+                                (*a..=*b).contains(&(number as f64))
+                            }
+                        }
+                        None => true,
+                    };
+                    if on_this_chain {
+                        self.sensor(s, name, fields, Some(number));
+                    }
+                }
                 StmtKind::Error => parts.failed = true,
                 _ => {
                     self.err(

@@ -549,6 +549,29 @@ impl Parser<'_, '_> {
             self.recover();
             return StmtKind::Error;
         };
+        let mut chains = None;
+        if matches!(&self.peek().tok, Tok::Ident(w) if w == "in") {
+            self.bump();
+            let first = self.bump();
+            let Tok::Number(a) = first.tok else {
+                self.pos -= usize::from(!matches!(first.tok, Tok::Eof));
+                self.error_here("a chain number", "put a sensor on some chains of a template with `sensor s in 1 { ... }` or `in 1..2`");
+                self.recover();
+                return StmtKind::Error;
+            };
+            let mut range = ((a, a), first.span);
+            if self.eat_punct("..") {
+                let last = self.bump();
+                let Tok::Number(b) = last.tok else {
+                    self.pos -= usize::from(!matches!(last.tok, Tok::Eof));
+                    self.error_here("the last chain number", "");
+                    self.recover();
+                    return StmtKind::Error;
+                };
+                range = ((a, b), first.span.to(last.span));
+            }
+            chains = Some(range);
+        }
         let open = self.peek().span;
         if !self.expect_punct(
             "{",
@@ -590,7 +613,7 @@ impl Parser<'_, '_> {
         }
         self.eat_punct(";");
         if ok {
-            StmtKind::Sensor { name, fields }
+            StmtKind::Sensor { name, chains, fields }
         } else {
             StmtKind::Error
         }
