@@ -135,7 +135,7 @@ struct ChainParts {
     actuator: Option<(String, ActuatorKind, Span)>,
     limits: Option<(f64, f64)>,
     closure: Option<([E; 3], [E; 3], E, Span)>,
-    branch: Option<(Branch, Span)>,
+    branch: Option<(Branch, Span, ast::Ident)>,
     failed: bool,
 }
 
@@ -282,20 +282,7 @@ impl Lowerer<'_> {
             }
             StmtKind::Pose { vars } => self.pose(stmt.span, vars),
             StmtKind::Param { name, len, value } => self.param(stmt, name, *len, value),
-            StmtKind::Const { name, value } => {
-                let v = self.eval(value);
-                if !matches!(v, Value::Error) && !is_constant(&v) {
-                    self.err(
-                        Diagnostic::new(
-                            format!("const `{}` is not a constant", name.name),
-                            value.span,
-                        )
-                        .label("depends on the pose, a joint or a parameter")
-                        .hint("use `let` for expressions of the pose or of parameters"),
-                    );
-                }
-                self.bind(name, v, Origin::Const);
-            }
+            StmtKind::Const { name, value } => self.constant(name, value),
             StmtKind::Let {
                 name,
                 value,
@@ -307,7 +294,11 @@ impl Lowerer<'_> {
                 range_span,
                 body,
             } => self.chains(stmt, var.as_ref(), *range, *range_span, body),
-            StmtKind::Sensor { name, chains, fields } => {
+            StmtKind::Sensor {
+                name,
+                chains,
+                fields,
+            } => {
                 if let Some((_, span)) = chains {
                     self.err(
                         Diagnostic::new("`in` chains on a sensor outside a chain", *span)
@@ -331,6 +322,22 @@ impl Lowerer<'_> {
             }
             StmtKind::Error => {}
         }
+    }
+
+    /// `const NAME = VALUE;`: the value must not depend on the pose, joints or parameters.
+    fn constant(&mut self, name: &ast::Ident, value: &ast::Expr) {
+        let v = self.eval(value);
+        if !matches!(v, Value::Error) && !is_constant(&v) {
+            self.err(
+                Diagnostic::new(
+                    format!("const `{}` is not a constant", name.name),
+                    value.span,
+                )
+                .label("depends on the pose, a joint or a parameter")
+                .hint("use `let` for expressions of the pose or of parameters"),
+            );
+        }
+        self.bind(name, v, Origin::Const);
     }
 
     fn pose(&mut self, span: Span, vars: &[(ast::Ident, ast::Ident)]) {
@@ -594,7 +601,10 @@ impl Lowerer<'_> {
         }
         // A sensor restricted to chains outside the template would silently vanish.
         for st in body {
-            if let StmtKind::Sensor { chains: Some(((lo, hi), span)), .. } = &st.kind
+            if let StmtKind::Sensor {
+                chains: Some(((lo, hi), span)),
+                ..
+            } = &st.kind
                 && (*lo < a || *hi > b)
             {
                 self.err(
@@ -636,10 +646,7 @@ impl Lowerer<'_> {
                     value,
                     is_body,
                 } => self.binding(name, value, *is_body),
-                StmtKind::Const { name, value } => {
-                    let v = self.eval(value);
-                    self.bind(name, v, Origin::Const);
-                }
+                StmtKind::Const { name, value } => self.constant(name, value),
                 StmtKind::Actuator { name, kind, range } => {
                     self.actuator(&mut parts, s, name, kind, index, number);
                     if let Some((lo, hi)) = range {
@@ -648,14 +655,21 @@ impl Lowerer<'_> {
                 }
                 StmtKind::Closure { lhs, rhs } => self.closure(&mut parts, s, lhs, rhs),
                 StmtKind::Branch { which } => self.branch(&mut parts, s, which),
-                StmtKind::Sensor { name, chains, fields } => {
+                StmtKind::Sensor {
+                    name,
+                    chains,
+                    fields,
+                } => {
                     let on_this_chain = match chains {
                         Some(((a, b), span)) => {
                             if a.fract() != 0.0 || b.fract() != 0.0 || b < a {
                                 self.err(
-                                    Diagnostic::new("sensor chains must be whole numbers in increasing order", *span)
-                                        .label("bad chain range")
-                                        .hint("write `sensor s in 1 { ... }` or `in 1..2`"),
+                                    Diagnostic::new(
+                                        "sensor chains must be whole numbers in increasing order",
+                                        *span,
+                                    )
+                                    .label("bad chain range")
+                                    .hint("write `sensor s in 1 { ... }` or `in 1..2`"),
                                 );
                                 false
                             } else {
@@ -678,6 +692,35 @@ impl Lowerer<'_> {
                 }
             }
         }
+        // The branch must name a root of this actuator's equation (checked here, whatever the
+        // order of the statements, and even if another statement of the chain failed).
+        if let (Some((_, actuator, _)), Some((branch, _, which))) = (&parts.actuator, &parts.branch)
+        {
+            let fits = matches!(
+                (actuator, branch),
+                (ActuatorKind::Revolute, Branch::Plus | Branch::Minus)
+                    | (ActuatorKind::Prismatic, Branch::Max | Branch::Min)
+            );
+            if !fits {
+                let hint = match actuator {
+                    ActuatorKind::Revolute => {
+                        "a revolute actuator takes `branch +;` or `branch -;`"
+                    }
+                    ActuatorKind::Prismatic => {
+                        "a prismatic actuator takes `branch max;` or `branch min;`"
+                    }
+                };
+                self.err(
+                    Diagnostic::new(
+                        format!("branch `{}` does not fit the actuator", which.name),
+                        which.span,
+                    )
+                    .label("wrong kind of branch")
+                    .hint(hint),
+                );
+                return;
+            }
+        }
         if parts.failed {
             return;
         }
@@ -698,7 +741,7 @@ impl Lowerer<'_> {
             );
             return;
         };
-        let Some((branch, branch_span)) = parts.branch else {
+        let Some((branch, branch_span, _)) = parts.branch else {
             let hint = match actuator {
                 ActuatorKind::Revolute => {
                     "add `branch +;` or `branch -;` (which root of a cos q + b sin q = c)"
@@ -924,34 +967,7 @@ impl Lowerer<'_> {
             );
             return;
         }
-        if let Some((_, kind, _)) = &parts.actuator {
-            let ok = matches!(
-                (kind, b),
-                (ActuatorKind::Revolute, Branch::Plus | Branch::Minus)
-                    | (ActuatorKind::Prismatic, Branch::Max | Branch::Min)
-            );
-            if !ok {
-                let hint = match kind {
-                    ActuatorKind::Revolute => {
-                        "a revolute actuator takes `branch +;` or `branch -;`"
-                    }
-                    ActuatorKind::Prismatic => {
-                        "a prismatic actuator takes `branch max;` or `branch min;`"
-                    }
-                };
-                self.err(
-                    Diagnostic::new(
-                        format!("branch `{}` does not fit the actuator", which.name),
-                        which.span,
-                    )
-                    .label("wrong kind of branch")
-                    .hint(hint),
-                );
-                parts.failed = true;
-                return;
-            }
-        }
-        parts.branch = Some((b, s.span));
+        parts.branch = Some((b, s.span, which.clone()));
     }
 
     fn sensor(
@@ -978,7 +994,7 @@ impl Lowerer<'_> {
         }
         let mut measured: Option<(E, Dim)> = None;
         let mut ratio = 1.0;
-        let mut resolution: Option<f64> = None;
+        let mut resolution: Option<(f64, Dim, Span)> = None;
         let mut weight = 1.0;
         let mut ok = true;
         let mut seen: Vec<&str> = Vec::new();
@@ -1038,25 +1054,7 @@ impl Lowerer<'_> {
                                 self.err(Diagnostic::new("resolution must be positive", value.span).label("zero or negative").hint("give one count of the reading, e.g. `resolution 360 deg / 14400;`"));
                                 ok = false;
                             }
-                            if let Some((_, md)) = &measured
-                                && d != *md
-                                && d != Dim::NONE
-                            {
-                                {
-                                    self.err(
-                                        Diagnostic::new(
-                                            format!(
-                                                "resolution is {d} but the sensor measures {md}"
-                                            ),
-                                            value.span,
-                                        )
-                                        .label("unit does not match")
-                                        .hint("the resolution is in the reading's unit"),
-                                    );
-                                    ok = false;
-                                }
-                            }
-                            resolution = Some(x);
+                            resolution = Some((x, d, value.span));
                         }
                         _ => {
                             if d != Dim::NONE || x <= 0.0 {
@@ -1100,6 +1098,18 @@ impl Lowerer<'_> {
             );
             return;
         };
+        let (resolution, res_dim, res_span) = resolution;
+        if res_dim != dim && res_dim != Dim::NONE {
+            self.err(
+                Diagnostic::new(
+                    format!("resolution is {res_dim} but the sensor measures {dim}"),
+                    res_span,
+                )
+                .label("unit does not match")
+                .hint("the resolution is in the reading's unit"),
+            );
+            return;
+        }
         if !measured.uses_pose() && !measured.uses_any_joint() {
             self.err(
                 Diagnostic::new(format!("sensor `{full}` depends on nothing"), name.span)

@@ -18,6 +18,7 @@ pub fn parse(tokens: &[Token], errors: &mut Vec<Diagnostic>) -> File {
     };
     let mut stmts = Vec::new();
     loop {
+        p.skip_trailing_docs();
         p.skip_stray_closers();
         if p.at_eof() {
             break;
@@ -154,6 +155,20 @@ impl Parser<'_, '_> {
                 _ => {}
             }
             self.bump();
+        }
+    }
+
+    /// Doc comments with no statement after them (before `}` or the end) document nothing.
+    fn skip_trailing_docs(&mut self) {
+        let mut k = self.pos;
+        while matches!(self.tokens.get(k).map(|t| &t.tok), Some(Tok::Doc(_))) {
+            k += 1;
+        }
+        if matches!(
+            self.tokens.get(k).map(|t| &t.tok),
+            Some(Tok::Punct("}")) | Some(Tok::Eof) | None
+        ) {
+            self.pos = k.min(self.tokens.len().saturating_sub(1));
         }
     }
 
@@ -446,8 +461,10 @@ impl Parser<'_, '_> {
         }
         let mut body = Vec::new();
         loop {
+            self.skip_trailing_docs();
             if self.is_punct("}") {
                 self.bump();
+                self.eat_punct(";");
                 break;
             }
             if self.at_eof() {
@@ -613,7 +630,11 @@ impl Parser<'_, '_> {
         }
         self.eat_punct(";");
         if ok {
-            StmtKind::Sensor { name, chains, fields }
+            StmtKind::Sensor {
+                name,
+                chains,
+                fields,
+            }
         } else {
             StmtKind::Error
         }

@@ -17,3 +17,11 @@ fn h4_compiles() {
         Err(d) => panic!("{}", d.render("h4.robot", &src)),
     }
 }
+
+#[test]
+fn trailing_doc_comments_and_semicolons_after_blocks_are_accepted() {
+    let src = "robot r;\npose { z: length; };\nchain 1 {\n    actuator q prismatic;\n    closure distance([0 m, 0 m, z], [0 m, 0.3 m, q]) = 0.5 m;\n    branch max;\n    /// nothing follows this comment in the chain\n};\n/// nor this one\n";
+    if let Err(d) = pkm_dsl::compile(src) {
+        panic!("{}", d.render("r.robot", src));
+    }
+}
