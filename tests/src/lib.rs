@@ -1,4 +1,5 @@
-//! Shared helpers for the numeric tests: a seeded generator and workspace sampling.
+//! Shared helpers for the numeric tests: a seeded generator, workspace sampling, generic
+//! finite-difference oracles and the numeric battery common to every generated robot.
 
 /// SplitMix64: small, seeded, reproducible.
 #[derive(Clone, Debug)]
@@ -58,9 +59,26 @@ pub fn max_abs_diff<const R: usize, const C: usize>(
 }
 
 // ---------------------------------------------------------------------------------------------
-// Generic oracles for any generated robot (used by the delta, linear_delta and gough_stewart
-// batteries): central finite differences of the IKM and of the measured quantities, and the
-// SVD pseudo-inverse of the extended Jacobian.
+// Generic oracles for any generated robot (used by the delta, linear_delta, gough_stewart and h4
+// batteries): central finite differences of any function, of the IKM and of the measured
+// quantities, and the SVD pseudo-inverse of the extended Jacobian.
+
+/// Central finite differences of `f` at `x` (`M x N`), step `step` on every coordinate of `x`
+/// (error O(step^2)): column `j` is `(f(x + step e_j) - f(x - step e_j)) / (2 step)`.
+pub fn central_diff<const M: usize, const N: usize>(
+    x: &nalgebra::SVector<f64, N>,
+    step: f64,
+    mut f: impl FnMut(&nalgebra::SVector<f64, N>) -> nalgebra::SVector<f64, M>,
+) -> nalgebra::SMatrix<f64, M, N> {
+    let mut out = nalgebra::SMatrix::<f64, M, N>::zeros();
+    for j in 0..N {
+        let (mut xp, mut xm) = (*x, *x);
+        xp[j] += step;
+        xm[j] -= step;
+        out.set_column(j, &((f(&xp) - f(&xm)) / (2.0 * step)));
+    }
+    out
+}
 
 /// Central finite differences of the IKM: `dq/dx` (`N x N`) at `x`, step `step` on every pose
 /// coordinate (error O(step^2)).
@@ -75,17 +93,7 @@ pub fn fd_ikm<Rb, const N: usize, const R: usize>(
 where
     Rb: pkm::ParallelRobot<f64, N, R>,
 {
-    let mut out = nalgebra::SMatrix::<f64, N, N>::zeros();
-    for j in 0..N {
-        let mut xp = *x;
-        let mut xm = *x;
-        xp[j] += step;
-        xm[j] -= step;
-        let qp = Rb::ikm(p, &xp).expect("x + step reachable");
-        let qm = Rb::ikm(p, &xm).expect("x - step reachable");
-        out.set_column(j, &((qp - qm) / (2.0 * step)));
-    }
-    out
+    central_diff(x, step, |x| Rb::ikm(p, x).expect("x +- step reachable"))
 }
 
 /// The measured quantities `h = reading / ratio` (`R`) at `(x, q)`.
@@ -112,25 +120,33 @@ pub fn fd_sensor_partials<Rb, const N: usize, const R: usize>(
 where
     Rb: pkm::ParallelRobot<f64, N, R>,
 {
-    let mut hx = nalgebra::SMatrix::<f64, R, N>::zeros();
-    let mut hq = nalgebra::SMatrix::<f64, R, N>::zeros();
-    for j in 0..N {
-        let (mut xp, mut xm, mut qp, mut qm) = (*x, *x, *q, *q);
-        xp[j] += step;
-        xm[j] -= step;
-        qp[j] += step;
-        qm[j] -= step;
-        let dx = (measured::<Rb, N, R>(p, &xp, q) - measured::<Rb, N, R>(p, &xm, q)) / (2.0 * step);
-        let dq = (measured::<Rb, N, R>(p, x, &qp) - measured::<Rb, N, R>(p, x, &qm)) / (2.0 * step);
-        hx.set_column(j, &dx);
-        hq.set_column(j, &dq);
-    }
-    (hx, hq)
+    (
+        central_diff(x, step, |x| measured::<Rb, N, R>(p, x, q)),
+        central_diff(q, step, |q| measured::<Rb, N, R>(p, x, q)),
+    )
+}
+
+/// `G = d h(x, IKM(x)) / dx` (`R x N`) by central differences: the measured quantities along
+/// the closure manifold, `G = H J^-1`.
+///
+/// # Panics
+/// If a step leaves the workspace.
+pub fn fd_sensor_along_closure<Rb, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    x: &nalgebra::SVector<f64, N>,
+    step: f64,
+) -> nalgebra::SMatrix<f64, R, N>
+where
+    Rb: pkm::ParallelRobot<f64, N, R>,
+{
+    central_diff(x, step, |x| {
+        let q = Rb::ikm(p, x).expect("reachable");
+        measured::<Rb, N, R>(p, x, &q)
+    })
 }
 
 /// Total sensor Jacobian `H = dh/dq` along the closure, by finite differences only: with
-/// `G = d h(x, IKM(x)) / dx` (central differences) and `J^-1 = dq/dx` from [`fd_ikm`],
-/// `H = G (J^-1)^-1`.
+/// `G` from [`fd_sensor_along_closure`] and `J^-1 = dq/dx` from [`fd_ikm`], `H = G (J^-1)^-1`.
 ///
 /// # Panics
 /// If the finite-difference `dq/dx` is singular or a step leaves the workspace.
@@ -142,17 +158,7 @@ pub fn fd_sensor_jacobian<Rb, const N: usize, const R: usize>(
 where
     Rb: pkm::ParallelRobot<f64, N, R>,
 {
-    let on_manifold = |x: &nalgebra::SVector<f64, N>| {
-        let q = Rb::ikm(p, x).expect("reachable");
-        measured::<Rb, N, R>(p, x, &q)
-    };
-    let mut g = nalgebra::SMatrix::<f64, R, N>::zeros();
-    for j in 0..N {
-        let (mut xp, mut xm) = (*x, *x);
-        xp[j] += step;
-        xm[j] -= step;
-        g.set_column(j, &((on_manifold(&xp) - on_manifold(&xm)) / (2.0 * step)));
-    }
+    let g = fd_sensor_along_closure::<Rb, N, R>(p, x, step);
     let jinv = fd_ikm::<Rb, N, R>(p, x, step);
     g * jinv.try_inverse().expect("regular pose")
 }
@@ -169,7 +175,11 @@ pub fn pinv_extended<const N: usize, const R: usize>(
             h[(i - N, j)]
         }
     });
-    m.pseudo_inverse(1e-14).expect("SVD converges")
+    let x = m.clone().pseudo_inverse(1e-14).expect("SVD converges");
+    // nalgebra's SVD leaves errors up to ~1.6e-11 when singular values repeat, which they do
+    // here (M = [I; H] has N - R singular values equal to 1): one Newton-Schulz step
+    // X <- 2X - X M X, quadratically convergent to M+, brings the reference to ~1e-16.
+    &x * 2.0 - &x * &m * &x
 }
 
 /// The generated TEJ blocks `[motor | sensor]` as one `N x (N+R)` dynamic matrix.
@@ -183,6 +193,249 @@ pub fn tej_matrix<const N: usize, const R: usize>(
             t.sensor[(i, j - N)]
         }
     })
+}
+
+/// Asserts that every named worst-case error is below `bound`.
+///
+/// # Panics
+/// On the first error `e` with `!(e < bound)` (so also on NaN), naming it.
+pub fn assert_all_below(errors: &[(&str, f64)], bound: f64) {
+    for &(name, e) in errors {
+        assert!(e < bound, "{name}: relative error {e:e} >= {bound:e}");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The numeric battery shared by the delta, linear_delta and gough_stewart tests: each function
+// is one battery item over the poses it is given, prints its worst errors on one line and
+// asserts them. The robot's test file supplies its poses (its workspace sampler, see [`draw`])
+// and its independent reference model.
+
+/// `count` poses drawn by `sample` from a generator seeded with `seed`.
+pub fn draw<const N: usize>(
+    seed: u64,
+    count: usize,
+    mut sample: impl FnMut(&mut Rng) -> nalgebra::SVector<f64, N>,
+) -> impl Iterator<Item = nalgebra::SVector<f64, N>> {
+    let mut rng = Rng::new(seed);
+    (0..count).map(move |_| sample(&mut rng))
+}
+
+/// The IKM at a pose of the test workspace.
+///
+/// # Panics
+/// If `x` is unreachable.
+fn ikm_in_workspace<Rb, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    x: &nalgebra::SVector<f64, N>,
+) -> nalgebra::SVector<f64, N>
+where
+    Rb: pkm::ParallelRobot<f64, N, R>,
+{
+    Rb::ikm(p, x).expect("reachable")
+}
+
+/// A worst-case error of a battery: how it is printed (`label = worst unit`) and the bound it
+/// must stay strictly below.
+#[derive(Clone, Copy, Debug)]
+pub struct Bound {
+    /// Printed name, e.g. `"max |q - Klipper|"`.
+    pub label: &'static str,
+    /// Printed unit, e.g. `"m"`.
+    pub unit: &'static str,
+    /// Strict upper bound of the worst error.
+    pub below: f64,
+}
+
+impl Bound {
+    /// `label = worst unit`, with `worst < below` required.
+    pub const fn new(label: &'static str, unit: &'static str, below: f64) -> Self {
+        Self { label, unit, below }
+    }
+}
+
+/// Closure battery: at every pose, `q = IKM(x)`; `independent(x, q)` gives the robot's own
+/// errors against its independent model (one per entry of `checks`, worst kept) and the
+/// generated closure residuals `f(x, q)` must stay below `f_below` (m^2). Prints
+/// `checks[0].label = worst unit, ..., max f = worst m^2` and asserts every bound.
+///
+/// # Panics
+/// If a pose is unreachable or a bound is exceeded (or in `independent`).
+pub fn closure_residuals<Rb, const N: usize, const R: usize, const K: usize>(
+    p: &Rb::Params,
+    poses: impl IntoIterator<Item = nalgebra::SVector<f64, N>>,
+    checks: [Bound; K],
+    mut independent: impl FnMut(&nalgebra::SVector<f64, N>, &nalgebra::SVector<f64, N>) -> [f64; K],
+    f_below: f64,
+) where
+    Rb: pkm::ParallelRobot<f64, N, R>,
+{
+    let (mut worst, mut worst_f) = ([0.0f64; K], 0.0f64);
+    for x in poses {
+        let q = ikm_in_workspace::<Rb, N, R>(p, &x);
+        for (w, e) in worst.iter_mut().zip(independent(&x, &q)) {
+            *w = w.max(e);
+        }
+        worst_f = worst_f.max(Rb::constraints(p, &x, &q).amax());
+    }
+    let mut line: Vec<String> = checks
+        .iter()
+        .zip(worst)
+        .map(|(c, w)| format!("{} = {w:e} {}", c.label, c.unit))
+        .collect();
+    line.push(format!("max f = {worst_f:e} m^2"));
+    println!("{}", line.join(", "));
+    for (c, w) in checks.iter().zip(worst) {
+        assert!(
+            w < c.below,
+            "{} = {w:e} {} >= {:e}",
+            c.label,
+            c.unit,
+            c.below
+        );
+    }
+    assert!(worst_f < f_below, "max f = {worst_f:e} m^2 >= {f_below:e}");
+}
+
+/// Inverse-Jacobian battery: `J^-1 = J_q^-1 J_x` against the central differences of the IKM
+/// (relative Frobenius error below 1e-6), and `J (dq/dx)_FD = I` to 1e-6 at every pose.
+///
+/// # Panics
+/// If a pose is unreachable or singular, or a bound is exceeded.
+pub fn inverse_jacobian_matches_fd<Rb, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    poses: impl IntoIterator<Item = nalgebra::SVector<f64, N>>,
+    step: f64,
+) where
+    Rb: pkm::ParallelRobot<f64, N, R>,
+{
+    let mut worst = 0.0f64;
+    for x in poses {
+        let q = ikm_in_workspace::<Rb, N, R>(p, &x);
+        let jac = Rb::jacobians(p, &x, &q).expect("regular");
+        let jinv = jac.jq.try_inverse().expect("no serial singularity") * jac.jx;
+        let fd = fd_ikm::<Rb, N, R>(p, &x, step);
+        worst = worst.max(rel_err(&jinv, &fd));
+        let d = max_abs_diff(&(jac.j * fd), &nalgebra::SMatrix::<f64, N, N>::identity());
+        assert!(d < 1e-6, "{x:?}: |J (dq/dx)_FD - I| = {d:e}");
+    }
+    println!("max relative error of J^-1 = J_q^-1 J_x vs central FD (step {step}): {worst:e}");
+    assert!(worst < 1e-6, "J^-1 vs FD: {worst:e}");
+}
+
+/// How the measured quantities depend on the motors directly (`dh/dq`).
+#[derive(Clone, Copy, Debug)]
+pub enum DirectQ {
+    /// `h` depends on `q`: `dh/dq` is checked against central differences, like `dh/dx`.
+    Depends,
+    /// `h` does not depend on `q`: `dh/dq` must equal its central differences exactly (both
+    /// zero); the message says why.
+    Independent(&'static str),
+}
+
+/// Sensor battery: `independent(x, q)` is the error of the generated readings against the
+/// robot's independent sensor model (worst below `model.below`), the partials `(dh/dx, dh/dq)`
+/// match their central differences (see [`DirectQ`]) and the total `H` matches
+/// [`fd_sensor_jacobian`], both to a relative 1e-6.
+///
+/// # Panics
+/// If a pose is unreachable or singular, or a bound is exceeded.
+pub fn sensors_match_fd<Rb, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    poses: impl IntoIterator<Item = nalgebra::SVector<f64, N>>,
+    step: f64,
+    model: Bound,
+    mut independent: impl FnMut(&nalgebra::SVector<f64, N>, &nalgebra::SVector<f64, N>) -> f64,
+    direct: DirectQ,
+) where
+    Rb: pkm::ParallelRobot<f64, N, R>,
+{
+    let (mut worst_h, mut worst_part, mut worst_tot) = (0.0f64, 0.0f64, 0.0f64);
+    for x in poses {
+        let q = ikm_in_workspace::<Rb, N, R>(p, &x);
+        worst_h = worst_h.max(independent(&x, &q));
+        let (hx, hq) = Rb::sensor_jacobians(p, &x, &q);
+        let (fx, fq) = fd_sensor_partials::<Rb, N, R>(p, &x, &q, step);
+        worst_part = worst_part.max(rel_err(&hx, &fx));
+        match direct {
+            DirectQ::Depends => worst_part = worst_part.max(rel_err(&hq, &fq)),
+            DirectQ::Independent(why) => assert_eq!(hq, fq, "{why}"),
+        }
+        let h = Rb::sensor_jacobian(p, &x, &q).unwrap();
+        let fd = fd_sensor_jacobian::<Rb, N, R>(p, &x, step);
+        worst_tot = worst_tot.max(rel_err(&h, &fd));
+    }
+    let partials = match direct {
+        DirectQ::Depends => "partials",
+        DirectQ::Independent(_) => "dh/dx",
+    };
+    println!(
+        "{}: {worst_h:e} {}; {partials} vs FD: {worst_part:e}; H vs FD: {worst_tot:e}",
+        model.label, model.unit
+    );
+    assert!(worst_h < model.below, "{}: {worst_h:e}", model.label);
+    assert!(worst_part < 1e-6, "{partials} vs FD: {worst_part:e}");
+    assert!(worst_tot < 1e-6, "H vs FD: {worst_tot:e}");
+}
+
+/// TEJ battery: the generated TEJ equals the SVD pseudo-inverse of `M = [I; H]` to 1e-12 (max
+/// abs entry); `extra(x, q, tej)` adds the robot's own checks at every pose (its typed module
+/// function, say).
+///
+/// # Panics
+/// If a pose is unreachable or singular, or the bound is exceeded (or in `extra`).
+pub fn tej_matches_pinv<Rb, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    poses: impl IntoIterator<Item = nalgebra::SVector<f64, N>>,
+    mut extra: impl FnMut(&nalgebra::SVector<f64, N>, &nalgebra::SVector<f64, N>, &pkm::Tej<f64, N, R>),
+) where
+    Rb: pkm::ParallelRobot<f64, N, R>,
+{
+    let mut worst = 0.0f64;
+    for x in poses {
+        let q = ikm_in_workspace::<Rb, N, R>(p, &x);
+        let h = Rb::sensor_jacobian(p, &x, &q).unwrap();
+        let t = Rb::tej(p, &x, &q).unwrap();
+        worst = worst.max((tej_matrix(&t) - pinv_extended(&h)).amax());
+        extra(&x, &q, &t);
+    }
+    println!("max |TEJ - pinv([I; H])| = {worst:e}");
+    assert!(worst < 1e-12, "TEJ vs pinv([I; H]): {worst:e}");
+}
+
+/// f32 battery: the f32 instantiation (at the pose cast to f32) against the f64 one: joints
+/// (max abs, printed in `q_unit`), `J` (relative Frobenius) and the TEJ blocks (max abs), all
+/// below 1e-4.
+///
+/// # Panics
+/// If a pose is unreachable or singular in either precision, or a bound is exceeded.
+pub fn f32_agrees_with_f64<Rb, const N: usize, const R: usize>(
+    p64: &<Rb as pkm::ParallelRobot<f64, N, R>>::Params,
+    p32: &<Rb as pkm::ParallelRobot<f32, N, R>>::Params,
+    poses: impl IntoIterator<Item = nalgebra::SVector<f64, N>>,
+    q_unit: &str,
+) where
+    Rb: pkm::ParallelRobot<f64, N, R> + pkm::ParallelRobot<f32, N, R>,
+{
+    let (mut wq, mut wj, mut wt) = (0.0f64, 0.0f64, 0.0f64);
+    for x in poses {
+        let x32: nalgebra::SVector<f32, N> = x.cast();
+        let q = ikm_in_workspace::<Rb, N, R>(p64, &x);
+        let q32 = <Rb as pkm::ParallelRobot<f32, N, R>>::ikm(p32, &x32).unwrap();
+        wq = wq.max((q32.cast::<f64>() - q).amax());
+        let j = <Rb as pkm::ParallelRobot<f64, N, R>>::jacobians(p64, &x, &q).unwrap();
+        let j32 = <Rb as pkm::ParallelRobot<f32, N, R>>::jacobians(p32, &x32, &q32).unwrap();
+        wj = wj.max(rel_err(&j32.j.cast::<f64>(), &j.j));
+        let t = <Rb as pkm::ParallelRobot<f64, N, R>>::tej(p64, &x, &q).unwrap();
+        let t32 = <Rb as pkm::ParallelRobot<f32, N, R>>::tej(p32, &x32, &q32).unwrap();
+        wt = wt
+            .max((t32.motor.cast::<f64>() - t.motor).amax())
+            .max((t32.sensor.cast::<f64>() - t.sensor).amax());
+    }
+    println!("f32 vs f64: q {wq:e} {q_unit}, J (relative) {wj:e}, TEJ {wt:e}");
+    assert!(wq < 1e-4, "q: {wq:e}");
+    assert!(wj < 1e-4, "J: {wj:e}");
+    assert!(wt < 1e-4, "TEJ: {wt:e}");
 }
 
 // ---------------------------------------------------------------------------------------------

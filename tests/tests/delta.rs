@@ -7,12 +7,12 @@
 //! IRB 360's 1130 mm working diameter). Every battery prints its worst error
 //! (`cargo test -p pkm-tests --test delta -- --nocapture`).
 
-use nalgebra::{Matrix3, SVector, Vector3};
+use nalgebra::Vector3;
 use pkm::robots::delta;
 use pkm::{Error, ParallelRobot};
 use pkm_tests::{
-    Rng, fd_ikm, fd_sensor_jacobian, fd_sensor_partials, max_abs_diff, pinv_extended, rel_err,
-    tej_matrix,
+    Bound, DirectQ, Rng, closure_residuals, draw, inverse_jacobian_matches_fd, sensors_match_fd,
+    tej_matches_pinv, tej_matrix,
 };
 
 type V3 = Vector3<f64>;
@@ -43,6 +43,11 @@ fn sample(rng: &mut Rng) -> V3 {
             return V3::new(x, y, rng.uniform(-1.2, -0.8));
         }
     }
+}
+
+/// The `POSES` poses of a battery, from `seed`.
+fn poses(seed: u64) -> impl Iterator<Item = V3> {
+    draw(seed, POSES, sample)
 }
 
 fn ikm(x: &V3) -> V3 {
@@ -189,125 +194,63 @@ fn williams_published_examples() {
 
 #[test]
 fn closure_residuals_and_knee_out_branch() {
-    let p = nominal();
-    let mut rng = Rng::new(1);
-    let (mut worst, mut worst_f, mut worst_w) = (0.0f64, 0.0f64, 0.0f64);
-    for _ in 0..POSES {
-        let x = sample(&mut rng);
-        let q = ikm(&x);
-        for i in 0..3 {
-            let d = (elbow(i, q[i]) - (x + platform_point(i))).norm() - L_FOREARM;
-            worst = worst.max(d.abs());
-        }
-        let f = <Delta as ParallelRobot<f64, N, R>>::constraints(&p, &x, &q);
-        worst_f = worst_f.max(f.amax());
-        worst_w = worst_w.max((q - williams_knee_out(&x)).amax());
-    }
-    println!(
-        "max |A_i P_i| - l = {worst:e} m, max f = {worst_f:e} m^2, max |q - Williams knee out| = {worst_w:e} rad"
+    let checks = [
+        Bound::new("max |A_i P_i| - l", "m", 1e-9),
+        Bound::new("max |q - Williams knee out|", "rad", 1e-9),
+    ];
+    closure_residuals::<Delta, N, R, 2>(
+        &nominal(),
+        poses(1),
+        checks,
+        |x, q| {
+            let rod = (0..3)
+                .map(|i| ((elbow(i, q[i]) - (x + platform_point(i))).norm() - L_FOREARM).abs())
+                .fold(0.0, f64::max);
+            [rod, (q - williams_knee_out(x)).amax()]
+        },
+        1e-9,
     );
-    assert!(worst < 1e-9);
-    assert!(worst_f < 1e-9);
-    assert!(worst_w < 1e-9);
 }
 
 #[test]
 fn inverse_jacobian_matches_finite_differences() {
-    let p = nominal();
-    let mut rng = Rng::new(2);
-    let mut worst = 0.0f64;
-    for _ in 0..POSES {
-        let x = sample(&mut rng);
-        let q = ikm(&x);
-        let jac = <Delta as ParallelRobot<f64, N, R>>::jacobians(&p, &x, &q).expect("regular");
-        let jinv = jac.jq.try_inverse().expect("no serial singularity") * jac.jx;
-        let fd = fd_ikm::<Delta, N, R>(&p, &x, STEP);
-        worst = worst.max(rel_err(&jinv, &fd));
-        assert!(max_abs_diff(&(jac.j * fd), &Matrix3::identity()) < 1e-6);
-    }
-    println!("max relative error of J^-1 = J_q^-1 J_x vs central FD (step {STEP}): {worst:e}");
-    assert!(worst < 1e-6);
+    inverse_jacobian_matches_fd::<Delta, N, R>(&nominal(), poses(2), STEP);
 }
 
 #[test]
 fn sensor_matches_independent_model_and_finite_differences() {
     let p = nominal();
-    let mut rng = Rng::new(3);
-    let (mut worst_h, mut worst_part, mut worst_tot) = (0.0f64, 0.0f64, 0.0f64);
-    for _ in 0..POSES {
-        let x = sample(&mut rng);
-        let q = ikm(&x);
-        let r = <Delta as ParallelRobot<f64, N, R>>::rkm(&p, &x, &q);
-        worst_h = worst_h.max((r[0] - elbow_angle(&x, &q)).abs());
-        let (hx, hq) = <Delta as ParallelRobot<f64, N, R>>::sensor_jacobians(&p, &x, &q);
-        let (fx, fq) = fd_sensor_partials::<Delta, N, R>(&p, &x, &q, STEP);
-        worst_part = worst_part.max(rel_err(&hx, &fx)).max(rel_err(&hq, &fq));
-        let h = <Delta as ParallelRobot<f64, N, R>>::sensor_jacobian(&p, &x, &q).unwrap();
-        let fd = fd_sensor_jacobian::<Delta, N, R>(&p, &x, STEP);
-        worst_tot = worst_tot.max(rel_err(&h, &fd));
-    }
-    println!(
-        "elbow angle vs independent: {worst_h:e} rad; partials vs FD: {worst_part:e}; H vs FD: {worst_tot:e}"
-    );
-    assert!(worst_h < 1e-12);
-    assert!(worst_part < 1e-6);
-    assert!(worst_tot < 1e-6);
+    let model = Bound::new("elbow angle vs independent", "rad", 1e-12);
+    let independent = |x: &V3, q: &V3| {
+        let r = <Delta as ParallelRobot<f64, N, R>>::rkm(&p, x, q);
+        (r[0] - elbow_angle(x, q)).abs()
+    };
+    sensors_match_fd::<Delta, N, R>(&p, poses(3), STEP, model, independent, DirectQ::Depends);
 }
 
 #[test]
 fn tej_is_the_pseudo_inverse_of_the_extended_jacobian() {
     let p = nominal();
-    let mut rng = Rng::new(4);
-    let mut worst = 0.0f64;
-    for _ in 0..POSES {
-        let x = sample(&mut rng);
-        let q = ikm(&x);
-        let h = <Delta as ParallelRobot<f64, N, R>>::sensor_jacobian(&p, &x, &q).unwrap();
-        let t = <Delta as ParallelRobot<f64, N, R>>::tej(&p, &x, &q).unwrap();
-        let d = (tej_matrix(&t) - pinv_extended(&h)).amax();
-        worst = worst.max(d);
+    tej_matches_pinv::<Delta, N, R>(&p, poses(4), |x, q, t| {
         // The module function returns the same matrix, N x (N + R).
         let m = delta::tej(
             &p,
-            &delta::Pose::from_vector(&x),
-            &delta::Joints::from_vector(&q),
+            &delta::Pose::from_vector(x),
+            &delta::Joints::from_vector(q),
         )
         .unwrap();
         assert_eq!(m.shape(), (3, 4));
         assert!(
-            (nalgebra::DMatrix::from_column_slice(3, 4, m.as_slice()) - tej_matrix(&t)).amax()
+            (nalgebra::DMatrix::from_column_slice(3, 4, m.as_slice()) - tej_matrix(t)).amax()
                 == 0.0
         );
-    }
-    println!("max |TEJ - pinv([I; H])| = {worst:e}");
-    assert!(worst < 1e-12);
+    });
 }
 
 #[test]
 fn f32_agrees_with_f64() {
-    let p64 = nominal();
     let p32 = delta::Params::<f32>::nominal();
-    let mut rng = Rng::new(5);
-    let (mut wq, mut wj, mut wt) = (0.0f64, 0.0f64, 0.0f64);
-    for _ in 0..POSES {
-        let x = sample(&mut rng);
-        let x32: SVector<f32, 3> = x.cast();
-        let q = ikm(&x);
-        let q32 = <Delta as ParallelRobot<f32, N, R>>::ikm(&p32, &x32).unwrap();
-        wq = wq.max((q32.cast::<f64>() - q).amax());
-        let j = <Delta as ParallelRobot<f64, N, R>>::jacobians(&p64, &x, &q).unwrap();
-        let j32 = <Delta as ParallelRobot<f32, N, R>>::jacobians(&p32, &x32, &q32).unwrap();
-        wj = wj.max(rel_err(&j32.j.cast::<f64>(), &j.j));
-        let t = <Delta as ParallelRobot<f64, N, R>>::tej(&p64, &x, &q).unwrap();
-        let t32 = <Delta as ParallelRobot<f32, N, R>>::tej(&p32, &x32, &q32).unwrap();
-        wt = wt
-            .max((t32.motor.cast::<f64>() - t.motor).amax())
-            .max((t32.sensor.cast::<f64>() - t.sensor).amax());
-    }
-    println!("f32 vs f64: q {wq:e} rad, J (relative) {wj:e}, TEJ {wt:e}");
-    assert!(wq < 1e-4);
-    assert!(wj < 1e-4);
-    assert!(wt < 1e-4);
+    pkm_tests::f32_agrees_with_f64::<Delta, N, R>(&nominal(), &p32, poses(5), "rad");
 }
 
 #[test]

@@ -8,12 +8,12 @@
 //! [-10, 10] deg. Every battery prints its worst error
 //! (`cargo test -p pkm-tests --test gough_stewart -- --nocapture`).
 
-use nalgebra::{Matrix3, Matrix6, Rotation3, SVector, Vector3, Vector6};
+use nalgebra::{Matrix3, Rotation3, SVector, Vector3, Vector6};
 use pkm::robots::gough_stewart as gs;
 use pkm::{Error, ParallelRobot};
 use pkm_tests::{
-    Rng, fd_ikm, fd_sensor_jacobian, fd_sensor_partials, max_abs_diff, pinv_extended, rel_err,
-    tej_matrix,
+    Bound, DirectQ, Rng, closure_residuals, draw, inverse_jacobian_matches_fd, max_abs_diff,
+    sensors_match_fd, tej_matches_pinv,
 };
 
 type V3 = Vector3<f64>;
@@ -47,8 +47,9 @@ fn sample(rng: &mut Rng) -> V6 {
     )
 }
 
-fn ikm(x: &V6) -> V6 {
-    <Hexapod as ParallelRobot<f64, N, R>>::ikm(&nominal(), x).expect("reachable")
+/// The `POSES` poses of a battery, from `seed`.
+fn poses(seed: u64) -> impl Iterator<Item = V6> {
+    draw(seed, POSES, sample)
 }
 
 /// R = Rz(yaw) Ry(pitch) Rx(roll), entry by entry.
@@ -112,18 +113,14 @@ fn own_rotation_matches_nalgebra_euler_angles() {
 #[test]
 fn leg_lengths_match_the_independent_model() {
     let p = nominal();
-    let mut rng = Rng::new(21);
-    let (mut worst, mut worst_f) = (0.0f64, 0.0f64);
-    for _ in 0..POSES {
-        let x = sample(&mut rng);
-        let q = ikm(&x);
-        worst = worst.max((q - leg_lengths(&x)).amax());
-        let f = <Hexapod as ParallelRobot<f64, N, R>>::constraints(&p, &x, &q);
-        worst_f = worst_f.max(f.amax());
-    }
-    println!("max |q_i - |t + R p_i - b_i|| = {worst:e} m, max f = {worst_f:e} m^2");
-    assert!(worst < 1e-9);
-    assert!(worst_f < 1e-12);
+    let checks = [Bound::new("max |q_i - |t + R p_i - b_i||", "m", 1e-9)];
+    closure_residuals::<Hexapod, N, R, 1>(
+        &p,
+        poses(21),
+        checks,
+        |x, q| [(q - leg_lengths(x)).amax()],
+        1e-12,
+    );
     // Home: every leg equal by symmetry, about 775 mm.
     let q = gs::ikm(&p, &gs::Pose::new(0.0, 0.0, 0.7, 0.0, 0.0, 0.0)).unwrap();
     let legs = [q.leg1, q.leg2, q.leg3, q.leg4, q.leg5, q.leg6];
@@ -136,94 +133,35 @@ fn leg_lengths_match_the_independent_model() {
 
 #[test]
 fn inverse_jacobian_matches_finite_differences() {
-    let p = nominal();
-    let mut rng = Rng::new(22);
-    let mut worst = 0.0f64;
-    for _ in 0..POSES {
-        let x = sample(&mut rng);
-        let q = ikm(&x);
-        let jac = <Hexapod as ParallelRobot<f64, N, R>>::jacobians(&p, &x, &q).expect("regular");
-        let jinv = jac.jq.try_inverse().expect("no serial singularity") * jac.jx;
-        let fd = fd_ikm::<Hexapod, N, R>(&p, &x, STEP);
-        worst = worst.max(rel_err(&jinv, &fd));
-        assert!(max_abs_diff(&(jac.j * fd), &Matrix6::identity()) < 1e-6);
-    }
-    println!("max relative error of J^-1 = J_q^-1 J_x vs central FD (step {STEP}): {worst:e}");
-    assert!(worst < 1e-6);
+    inverse_jacobian_matches_fd::<Hexapod, N, R>(&nominal(), poses(22), STEP);
 }
 
 #[test]
 fn sensors_match_independent_model_and_finite_differences() {
     let p = nominal();
-    let mut rng = Rng::new(23);
-    let (mut worst_h, mut worst_part, mut worst_tot) = (0.0f64, 0.0f64, 0.0f64);
-    for _ in 0..POSES {
-        let x = sample(&mut rng);
-        let q = ikm(&x);
-        let r = gs::rkm(&p, &gs::Pose::from_vector(&x), &gs::Joints::from_vector(&q));
-        let want = telemeters(&x);
-        worst_h = worst_h
-            .max((r.leg7 - want[0]).abs())
-            .max((r.leg8 - want[1]).abs());
-        let (hx, hq) = <Hexapod as ParallelRobot<f64, N, R>>::sensor_jacobians(&p, &x, &q);
-        let (fx, fq) = fd_sensor_partials::<Hexapod, N, R>(&p, &x, &q, STEP);
-        worst_part = worst_part.max(rel_err(&hx, &fx));
-        assert_eq!(hq, fq, "the telemeters do not depend on the legs directly");
-        let h = <Hexapod as ParallelRobot<f64, N, R>>::sensor_jacobian(&p, &x, &q).unwrap();
-        let fd = fd_sensor_jacobian::<Hexapod, N, R>(&p, &x, STEP);
-        worst_tot = worst_tot.max(rel_err(&h, &fd));
-    }
-    println!(
-        "telemeters vs independent: {worst_h:e} m; dh/dx vs FD: {worst_part:e}; H vs FD: {worst_tot:e}"
-    );
-    assert!(worst_h < 1e-12);
-    assert!(worst_part < 1e-6);
-    assert!(worst_tot < 1e-6);
+    let model = Bound::new("telemeters vs independent", "m", 1e-12);
+    let independent = |x: &V6, q: &V6| {
+        let r = gs::rkm(&p, &gs::Pose::from_vector(x), &gs::Joints::from_vector(q));
+        let want = telemeters(x);
+        (r.leg7 - want[0]).abs().max((r.leg8 - want[1]).abs())
+    };
+    let direct = DirectQ::Independent("the telemeters do not depend on the legs directly");
+    sensors_match_fd::<Hexapod, N, R>(&p, poses(23), STEP, model, independent, direct);
 }
 
 #[test]
 fn tej_is_the_pseudo_inverse_of_the_extended_jacobian() {
     let p = nominal();
-    let mut rng = Rng::new(24);
-    let mut worst = 0.0f64;
-    for _ in 0..POSES {
-        let x = sample(&mut rng);
-        let q = ikm(&x);
-        let h = <Hexapod as ParallelRobot<f64, N, R>>::sensor_jacobian(&p, &x, &q).unwrap();
-        let t = <Hexapod as ParallelRobot<f64, N, R>>::tej(&p, &x, &q).unwrap();
-        worst = worst.max((tej_matrix(&t) - pinv_extended(&h)).amax());
-        let m = gs::tej(&p, &gs::Pose::from_vector(&x), &gs::Joints::from_vector(&q)).unwrap();
+    tej_matches_pinv::<Hexapod, N, R>(&p, poses(24), |x, q, _| {
+        let m = gs::tej(&p, &gs::Pose::from_vector(x), &gs::Joints::from_vector(q)).unwrap();
         assert_eq!(m.shape(), (6, 8));
-    }
-    println!("max |TEJ - pinv([I; H])| = {worst:e}");
-    assert!(worst < 1e-12);
+    });
 }
 
 #[test]
 fn f32_agrees_with_f64() {
-    let p64 = nominal();
     let p32 = gs::Params::<f32>::nominal();
-    let mut rng = Rng::new(25);
-    let (mut wq, mut wj, mut wt) = (0.0f64, 0.0f64, 0.0f64);
-    for _ in 0..POSES {
-        let x = sample(&mut rng);
-        let x32: SVector<f32, 6> = x.cast();
-        let q = ikm(&x);
-        let q32 = <Hexapod as ParallelRobot<f32, N, R>>::ikm(&p32, &x32).unwrap();
-        wq = wq.max((q32.cast::<f64>() - q).amax());
-        let j = <Hexapod as ParallelRobot<f64, N, R>>::jacobians(&p64, &x, &q).unwrap();
-        let j32 = <Hexapod as ParallelRobot<f32, N, R>>::jacobians(&p32, &x32, &q32).unwrap();
-        wj = wj.max(rel_err(&j32.j.cast::<f64>(), &j.j));
-        let t = <Hexapod as ParallelRobot<f64, N, R>>::tej(&p64, &x, &q).unwrap();
-        let t32 = <Hexapod as ParallelRobot<f32, N, R>>::tej(&p32, &x32, &q32).unwrap();
-        wt = wt
-            .max((t32.motor.cast::<f64>() - t.motor).amax())
-            .max((t32.sensor.cast::<f64>() - t.sensor).amax());
-    }
-    println!("f32 vs f64: q {wq:e} m, J (relative) {wj:e}, TEJ {wt:e}");
-    assert!(wq < 1e-4);
-    assert!(wj < 1e-4);
-    assert!(wt < 1e-4);
+    pkm_tests::f32_agrees_with_f64::<Hexapod, N, R>(&nominal(), &p32, poses(25), "m");
 }
 
 /// A leg length always exists (the discriminant of |A - b|^2 - q^2 = 0 is 4 |A - b|^2 >= 0), so
@@ -261,9 +199,7 @@ fn poses_beyond_the_stroke_are_unreachable_and_non_finite_input_is_refused() {
         }
     }
     // Every pose of the test workspace is inside the stroke.
-    let mut rng = Rng::new(99);
-    for _ in 0..2000 {
-        let x = sample(&mut rng);
+    for x in draw(99, 2000, sample) {
         assert!(<Hexapod as ParallelRobot<f64, N, R>>::ikm(&p, &x).is_ok());
     }
     for k in 0..6 {

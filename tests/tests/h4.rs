@@ -5,11 +5,14 @@
 //! Everything is SI (m, rad). Every random battery uses the seeded [`Rng`] and prints its
 //! worst error so it can be quoted (`cargo test -p pkm-tests --test h4 -- --nocapture`).
 
-use nalgebra::{Matrix4, SMatrix, SVector, Vector3, Vector4};
+use nalgebra::{DMatrix, Matrix4, SMatrix, SVector, Vector3, Vector4};
 use num_dual::Dual64;
 use pkm::robots::h4;
 use pkm::{Error, ParallelRobot};
-use pkm_tests::{Rng, max_abs_diff, rel_err};
+use pkm_tests::{
+    Rng, assert_all_below, central_diff, fd_ikm, fd_sensor_along_closure, max_abs_diff,
+    pinv_extended, rel_err,
+};
 
 type V4 = Vector4<f64>;
 type M4 = Matrix4<f64>;
@@ -224,22 +227,14 @@ fn jacobians_against_central_differences() {
         let q = ikm_v(&p, &x);
         let jac = jac_v(&p, &x, &q);
 
-        // Central differences: columns of d(ikm)/dx, df/dx, df/dq and d(h(x, ikm(x)))/dx.
-        let mut dq_dx = M4::zeros();
-        let mut df_dx = M4::zeros();
-        let mut df_dq = M4::zeros();
-        let mut dh_dx = SMatrix::<f64, 1, 4>::zeros();
-        for j in 0..4 {
-            let e = V4::ith(j, STEP);
-            let (xp, xm) = (x + e, x - e);
-            let (qp, qm) = (ikm_v(&p, &xp), ikm_v(&p, &xm));
-            dq_dx.set_column(j, &((qp - qm) / (2.0 * STEP)));
-            let f = |x: &V4, q: &V4| <H4 as ParallelRobot<f64, 4, 1>>::constraints(&p, x, q);
-            df_dx.set_column(j, &((f(&xp, &q) - f(&xm, &q)) / (2.0 * STEP)));
-            df_dq.set_column(j, &((f(&x, &(q + e)) - f(&x, &(q - e))) / (2.0 * STEP)));
-            let r = |x: &V4, q: &V4| <H4 as ParallelRobot<f64, 4, 1>>::rkm(&p, x, q)[0] / 4.0;
-            dh_dx[j] = (r(&xp, &qp) - r(&xm, &qm)) / (2.0 * STEP);
-        }
+        // Central differences: d(ikm)/dx, df/dx, df/dq and d(h(x, ikm(x)))/dx (h = r / 4).
+        let dq_dx = fd_ikm::<H4, 4, 1>(&p, &x, STEP);
+        let f = |x: &V4, q: &V4| <H4 as ParallelRobot<f64, 4, 1>>::constraints(&p, x, q);
+        let (df_dx, df_dq) = (
+            central_diff(&x, STEP, |x| f(x, &q)),
+            central_diff(&q, STEP, |q| f(&x, q)),
+        );
+        let dh_dx = fd_sensor_along_closure::<H4, 4, 1>(&p, &x, STEP);
 
         // (a) J^-1, both as the inverse of j and as J_q^-1 J_x.
         let jinv = jac.j.try_inverse().expect("J invertible");
@@ -258,15 +253,14 @@ fn jacobians_against_central_differences() {
          J^-1 {e_jinv:.3e}, J_q^-1 J_x {e_jqjx:.3e}, J_x {e_jx:.3e}, J_q {e_jq:.3e}, \
          H J^-1 {e_h:.3e}"
     );
-    for (name, e) in [
+    let errors = [
         ("J^-1", e_jinv),
         ("J_q^-1 J_x", e_jqjx),
         ("J_x", e_jx),
         ("J_q", e_jq),
         ("H J^-1", e_h),
-    ] {
-        assert!(e < 1e-6, "{name}: relative error {e:e} >= 1e-6");
-    }
+    ];
+    assert_all_below(&errors, 1e-6);
 }
 
 /// Item 4: forward-mode automatic differentiation (num-dual `Dual64`) through the generated
@@ -331,16 +325,15 @@ fn dual_number_oracle_agrees_to_1e_12() {
          dikm/dx vs J_q^-1 J_x {e_ikm:.3e}, vs inv(J) {e_ikm_jinv:.3e}, J_x {e_jx:.3e}, \
          J_q {e_jq:.3e}, dh/dx {e_hx:.3e}, dh/dq {e_hq:.3e}"
     );
-    for (name, e) in [
+    let errors = [
         ("d ikm/dx vs J_q^-1 J_x", e_ikm),
         ("d ikm/dx vs inv(J)", e_ikm_jinv),
         ("J_x", e_jx),
         ("J_q", e_jq),
         ("dh/dx", e_hx),
         ("dh/dq", e_hq),
-    ] {
-        assert!(e < 1e-12, "{name}: relative error {e:e} >= 1e-12");
-    }
+    ];
+    assert_all_below(&errors, 1e-12);
 }
 
 /// Item 5: the TEJ against an SVD pseudo-inverse and the closed form of h4-model.md §2.6.
@@ -363,16 +356,9 @@ fn tej_equals_svd_pseudo_inverse_and_closed_form() {
         let jm = h4::jacobians(&p, &xp, &qj).unwrap().j;
         e_row = e_row.max(max_abs_diff(&hs, &jm.row(3).into_owned()));
 
-        // M = [I_4; j^T] (5 x 4).
-        let m = SMatrix::<f64, 5, 4>::from_fn(|i, k| {
-            if i < 4 {
-                f64::from(u8::from(i == k))
-            } else {
-                hs[k]
-            }
-        });
-        let pinv = m.pseudo_inverse(1e-15).expect("SVD pseudo-inverse");
-        e_svd = e_svd.max(max_abs_diff(&tej, &pinv));
+        // The SVD pseudo-inverse of M = [I_4; j^T] (5 x 4).
+        let tej_dyn = DMatrix::from_column_slice(4, 5, tej.as_slice());
+        e_svd = e_svd.max((tej_dyn - pinv_extended(&hs)).amax());
 
         // M+ = [I - j j^T / (1 + |j|^2), j / (1 + |j|^2)].
         let j = hs.transpose();
