@@ -89,7 +89,24 @@ fn entries<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Vec<f64> {
 
 /// The full redundant control step of the generated code: IKM of the set-point, its readings,
 /// the Jacobians, the TEJ and the modified joint error `M+ [q - q_meas; (r - r_meas) / ratio]`.
+/// The IKM, Jacobians and TEJ come from one `ParallelRobot::ikm_kinematics` call (IKM fused
+/// with the constraint Jacobians, one Jacobian solve shared by `J` and the TEJ).
 fn step<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    xd: &SVector<f64, N>,
+    q_meas: &SVector<f64, N>,
+    r_meas: &SVector<f64, R>,
+) -> pkm::Result<SVector<f64, N>> {
+    let (q, jac, t) = Rb::ikm_kinematics(p, xd)?;
+    black_box(&jac);
+    let r = Rb::rkm(p, xd, &q);
+    let er = SVector::<f64, R>::from_fn(|k, _| (r[k] - r_meas[k]) / Rb::SENSORS[k].ratio);
+    Ok(t.apply(&(q - q_meas), &er))
+}
+
+/// The same step from the separate calls `ikm`, `rkm`, `jacobians` and `tej` (which
+/// recomputes the Jacobians), as it was written before the fused calls existed.
+fn step_unfused<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     p: &Rb::Params,
     xd: &SVector<f64, N>,
     q_meas: &SVector<f64, N>,
@@ -102,6 +119,17 @@ fn step<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     let t = Rb::tej(p, xd, &q)?;
     let er = SVector::<f64, R>::from_fn(|k, _| (r[k] - r_meas[k]) / Rb::SENSORS[k].ratio);
     Ok(t.apply(&(q - q_meas), &er))
+}
+
+/// `|a - b| <= 1e-12 * max(1, |b|)` entry by entry: the fused calls against the separate ones.
+fn same(what: &str, a: &[f64], b: &[f64]) {
+    assert_eq!(a.len(), b.len(), "{what}: sizes");
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!(
+            (x - y).abs() <= 1e-12 * y.abs().max(1.0),
+            "{what}[{i}]: fused {x} vs separate {y}"
+        );
+    }
 }
 
 /// Benchmarks and table rows for one robot.
@@ -174,6 +202,33 @@ fn robot<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
                 &entries(&gt.sensor),
             );
             let ge = step::<Rb, N, R>(&p, &xs[k], &q_meas[k], &r_meas[k]).expect("step");
+            let gu = step_unfused::<Rb, N, R>(&p, &xs[k], &q_meas[k], &r_meas[k]).expect("step");
+            same(&format!("{name} step"), ge.as_slice(), gu.as_slice());
+            let (fq, fj, ft) = Rb::ikm_kinematics(&p, &xs[k]).expect("fused");
+            same(&format!("{name} fused q"), fq.as_slice(), qs[k].as_slice());
+            same(
+                &format!("{name} fused jx"),
+                fj.jx.as_slice(),
+                gj.jx.as_slice(),
+            );
+            same(
+                &format!("{name} fused jq"),
+                fj.jq.as_slice(),
+                gj.jq.as_slice(),
+            );
+            same(&format!("{name} fused j"), fj.j.as_slice(), gj.j.as_slice());
+            same(
+                &format!("{name} fused motor"),
+                ft.motor.as_slice(),
+                gt.motor.as_slice(),
+            );
+            same(
+                &format!("{name} fused sensor"),
+                ft.sensor.as_slice(),
+                gt.sensor.as_slice(),
+            );
+            let (kj, kt) = Rb::kinematics(&p, &xs[k], &qs[k]).expect("kinematics");
+            assert_eq!((kj, kt), (gj, gt), "{name} kinematics");
             let (_, be) = b
                 .step(
                     &bp,
@@ -398,6 +453,23 @@ fn robot<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     part("  linalg::solve_jacobian", &mut |k| {
         black_box(pkm::linalg::solve_jacobian(black_box(&jac[k].0), black_box(&jac[k].1)).ok());
     });
+    part("  step, unfused", &mut |k| {
+        black_box(
+            step_unfused::<Rb, N, R>(
+                black_box(&p),
+                black_box(&xs[k]),
+                black_box(&q_meas[k]),
+                black_box(&r_meas[k]),
+            )
+            .ok(),
+        );
+    });
+    part("  ikm_with_constraint_jacobians", &mut |k| {
+        black_box(Rb::ikm_with_constraint_jacobians(black_box(&p), black_box(&xs[k])).ok());
+    });
+    part("  kinematics (J + TEJ)", &mut |k| {
+        black_box(Rb::kinematics(black_box(&p), black_box(&xs[k]), black_box(&qs[k])).ok());
+    });
     part("  sensor_jacobians", &mut |k| {
         black_box(Rb::sensor_jacobians(
             black_box(&p),
@@ -450,53 +522,66 @@ fn main() {
     const LINEAR_DELTA: &str = include_str!("../../robots/linear_delta.robot");
     const GOUGH_STEWART: &str = include_str!("../../robots/gough_stewart.robot");
     let deg = std::f64::consts::PI / 180.0;
-    robot::<h4::Robot, 4, 1>(
-        &mut c,
-        &mut rows,
-        quick,
-        "h4",
-        H4,
-        [0.0, 0.0, -0.4, 0.0],
-        [0.08, 0.08, 0.04, 25.0 * deg],
-    );
-    robot::<delta::Robot, 3, 1>(
-        &mut c,
-        &mut rows,
-        quick,
-        "delta",
-        DELTA,
-        [0.0, 0.0, -0.95],
-        [0.25, 0.25, 0.1],
-    );
-    robot::<linear_delta::Robot, 3, 1>(
-        &mut c,
-        &mut rows,
-        quick,
-        "linear_delta",
-        LINEAR_DELTA,
-        [0.0, 0.0, 0.1],
-        [0.05, 0.05, 0.08],
-    );
-    robot::<gough_stewart::Robot, 6, 2>(
-        &mut c,
-        &mut rows,
-        quick,
-        "gough_stewart",
-        GOUGH_STEWART,
-        [0.0, 0.0, 0.7, 0.0, 0.0, 0.0],
-        [0.08, 0.08, 0.08, 8.0 * deg, 8.0 * deg, 8.0 * deg],
-    );
-    expansion(
-        &mut c,
-        &mut rows,
-        quick,
-        &[
-            ("h4", H4),
-            ("delta", DELTA),
-            ("linear_delta", LINEAR_DELTA),
-            ("gough_stewart", GOUGH_STEWART),
-        ],
-    );
+    // `PKM_BENCH_ONLY=h4,expand` restricts the run to those robots (and the expansions).
+    let only = std::env::var("PKM_BENCH_ONLY").ok();
+    let want = |n: &str| only.as_deref().is_none_or(|v| v.split(',').any(|w| w == n));
+    if want("h4") {
+        robot::<h4::Robot, 4, 1>(
+            &mut c,
+            &mut rows,
+            quick,
+            "h4",
+            H4,
+            [0.0, 0.0, -0.4, 0.0],
+            [0.08, 0.08, 0.04, 25.0 * deg],
+        );
+    }
+    if want("delta") {
+        robot::<delta::Robot, 3, 1>(
+            &mut c,
+            &mut rows,
+            quick,
+            "delta",
+            DELTA,
+            [0.0, 0.0, -0.95],
+            [0.25, 0.25, 0.1],
+        );
+    }
+    if want("linear_delta") {
+        robot::<linear_delta::Robot, 3, 1>(
+            &mut c,
+            &mut rows,
+            quick,
+            "linear_delta",
+            LINEAR_DELTA,
+            [0.0, 0.0, 0.1],
+            [0.05, 0.05, 0.08],
+        );
+    }
+    if want("gough_stewart") {
+        robot::<gough_stewart::Robot, 6, 2>(
+            &mut c,
+            &mut rows,
+            quick,
+            "gough_stewart",
+            GOUGH_STEWART,
+            [0.0, 0.0, 0.7, 0.0, 0.0, 0.0],
+            [0.08, 0.08, 0.08, 8.0 * deg, 8.0 * deg, 8.0 * deg],
+        );
+    }
+    if want("expand") {
+        expansion(
+            &mut c,
+            &mut rows,
+            quick,
+            &[
+                ("h4", H4),
+                ("delta", DELTA),
+                ("linear_delta", LINEAR_DELTA),
+                ("gough_stewart", GOUGH_STEWART),
+            ],
+        );
+    }
     c.final_summary();
 
     println!();

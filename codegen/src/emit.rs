@@ -132,6 +132,9 @@ pub fn module(
     let mut outs = ikm.code.outputs.iter();
     let mut next = || outs.next().cloned().unwrap_or_else(|| quote!(T::zero()));
     let mut solve = TokenStream::new();
+    // The fused IKM + constraint Jacobians solve: also sin q and cos q of each revolute chain.
+    let mut solve_fused = TokenStream::new();
+    let mut revolute = vec![false; n];
     let mut qs = Vec::new();
     for (k, s) in kin.ikm.iter().enumerate() {
         let chain = k + 1;
@@ -147,11 +150,29 @@ pub fn module(
                 } else {
                     (quote!(-), quote!(+))
                 };
-                solve.extend(quote! {
+                // With y = b c +- a s and x = a c -+ b s, x^2 + y^2 = (a^2 + b^2)^2, so
+                // r = a^2 + b^2 and (sin q, cos q) = (y, x) / r need no further call.
+                let head = quote! {
                     let (a, b, c): (T, T, T) = (#a, #b, #c);
-                    let s = #rt::sqrt_discriminant(#chain, a * a + b * b - c * c)?;
-                    let #q = <T as #rt::RealField>::atan2(b * c #sa a * s, a * c #sb b * s);
+                    let n2 = a * a + b * b;
+                    let s = #rt::sqrt_discriminant(#chain, n2 - c * c)?;
+                    let (y, x_) = (b * c #sa a * s, a * c #sb b * s);
+                    let #q = #rt::revolute_angle(y, x_, n2);
+                };
+                solve.extend(head.clone());
+                let (sq, cq) = (format_ident!("sq_{}", chain), format_ident!("cq_{}", chain));
+                solve_fused.extend(quote! {
+                    #head
+                    let (#sq, #cq): (T, T) = if n2 > T::zero() {
+                        let inv = T::one() / n2;
+                        (y * inv, x_ * inv)
+                    } else {
+                        (<T as #rt::ComplexField>::sin(#q), <T as #rt::ComplexField>::cos(#q))
+                    };
                 });
+                if let Some(r) = revolute.get_mut(k) {
+                    *r = true;
+                }
             }
             ChainSolution::Quadratic { branch, .. } => {
                 let (k2, k1, k0) = (next(), next(), next());
@@ -160,19 +181,23 @@ pub fn module(
                 } else {
                     quote!(-)
                 };
-                solve.extend(quote! {
+                let body = quote! {
                     let (k2, k1, k0): (T, T, T) = (#k2, #k1, #k0);
                     let s = #rt::sqrt_discriminant(#chain, k1 * k1 - #rt::lit::<T>(#four) * k2 * k0)?;
                     // Larger root: (-k1 + sign(k2) s) / (2 k2).
                     let sg = if k2 > T::zero() { T::one() } else { -T::one() };
                     let #q = (-k1 #sign sg * s) / (#rt::lit::<T>(#two) * k2);
-                });
+                };
+                solve.extend(body.clone());
+                solve_fused.extend(body);
             }
             ChainSolution::Linear { .. } => {
                 let (k1, k0) = (next(), next());
-                solve.extend(quote! {
+                let body = quote! {
                     let #q: T = -(#k0) / (#k1);
-                });
+                };
+                solve.extend(body.clone());
+                solve_fused.extend(body);
             }
         }
     }
@@ -195,7 +220,8 @@ pub fn module(
     let ikm_doc = format!(
         "Inverse kinematic model q = IKM(x) in closed form ({n} pose variables -> {n} joints).\n\n\
          Each revolute chain solves a cos q + b sin q = c with \
-         q = atan2(b c +- a s, a c -+ b s), s = sqrt(a^2 + b^2 - c^2) (one square root, one atan2); \
+         q = atan2(b c +- a s, a c -+ b s), s = sqrt(a^2 + b^2 - c^2) (one square root, and one atan \
+         through the half-angle form, since the radius of that atan2 is a^2 + b^2); \
          each prismatic chain the quadratic k2 q^2 + k1 q + k0 = 0 with its declared root.\n\n{}",
         ops_doc(&ikm)
     );
@@ -219,6 +245,35 @@ pub fn module(
         "Constraint Jacobians (J_x, J_q) = (df/dx, -df/dq), each {n} x {n}, so that J_x xdot = J_q qdot.\n\n{}",
         ops_doc(&jac)
     );
+
+    // ---- fused IKM + constraint Jacobians ----
+    // The Jacobians at q = IKM(x): sin q_k and cos q_k of a revolute chain become leaves
+    // (Joint(N + k), Joint(2N + k)) bound to the solve's sq_k / cq_k, and the steps the IKM
+    // program already computed (its nodes depend on x and the parameters only) are reused.
+    let mut gf = g.clone();
+    let fused_outputs = substitute_joint_trig(g, &mut gf, &jac_outputs, &revolute);
+    let fused_leaf = |v: Var| -> TokenStream {
+        match v {
+            Var::Joint(i) if usize::from(i) >= n => {
+                let i = usize::from(i);
+                let name = if i < 2 * n {
+                    format_ident!("sq_{}", i - n + 1)
+                } else {
+                    format_ident!("cq_{}", i - 2 * n + 1)
+                };
+                quote!(#name)
+            }
+            v => leaf(v),
+        }
+    };
+    let ikm_steps: std::collections::HashSet<NodeId> =
+        schedule(g, &ikm_outputs).steps.into_iter().collect();
+    let mut fused_prog = schedule(&gf, &fused_outputs);
+    fused_prog.steps.retain(|id| !ikm_steps.contains(id));
+    let fused = emit(&gf, &fused_prog, &fused_leaf, &rt);
+    let fused_stmts = &fused.statements;
+    let fused_jx = matrix(&fused.outputs[..n * n], n, n);
+    let fused_jq = matrix(&fused.outputs[n * n..], n, n);
 
     // ---- sensors ----
     let mut readings = Vec::new();
@@ -460,6 +515,24 @@ pub fn module(
                 Ok(q)
             }
 
+            /// The IKM and the constraint Jacobians at (x, IKM(x)) in one function: the
+            /// Jacobians reuse the IKM's intermediate values, and sin q / cos q of each revolute
+            /// chain come from its closed-form solve instead of libm calls.
+            #[allow(clippy::type_complexity)]
+            fn ikm_constraint_jacobians_vector<T: RealField + Copy>(p: &Params<T>, x: &SVector<T, N>) -> #rt::Result<(SVector<T, N>, SMatrix<T, N, N>, SMatrix<T, N, N>)> {
+                #rt::check_finite("pose", x)?;
+                if !p.is_finite() {
+                    return Err(#rt::Error::NonFinite { what: "params" });
+                }
+                #ikm_stmts
+                #solve_fused
+                let q = SVector::<T, N>::from([#(#qs),*]);
+                #rt::check_finite("result", &q)?;
+                #limit_checks
+                #fused_stmts
+                Ok((q, #fused_jx, #fused_jq))
+            }
+
             #[doc = #cons_doc]
             fn constraints_vector<T: RealField + Copy>(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> SVector<T, N> {
                 #cons_stmts
@@ -518,6 +591,7 @@ pub fn module(
                 fn constraint_jacobians(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> (SMatrix<T, N, N>, SMatrix<T, N, N>) { constraint_jacobians_vector(p, x, q) }
                 fn rkm(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> SVector<T, R> { rkm_vector(p, x, q) }
                 fn sensor_jacobians(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> (SMatrix<T, R, N>, SMatrix<T, R, N>) { sensor_jacobians_vector(p, x, q) }
+                fn ikm_with_constraint_jacobians(p: &Params<T>, x: &SVector<T, N>) -> #rt::Result<(SVector<T, N>, SMatrix<T, N, N>, SMatrix<T, N, N>)> { ikm_constraint_jacobians_vector(p, x) }
             }
 
             #[doc = #ikm_doc]
@@ -580,6 +654,66 @@ pub fn module(
             }
         }
     }
+}
+
+/// Copies the expressions `outputs` of `g` into `gf` (a clone of `g`), with `sin(q_k)` and
+/// `cos(q_k)` of each chain `k` marked in `revolute` replaced by the leaves `Joint(N + k)` and
+/// `Joint(2N + k)` (`N = revolute.len()`). Unchanged subexpressions keep their ids (the graph
+/// is hash-consed). Returns the new output ids.
+fn substitute_joint_trig(
+    g: &Graph,
+    gf: &mut Graph,
+    outputs: &[NodeId],
+    revolute: &[bool],
+) -> Vec<NodeId> {
+    use crate::expr::Node;
+    let n = revolute.len();
+    let reach = g.reachable(outputs);
+    let mut map: Vec<Option<NodeId>> = vec![None; reach.len()];
+    let joint_of = |id: NodeId| -> Option<usize> {
+        match g.node(id) {
+            Node::Var(Var::Joint(k)) if revolute.get(usize::from(k)).copied().unwrap_or(false) => {
+                Some(usize::from(k))
+            }
+            _ => None,
+        }
+    };
+    let leaf = |gf: &mut Graph, k: usize| {
+        let k = u16::try_from(k).unwrap_or(u16::MAX);
+        gf.var(Var::Joint(k))
+    };
+    for (i, &r) in reach.iter().enumerate() {
+        if !r {
+            continue;
+        }
+        let id = NodeId(u32::try_from(i).unwrap_or(u32::MAX));
+        let m = |c: NodeId| map.get(c.index()).copied().flatten().unwrap_or(c);
+        let new = match g.node(id) {
+            Node::Sin(a) if joint_of(a).is_some() => leaf(gf, n + joint_of(a).unwrap_or(0)),
+            Node::Cos(a) if joint_of(a).is_some() => leaf(gf, 2 * n + joint_of(a).unwrap_or(0)),
+            Node::Const(bits) => gf.constant(f64::from_bits(bits)),
+            Node::Var(v) => gf.var(v),
+            Node::Neg(a) => gf.neg(m(a)),
+            Node::Add(a, b) => gf.add(m(a), m(b)),
+            Node::Sub(a, b) => gf.sub(m(a), m(b)),
+            Node::Mul(a, b) => gf.mul(m(a), m(b)),
+            Node::Div(a, b) => gf.div(m(a), m(b)),
+            Node::Sqrt(a) => gf.sqrt(m(a)),
+            Node::Sin(a) => gf.sin(m(a)),
+            Node::Cos(a) => gf.cos(m(a)),
+            Node::Tan(a) => gf.tan(m(a)),
+            Node::Asin(a) => gf.asin(m(a)),
+            Node::Acos(a) => gf.acos(m(a)),
+            Node::Atan2(a, b) => gf.atan2(m(a), m(b)),
+        };
+        if let Some(slot) = map.get_mut(i) {
+            *slot = Some(new);
+        }
+    }
+    outputs
+        .iter()
+        .map(|o| map.get(o.index()).copied().flatten().unwrap_or(*o))
+        .collect()
 }
 
 /// An f64 literal token, with a leading `-` for negative values.

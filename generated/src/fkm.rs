@@ -332,9 +332,7 @@ fn solve_vector<T: RealField + Copy, const N: usize>(
     a: &SMatrix<T, N, N>,
     b: &SVector<T, N>,
 ) -> Result<SVector<T, N>> {
-    let rhs = SMatrix::<T, N, N>::from_fn(|i, j| if j == 0 { b[i] } else { T::zero() });
-    let sol = linalg::solve_jacobian(a, &rhs)?;
-    Ok(SVector::<T, N>::from_fn(|i, _| sol[(i, 0)]))
+    linalg::solve_checked(a, b)
 }
 
 /// `g^T diag(w)` (`N x C`) of a `C x N` matrix `g`.

@@ -48,7 +48,7 @@ pub fn equilibrated_condition<T: RealField + Copy, const N: usize>(a: &SMatrix<T
     if !all_finite(a) {
         return f64::NAN;
     }
-    match Equilibrated::new(a) {
+    match Equilibrated::<0, T, N>::new(a, None) {
         Some(eq) => eq.condition,
         None => f64::INFINITY,
     }
@@ -69,10 +69,21 @@ pub fn solve_jacobian<T: RealField + Copy, const N: usize>(
     jx: &SMatrix<T, N, N>,
     jq: &SMatrix<T, N, N>,
 ) -> Result<SMatrix<T, N, N>> {
-    if !all_finite(jx) || !all_finite(jq) {
+    solve_checked(jx, jq)
+}
+
+/// `jx^-1 b` for an `N x C` right-hand side `b`, with the checks and errors
+/// of [`solve_jacobian`] (which is this with `C = N`); FKM uses it with
+/// `C = 1` for its Newton steps.
+pub(crate) fn solve_checked<T: RealField + Copy, const N: usize, const C: usize>(
+    jx: &SMatrix<T, N, N>,
+    b: &SMatrix<T, N, C>,
+) -> Result<SMatrix<T, N, C>> {
+    if !all_finite(jx) || !all_finite(b) {
         return Err(Error::NonFinite { what: "jacobian" });
     }
-    let eq = Equilibrated::new(jx).ok_or(Error::Singular {
+    // jx = D A_s, so jx^-1 b = A_s^-1 (D^-1 b): the rows of b are scaled alike.
+    let eq = Equilibrated::new(jx, Some(b)).ok_or(Error::Singular {
         condition: f64::INFINITY,
     })?;
     if eq.condition.is_nan() || eq.condition > singularity_limit::<T>() {
@@ -80,16 +91,11 @@ pub fn solve_jacobian<T: RealField + Copy, const N: usize>(
             condition: eq.condition,
         });
     }
-    // jx = D A_s, so jx^-1 jq = A_s^-1 (D^-1 jq): scale the rows of jq alike.
-    let mut rhs = *jq;
-    for (mut row, &s) in rhs.row_iter_mut().zip(eq.scale.iter()) {
-        row /= s;
-    }
-    let j = eq.lu.solve(&rhs);
-    if !all_finite(&j) {
+    let x = SMatrix::from_fn(|i, j| eq.solution[i][j]);
+    if !all_finite(&x) {
         return Err(Error::NonFinite { what: "result" });
     }
-    Ok(j)
+    Ok(x)
 }
 
 /// The TEJ `M+ = (M^T W M)^-1 M^T W` (`N x (N+R)`) of the extended Jacobian
@@ -202,7 +208,8 @@ pub fn apply_tej<T: RealField + Copy, const N: usize, const R: usize>(
 pub fn all_finite<T: RealField + Copy, const R: usize, const C: usize>(
     m: &SMatrix<T, R, C>,
 ) -> bool {
-    m.iter().all(|v| v.is_finite())
+    // No early exit: a branch-free pass over a small fixed-size matrix.
+    m.iter().fold(true, |ok, v| ok & v.is_finite())
 }
 
 /// `v` as an `f64`, for error reports; NaN if `T` cannot be represented.
@@ -210,74 +217,70 @@ pub(crate) fn to_f64<T: RealField + Copy>(v: T) -> f64 {
     nalgebra::try_convert::<T, f64>(v).unwrap_or(f64::NAN)
 }
 
-/// Column-equilibrated LU factorisation of a square matrix, with its
-/// condition number.
-struct Equilibrated<T, const N: usize> {
-    /// LU of `A_s = D^-1 a`.
-    lu: Lu<T, N>,
-    /// `D`: the max-abs of each row of `a`.
-    scale: SVector<T, N>,
+/// Row-equilibrated Gaussian elimination with partial pivoting on the
+/// augmented matrix `[A_s | I | D^-1 b]`: the condition number of `A_s`
+/// (from its explicit inverse) and, alongside, the solution of `a x = b`.
+struct Equilibrated<const C: usize, T, const N: usize> {
     /// `κ_1(A_s)`.
     condition: f64,
+    /// `a^-1 b` (`N x C`, row-major).
+    solution: [[T; C]; N],
 }
 
-impl<T: RealField + Copy, const N: usize> Equilibrated<T, N> {
+impl<T: RealField + Copy, const N: usize, const C: usize> Equilibrated<C, T, N> {
     /// `None` when a row or a pivot is exactly zero. Expects finite input.
-    fn new(a: &SMatrix<T, N, N>) -> Option<Self> {
-        let mut scaled = *a;
-        let mut scale = SVector::<T, N>::zeros();
-        for (mut row, s) in scaled.row_iter_mut().zip(scale.iter_mut()) {
-            let m = row.iter().fold(T::zero(), |m, v| m.max(v.abs()));
-            if m == T::zero() {
+    ///
+    /// The condition is exact (not an estimate): `||A_s||_1 ||A_s^-1||_1`,
+    /// with `A_s^-1` from the same factorisation that solves for `b` (the
+    /// identity and `D^-1 b` are eliminated as one augmented right-hand side,
+    /// so there is a single factorisation and a single pass of substitutions).
+    ///
+    /// Everything lives in row-major `[[T; _]; N]` arrays indexed by loop
+    /// counters only: the row exchanges of partial pivoting are done by
+    /// comparing the pivot row with each candidate, so with `N` known at
+    /// compile time the loops unroll and the matrices stay in registers.
+    // All indices below are loop counters bounded by N or C, never data.
+    #[allow(clippy::needless_range_loop)]
+    fn new(a: &SMatrix<T, N, N>, b: Option<&SMatrix<T, N, C>>) -> Option<Self> {
+        let mut m = [[T::zero(); N]; N];
+        let mut inv = [[T::zero(); N]; N];
+        let mut x = [[T::zero(); C]; N];
+        for i in 0..N {
+            let mut big = T::zero();
+            for j in 0..N {
+                big = big.max(a[(i, j)].abs());
+            }
+            if big == T::zero() {
                 return None;
             }
-            row /= m;
-            *s = m;
+            // Row scaling by the reciprocal: the same factor on a and b, so
+            // a^-1 b is unchanged up to rounding.
+            let r = T::one() / big;
+            for j in 0..N {
+                m[i][j] = a[(i, j)] * r;
+            }
+            inv[i][i] = T::one();
+            if let Some(b) = b {
+                for j in 0..C {
+                    x[i][j] = b[(i, j)] * r;
+                }
+            }
         }
-        let norm = norm1(&scaled);
-        let lu = Lu::new(scaled)?;
-        let inv = lu.solve(&SMatrix::<T, N, N>::identity());
-        let condition = if all_finite(&inv) {
-            to_f64(norm) * to_f64(norm1(&inv))
-        } else {
-            f64::INFINITY
-        };
-        Some(Self {
-            lu,
-            scale,
-            condition,
-        })
-    }
-}
-
-/// Matrix 1-norm: the largest column sum of absolute values.
-fn norm1<T: RealField + Copy, const N: usize>(a: &SMatrix<T, N, N>) -> T {
-    a.column_iter()
-        .map(|c| c.iter().fold(T::zero(), |s, v| s + v.abs()))
-        .fold(T::zero(), |m, s| m.max(s))
-}
-
-/// `P A = L U` with partial pivoting, `L` unit lower triangular; `L` and `U`
-/// share one matrix. Fixed size, so it lives on the stack.
-struct Lu<T, const N: usize> {
-    lu: SMatrix<T, N, N>,
-    /// Row `k` of `P A` is row `perm[k]` of `A`.
-    perm: [usize; N],
-}
-
-impl<T: RealField + Copy, const N: usize> Lu<T, N> {
-    /// `None` when a pivot is exactly zero (the matrix is singular).
-    fn new(mut a: SMatrix<T, N, N>) -> Option<Self> {
-        let mut perm = [0usize; N];
-        for (k, p) in perm.iter_mut().enumerate() {
-            *p = k;
+        // ||A_s||_1: the largest column sum of absolute values.
+        let mut norm = T::zero();
+        for j in 0..N {
+            let mut s = T::zero();
+            for i in 0..N {
+                s += m[i][j].abs();
+            }
+            norm = norm.max(s);
         }
-        // All indices below are loop counters bounded by N, never data.
+        // Forward elimination (the L of P A_s = L U applied to [A_s | I | D^-1 b]).
         for k in 0..N {
             let mut p = k;
-            let mut best = a[(k, k)].abs();
+            let mut best = m[k][k].abs();
             for i in (k + 1)..N {
-                let v = a[(i, k)].abs();
+                let v = m[i][k].abs();
                 if v > best {
                     best = v;
                     p = i;
@@ -286,48 +289,66 @@ impl<T: RealField + Copy, const N: usize> Lu<T, N> {
             if best == T::zero() {
                 return None;
             }
-            if p != k {
-                a.swap_rows(k, p);
-                perm.swap(k, p);
-            }
-            let pivot = a[(k, k)];
             for i in (k + 1)..N {
-                let l = a[(i, k)] / pivot;
-                a[(i, k)] = l;
+                if i == p {
+                    m.swap(k, i);
+                    inv.swap(k, i);
+                    x.swap(k, i);
+                }
+            }
+            let r = T::one() / m[k][k];
+            m[k][k] = r;
+            for i in (k + 1)..N {
+                let l = m[i][k] * r;
                 for c in (k + 1)..N {
-                    let u = a[(k, c)];
-                    a[(i, c)] -= l * u;
+                    m[i][c] -= l * m[k][c];
+                }
+                for c in 0..N {
+                    inv[i][c] -= l * inv[k][c];
+                }
+                for c in 0..C {
+                    x[i][c] -= l * x[k][c];
                 }
             }
         }
-        Some(Self { lu: a, perm })
-    }
-
-    /// `A^-1 b` for an `N x C` right-hand side.
-    fn solve<const C: usize>(&self, b: &SMatrix<T, N, C>) -> SMatrix<T, N, C> {
-        let mut x = SMatrix::<T, N, C>::zeros();
-        for (k, &src) in self.perm.iter().enumerate() {
-            x.set_row(k, &b.row(src));
+        // Back substitution with U (its diagonal holds 1 / U_kk now).
+        for i in (0..N).rev() {
+            for k in (i + 1)..N {
+                let u = m[i][k];
+                for c in 0..N {
+                    inv[i][c] -= u * inv[k][c];
+                }
+                for c in 0..C {
+                    x[i][c] -= u * x[k][c];
+                }
+            }
+            let r = m[i][i];
+            for c in 0..N {
+                inv[i][c] *= r;
+            }
+            for c in 0..C {
+                x[i][c] *= r;
+            }
         }
-        for c in 0..C {
-            // Forward substitution with unit L.
+        let mut finite = true;
+        let mut inv_norm = T::zero();
+        for j in 0..N {
+            let mut s = T::zero();
             for i in 0..N {
-                let mut s = x[(i, c)];
-                for k in 0..i {
-                    s -= self.lu[(i, k)] * x[(k, c)];
-                }
-                x[(i, c)] = s;
+                finite &= inv[i][j].is_finite();
+                s += inv[i][j].abs();
             }
-            // Back substitution with U.
-            for i in (0..N).rev() {
-                let mut s = x[(i, c)];
-                for k in (i + 1)..N {
-                    s -= self.lu[(i, k)] * x[(k, c)];
-                }
-                x[(i, c)] = s / self.lu[(i, i)];
-            }
+            inv_norm = inv_norm.max(s);
         }
-        x
+        let condition = if finite && inv_norm.is_finite() {
+            to_f64(norm) * to_f64(inv_norm)
+        } else {
+            f64::INFINITY
+        };
+        Some(Self {
+            condition,
+            solution: x,
+        })
     }
 }
 

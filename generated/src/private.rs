@@ -56,6 +56,28 @@ pub fn sqrt_discriminant<T: RealField + Copy>(chain: usize, d: T) -> Result<T> {
     Ok(d.sqrt())
 }
 
+/// The angle `q = atan2(y, x)` of a revolute chain's closed-form solve, where
+/// `r = sqrt(x^2 + y^2)` is known without a square root (`r = a^2 + b^2` for
+/// `a cos q + b sin q = c`).
+///
+/// Uses the half-angle form `q = 2 atan(y / (r + x))` for `x >= 0` and
+/// `q = 2 atan((r - x) / y)` for `x < 0` (both well conditioned there, one
+/// `atan` instead of an `atan2`, which libm makes slower); `atan2` itself when
+/// `r` is not positive or the inputs are not finite. Same value as
+/// `atan2(y, x)` to a few ulp, in `[-pi, pi]` (`+-pi` for `y = +-0`, `x < 0`).
+#[inline(always)]
+pub fn revolute_angle<T: RealField + Copy>(y: T, x: T, r: T) -> T {
+    let two = T::one() + T::one();
+    let regular = r > T::zero() && x.is_finite() && y.is_finite() && r.is_finite();
+    if !regular {
+        y.atan2(x)
+    } else if x >= T::zero() {
+        two * (y / (r + x)).atan()
+    } else {
+        two * ((r - x) / y).atan()
+    }
+}
+
 /// `asin(s)` for chain `chain` (1-based), refusing `|s| > 1`.
 ///
 /// # Errors
@@ -105,6 +127,26 @@ pub fn check_joint_range<T: RealField + Copy>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn revolute_angle_is_atan2() {
+        let mut worst = 0.0f64;
+        for i in 0..2000 {
+            let t = -3.2 + 6.4 * i as f64 / 1999.0;
+            for r in [1e-3, 0.7, 2.0, 5e3] {
+                let (y, x) = (r * t.sin(), r * t.cos());
+                let e = (revolute_angle(y, x, r) - y.atan2(x)).abs();
+                worst = worst.max(e);
+            }
+        }
+        assert!(worst < 1e-14, "{worst}");
+        let pi = core::f64::consts::PI;
+        assert_eq!(revolute_angle(0.0, -1.0, 1.0), pi);
+        assert_eq!(revolute_angle(-0.0, -1.0, 1.0), -pi);
+        assert_eq!(revolute_angle(0.0, 0.0, 0.0), 0.0);
+        assert_eq!(revolute_angle(0.0f64, 1.0, 1.0), 0.0);
+        assert!(revolute_angle(f64::NAN, 1.0, 1.0).is_nan());
+    }
 
     #[test]
     fn helpers() {

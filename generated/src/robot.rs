@@ -159,16 +159,7 @@ pub trait ParallelRobot<T: RealField + Copy, const N: usize, const R: usize> {
     ) -> Result<SMatrix<T, R, N>> {
         let jac = Self::jacobians(p, x, q)?;
         let (hx, hq) = Self::sensor_jacobians(p, x, q);
-        if !linalg::all_finite(&hx) || !linalg::all_finite(&hq) {
-            return Err(Error::NonFinite {
-                what: "sensor jacobian",
-            });
-        }
-        let h = hx * jac.j + hq;
-        if !linalg::all_finite(&h) {
-            return Err(Error::NonFinite { what: "result" });
-        }
-        Ok(h)
+        total_sensor_jacobian(&hx, &hq, &jac.j)
     }
 
     /// TEJ at `(x, q)`: `M+ = (M^T W M)^-1 M^T W` (`N x (N+R)`, as blocks) with
@@ -180,6 +171,9 @@ pub trait ParallelRobot<T: RealField + Copy, const N: usize, const R: usize> {
     /// it uses the closed form [`linalg::tej_rank_one`] (exact, no
     /// factorisation, the paper's formula); otherwise [`linalg::tej`].
     ///
+    /// When the Jacobians are needed as well, [`kinematics`](Self::kinematics)
+    /// gives both from one Jacobian solve.
+    ///
     /// # Errors
     /// Those of [`sensor_jacobian`](Self::sensor_jacobian) and of
     /// [`linalg::tej`].
@@ -189,23 +183,130 @@ pub trait ParallelRobot<T: RealField + Copy, const N: usize, const R: usize> {
             return Ok(Tej::identity());
         }
         let h = Self::sensor_jacobian(p, x, q)?;
-        let w = SVector::<T, R>::from_fn(|k, _| {
-            Self::SENSORS
-                .get(k)
-                .map_or_else(T::one, |s| nalgebra::convert(s.weight))
-        });
-        if R == 1 {
-            // The single row of H as a column; indices are bounded by N and R == 1.
-            let j = SVector::<T, N>::from_fn(|i, _| h.get((0, i)).copied().unwrap_or_else(T::zero));
-            let w0 = w.get(0).copied().unwrap_or_else(T::one);
-            let (motor, s) = linalg::tej_rank_one(&j, w0)?;
-            let sensor =
-                SMatrix::<T, N, R>::from_fn(|i, _| s.get(i).copied().unwrap_or_else(T::zero));
-            return Ok(Tej { motor, sensor });
-        }
-        let (motor, sensor) = linalg::tej(&h, &w)?;
-        Ok(Tej { motor, sensor })
+        tej_of::<Self, T, N, R>(&h)
     }
+
+    /// [`jacobians`](Self::jacobians) and [`tej`](Self::tej) at `(x, q)`
+    /// together, from one constraint-Jacobian evaluation and one Jacobian
+    /// solve (`tej` alone recomputes the Jacobians). Same values as the two
+    /// calls.
+    ///
+    /// # Errors
+    /// Those of [`jacobians`](Self::jacobians), then those of
+    /// [`tej`](Self::tej); unlike `tej` with `R == 0`, a singular pose is an
+    /// error here (the Jacobians are part of the result).
+    fn kinematics(
+        p: &Self::Params,
+        x: &SVector<T, N>,
+        q: &SVector<T, N>,
+    ) -> Result<(Jacobians<T, N>, Tej<T, N, R>)> {
+        check_inputs(x, q)?;
+        let (jx, jq) = Self::constraint_jacobians(p, x, q);
+        kinematics_from::<Self, T, N, R>(p, x, q, jx, jq)
+    }
+
+    /// `q = ikm(x)` and the constraint Jacobians `(jx, jq)` at `(x, q)`, in
+    /// one call. The default is [`ikm`](Self::ikm) then
+    /// [`constraint_jacobians`](Self::constraint_jacobians); generated robots
+    /// override it with a fused function that reuses the IKM's intermediate
+    /// values (e.g. `sin q_i` and `cos q_i` from the closed-form solve instead
+    /// of libm calls). Same values to rounding.
+    ///
+    /// # Errors
+    /// Those of [`ikm`](Self::ikm).
+    #[allow(clippy::type_complexity)]
+    fn ikm_with_constraint_jacobians(
+        p: &Self::Params,
+        x: &SVector<T, N>,
+    ) -> Result<(SVector<T, N>, SMatrix<T, N, N>, SMatrix<T, N, N>)> {
+        let q = Self::ikm(p, x)?;
+        let (jx, jq) = Self::constraint_jacobians(p, x, &q);
+        Ok((q, jx, jq))
+    }
+
+    /// The kinematics of a control step at the set-point `x`: `q = ikm(x)`,
+    /// then [`kinematics`](Self::kinematics) at `(x, q)`, with the IKM and the
+    /// constraint Jacobians fused
+    /// ([`ikm_with_constraint_jacobians`](Self::ikm_with_constraint_jacobians)).
+    ///
+    /// # Errors
+    /// Those of [`ikm`](Self::ikm), then those of
+    /// [`kinematics`](Self::kinematics).
+    #[allow(clippy::type_complexity)]
+    fn ikm_kinematics(
+        p: &Self::Params,
+        x: &SVector<T, N>,
+    ) -> Result<(SVector<T, N>, Jacobians<T, N>, Tej<T, N, R>)> {
+        let (q, jx, jq) = Self::ikm_with_constraint_jacobians(p, x)?;
+        check_inputs(x, &q)?;
+        let (jac, tej) = kinematics_from::<Self, T, N, R>(p, x, &q, jx, jq)?;
+        Ok((q, jac, tej))
+    }
+}
+
+/// The shared tail of [`ParallelRobot::kinematics`]: `J` from `(jx, jq)`, then
+/// `H` and the TEJ from that `J`.
+fn kinematics_from<Rb, T, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    x: &SVector<T, N>,
+    q: &SVector<T, N>,
+    jx: SMatrix<T, N, N>,
+    jq: SMatrix<T, N, N>,
+) -> Result<(Jacobians<T, N>, Tej<T, N, R>)>
+where
+    Rb: ParallelRobot<T, N, R> + ?Sized,
+    T: RealField + Copy,
+{
+    let j = linalg::solve_jacobian(&jx, &jq)?;
+    let jac = Jacobians { jx, jq, j };
+    if R == 0 {
+        return Ok((jac, Tej::identity()));
+    }
+    let (hx, hq) = Rb::sensor_jacobians(p, x, q);
+    let h = total_sensor_jacobian(&hx, &hq, &j)?;
+    Ok((jac, tej_of::<Rb, T, N, R>(&h)?))
+}
+
+/// `H = hx J + hq` with the finiteness checks of
+/// [`ParallelRobot::sensor_jacobian`].
+fn total_sensor_jacobian<T: RealField + Copy, const N: usize, const R: usize>(
+    hx: &SMatrix<T, R, N>,
+    hq: &SMatrix<T, R, N>,
+    j: &SMatrix<T, N, N>,
+) -> Result<SMatrix<T, R, N>> {
+    if !linalg::all_finite(hx) || !linalg::all_finite(hq) {
+        return Err(Error::NonFinite {
+            what: "sensor jacobian",
+        });
+    }
+    let h = hx * j + hq;
+    if !linalg::all_finite(&h) {
+        return Err(Error::NonFinite { what: "result" });
+    }
+    Ok(h)
+}
+
+/// The TEJ of [`ParallelRobot::tej`] from `H` (`R >= 1`).
+fn tej_of<Rb, T, const N: usize, const R: usize>(h: &SMatrix<T, R, N>) -> Result<Tej<T, N, R>>
+where
+    Rb: ParallelRobot<T, N, R> + ?Sized,
+    T: RealField + Copy,
+{
+    let w = SVector::<T, R>::from_fn(|k, _| {
+        Rb::SENSORS
+            .get(k)
+            .map_or_else(T::one, |s| nalgebra::convert(s.weight))
+    });
+    if R == 1 {
+        // The single row of H as a column; indices are bounded by N and R == 1.
+        let j = SVector::<T, N>::from_fn(|i, _| h.get((0, i)).copied().unwrap_or_else(T::zero));
+        let w0 = w.get(0).copied().unwrap_or_else(T::one);
+        let (motor, s) = linalg::tej_rank_one(&j, w0)?;
+        let sensor = SMatrix::<T, N, R>::from_fn(|i, _| s.get(i).copied().unwrap_or_else(T::zero));
+        return Ok(Tej { motor, sensor });
+    }
+    let (motor, sensor) = linalg::tej(h, &w)?;
+    Ok(Tej { motor, sensor })
 }
 
 /// NonFinite for a non-finite pose or joint vector.
@@ -334,6 +435,32 @@ mod tests {
         // A consistent error (e_r = H e_q) passes through unchanged.
         let eq = Vector2::new(1e-3, -2e-3);
         assert_abs_diff_eq!(t.apply(&eq, &(h * eq)), eq, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn kinematics_equals_jacobians_and_tej() {
+        let p = Toy::<1>::nominal();
+        let x = Vector2::new(0.2, 0.9);
+        let q = Toy::<1>::ikm(&p, &x).unwrap();
+        let (jac, t) = Toy::<1>::kinematics(&p, &x, &q).unwrap();
+        assert_eq!(jac, Toy::<1>::jacobians(&p, &x, &q).unwrap());
+        assert_eq!(t, Toy::<1>::tej(&p, &x, &q).unwrap());
+        let (q2, jac2, t2) = Toy::<1>::ikm_kinematics(&p, &x).unwrap();
+        assert_eq!((q2, jac2, t2), (q, jac, t));
+        let (jac0, t0) = Toy::<0>::kinematics(&p, &x, &q).unwrap();
+        assert_eq!(jac0, jac);
+        assert_eq!(t0, Tej::identity());
+        // Errors in the order of jacobians, then tej.
+        let xs = Vector2::new(0.3, 0.0);
+        let qs = Toy::<1>::ikm(&p, &xs).unwrap();
+        assert!(matches!(
+            Toy::<1>::kinematics(&p, &xs, &qs),
+            Err(Error::Singular { .. })
+        ));
+        assert_eq!(
+            Toy::<1>::kinematics(&p, &Vector2::new(f64::NAN, 1.0), &q),
+            Err(Error::NonFinite { what: "pose" })
+        );
     }
 
     #[test]
