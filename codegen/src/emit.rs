@@ -6,7 +6,8 @@ use crate::emit_program::{Emitted, emit};
 use crate::expr::{Graph, NodeId, Var};
 use crate::ikm::ChainSolution;
 use crate::kin::Kinematics;
-use crate::schedule::{OpCount, count_scheduled, count_tree, schedule};
+use crate::ops::{FunctionOps, ikm_outputs, op_counts, reading_outputs};
+use crate::schedule::{OpCount, schedule};
 use pkm_dsl::ir::{ActuatorKind, Branch, Model, PoseKind};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -16,11 +17,9 @@ pub fn runtime_path() -> TokenStream {
     quote!(::pkm::__private)
 }
 
-/// One generated program with its op counts.
+/// One generated program.
 struct Compiled {
     code: Emitted,
-    after: OpCount,
-    before: OpCount,
 }
 
 fn compile(
@@ -29,18 +28,15 @@ fn compile(
     leaf: &dyn Fn(Var) -> TokenStream,
     rt: &TokenStream,
 ) -> Compiled {
-    let p = schedule(g, outputs);
     Compiled {
-        code: emit(g, &p, leaf, rt),
-        after: count_scheduled(g, &p),
-        before: count_tree(g, outputs),
+        code: emit(g, &schedule(g, outputs), leaf, rt),
     }
 }
 
-fn ops_doc(c: &Compiled) -> String {
+fn ops_doc(f: &FunctionOps) -> String {
     format!(
         "Op count: {} (before common-subexpression elimination: {}).",
-        c.after, c.before
+        f.after, f.before
     )
 }
 
@@ -94,40 +90,9 @@ pub fn module(
     };
 
     // ---- IKM ----
-    let mut ikm_outputs = Vec::new();
-    for s in &kin.ikm {
-        match *s {
-            ChainSolution::Revolute { a, b, c, .. } => ikm_outputs.extend([a, b, c]),
-            ChainSolution::Quadratic { k2, k1, k0, .. } => ikm_outputs.extend([k2, k1, k0]),
-            ChainSolution::Linear { k1, k0 } => ikm_outputs.extend([k1, k0]),
-        }
-    }
-    let mut ikm = compile(g, &ikm_outputs, &leaf, &rt);
-    // The per-chain solve below is emitted by hand; count it too.
-    for s in &kin.ikm {
-        let extra = match s {
-            ChainSolution::Revolute { .. } => OpCount {
-                adds: 4,
-                muls: 7,
-                divs: 0,
-                calls: 2,
-            },
-            ChainSolution::Quadratic { .. } => OpCount {
-                adds: 3,
-                muls: 5,
-                divs: 1,
-                calls: 1,
-            },
-            ChainSolution::Linear { .. } => OpCount {
-                adds: 1,
-                muls: 0,
-                divs: 1,
-                calls: 0,
-            },
-        };
-        ikm.after += extra;
-        ikm.before += extra;
-    }
+    let ops = op_counts(model, kin);
+    let ikm_outputs = ikm_outputs(kin);
+    let ikm = compile(g, &ikm_outputs, &leaf, &rt);
     let ikm_stmts = &ikm.code.statements;
     let mut outs = ikm.code.outputs.iter();
     let mut next = || outs.next().cloned().unwrap_or_else(|| quote!(T::zero()));
@@ -223,7 +188,7 @@ pub fn module(
          q = atan2(b c +- a s, a c -+ b s), s = sqrt(a^2 + b^2 - c^2) (one square root, and one atan \
          through the half-angle form, since the radius of that atan2 is a^2 + b^2); \
          each prismatic chain the quadratic k2 q^2 + k1 q + k0 = 0 with its declared root.\n\n{}",
-        ops_doc(&ikm)
+        ops_doc(&ops[0])
     );
 
     // ---- closure constraints ----
@@ -231,7 +196,7 @@ pub fn module(
     let (cons_stmts, cons_out) = (&cons.code.statements, &cons.code.outputs);
     let cons_doc = format!(
         "Closure residuals f_i(x, q) = |A_i - B_i|^2 - L_i^2 (m^2), zero on a consistent configuration ({n} x 1).\n\n{}",
-        ops_doc(&cons)
+        ops_doc(&ops[1])
     );
 
     // ---- constraint Jacobians ----
@@ -243,7 +208,7 @@ pub fn module(
     let jq_m = matrix(&jac.code.outputs[n * n..], n, n);
     let jac_doc = format!(
         "Constraint Jacobians (J_x, J_q) = (df/dx, -df/dq), each {n} x {n}, so that J_x xdot = J_q qdot.\n\n{}",
-        ops_doc(&jac)
+        ops_doc(&ops[2])
     );
 
     // ---- fused IKM + constraint Jacobians ----
@@ -276,18 +241,14 @@ pub fn module(
     let fused_jq = matrix(&fused.outputs[n * n..], n, n);
 
     // ---- sensors ----
-    let mut readings = Vec::new();
     let mut gk = kin.graph.clone();
-    for (s, &h) in model.sensors.iter().zip(&kin.sensors) {
-        let ratio = gk.constant(s.ratio);
-        readings.push(gk.mul(ratio, h));
-    }
+    let readings = reading_outputs(model, kin, &mut gk);
     let rkm = compile(&gk, &readings, &leaf, &rt);
     let rkm_stmts = &rkm.code.statements;
     let rkm_out = &rkm.code.outputs;
     let rkm_doc = format!(
         "Redundant kinematic model: the {r} sensor readings r = ratio * h(x, q) ({r} x 1).\n\n{}",
-        ops_doc(&rkm)
+        ops_doc(&ops[3])
     );
     let mut sj_outputs = kin.hx.clone();
     sj_outputs.extend(&kin.hq);
@@ -297,7 +258,7 @@ pub fn module(
     let hq_m = matrix(&sj.code.outputs[r * n..], r, n);
     let sj_doc = format!(
         "Sensor Jacobians (dh/dx, dh/dq) of the measured quantities h (readings / ratio), each {r} x {n}.\n\n{}",
-        ops_doc(&sj)
+        ops_doc(&ops[4])
     );
 
     // ---- types ----
@@ -385,11 +346,10 @@ pub fn module(
             const _MODEL_FILE: &[u8] = include_bytes!(#path);
         )
     });
-    let (ikm_after, ikm_before) = (counts(&ikm.after), counts(&ikm.before));
-    let (cons_after, cons_before) = (counts(&cons.after), counts(&cons.before));
-    let (jac_after, jac_before) = (counts(&jac.after), counts(&jac.before));
-    let (rkm_after, rkm_before) = (counts(&rkm.after), counts(&rkm.before));
-    let (sj_after, sj_before) = (counts(&sj.after), counts(&sj.before));
+    let op_names: Vec<&str> = ops.iter().map(|f| f.name).collect();
+    let op_after: Vec<TokenStream> = ops.iter().map(|f| counts(&f.after)).collect();
+    let op_before: Vec<TokenStream> = ops.iter().map(|f| counts(&f.before)).collect();
+    let op_len = ops.len();
 
     quote! {
         #[doc = #module_doc]
@@ -413,12 +373,8 @@ pub fn module(
             pub const SENSORS: [#rt::SensorInfo; R] = [#(#sensor_infos),*];
             /// Operation counts of each generated function: (name, after CSE, before CSE), each
             /// [additions, multiplications, divisions, calls].
-            pub const OP_COUNTS: [(&str, [u64; 4], [u64; 4]); 5] = [
-                ("ikm", #ikm_after, #ikm_before),
-                ("constraints", #cons_after, #cons_before),
-                ("constraint_jacobians", #jac_after, #jac_before),
-                ("rkm", #rkm_after, #rkm_before),
-                ("sensor_jacobians", #sj_after, #sj_before),
+            pub const OP_COUNTS: [(&str, [u64; 4], [u64; 4]); #op_len] = [
+                #( (#op_names, #op_after, #op_before), )*
             ];
 
             #params

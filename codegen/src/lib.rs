@@ -28,6 +28,9 @@ pub mod kin;
 /// Closed-form IKM by recognising the closure equation's shape in the actuator variable.
 pub mod ikm;
 
+/// Operation counts of the generated functions (rustdoc, `OP_COUNTS`, `pkmc ops`).
+pub mod ops;
+
 /// Emission of the per-robot Rust module.
 pub mod emit;
 
