@@ -276,6 +276,7 @@ pub fn module(
         })
         .collect();
     let pose_names: Vec<&str> = model.pose.iter().map(|v| v.name.as_str()).collect();
+    let pose_is_angle: Vec<bool> = model.pose.iter().map(|v| v.kind == PoseKind::Angle).collect();
     let joint_fields: Vec<syn::Ident> = model
         .chains
         .iter()
@@ -525,6 +526,7 @@ pub fn module(
                 const NAME: &'static str = #robot_name;
                 const POSE_NAMES: [&'static str; N] = POSE_NAMES;
                 const JOINT_NAMES: [&'static str; N] = JOINT_NAMES;
+                const POSE_IS_ANGLE: [bool; N] = [#(#pose_is_angle),*];
                 const SENSORS: [#rt::SensorInfo; R] = SENSORS;
                 fn nominal() -> Params<T> { Params::nominal() }
                 const PARAM_NAMES: &'static [&'static str] = &PARAM_NAMES;

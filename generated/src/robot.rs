@@ -77,6 +77,8 @@ pub trait ParallelRobot<T: RealField + Copy, const N: usize, const R: usize> {
     const POSE_NAMES: [&'static str; N];
     /// Names of the `N` motors, in the order of `q`.
     const JOINT_NAMES: [&'static str; N];
+    /// Which pose variables are rotations (rad); the others are translations (m).
+    const POSE_IS_ANGLE: [bool; N] = [false; N];
     /// The `R` redundant sensors, in the order of the readings.
     const SENSORS: [SensorInfo; R];
 
