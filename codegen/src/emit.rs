@@ -276,7 +276,11 @@ pub fn module(
         })
         .collect();
     let pose_names: Vec<&str> = model.pose.iter().map(|v| v.name.as_str()).collect();
-    let pose_is_angle: Vec<bool> = model.pose.iter().map(|v| v.kind == PoseKind::Angle).collect();
+    let pose_is_angle: Vec<bool> = model
+        .pose
+        .iter()
+        .map(|v| v.kind == PoseKind::Angle)
+        .collect();
     let joint_fields: Vec<syn::Ident> = model
         .chains
         .iter()
@@ -754,6 +758,11 @@ fn params_struct(model: &Model, rt: &TokenStream) -> TokenStream {
             None => quote!(p.#f = v[#s];),
         });
     }
+    // A model without parameters still has a `Params<T>`: the scalar type is then only marked.
+    if model.params.is_empty() {
+        fields.push(quote!(#[doc(hidden)] pub _scalar: ::core::marker::PhantomData<T>,));
+        nominal.push(quote!(_scalar: ::core::marker::PhantomData,));
+    }
     let finite = if finite.is_empty() {
         quote!(true)
     } else {
@@ -786,6 +795,7 @@ fn params_struct(model: &Model, rt: &TokenStream) -> TokenStream {
                 [#(#to_slots),*]
             }
             /// From all slots, in [`PARAM_NAMES`] order.
+            #[allow(unused_mut, unused_variables)]
             pub fn from_array(v: &[T; PARAM_SLOTS]) -> Self {
                 let mut p = Self::nominal();
                 #(#assign)*

@@ -11,6 +11,7 @@
 pub mod equilibrium;
 pub mod errors;
 pub mod experiment;
+pub mod generic;
 pub mod linsolve;
 pub mod plant;
 pub mod report;

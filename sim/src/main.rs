@@ -11,6 +11,7 @@ use pkm::robots::{h4, h4_rich};
 use pkm_sim::equilibrium::Law;
 use pkm_sim::errors::{ErrorDraw, PAPER_RANGES};
 use pkm_sim::experiment::{Measurement, accuracy, monte_carlo, table2_grid};
+use pkm_sim::generic::run;
 use pkm_sim::plant::{Dynamics, SensorModel};
 use pkm_sim::report::{
     Report, error_line, pm, run_csv, run_figure, spread, table3_csv, table3_markdown,
@@ -28,10 +29,13 @@ struct Options {
     out: PathBuf,
     seed: u64,
     draws: usize,
+    robot: String,
 }
 
-const USAGE: &str =
-    "usage: pkm-sim reproduce [--out DIR] [--seed N] [--draws N] [--quick]\n       pkm-sim summary";
+const USAGE: &str = "usage: pkm-sim reproduce [--robot NAME|robots/NAME.robot] [--out DIR] [--seed N] [--draws N] [--quick]\n       pkm-sim summary\n\nrobots: h4 (default: the paper's experiment), h4_rich, delta, linear_delta, gough_stewart";
+
+/// The robots compiled into `pkm::robots`, by the stem of their model file.
+const ROBOTS: [&str; 5] = ["h4", "h4_rich", "delta", "linear_delta", "gough_stewart"];
 
 fn parse(args: &[String]) -> Result<(String, Options), String> {
     let mut it = args.iter();
@@ -40,6 +44,7 @@ fn parse(args: &[String]) -> Result<(String, Options), String> {
         out: PathBuf::from("report"),
         seed: 2002,
         draws: 100,
+        robot: "h4".into(),
     };
     while let Some(a) = it.next() {
         let mut value = |name: &str| it.next().cloned().ok_or(format!("{name} needs a value"));
@@ -56,6 +61,21 @@ fn parse(args: &[String]) -> Result<(String, Options), String> {
                     .map_err(|e| format!("--draws: {e}"))?
             }
             "--quick" => o.draws = 4,
+            "--robot" => {
+                let v = value("--robot")?;
+                // `robots/delta.robot`, `delta.robot` or `delta`.
+                let stem = std::path::Path::new(&v)
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                if !ROBOTS.contains(&stem.as_str()) {
+                    return Err(format!(
+                        "`{v}` is not a compiled robot; the robots of robots/ are {}. A new model is added with one `parallel_robot!` line in generated/src/robots.rs",
+                        ROBOTS.join(", ")
+                    ));
+                }
+                o.robot = stem;
+            }
             "-h" | "--help" => return Err(String::new()),
             other => return Err(format!("unknown option `{other}`")),
         }
@@ -76,7 +96,17 @@ fn main() -> ExitCode {
         }
     };
     let result = match cmd.as_str() {
-        "reproduce" => reproduce(&opts),
+        "reproduce" => match opts.robot.as_str() {
+            "h4" | "h4_rich" => reproduce(&opts),
+            "delta" => run::<pkm::robots::delta::Robot, 3, 1>(&opts.out, opts.seed, opts.draws),
+            "linear_delta" => {
+                run::<pkm::robots::linear_delta::Robot, 3, 1>(&opts.out, opts.seed, opts.draws)
+            }
+            "gough_stewart" => {
+                run::<pkm::robots::gough_stewart::Robot, 6, 2>(&opts.out, opts.seed, opts.draws)
+            }
+            other => Err(format!("no experiment for `{other}`")),
+        },
         "summary" => summary().map_err(|e| e.to_string()),
         other => Err(format!("unknown command `{other}`\n{USAGE}")),
     };

@@ -1,0 +1,295 @@
+//! The accuracy experiment for any compiled robot (`pkm-sim reproduce --robot NAME`): a grid of
+//! poses around the middle of its workspace, relative geometric errors on every calibratable
+//! parameter, and each controller's quasi-static equilibrium, with per-axis statistics.
+
+use crate::equilibrium::{Law, equilibrium};
+use crate::errors::ErrorDraw;
+use crate::report::{Report, pm};
+use crate::rng::Rng;
+use crate::stats::AxisStats;
+use nalgebra::SVector;
+use pkm::ParallelRobot;
+use pkm::fkm::RedundantFkmConfig;
+use std::fmt::Write as _;
+use std::time::Instant;
+
+/// A reachable, non-singular pose in the middle of the robot's reach along its vertical pose
+/// variable (the one named `z`, else the third, else the first): all other variables 0.
+pub fn home<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    p: &Rb::Params,
+) -> Option<SVector<f64, N>> {
+    let axis = Rb::POSE_NAMES
+        .iter()
+        .position(|n| *n == "z")
+        .unwrap_or(if N > 2 { 2 } else { 0 });
+    let ok = |z: f64| {
+        let mut x = SVector::<f64, N>::zeros();
+        x[axis] = z;
+        Rb::ikm(p, &x)
+            .and_then(|q| Rb::jacobians(p, &x, &q))
+            .is_ok()
+    };
+    // The longest reachable interval of a scan from -3 m to 3 m (1 mm steps), then its middle.
+    let (mut best, mut run_start) = (None::<(f64, f64)>, None::<f64>);
+    for k in -3000..=3000 {
+        let z = k as f64 * 1e-3;
+        match (ok(z), run_start) {
+            (true, None) => run_start = Some(z),
+            (false, Some(s)) => {
+                if best.is_none_or(|(a, b)| z - s > b - a) {
+                    best = Some((s, z));
+                }
+                run_start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = run_start
+        && best.is_none_or(|(a, b)| 3.0 - s > b - a)
+    {
+        best = Some((s, 3.0));
+    }
+    let (a, b) = best?;
+    let mut x = SVector::<f64, N>::zeros();
+    x[axis] = 0.5 * (a + b);
+    Some(x)
+}
+
+/// `per_axis` values per pose variable in [-span, span] around `home` (span: 50 mm for
+/// translations, 10 deg for rotations), keeping the reachable, non-singular poses, at most
+/// `max` of them (evenly subsampled).
+pub fn grid<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    home: &SVector<f64, N>,
+    per_axis: usize,
+    max: usize,
+) -> Vec<SVector<f64, N>> {
+    let per_axis = per_axis.max(2);
+    let total = per_axis.checked_pow(N as u32).unwrap_or(usize::MAX);
+    let step = (total / max.max(1)).max(1);
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < total && out.len() < max {
+        let mut idx = k;
+        let x = SVector::<f64, N>::from_fn(|i, _| {
+            let j = idx % per_axis;
+            idx /= per_axis;
+            let span = if Rb::POSE_IS_ANGLE[i] {
+                10f64.to_radians()
+            } else {
+                0.05
+            };
+            home[i] + span * (2.0 * j as f64 / (per_axis - 1) as f64 - 1.0)
+        });
+        if Rb::ikm(p, &x)
+            .and_then(|q| Rb::jacobians(p, &x, &q))
+            .is_ok()
+        {
+            out.push(x);
+        }
+        k += step;
+    }
+    out
+}
+
+/// Every parameter slot scaled by (1 + u), u uniform in [-rel, rel].
+pub fn relative_draw<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    rel: f64,
+    rng: &mut Rng,
+) -> ErrorDraw {
+    let nominal = Rb::nominal();
+    let errors = Rb::PARAM_NAMES
+        .iter()
+        .enumerate()
+        .filter_map(|(slot, name)| {
+            Rb::param(&nominal, slot).map(|v| (name.to_string(), v * rng.uniform(-rel, rel)))
+        })
+        .collect();
+    ErrorDraw { errors }
+}
+
+/// Per-axis statistics of one law (errors in mm or deg).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AxisAccuracy {
+    /// The law.
+    pub law: Law,
+    /// One entry per pose variable.
+    pub axes: Vec<AxisStats>,
+    /// Norm of the translation errors (mm).
+    pub translation_norm: AxisStats,
+    /// Equilibria that failed.
+    pub failures: usize,
+}
+
+/// Each law's resting errors over `grid` on `real`, controllers computing with the nominal model.
+pub fn accuracy<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    real: &Rb::Params,
+    grid: &[SVector<f64, N>],
+    estimator: &RedundantFkmConfig<f64, N, R>,
+) -> Vec<AxisAccuracy> {
+    let nominal = Rb::nominal();
+    Law::ALL
+        .iter()
+        .map(|&law| {
+            let mut errs: Vec<SVector<f64, N>> = Vec::new();
+            let mut failures = 0;
+            for x_d in grid {
+                match equilibrium::<Rb, N, R>(law, &nominal, real, x_d, estimator) {
+                    Ok(rest) => errs.push(rest.x - x_d),
+                    Err(_) => failures += 1,
+                }
+            }
+            let scale = |i: usize| {
+                if Rb::POSE_IS_ANGLE[i] {
+                    180.0 / std::f64::consts::PI
+                } else {
+                    1e3
+                }
+            };
+            let axes = (0..N)
+                .map(|i| AxisStats::of(&errs.iter().map(|e| e[i] * scale(i)).collect::<Vec<_>>()))
+                .collect();
+            let norm: Vec<f64> = errs
+                .iter()
+                .map(|e| {
+                    1e3 * (0..N)
+                        .filter(|&i| !Rb::POSE_IS_ANGLE[i])
+                        .map(|i| e[i] * e[i])
+                        .sum::<f64>()
+                        .sqrt()
+                })
+                .collect();
+            AxisAccuracy {
+                law,
+                axes,
+                translation_norm: AxisStats::of(&norm),
+                failures,
+            }
+        })
+        .collect()
+}
+
+/// The accuracy experiment for a robot other than H4 (no published reference): a grid around
+/// the middle of its workspace, relative errors of 0.1 % on every parameter, each law's
+/// equilibria over `draws` error draws; writes `report.md` and a CSV into `out`.
+///
+/// # Errors
+/// A clear message when the model has no redundant sensor, no reachable pose is found or the
+/// report cannot be written.
+pub fn run<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    out: &std::path::Path,
+    seed: u64,
+    draws: usize,
+) -> Result<(), String> {
+    let io = |e: std::io::Error| format!("cannot write the report: {e}");
+    if R == 0 {
+        return Err(format!(
+            "model `{}` declares no redundant sensors: the redundant and Cartesian controllers would equal joint control; add a `sensor` to its model file",
+            Rb::NAME
+        ));
+    }
+    let started = Instant::now();
+    let nominal = Rb::nominal();
+    let home = home::<Rb, N, R>(&nominal).ok_or(format!(
+        "no reachable pose found on the vertical axis of `{}`",
+        Rb::NAME
+    ))?;
+    let grid = grid::<Rb, N, R>(&nominal, &home, 5, 625);
+    let rel = 1e-3;
+    let est = RedundantFkmConfig::quantisation::<Rb>(1e-4);
+    let mut rng = Rng::new(seed);
+    println!(
+        "pkm-sim reproduce --robot {}: {} poses around {:?}, {} error draws",
+        Rb::NAME,
+        grid.len(),
+        home.as_slice(),
+        draws
+    );
+    let mut rep = Report::new(out).map_err(io)?;
+    let unit = |i: usize| if Rb::POSE_IS_ANGLE[i] { "deg" } else { "mm" };
+    let mut md = format!(
+        "# Redundant sensors on `{}`\n\nGenerated by `pkm-sim reproduce --robot {} --seed {} --draws {}`. No published experiment exists for this robot; this is the paper's Table 3 experiment transposed: {} poses (5 values per pose variable, +-50 mm / +-10 deg around the middle of the workspace {:?}, reachable and non-singular ones), each held by each controller on a robot whose every calibratable parameter is off by a uniform relative error of +-{} %, the resting pose from the controllers' quasi-static equilibria. Sensors: {}.\n",
+        Rb::NAME,
+        Rb::NAME,
+        seed,
+        draws,
+        grid.len(),
+        home.as_slice(),
+        rel * 100.0,
+        Rb::SENSORS
+            .iter()
+            .map(|s| format!(
+                "`{}` (resolution {:e} {}, weight {})",
+                s.name, s.resolution, s.unit, s.weight
+            ))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let mut per_law: Vec<Vec<AxisAccuracy>> = Vec::new();
+    for k in 0..draws.max(1) {
+        let draw = relative_draw::<Rb, N, R>(rel, &mut rng);
+        let real = draw.apply::<Rb, N, R>(&nominal);
+        per_law.push(accuracy::<Rb, N, R>(&real, &grid, &est));
+        eprint!(
+            "\rmonte carlo: draw {}/{} {:.0} s",
+            k + 1,
+            draws.max(1),
+            started.elapsed().as_secs_f64()
+        );
+    }
+    eprintln!();
+    let _ = writeln!(
+        md,
+        "\n## Average of absolute errors, mean ± std over {} draws\n\n| axis | joint | redundant | cartesian |\n|---|---:|---:|---:|",
+        per_law.len()
+    );
+    let mut csv = String::from("axis,law,mean_abs_mean,mean_abs_std\n");
+    for i in 0..=N {
+        let label = if i < N {
+            format!("{} ({})", Rb::POSE_NAMES[i], unit(i))
+        } else {
+            "translation norm (mm)".into()
+        };
+        let cells: Vec<String> = (0..3)
+            .map(|l| {
+                let v: Vec<f64> = per_law
+                    .iter()
+                    .map(|d| {
+                        if i < N {
+                            d[l].axes[i].mean_abs
+                        } else {
+                            d[l].translation_norm.mean_abs
+                        }
+                    })
+                    .collect();
+                let sp = crate::stats::mean_std(&v);
+                let _ = writeln!(csv, "{},{},{},{}", label, Law::ALL[l].name(), sp.0, sp.1);
+                pm(sp)
+            })
+            .collect();
+        let _ = writeln!(
+            md,
+            "| {label} | {} | {} | {} |",
+            cells[0], cells[1], cells[2]
+        );
+    }
+    let failures: usize = per_law
+        .iter()
+        .flat_map(|d| d.iter().map(|a| a.failures))
+        .sum();
+    let _ = writeln!(
+        md,
+        "\nEquilibria that failed: {failures}. Run time {:.1} s.",
+        started.elapsed().as_secs_f64()
+    );
+    rep.write(&format!("{}_accuracy.csv", Rb::NAME), &csv)
+        .map_err(io)?;
+    rep.md(&md);
+    let path = rep.finish().map_err(io)?;
+    println!(
+        "report written to {} ({:.1} s)",
+        path.display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
