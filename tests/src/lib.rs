@@ -471,3 +471,27 @@ impl Rng {
         }
     }
 }
+
+/// A reachable, non-singular pose on the vertical axis (pose index 2, all others 0), scanned
+/// outwards from 0 in 5 mm steps.
+///
+/// # Panics
+/// If none exists within 2 m.
+pub fn home<Rb: pkm::ParallelRobot<f64, N, R>, const N: usize, const R: usize>()
+-> nalgebra::SVector<f64, N> {
+    let p = Rb::nominal();
+    for k in 0..400 {
+        let mut x = nalgebra::SVector::<f64, N>::zeros();
+        x[2] = if k % 2 == 0 {
+            -0.005 * k as f64
+        } else {
+            0.005 * k as f64
+        };
+        if let Ok(q) = Rb::ikm(&p, &x)
+            && Rb::jacobians(&p, &x, &q).is_ok()
+        {
+            return x;
+        }
+    }
+    panic!("{}: no reachable pose on the z axis", Rb::NAME);
+}

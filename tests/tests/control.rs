@@ -743,3 +743,46 @@ fn no_allocation_in_steps_and_generated_functions() {
     });
     assert_eq!(control, 1);
 }
+
+/// Every generated function of every robot, and the solvers built on them, allocate nothing.
+fn exercise<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(sink: &mut f64) {
+    let p = Rb::nominal();
+    let x0 = pkm_tests::home::<Rb, N, R>();
+    let cfg = RedundantFkmConfig::quantisation::<Rb>(1e-4);
+    let count = allocations_in(|| {
+        for k in 0..50 {
+            let mut x = x0;
+            x[0] += 1e-3 * k as f64;
+            let Ok(q) = Rb::ikm(&p, &x) else { continue };
+            *sink += Rb::constraints(&p, &x, &q)[0];
+            *sink += Rb::constraint_jacobians(&p, &x, &q).0[(0, 0)];
+            *sink += Rb::jacobians(&p, &x, &q).map_or(0.0, |j| j.j[(0, 0)]);
+            *sink += Rb::rkm(&p, &x, &q).sum();
+            *sink += Rb::sensor_jacobians(&p, &x, &q).0.sum();
+            *sink += Rb::sensor_jacobian(&p, &x, &q).map_or(0.0, |h| h.sum());
+            *sink += Rb::tej(&p, &x, &q).map_or(0.0, |t| t.motor[(0, 0)]);
+            *sink += Rb::kinematics(&p, &x, &q).map_or(0.0, |(j, t)| j.j[(0, 0)] + t.motor[(0, 0)]);
+            *sink += Rb::ikm_kinematics(&p, &x).map_or(0.0, |(q, _, _)| q[0]);
+            *sink += Rb::ikm_with_constraint_jacobians(&p, &x).map_or(0.0, |(q, _, _)| q[0]);
+            *sink += pkm::fkm::fkm::<Rb, f64, N, R>(&p, &q, &x0, &pkm::fkm::FkmConfig::default())
+                .map_or(0.0, |s| s.pose[0]);
+            let r = Rb::rkm(&p, &x, &q);
+            *sink +=
+                fkm_redundant::<Rb, f64, N, R>(&p, &q, &r, &x0, &cfg).map_or(0.0, |s| s.pose[0]);
+            // Errors allocate nothing either.
+            *sink += Rb::ikm(&p, &SVector::repeat(f64::NAN)).map_or(1.0, |q| q[0]);
+        }
+    });
+    assert_eq!(count, 0, "{}: {count} allocations", Rb::NAME);
+}
+
+#[test]
+fn every_generated_function_of_every_robot_allocates_nothing() {
+    let mut sink = 0.0;
+    exercise::<h4::Robot, 4, 1>(&mut sink);
+    exercise::<pkm::robots::h4_rich::Robot, 4, 4>(&mut sink);
+    exercise::<pkm::robots::delta::Robot, 3, 1>(&mut sink);
+    exercise::<pkm::robots::linear_delta::Robot, 3, 1>(&mut sink);
+    exercise::<pkm::robots::gough_stewart::Robot, 6, 2>(&mut sink);
+    assert!(sink.is_finite());
+}

@@ -6,27 +6,7 @@
 use nalgebra::SVector;
 use pkm::robots::{delta, gough_stewart, h4, linear_delta};
 use pkm::{Error, ParallelRobot};
-use pkm_tests::Rng;
-
-/// A reachable pose near the middle of the workspace: all zeros but the vertical coordinate
-/// (index 2), scanned until IKM and Jacobians succeed.
-fn home<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>() -> SVector<f64, N> {
-    let p = Rb::nominal();
-    for k in 0..400 {
-        let mut x = SVector::<f64, N>::zeros();
-        x[2] = if k % 2 == 0 {
-            -0.005 * k as f64
-        } else {
-            0.005 * k as f64
-        };
-        if let Ok(q) = Rb::ikm(&p, &x)
-            && Rb::jacobians(&p, &x, &q).is_ok()
-        {
-            return x;
-        }
-    }
-    panic!("{}: no reachable pose on the z axis", Rb::NAME);
-}
+use pkm_tests::{Rng, home};
 
 fn extreme(rng: &mut Rng, typical: f64) -> f64 {
     match rng.next_u64() % 12 {
