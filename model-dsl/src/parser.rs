@@ -658,22 +658,29 @@ impl Parser<'_, '_> {
             self.pos = self.tokens.len().saturating_sub(1);
             return self.err_expr(span);
         }
-        let mut lhs = self.product(depth);
+        self.left_assoc(depth, [("+", BinOp::Add), ("-", BinOp::Sub)], Self::product)
+    }
+
+    /// One precedence level of left-associative binary operators over `operand`, with at most
+    /// [`MAX_TERMS`] operands.
+    fn left_assoc(
+        &mut self,
+        depth: usize,
+        ops: [(&str, BinOp); 2],
+        operand: fn(&mut Self, usize) -> Expr,
+    ) -> Expr {
+        let mut lhs = operand(self, depth);
         let mut terms = 0usize;
         loop {
             terms += 1;
             if terms > MAX_TERMS {
                 return self.too_long(lhs);
             }
-            let op = if self.is_punct("+") {
-                BinOp::Add
-            } else if self.is_punct("-") {
-                BinOp::Sub
-            } else {
+            let Some(&(_, op)) = ops.iter().find(|(p, _)| self.is_punct(p)) else {
                 return lhs;
             };
             self.bump();
-            let rhs = self.product(depth);
+            let rhs = operand(self, depth);
             lhs = binary(op, lhs, rhs);
         }
     }
@@ -691,24 +698,7 @@ impl Parser<'_, '_> {
     }
 
     fn product(&mut self, depth: usize) -> Expr {
-        let mut lhs = self.unary(depth);
-        let mut factors = 0usize;
-        loop {
-            factors += 1;
-            if factors > MAX_TERMS {
-                return self.too_long(lhs);
-            }
-            let op = if self.is_punct("*") {
-                BinOp::Mul
-            } else if self.is_punct("/") {
-                BinOp::Div
-            } else {
-                return lhs;
-            };
-            self.bump();
-            let rhs = self.unary(depth);
-            lhs = binary(op, lhs, rhs);
-        }
+        self.left_assoc(depth, [("*", BinOp::Mul), ("/", BinOp::Div)], Self::unary)
     }
 
     fn unary(&mut self, depth: usize) -> Expr {
