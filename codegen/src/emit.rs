@@ -698,7 +698,6 @@ fn matrix(entries: &[TokenStream], rows: usize, cols: usize) -> TokenStream {
 fn params_struct(model: &Model, rt: &TokenStream) -> TokenStream {
     let mut fields = Vec::new();
     let mut nominal = Vec::new();
-    let mut finite = Vec::new();
     let mut to_slots = Vec::new();
     let mut from_slots = Vec::new();
     let mut names = Vec::new();
@@ -732,7 +731,6 @@ fn params_struct(model: &Model, rt: &TokenStream) -> TokenStream {
             Some(k) => {
                 fields.push(quote!(#[doc = #doc] pub #f: [T; #k],));
                 nominal.push(quote!(#f: [#(#lits),*],));
-                finite.push(quote!(self.#f.iter().all(|v| v.is_finite())));
                 for e in 0..k {
                     to_slots.push(quote!(self.#f[#e]));
                     let s = p.first_slot + e;
@@ -743,7 +741,6 @@ fn params_struct(model: &Model, rt: &TokenStream) -> TokenStream {
             None => {
                 fields.push(quote!(#[doc = #doc] pub #f: T,));
                 nominal.push(quote!(#f: #(#lits)*,));
-                finite.push(quote!(self.#f.is_finite()));
                 to_slots.push(quote!(self.#f));
                 from_slots.push((f.clone(), None, p.first_slot));
                 names.push(p.name.clone());
@@ -763,11 +760,8 @@ fn params_struct(model: &Model, rt: &TokenStream) -> TokenStream {
         fields.push(quote!(#[doc(hidden)] pub _scalar: ::core::marker::PhantomData<T>,));
         nominal.push(quote!(_scalar: ::core::marker::PhantomData,));
     }
-    let finite = if finite.is_empty() {
-        quote!(true)
-    } else {
-        quote!(#(#finite)&&*)
-    };
+    // One branch-free pass over all slots (see `__private::all_finite_array`).
+    let finite = quote!(#rt::all_finite_array(&self.to_array()));
     quote! {
         /// Calibratable geometry (SI). Structural constants of the model file are folded into
         /// the generated code; these are runtime values, so a calibration can change them.

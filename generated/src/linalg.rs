@@ -57,7 +57,13 @@ pub fn equilibrated_condition<T: RealField + Copy, const N: usize>(a: &SMatrix<T
 /// Velocity Jacobian `J = jx^-1 jq` (`N x N`), so that `xdot = J qdot` when the
 /// closure gives `jx xdot = jq qdot`.
 ///
-/// Solved with a row-equilibrated LU factorisation of `jx`.
+/// Solved with an LU factorisation of `jx` with row-equilibrated partial
+/// pivoting, whose explicit inverse gives the exact condition number (see
+/// [`equilibrated_condition`]). When `jq` is diagonal (every generated robot:
+/// each closure equation involves its own chain's joint only), `J` is that
+/// inverse with its columns scaled, `J = jx^-1 diag(jq)`, so the elimination
+/// carries no right-hand side besides the identity; otherwise `jq` is
+/// eliminated alongside the identity.
 ///
 /// # Errors
 /// - [`Error::NonFinite`] `{ what: "jacobian" }` if `jx` or `jq` holds a NaN or
@@ -69,7 +75,76 @@ pub fn solve_jacobian<T: RealField + Copy, const N: usize>(
     jx: &SMatrix<T, N, N>,
     jq: &SMatrix<T, N, N>,
 ) -> Result<SMatrix<T, N, N>> {
-    solve_checked(jx, jq)
+    if !is_diagonal(jq) {
+        return solve_checked(jx, jq);
+    }
+    solve_diagonal(jx, jq)
+}
+
+/// [`solve_jacobian`] for a diagonal `jq`. Not inlined: the unrolled
+/// factorisation is large, and inlined into a caller that keeps other values
+/// live (the control step) it spills more and was measured slower there.
+#[inline(never)]
+fn solve_diagonal<T: RealField + Copy, const N: usize>(
+    jx: &SMatrix<T, N, N>,
+    jq: &SMatrix<T, N, N>,
+) -> Result<SMatrix<T, N, N>> {
+    if !both_finite(jx, jq) {
+        return Err(Error::NonFinite { what: "jacobian" });
+    }
+    let eq = checked_inverse(jx)?;
+    // jx^-1 jq with jq diagonal: column j of jx^-1 times jq_jj.
+    let j = SMatrix::from_fn(|i, j| eq.inverse[i][j] * jq[(j, j)]);
+    if !finite_matrix(&j) {
+        return Err(Error::NonFinite { what: "result" });
+    }
+    Ok(j)
+}
+
+/// [`all_finite`] of `a` and of `b`, not inlined (see [`finite_matrix`]).
+#[inline(never)]
+fn both_finite<T: RealField + Copy, const N: usize>(
+    a: &SMatrix<T, N, N>,
+    b: &SMatrix<T, N, N>,
+) -> bool {
+    all_finite(a) & all_finite(b)
+}
+
+/// [`all_finite`], not inlined: the checks of the inputs and of the result
+/// of [`solve_jacobian`], inlined, lengthen the live ranges around the
+/// factorisation, which then spills more (measured for `N = 4`: ~73 ns per
+/// solve with the calls, ~88 ns without).
+#[inline(never)]
+fn finite_matrix<T: RealField + Copy, const N: usize>(m: &SMatrix<T, N, N>) -> bool {
+    all_finite(m)
+}
+
+/// Whether every off-diagonal entry of `m` is zero.
+fn is_diagonal<T: RealField + Copy, const N: usize>(m: &SMatrix<T, N, N>) -> bool {
+    let mut diagonal = true;
+    for j in 0..N {
+        for i in 0..N {
+            diagonal &= i == j || m[(i, j)] == T::zero();
+        }
+    }
+    diagonal
+}
+
+/// The equilibrated inverse of a finite `a`, with the `Singular` checks of
+/// [`solve_jacobian`].
+#[inline(always)]
+fn checked_inverse<T: RealField + Copy, const N: usize>(
+    a: &SMatrix<T, N, N>,
+) -> Result<Equilibrated<0, T, N>> {
+    let eq = Equilibrated::<0, T, N>::new(a, None).ok_or(Error::Singular {
+        condition: f64::INFINITY,
+    })?;
+    if eq.condition.is_nan() || eq.condition > singularity_limit::<T>() {
+        return Err(Error::Singular {
+            condition: eq.condition,
+        });
+    }
+    Ok(eq)
 }
 
 /// `jx^-1 b` for an `N x C` right-hand side `b`, with the checks and errors
@@ -82,7 +157,6 @@ pub(crate) fn solve_checked<T: RealField + Copy, const N: usize, const C: usize>
     if !all_finite(jx) || !all_finite(b) {
         return Err(Error::NonFinite { what: "jacobian" });
     }
-    // jx = D A_s, so jx^-1 b = A_s^-1 (D^-1 b): the rows of b are scaled alike.
     let eq = Equilibrated::new(jx, Some(b)).ok_or(Error::Singular {
         condition: f64::INFINITY,
     })?;
@@ -205,11 +279,19 @@ pub fn apply_tej<T: RealField + Copy, const N: usize, const R: usize>(
 
 /// `true` when every entry of the `R x C` matrix `m` is finite (no NaN, no
 /// infinity).
+#[allow(clippy::eq_op)] // v - v is the test
 pub fn all_finite<T: RealField + Copy, const R: usize, const C: usize>(
     m: &SMatrix<T, R, C>,
 ) -> bool {
-    // No early exit: a branch-free pass over a small fixed-size matrix.
-    m.iter().fold(true, |ok, v| ok & v.is_finite())
+    // No early exit and no branch: v - v is 0 for a finite v and NaN for an
+    // infinity or a NaN, and a NaN survives any sum. One subtraction and one
+    // addition per entry (two running sums halve the chain of additions),
+    // where testing each entry's exponent takes about five integer operations.
+    let mut acc = [T::zero(); 2];
+    for (k, v) in m.iter().enumerate() {
+        acc[k % 2] += *v - *v;
+    }
+    acc[0] + acc[1] == T::zero()
 }
 
 /// `v` as an `f64`, for error reports; NaN if `T` cannot be represented.
@@ -217,12 +299,42 @@ pub(crate) fn to_f64<T: RealField + Copy>(v: T) -> f64 {
     nalgebra::try_convert::<T, f64>(v).unwrap_or(f64::NAN)
 }
 
-/// Row-equilibrated Gaussian elimination with partial pivoting on the
-/// augmented matrix `[A_s | I | D^-1 b]`: the condition number of `A_s`
-/// (from its explicit inverse) and, alongside, the solution of `a x = b`.
+/// Runs `$body` for `$k = 0, 1, .., $n - 1` (`$n` a constant), written out as
+/// eight straight-line copies (each guarded by `$k < $n`, which folds) and a
+/// loop for `$k >= 8`.
+///
+/// With `N` a const generic, LLVM does not fully unroll the nested loops of a
+/// factorisation on its own (the outer loop's body is too large), so the
+/// matrices stay in memory and every inner loop keeps its own counter. Written
+/// out like this, each copy of the body has constant bounds, its inner loops
+/// unroll, and the arrays are split into scalars.
+macro_rules! unrolled {
+    ($k:ident in 0..$n:expr => $body:block) => {{
+        unrolled!(@one $k, $n, 0, $body);
+        unrolled!(@one $k, $n, 1, $body);
+        unrolled!(@one $k, $n, 2, $body);
+        unrolled!(@one $k, $n, 3, $body);
+        unrolled!(@one $k, $n, 4, $body);
+        unrolled!(@one $k, $n, 5, $body);
+        unrolled!(@one $k, $n, 6, $body);
+        unrolled!(@one $k, $n, 7, $body);
+        for $k in 8..$n $body
+    }};
+    (@one $k:ident, $n:expr, $v:literal, $body:block) => {{
+        let $k: usize = $v;
+        if $k < $n $body
+    }};
+}
+
+/// Gaussian elimination with row-equilibrated partial pivoting on the
+/// augmented matrix `[a | I | b]`: the condition number of the
+/// row-equilibrated `A_s = D^-1 a` (from its explicit inverse), the inverse
+/// `a^-1` and, alongside, the solution of `a x = b` (`C = 0`: none).
 struct Equilibrated<const C: usize, T, const N: usize> {
     /// `κ_1(A_s)`.
     condition: f64,
+    /// `a^-1` (row-major); `A_s^-1 = a^-1 D`.
+    inverse: [[T; N]; N],
     /// `a^-1 b` (`N x C`, row-major).
     solution: [[T; C]; N],
 }
@@ -230,71 +342,100 @@ struct Equilibrated<const C: usize, T, const N: usize> {
 impl<T: RealField + Copy, const N: usize, const C: usize> Equilibrated<C, T, N> {
     /// `None` when a row or a pivot is exactly zero. Expects finite input.
     ///
-    /// The condition is exact (not an estimate): `||A_s||_1 ||A_s^-1||_1`,
-    /// with `A_s^-1` from the same factorisation that solves for `b` (the
-    /// identity and `D^-1 b` are eliminated as one augmented right-hand side,
-    /// so there is a single factorisation and a single pass of substitutions).
+    /// The condition is exact (not an estimate): `||A_s||_1 ||A_s^-1||_1`
+    /// with `D = diag(max_j |a_ij|)`, `||A_s||_1 = max_j sum_i |a_ij| / D_ii`
+    /// and `A_s^-1 = a^-1 D` (column `j` of `a^-1` times `D_jj`), `a^-1` from
+    /// the same factorisation that solves for `b` (the identity and `b` are
+    /// eliminated as one augmented right-hand side: a single factorisation
+    /// and a single pass of substitutions).
+    ///
+    /// The rows are not scaled; the pivot of column `k` is the row with the
+    /// largest `|m_ik| / D_ii` (scaled partial pivoting), which is the pivot
+    /// that partial pivoting on `A_s` would choose, so the factorisation is
+    /// that of `A_s` with its rows multiplied back by `D` (the same in exact
+    /// arithmetic, and as stable). This keeps the divisions by `D_ii` off the
+    /// chain of dependent operations: only the pivot comparisons use them.
+    /// The back substitution subtracts the last rows first, so each row waits
+    /// for the one below it by a single multiply-subtract.
     ///
     /// Everything lives in row-major `[[T; _]; N]` arrays indexed by loop
     /// counters only: the row exchanges of partial pivoting are done by
-    /// comparing the pivot row with each candidate, so with `N` known at
-    /// compile time the loops unroll and the matrices stay in registers.
+    /// comparing the pivot row with each candidate, and the loops over the
+    /// pivot column and the substituted row are written out (`unrolled!`),
+    /// so with `N` known at compile time every index is a constant and the
+    /// matrices stay in registers.
     // All indices below are loop counters bounded by N or C, never data.
-    #[allow(clippy::needless_range_loop)]
+    // Row exchanges by element moves rather than `slice::swap` (pointer
+    // swaps), to keep every access a constant index.
+    #[allow(clippy::needless_range_loop, clippy::manual_swap)]
+    #[inline(always)]
     fn new(a: &SMatrix<T, N, N>, b: Option<&SMatrix<T, N, C>>) -> Option<Self> {
         let mut m = [[T::zero(); N]; N];
         let mut inv = [[T::zero(); N]; N];
         let mut x = [[T::zero(); C]; N];
+        // D_ii (of the original rows) and 1 / D_ii (permuted with the rows).
+        let mut big = [T::zero(); N];
+        let mut scale = [T::zero(); N];
         for i in 0..N {
-            let mut big = T::zero();
+            let mut d = T::zero();
             for j in 0..N {
-                big = big.max(a[(i, j)].abs());
+                m[i][j] = a[(i, j)];
+                d = d.max(a[(i, j)].abs());
             }
-            if big == T::zero() {
+            if d == T::zero() {
                 return None;
             }
-            // Row scaling by the reciprocal: the same factor on a and b, so
-            // a^-1 b is unchanged up to rounding.
-            let r = T::one() / big;
-            for j in 0..N {
-                m[i][j] = a[(i, j)] * r;
-            }
+            big[i] = d;
+            scale[i] = T::one() / d;
             inv[i][i] = T::one();
             if let Some(b) = b {
                 for j in 0..C {
-                    x[i][j] = b[(i, j)] * r;
+                    x[i][j] = b[(i, j)];
                 }
             }
         }
-        // ||A_s||_1: the largest column sum of absolute values.
+        // ||A_s||_1: the largest column sum of |a_ij| / D_ii.
         let mut norm = T::zero();
         for j in 0..N {
             let mut s = T::zero();
             for i in 0..N {
-                s += m[i][j].abs();
+                s += m[i][j].abs() * scale[i];
             }
             norm = norm.max(s);
         }
-        // Forward elimination (the L of P A_s = L U applied to [A_s | I | D^-1 b]).
-        for k in 0..N {
+        // Forward elimination (the L of P a = L U applied to [a | I | b]); the
+        // diagonal of m ends up holding 1 / U_kk.
+        unrolled!(k in 0..N => {
             let mut p = k;
-            let mut best = m[k][k].abs();
+            let mut best = m[k][k].abs() * scale[k];
             for i in (k + 1)..N {
-                let v = m[i][k].abs();
+                let v = m[i][k].abs() * scale[i];
                 if v > best {
                     best = v;
                     p = i;
                 }
             }
-            if best == T::zero() {
-                return None;
-            }
             for i in (k + 1)..N {
                 if i == p {
-                    m.swap(k, i);
-                    inv.swap(k, i);
-                    x.swap(k, i);
+                    // Columns before k of m are no longer read.
+                    for c in k..N {
+                        let t = m[k][c];
+                        m[k][c] = m[i][c];
+                        m[i][c] = t;
+                    }
+                    let t = scale[k];
+                    scale[k] = scale[i];
+                    scale[i] = t;
+                    let t = inv[k];
+                    inv[k] = inv[i];
+                    inv[i] = t;
+                    let t = x[k];
+                    x[k] = x[i];
+                    x[i] = t;
                 }
+            }
+            if m[k][k] == T::zero() {
+                return None;
             }
             let r = T::one() / m[k][k];
             m[k][k] = r;
@@ -310,18 +451,21 @@ impl<T: RealField + Copy, const N: usize, const C: usize> Equilibrated<C, T, N> 
                     x[i][c] -= l * x[k][c];
                 }
             }
-        }
-        // Back substitution with U (its diagonal holds 1 / U_kk now).
-        for i in (0..N).rev() {
-            for k in (i + 1)..N {
-                let u = m[i][k];
+        });
+        // Back substitution with U, last row first; within a row the last
+        // (latest known) rows are subtracted first.
+        unrolled!(t in 0..N => {
+            let i = N - 1 - t;
+            unrolled!(u in 0..t => {
+                let k = N - 1 - u;
+                let f = m[i][k];
                 for c in 0..N {
-                    inv[i][c] -= u * inv[k][c];
+                    inv[i][c] -= f * inv[k][c];
                 }
                 for c in 0..C {
-                    x[i][c] -= u * x[k][c];
+                    x[i][c] -= f * x[k][c];
                 }
-            }
+            });
             let r = m[i][i];
             for c in 0..N {
                 inv[i][c] *= r;
@@ -329,16 +473,18 @@ impl<T: RealField + Copy, const N: usize, const C: usize> Equilibrated<C, T, N> 
             for c in 0..C {
                 x[i][c] *= r;
             }
-        }
+        });
+        // ||A_s^-1||_1 = max_j D_jj sum_i |(a^-1)_ij| (the first row is known last).
         let mut finite = true;
         let mut inv_norm = T::zero();
         for j in 0..N {
             let mut s = T::zero();
-            for i in 0..N {
-                finite &= inv[i][j].is_finite();
-                s += inv[i][j].abs();
+            for t in 0..N {
+                let v = inv[N - 1 - t][j];
+                finite &= v.is_finite();
+                s += v.abs();
             }
-            inv_norm = inv_norm.max(s);
+            inv_norm = inv_norm.max(s * big[j]);
         }
         let condition = if finite && inv_norm.is_finite() {
             to_f64(norm) * to_f64(inv_norm)
@@ -347,6 +493,7 @@ impl<T: RealField + Copy, const N: usize, const C: usize> Equilibrated<C, T, N> 
         };
         Some(Self {
             condition,
+            inverse: inv,
             solution: x,
         })
     }
@@ -542,6 +689,28 @@ mod tests {
         let jq = Matrix2::new(1.0, 2.0, 3.0, 4.0);
         let j = solve_jacobian(&jx, &jq).unwrap();
         assert_abs_diff_eq!(j, Matrix2::new(3.0, 4.0, 1.0, 2.0), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn diagonal_jq_matches_the_general_solve() {
+        // A 6 x 6 that needs row exchanges, badly scaled rows, and a zero in jq.
+        let jx = SMatrix::<f64, 6, 6>::from_fn(|i, j| {
+            let v = (0.7 * i as f64 + 1.3 * j as f64 + 0.1 * (i * j) as f64).sin();
+            if i == j {
+                0.05 * v
+            } else {
+                v * 10f64.powi(i as i32 - 2)
+            }
+        });
+        let jq =
+            SMatrix::<f64, 6, 6>::from_diagonal(&SVector::from([2.0, -0.5, 0.0, 1e3, 3.0, -1e-3]));
+        let j = solve_jacobian(&jx, &jq).unwrap();
+        let general = solve_checked(&jx, &jq).unwrap();
+        assert_abs_diff_eq!(j, general, epsilon = 1e-10 * general.amax());
+        assert_abs_diff_eq!(jx * j, jq, epsilon = 1e-9);
+        for k in 0..6 {
+            assert_eq!(j[(k, 2)], 0.0);
+        }
     }
 
     #[test]

@@ -33,6 +33,19 @@ pub fn check_finite<T: RealField + Copy, const R: usize, const C: usize>(
     }
 }
 
+/// Whether every value of `a` is finite (no NaN, no infinity): the test of
+/// [`linalg::all_finite`] (`v - v` is 0 for a finite `v`, NaN otherwise, and
+/// a NaN survives the sum), for the generated `Params::is_finite`.
+#[inline(always)]
+#[allow(clippy::eq_op)] // v - v is the test
+pub fn all_finite_array<T: RealField + Copy, const K: usize>(a: &[T; K]) -> bool {
+    let mut acc = [T::zero(); 2];
+    for (k, v) in a.iter().enumerate() {
+        acc[k % 2] += *v - *v;
+    }
+    acc[0] + acc[1] == T::zero()
+}
+
 /// `sqrt(d)` of the discriminant `d` of chain `chain`'s (1-based) closure
 /// equation.
 ///
@@ -66,9 +79,11 @@ pub fn sqrt_discriminant<T: RealField + Copy>(chain: usize, d: T) -> Result<T> {
 /// `r` is not positive or the inputs are not finite. Same value as
 /// `atan2(y, x)` to a few ulp, in `[-pi, pi]` (`+-pi` for `y = +-0`, `x < 0`).
 #[inline(always)]
+#[allow(clippy::eq_op)] // x - x is the finiteness test
 pub fn revolute_angle<T: RealField + Copy>(y: T, x: T, r: T) -> T {
     let two = T::one() + T::one();
-    let regular = r > T::zero() && x.is_finite() && y.is_finite() && r.is_finite();
+    // x, y and r finite: (x - x) + (y - y) + (r - r) is 0, not NaN.
+    let regular = r > T::zero() && (x - x) + (y - y) + (r - r) == T::zero();
     if !regular {
         y.atan2(x)
     } else if x >= T::zero() {
@@ -170,6 +185,25 @@ mod tests {
             Err(Error::Unreachable { chain: 3, .. })
         ));
         assert_eq!(asin_checked(1, 1.0f64), Ok(core::f64::consts::FRAC_PI_2));
+        assert!(all_finite_array(&[1.0f64, -2.0, 0.0, 1e300]));
+        assert!(all_finite_array::<f32, 0>(&[]));
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for k in 0..3 {
+                let mut a = [1.0f64, 2.0, 3.0];
+                a[k] = bad;
+                assert!(!all_finite_array(&a), "{a:?}");
+            }
+        }
+        assert_eq!(
+            revolute_angle(0.5, f64::INFINITY, 1.0),
+            0.5f64.atan2(f64::INFINITY)
+        );
+        // Non-finite r or y: atan2 as before.
+        assert_eq!(revolute_angle(0.5, 1.0, f64::NAN), 0.5f64.atan2(1.0));
+        assert_eq!(
+            revolute_angle(f64::INFINITY, 1.0, 1.0),
+            f64::INFINITY.atan2(1.0)
+        );
         assert_eq!(
             check_finite("pose", &SVector::<f64, 2>::new(0.0, f64::INFINITY)),
             Err(Error::NonFinite { what: "pose" })

@@ -1,0 +1,190 @@
+//! Micro-benchmark of the hot parts of the H4 control step and FKM, robust to a loaded
+//! machine: each function is timed in 30 batches of about 2 ms, and both the **minimum** and
+//! the median ns per call are printed (the minimum is what the code costs when nothing else
+//! runs on the core; the median is what `cargo bench` reports).
+//!
+//! ```sh
+//! cargo run --release -p pkm-bench --example parts            # h4
+//! cargo run --release -p pkm-bench --example parts -- all     # every robot
+//! ```
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use nalgebra::SVector;
+use pkm::ParallelRobot;
+use pkm::fkm::{FkmConfig, fkm};
+
+/// Poses per trajectory.
+const K: usize = 64;
+/// Timed batches per function.
+const BATCHES: usize = 30;
+
+/// (minimum, median) ns per call of `f(i)`.
+fn time(mut f: impl FnMut(usize)) -> (f64, f64) {
+    let mut n = 1usize;
+    let batch = loop {
+        let t = Instant::now();
+        for i in 0..n {
+            f(i);
+        }
+        let e = t.elapsed().as_secs_f64();
+        if e >= 5e-4 || n >= 1 << 26 {
+            break ((2e-3 / (e / n as f64)) as usize).max(1);
+        }
+        n *= 2;
+    };
+    let mut v: Vec<f64> = (0..BATCHES)
+        .map(|_| {
+            let t = Instant::now();
+            for i in 0..batch {
+                f(i);
+            }
+            t.elapsed().as_nanos() as f64 / batch as f64
+        })
+        .collect();
+    v.sort_by(f64::total_cmp);
+    (v[0], v[BATCHES / 2])
+}
+
+fn robot<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    name: &str,
+    centre: [f64; N],
+    amplitude: [f64; N],
+) {
+    let p = Rb::nominal();
+    let xs: Vec<SVector<f64, N>> = (0..K)
+        .map(|k| {
+            let t = std::f64::consts::TAU * k as f64 / K as f64;
+            SVector::from_fn(|j, _| {
+                centre[j] + amplitude[j] * (t * (1 + j % 3) as f64 + 1.1 * j as f64).sin()
+            })
+        })
+        .collect();
+    let qs: Vec<SVector<f64, N>> = xs
+        .iter()
+        .map(|x| Rb::ikm(&p, x).expect("reachable"))
+        .collect();
+    let q_meas: Vec<SVector<f64, N>> = qs
+        .iter()
+        .map(|q| q + SVector::from_fn(|j, _| 1e-4 * (j as f64 - 1.5)))
+        .collect();
+    let r_meas: Vec<SVector<f64, R>> = xs
+        .iter()
+        .zip(&qs)
+        .map(|(x, q)| Rb::rkm(&p, x, q) + SVector::repeat(2e-4))
+        .collect();
+    let jac: Vec<_> = (0..K)
+        .map(|k| Rb::constraint_jacobians(&p, &xs[k], &qs[k]))
+        .collect();
+    let prev = |k: usize| (k + K - 1) % K;
+    let cfg = FkmConfig::default();
+    let step = |k: usize| -> pkm::Result<SVector<f64, N>> {
+        let (q, jac, t) = Rb::ikm_kinematics(black_box(&p), black_box(&xs[k]))?;
+        black_box(&jac);
+        let r = Rb::rkm(&p, &xs[k], &q);
+        let er = SVector::<f64, R>::from_fn(|i, _| (r[i] - r_meas[k][i]) / Rb::SENSORS[i].ratio);
+        Ok(t.apply(&(q - black_box(&q_meas[k])), &er))
+    };
+    let rows: Vec<(&str, (f64, f64))> = vec![
+        (
+            "ikm",
+            time(|i| {
+                black_box(Rb::ikm(black_box(&p), black_box(&xs[i % K])).ok());
+            }),
+        ),
+        (
+            "ikm_with_constraint_jacobians",
+            time(|i| {
+                black_box(
+                    Rb::ikm_with_constraint_jacobians(black_box(&p), black_box(&xs[i % K])).ok(),
+                );
+            }),
+        ),
+        (
+            "constraints",
+            time(|i| {
+                let k = i % K;
+                black_box(Rb::constraints(
+                    black_box(&p),
+                    black_box(&xs[k]),
+                    black_box(&qs[k]),
+                ));
+            }),
+        ),
+        (
+            "constraint_jacobians",
+            time(|i| {
+                let k = i % K;
+                black_box(Rb::constraint_jacobians(
+                    black_box(&p),
+                    black_box(&xs[k]),
+                    black_box(&qs[k]),
+                ));
+            }),
+        ),
+        (
+            "linalg::solve_jacobian",
+            time(|i| {
+                let k = i % K;
+                black_box(
+                    pkm::linalg::solve_jacobian(black_box(&jac[k].0), black_box(&jac[k].1)).ok(),
+                );
+            }),
+        ),
+        (
+            "jacobians",
+            time(|i| {
+                let k = i % K;
+                black_box(Rb::jacobians(black_box(&p), black_box(&xs[k]), black_box(&qs[k])).ok());
+            }),
+        ),
+        (
+            "kinematics (J + TEJ)",
+            time(|i| {
+                let k = i % K;
+                black_box(Rb::kinematics(black_box(&p), black_box(&xs[k]), black_box(&qs[k])).ok());
+            }),
+        ),
+        (
+            "ikm_kinematics",
+            time(|i| {
+                black_box(Rb::ikm_kinematics(black_box(&p), black_box(&xs[i % K])).ok());
+            }),
+        ),
+        (
+            "step",
+            time(|i| {
+                black_box(step(i % K).ok());
+            }),
+        ),
+        (
+            "fkm",
+            time(|i| {
+                let k = i % K;
+                black_box(
+                    fkm::<Rb, f64, N, R>(black_box(&p), black_box(&qs[k]), &xs[prev(k)], &cfg).ok(),
+                );
+            }),
+        ),
+    ];
+    for (f, (min, med)) in rows {
+        println!("{name}/{f:<32} min {min:>9.1} ns   median {med:>9.1} ns");
+    }
+}
+
+fn main() {
+    let all = std::env::args().any(|a| a == "all");
+    use pkm::robots::{delta, gough_stewart, h4, linear_delta};
+    let deg = std::f64::consts::PI / 180.0;
+    robot::<h4::Robot, 4, 1>("h4", [0.0, 0.0, -0.4, 0.0], [0.08, 0.08, 0.04, 25.0 * deg]);
+    if all {
+        robot::<delta::Robot, 3, 1>("delta", [0.0, 0.0, -0.95], [0.25, 0.25, 0.1]);
+        robot::<linear_delta::Robot, 3, 1>("linear_delta", [0.0, 0.0, 0.1], [0.05, 0.05, 0.08]);
+        robot::<gough_stewart::Robot, 6, 2>(
+            "gough_stewart",
+            [0.0, 0.0, 0.7, 0.0, 0.0, 0.0],
+            [0.08, 0.08, 0.08, 8.0 * deg, 8.0 * deg, 8.0 * deg],
+        );
+    }
+}
