@@ -194,13 +194,21 @@ pub fn pm((m, s): (f64, f64)) -> String {
     format!("{} ± {}", fmt(m), fmt(s))
 }
 
-/// A one-line summary of a final error: `x +0.12 mm, y ..., theta ... deg`.
+/// A one-line summary of a final error: `x +0.12 mm, y ..., theta ... deg` (tiny values in
+/// scientific notation, so "no static error" is visible as such).
 pub fn error_line(e: &nalgebra::SVector<f64, 4>) -> String {
+    let f = |v: f64, digits: usize| {
+        if v.abs() < 1e-3 {
+            format!("{v:+.2e}")
+        } else {
+            format!("{v:+.digits$}")
+        }
+    };
     format!(
-        "x {:+.4} mm, y {:+.4} mm, z {:+.4} mm, theta {:+.5} deg",
-        e[0] * 1e3,
-        e[1] * 1e3,
-        e[2] * 1e3,
-        e[3].to_degrees()
+        "x {} mm, y {} mm, z {} mm, theta {} deg",
+        f(e[0] * 1e3, 4),
+        f(e[1] * 1e3, 4),
+        f(e[2] * 1e3, 4),
+        f(e[3].to_degrees(), 5)
     )
 }
