@@ -76,7 +76,8 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             let src = load(&model, None)?;
             // The macro's own pipeline, then the IR again for the summary.
             if let Err(diagnostics) = src.tokens() {
-                eprintln!("{diagnostics}");
+                // The macro's text, with the "error: " that rustc puts before it.
+                eprintln!("error: {diagnostics}");
                 return Err(ExitCode::FAILURE);
             }
             let (m, kin) = src.compile().map_err(|d| {

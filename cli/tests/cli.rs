@@ -54,7 +54,8 @@ fn check_reports_the_macro_diagnostics_and_exits_1() {
         let out = pkmc(&["check", &path]);
         assert_eq!(out.status.code(), Some(1), "{name}: exit code");
         let want = macro_diagnostics(&text, &path);
-        assert_eq!(stderr(&out), format!("{want}\n"), "{name}: diagnostics");
+        // As rustc shows the macro's compile_error: "error: " + the same text.
+        assert_eq!(stderr(&out), format!("error: {want}\n"), "{name}: diagnostics");
         assert!(stdout(&out).is_empty());
     }
 }
