@@ -55,7 +55,11 @@ fn check_reports_the_macro_diagnostics_and_exits_1() {
         assert_eq!(out.status.code(), Some(1), "{name}: exit code");
         let want = macro_diagnostics(&text, &path);
         // As rustc shows the macro's compile_error: "error: " + the same text.
-        assert_eq!(stderr(&out), format!("error: {want}\n"), "{name}: diagnostics");
+        assert_eq!(
+            stderr(&out),
+            format!("error: {want}\n"),
+            "{name}: diagnostics"
+        );
         assert!(stdout(&out).is_empty());
     }
 }
