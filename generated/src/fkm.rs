@@ -108,7 +108,7 @@ pub struct FkmSolution<T, const N: usize> {
 ///
 /// where `s_k <= 1` is the step limit of [`FkmConfig`] and the stopping rule
 /// is that of [`FkmConfig`]. The solve uses [`linalg::solve_jacobian`]
-/// (column-equilibrated LU with a conditioning check).
+/// (row-equilibrated elimination with a conditioning check).
 ///
 /// After convergence the pose is checked against the IKM: the closure
 /// equations also hold in the other assembly modes of the robot, so unless

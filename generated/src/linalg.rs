@@ -17,7 +17,7 @@ use nalgebra::{Cholesky, RealField, SMatrix, SVector};
 
 use crate::error::{Error, Result};
 
-/// Largest acceptable column-equilibrated condition number for scalar type `T`:
+/// Largest acceptable row-equilibrated condition number for scalar type `T`:
 /// `1 / sqrt(eps_T)` (f64: about 6.7e7, f32: about 2.9e3).
 ///
 /// Solving with a matrix of condition `κ` loses about `log10(κ)` significant
