@@ -22,7 +22,7 @@ use pkm::fkm::{FkmConfig, fkm};
 use pkm_bench::{Baseline, Interp};
 
 /// Poses per trajectory (a closed Lissajous loop around the centre pose).
-const K: usize = 64;
+const K: usize = pkm_bench::TRAJECTORY_POSES;
 /// Timed batches per function in the ratio table.
 const BATCHES: usize = 10;
 /// Agreement required of the baseline before timing.
@@ -143,28 +143,7 @@ fn robot<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     amplitude: [f64; N],
 ) {
     let p = Rb::nominal();
-    let xs: Vec<SVector<f64, N>> = (0..K)
-        .map(|k| {
-            let t = std::f64::consts::TAU * k as f64 / K as f64;
-            SVector::from_fn(|j, _| {
-                centre[j] + amplitude[j] * (t * (1 + j % 3) as f64 + 1.1 * j as f64).sin()
-            })
-        })
-        .collect();
-    let qs: Vec<SVector<f64, N>> = xs
-        .iter()
-        .map(|x| Rb::ikm(&p, x).expect("trajectory reachable"))
-        .collect();
-    // Measured joints and readings: a small tracking error around the set-point.
-    let q_meas: Vec<SVector<f64, N>> = qs
-        .iter()
-        .map(|q| q + SVector::from_fn(|j, _| 1e-4 * (j as f64 - 1.5)))
-        .collect();
-    let r_meas: Vec<SVector<f64, R>> = xs
-        .iter()
-        .zip(&qs)
-        .map(|(x, q)| Rb::rkm(&p, x, q) + SVector::repeat(2e-4))
-        .collect();
+    let (xs, qs, q_meas, r_meas) = pkm_bench::trajectory::<Rb, N, R>(&p, centre, amplitude);
 
     // The baseline must agree before anything is timed.
     let base = [

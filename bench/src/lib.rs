@@ -392,3 +392,49 @@ impl Baseline {
         Some((q, tej * e))
     }
 }
+
+/// Poses per benchmark trajectory.
+pub const TRAJECTORY_POSES: usize = 64;
+
+/// The benchmark trajectory of one robot, shared by the bench and `examples/parts.rs`: a closed
+/// Lissajous loop of [`TRAJECTORY_POSES`] poses around `centre`, the joints of each pose, and
+/// measured joints and readings a small tracking error away (1e-4 per joint index, 2e-4 per
+/// reading). Returns `(poses, joints, measured joints, measured readings)`.
+///
+/// # Panics
+/// If a pose of the loop is unreachable (the centre and amplitude are chosen per robot).
+#[allow(clippy::type_complexity)]
+pub fn trajectory<Rb: pkm::ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    centre: [f64; N],
+    amplitude: [f64; N],
+) -> (
+    Vec<nalgebra::SVector<f64, N>>,
+    Vec<nalgebra::SVector<f64, N>>,
+    Vec<nalgebra::SVector<f64, N>>,
+    Vec<nalgebra::SVector<f64, R>>,
+) {
+    use nalgebra::SVector;
+    let xs: Vec<SVector<f64, N>> = (0..TRAJECTORY_POSES)
+        .map(|k| {
+            let t = std::f64::consts::TAU * k as f64 / TRAJECTORY_POSES as f64;
+            SVector::from_fn(|j, _| {
+                centre[j] + amplitude[j] * (t * (1 + j % 3) as f64 + 1.1 * j as f64).sin()
+            })
+        })
+        .collect();
+    let qs: Vec<SVector<f64, N>> = xs
+        .iter()
+        .map(|x| Rb::ikm(p, x).expect("trajectory reachable"))
+        .collect();
+    let q_meas = qs
+        .iter()
+        .map(|q| q + SVector::from_fn(|j, _| 1e-4 * (j as f64 - 1.5)))
+        .collect();
+    let r_meas = xs
+        .iter()
+        .zip(&qs)
+        .map(|(x, q)| Rb::rkm(p, x, q) + SVector::repeat(2e-4))
+        .collect();
+    (xs, qs, q_meas, r_meas)
+}

@@ -138,6 +138,20 @@ fn shape_error(model: &Model, k: usize, s: Shape) -> Diagnostic {
     .hint(hint)
 }
 
+/// The sum (or difference) of two polynomials, coefficient by coefficient.
+fn coefficientwise<const K: usize>(
+    g: &mut Graph,
+    pa: &[NodeId; K],
+    pb: &[NodeId; K],
+    sub: bool,
+) -> [NodeId; K] {
+    let mut p = *pa;
+    for (c, &b) in p.iter_mut().zip(pb) {
+        *c = if sub { g.sub(*c, b) } else { g.add(*c, b) };
+    }
+    p
+}
+
 /// Forward pass over the graph: which nodes depend on `q`.
 fn dependence(g: &Graph, upto: NodeId, q: Var) -> Vec<bool> {
     let mut dep = vec![false; upto.index() + 1];
@@ -192,16 +206,7 @@ fn trig_node(
             Node::Neg(a) => get(a, memo)?.map(|c| g.neg(c)),
             Node::Add(a, b) | Node::Sub(a, b) => {
                 let (pa, pb) = (get(a, memo)?, get(b, memo)?);
-                let sub = matches!(node, Node::Sub(..));
-                let mut p = [zero; 6];
-                for m in 0..6 {
-                    p[m] = if sub {
-                        g.sub(pa[m], pb[m])
-                    } else {
-                        g.add(pa[m], pb[m])
-                    };
-                }
-                p
+                coefficientwise(g, &pa, &pb, matches!(node, Node::Sub(..)))
             }
             Node::Mul(a, b) => {
                 let (pa, pb) = (get(a, memo)?, get(b, memo)?);
@@ -322,16 +327,7 @@ fn poly_node(
             Node::Neg(a) => get(a, memo)?.map(|c| g.neg(c)),
             Node::Add(a, b) | Node::Sub(a, b) => {
                 let (pa, pb) = (get(a, memo)?, get(b, memo)?);
-                let sub = matches!(node, Node::Sub(..));
-                let mut p = [zero; 3];
-                for m in 0..3 {
-                    p[m] = if sub {
-                        g.sub(pa[m], pb[m])
-                    } else {
-                        g.add(pa[m], pb[m])
-                    };
-                }
-                p
+                coefficientwise(g, &pa, &pb, matches!(node, Node::Sub(..)))
             }
             Node::Mul(a, b) => {
                 let (pa, pb) = (get(a, memo)?, get(b, memo)?);

@@ -24,6 +24,26 @@ fn erroneous(seed: u64) -> h4::Params<f64> {
         .apply::<h4::Robot, 4, 1>(&h4::Params::nominal())
 }
 
+/// Scenario-1 simulation of H4 with the plant's dynamics, default timing and estimator.
+fn run_h4(
+    law: Law,
+    nominal: &h4::Params<f64>,
+    real: &h4::Params<f64>,
+    sensors: SensorModel,
+    mv: &Move<4>,
+) -> Result<pkm_sim::scenario::Run<4>, pkm::Error> {
+    simulate::<h4::Robot, 4, 1>(
+        law,
+        nominal,
+        real,
+        &Dynamics::h4(),
+        sensors,
+        &Timing::default(),
+        mv,
+        &estimator(),
+    )
+}
+
 fn paper_move(hold: f64) -> Move<4> {
     Move {
         from: V4::new(0.0, 0.0, -0.5, 0.0),
@@ -37,17 +57,7 @@ fn paper_move(hold: f64) -> Move<4> {
 #[test]
 fn ideal_robot_joint_pd_has_no_static_error() {
     let p = h4::Params::nominal();
-    let run = simulate::<h4::Robot, 4, 1>(
-        Law::Joint,
-        &p,
-        &p,
-        &Dynamics::h4(),
-        SensorModel::IDEAL,
-        &Timing::default(),
-        &paper_move(1.0),
-        &estimator(),
-    )
-    .expect("runs");
+    let run = run_h4(Law::Joint, &p, &p, SensorModel::IDEAL, &paper_move(1.0)).expect("runs");
     let e = run.final_error();
     println!("ideal robot, joint PD, static error: {e:?}");
     assert!(
@@ -65,36 +75,13 @@ fn ideal_robot_joint_pd_has_no_static_error() {
 fn erroneous_robot_joint_vs_redundant() {
     let nominal = h4::Params::nominal();
     let real = erroneous(2002);
-    let (d, t, mv, est) = (
-        Dynamics::h4(),
-        Timing::default(),
-        paper_move(0.8),
-        estimator(),
-    );
-    let joint = simulate::<h4::Robot, 4, 1>(
-        Law::Joint,
-        &nominal,
-        &real,
-        &d,
-        SensorModel::QUANTISED,
-        &t,
-        &mv,
-        &est,
-    )
-    .expect("joint")
-    .final_error();
-    let red = simulate::<h4::Robot, 4, 1>(
-        Law::Redundant,
-        &nominal,
-        &real,
-        &d,
-        SensorModel::QUANTISED,
-        &t,
-        &mv,
-        &est,
-    )
-    .expect("redundant")
-    .final_error();
+    let mv = paper_move(0.8);
+    let joint = run_h4(Law::Joint, &nominal, &real, SensorModel::QUANTISED, &mv)
+        .expect("joint")
+        .final_error();
+    let red = run_h4(Law::Redundant, &nominal, &real, SensorModel::QUANTISED, &mv)
+        .expect("redundant")
+        .final_error();
     println!("joint {joint:?}\nredundant {red:?}");
     let (nj, nr) = (
         joint.fixed_rows::<3>(0).norm(),
@@ -137,17 +124,7 @@ fn dynamic_simulation_settles_to_the_quasi_static_equilibrium() {
                 duration: 0.2,
                 hold: 1.8,
             };
-            let run = simulate::<h4::Robot, 4, 1>(
-                law,
-                &nominal,
-                &real,
-                &Dynamics::h4(),
-                SensorModel::IDEAL,
-                &Timing::default(),
-                &mv,
-                &est,
-            )
-            .expect("runs");
+            let run = run_h4(law, &nominal, &real, SensorModel::IDEAL, &mv).expect("runs");
             let settled = run.final_error() + x_d;
             let gap = (settled - rest.x).amax();
             let travel = (run.error[0] + from - x_d).amax();
@@ -334,15 +311,12 @@ fn same_seed_same_numbers() {
             &Measurement::default(),
             &mut Rng::new(9),
         );
-        let sim = simulate::<h4::Robot, 4, 1>(
+        let sim = run_h4(
             Law::Redundant,
             &nominal,
             &real,
-            &Dynamics::h4(),
             SensorModel::QUANTISED,
-            &Timing::default(),
             &paper_move(0.1),
-            &estimator(),
         )
         .expect("runs");
         (acc, sim)

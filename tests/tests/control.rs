@@ -293,42 +293,17 @@ trait Controller {
         dt: f64,
     ) -> pkm::Result<Command<f64, 4>>;
 }
-impl Controller for JointPd<H4, f64, 4, 1> {
-    fn step(
-        &mut self,
-        x_d: &V4,
-        xd: &V4,
-        q: &V4,
-        r: Option<&V1>,
-        dt: f64,
-    ) -> pkm::Result<Command<f64, 4>> {
-        JointPd::step(self, x_d, xd, q, r, dt)
-    }
+/// The three controllers share the step signature; forward it.
+macro_rules! impl_controller {
+    ($($ty:ident),*) => {$(
+        impl Controller for $ty<H4, f64, 4, 1> {
+            fn step(&mut self, x_d: &V4, xd: &V4, q: &V4, r: Option<&V1>, dt: f64) -> pkm::Result<Command<f64, 4>> {
+                $ty::step(self, x_d, xd, q, r, dt)
+            }
+        }
+    )*};
 }
-impl Controller for RedundantPd<H4, f64, 4, 1> {
-    fn step(
-        &mut self,
-        x_d: &V4,
-        xd: &V4,
-        q: &V4,
-        r: Option<&V1>,
-        dt: f64,
-    ) -> pkm::Result<Command<f64, 4>> {
-        RedundantPd::step(self, x_d, xd, q, r, dt)
-    }
-}
-impl Controller for CartesianPd<H4, f64, 4, 1> {
-    fn step(
-        &mut self,
-        x_d: &V4,
-        xd: &V4,
-        q: &V4,
-        r: Option<&V1>,
-        dt: f64,
-    ) -> pkm::Result<Command<f64, 4>> {
-        CartesianPd::step(self, x_d, xd, q, r, dt)
-    }
-}
+impl_controller!(JointPd, RedundantPd, CartesianPd);
 
 fn joint_pd() -> JointPd<H4, f64, 4, 1> {
     JointPd::new(P::nominal(), gains())

@@ -22,17 +22,17 @@ type H4 = h4::Robot;
 
 /// Round trip on `count` poses drawn by `sample` (unreachable draws are redrawn): the FKM
 /// from a start `10 mm` / `5 deg` away (random directions in the translation and rotation
-/// coordinates, flagged by `angular`) must give back `x` within `1e-9` (m or rad).
+/// coordinates, `Rb::POSE_IS_ANGLE`) must give back `x` within `1e-9` (m or rad).
 /// Returns (median, max) iterations.
 fn roundtrip<Rb, const N: usize, const R: usize>(
     seed: u64,
     count: usize,
-    angular: [bool; N],
     mut sample: impl FnMut(&mut Rng) -> SVector<f64, N>,
 ) -> (usize, usize)
 where
     Rb: ParallelRobot<f64, N, R>,
 {
+    let angular = Rb::POSE_IS_ANGLE;
     let p = Rb::nominal();
     let mut rng = Rng::new(seed);
     let linear = angular.map(|a| !a);
@@ -84,8 +84,7 @@ fn h4_sample(rng: &mut Rng) -> Vector4<f64> {
 
 #[test]
 fn h4_fkm_roundtrip_2000_poses() {
-    let (median, max) =
-        roundtrip::<H4, 4, 1>(0x4_f4b, 2000, [false, false, false, true], h4_sample);
+    let (median, max) = roundtrip::<H4, 4, 1>(0x4_f4b, 2000, h4_sample);
     assert!(max <= 10, "Newton should converge quadratically: max {max}");
     assert!(median <= max);
 }
@@ -93,7 +92,7 @@ fn h4_fkm_roundtrip_2000_poses() {
 #[test]
 fn delta_fkm_roundtrip_2000_poses() {
     // x^2 + y^2 <= 0.4^2, z in [-1.2, -0.8] m (tests/tests/delta.rs).
-    roundtrip::<delta::Robot, 3, 1>(0xde17a, 2000, [false; 3], |rng| {
+    roundtrip::<delta::Robot, 3, 1>(0xde17a, 2000, |rng| {
         loop {
             let (x, y) = (rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4));
             if x * x + y * y <= 0.16 {
@@ -106,7 +105,7 @@ fn delta_fkm_roundtrip_2000_poses() {
 #[test]
 fn linear_delta_fkm_roundtrip_2000_poses() {
     // x^2 + y^2 <= 0.09^2, z in [0, 0.25] m (tests/tests/linear_delta.rs).
-    roundtrip::<linear_delta::Robot, 3, 1>(0x11d, 2000, [false; 3], |rng| {
+    roundtrip::<linear_delta::Robot, 3, 1>(0x11d, 2000, |rng| {
         loop {
             let (x, y) = (rng.uniform(-0.09, 0.09), rng.uniform(-0.09, 0.09));
             if x * x + y * y <= 0.09 * 0.09 {
@@ -118,34 +117,31 @@ fn linear_delta_fkm_roundtrip_2000_poses() {
 
 #[test]
 fn gough_stewart_fkm_roundtrip_2000_poses() {
-    // x, y in [-0.1, 0.1] m, z in [0.6, 0.8] m, angles in [-10, 10] deg
-    // (tests/tests/gough_stewart.rs).
+    roundtrip::<gough_stewart::Robot, 6, 2>(0x6057, 2000, gough_stewart_sample);
+}
+
+/// x, y in [-0.1, 0.1] m, z in [0.6, 0.8] m, angles in [-10, 10] deg
+/// (the workspace of tests/tests/gough_stewart.rs).
+fn gough_stewart_sample(rng: &mut Rng) -> SVector<f64, 6> {
     let a = 10f64.to_radians();
-    roundtrip::<gough_stewart::Robot, 6, 2>(
-        0x6057,
-        2000,
-        [false, false, false, true, true, true],
-        |rng| {
-            SVector::<f64, 6>::new(
-                rng.uniform(-0.1, 0.1),
-                rng.uniform(-0.1, 0.1),
-                rng.uniform(0.6, 0.8),
-                rng.uniform(-a, a),
-                rng.uniform(-a, a),
-                rng.uniform(-a, a),
-            )
-        },
-    );
+    SVector::<f64, 6>::new(
+        rng.uniform(-0.1, 0.1),
+        rng.uniform(-0.1, 0.1),
+        rng.uniform(0.6, 0.8),
+        rng.uniform(-a, a),
+        rng.uniform(-a, a),
+        rng.uniform(-a, a),
+    )
 }
 
 /// With exact readings (no noise) the redundant FKM returns the exact pose, on every robot.
 fn redundant_exact<Rb, const N: usize, const R: usize>(
     seed: u64,
-    angular: [bool; N],
     mut sample: impl FnMut(&mut Rng) -> SVector<f64, N>,
 ) where
     Rb: ParallelRobot<f64, N, R>,
 {
+    let angular = Rb::POSE_IS_ANGLE;
     let p = Rb::nominal();
     let mut rng = Rng::new(seed);
     let config = RedundantFkmConfig::<f64, N, R>::quantisation::<Rb>(1e-4);
@@ -171,36 +167,22 @@ fn redundant_exact<Rb, const N: usize, const R: usize>(
 
 #[test]
 fn redundant_fkm_exact_readings_give_exact_pose() {
-    redundant_exact::<H4, 4, 1>(1, [false, false, false, true], h4_sample);
-    redundant_exact::<delta::Robot, 3, 1>(2, [false; 3], |rng| {
+    redundant_exact::<H4, 4, 1>(1, h4_sample);
+    redundant_exact::<delta::Robot, 3, 1>(2, |rng| {
         SVector::<f64, 3>::new(
             rng.uniform(-0.25, 0.25),
             rng.uniform(-0.25, 0.25),
             rng.uniform(-1.2, -0.8),
         )
     });
-    redundant_exact::<linear_delta::Robot, 3, 1>(3, [false; 3], |rng| {
+    redundant_exact::<linear_delta::Robot, 3, 1>(3, |rng| {
         SVector::<f64, 3>::new(
             rng.uniform(-0.06, 0.06),
             rng.uniform(-0.06, 0.06),
             rng.uniform(0.0, 0.25),
         )
     });
-    let a = 10f64.to_radians();
-    redundant_exact::<gough_stewart::Robot, 6, 2>(
-        4,
-        [false, false, false, true, true, true],
-        |rng| {
-            SVector::<f64, 6>::new(
-                rng.uniform(-0.1, 0.1),
-                rng.uniform(-0.1, 0.1),
-                rng.uniform(0.6, 0.8),
-                rng.uniform(-a, a),
-                rng.uniform(-a, a),
-                rng.uniform(-a, a),
-            )
-        },
-    );
+    redundant_exact::<gough_stewart::Robot, 6, 2>(4, gough_stewart_sample);
 }
 
 /// H4, 1000 poses of the Table 2 box. Noise: each motor encoder reads q + N(0, (1e-4 rad)^2);
