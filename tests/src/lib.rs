@@ -39,6 +39,20 @@ impl Rng {
             self.uniform(-t, t),
         ]
     }
+
+    /// A pose `[x, y, z, roll, pitch, yaw]` uniform in the Gough-Stewart test workspace:
+    /// x, y in [-0.1, 0.1] m, z in [0.6, 0.8] m, angles in [-10, 10] deg (in rad).
+    pub fn gough_stewart_pose(&mut self) -> [f64; 6] {
+        let a = 10f64.to_radians();
+        [
+            self.uniform(-0.1, 0.1),
+            self.uniform(-0.1, 0.1),
+            self.uniform(0.6, 0.8),
+            self.uniform(-a, a),
+            self.uniform(-a, a),
+            self.uniform(-a, a),
+        ]
+    }
 }
 
 /// Relative error `|got - want|_F / |want|_F` (Frobenius norms) of two matrices of the same

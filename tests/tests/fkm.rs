@@ -120,18 +120,9 @@ fn gough_stewart_fkm_roundtrip_2000_poses() {
     roundtrip::<gough_stewart::Robot, 6, 2>(0x6057, 2000, gough_stewart_sample);
 }
 
-/// x, y in [-0.1, 0.1] m, z in [0.6, 0.8] m, angles in [-10, 10] deg
-/// (the workspace of tests/tests/gough_stewart.rs).
+/// The Gough-Stewart test workspace (tests/tests/gough_stewart.rs).
 fn gough_stewart_sample(rng: &mut Rng) -> SVector<f64, 6> {
-    let a = 10f64.to_radians();
-    SVector::<f64, 6>::new(
-        rng.uniform(-0.1, 0.1),
-        rng.uniform(-0.1, 0.1),
-        rng.uniform(0.6, 0.8),
-        rng.uniform(-a, a),
-        rng.uniform(-a, a),
-        rng.uniform(-a, a),
-    )
+    SVector::from(rng.gough_stewart_pose())
 }
 
 /// With exact readings (no noise) the redundant FKM returns the exact pose, on every robot.

@@ -36,15 +36,7 @@ fn nominal() -> gs::Params<f64> {
 }
 
 fn sample(rng: &mut Rng) -> V6 {
-    let a = 10f64.to_radians();
-    V6::new(
-        rng.uniform(-0.1, 0.1),
-        rng.uniform(-0.1, 0.1),
-        rng.uniform(0.6, 0.8),
-        rng.uniform(-a, a),
-        rng.uniform(-a, a),
-        rng.uniform(-a, a),
-    )
+    V6::from(rng.gough_stewart_pose())
 }
 
 /// The `POSES` poses of a battery, from `seed`.
