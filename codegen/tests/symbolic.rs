@@ -57,41 +57,34 @@ fn test_operands(
     y: NodeId,
 ) -> ([NodeId; 2], &'static [(f64, f64)]) {
     let xy = g.mul(x, y);
-    match op {
-        Op::Neg | Op::Sin => ([xy, xy], POINTS),
-        Op::Add => ([g.mul(x, x), y], POINTS),
-        Op::Sub => ([x, g.mul(y, y)], POINTS),
-        Op::Mul => ([x, g.sin(y)], POINTS),
+    let points = if matches!(op, Op::Asin | Op::Acos) {
+        UNIT_POINTS
+    } else {
+        POINTS
+    };
+    let operands = match op {
+        Op::Neg | Op::Sin => [xy, xy],
+        Op::Add => [g.mul(x, x), y],
+        Op::Sub => [x, g.mul(y, y)],
+        Op::Mul => [x, g.sin(y)],
         Op::Div => {
-            let two = g.constant(2.0);
-            let c = g.cos(x);
-            ([xy, g.add(two, c)], POINTS)
+            let (two, c) = (g.constant(2.0), g.cos(x));
+            [xy, g.add(two, c)]
         }
         Op::Sqrt => {
             let (x2, y2) = (g.mul(x, x), g.mul(y, y));
-            let s = g.add(x2, y2);
-            ([s, s], POINTS)
+            [g.add(x2, y2); 2]
         }
-        Op::Cos => {
-            let d = g.sub(x, y);
-            ([d, d], POINTS)
-        }
+        Op::Cos | Op::Acos => [g.sub(x, y); 2],
         // A quarter of x y keeps the tangent away from its poles.
         Op::Tan => {
             let quarter = g.constant(0.25);
-            let a = g.mul(quarter, xy);
-            ([a, a], POINTS)
+            [g.mul(quarter, xy); 2]
         }
-        Op::Asin => {
-            let s = g.add(x, y);
-            ([s, s], UNIT_POINTS)
-        }
-        Op::Acos => {
-            let d = g.sub(x, y);
-            ([d, d], UNIT_POINTS)
-        }
-        Op::Atan2 => ([y, x], POINTS),
-    }
+        Op::Asin => [g.add(x, y); 2],
+        Op::Atan2 => [y, x],
+    };
+    (operands, points)
 }
 
 #[test]
@@ -314,20 +307,17 @@ fn fold_mul_zero() {
 #[test]
 fn fold_div_by_zero_not_folded() {
     let mut g = Graph::new();
-    let one = g.one();
-    let zero = g.zero();
+    let (zero, one) = (g.zero(), g.one());
     let d = g.div(one, zero);
     assert_eq!(g.node(d), Node::Div(one, zero));
     assert_eq!(eval(&g, &[d], &|_| 0.0)[0], f64::INFINITY);
-    let m1 = g.constant(-1.0);
-    let s = g.sqrt(m1);
-    assert!(matches!(g.node(s), Node::Sqrt(_)));
-    let two = g.constant(2.0);
-    let a = g.asin(two);
-    assert!(matches!(g.node(a), Node::Asin(_)));
-    // 0/0 is NaN, not 0.
-    let z = g.div(zero, zero);
-    assert!(matches!(g.node(z), Node::Div(..)));
+    // sqrt(-1), asin(2) and 0/0 (NaN, not 0) stay nodes: never folded to a number.
+    let (m1, two) = (g.constant(-1.0), g.constant(2.0));
+    let kept = [g.sqrt(m1), g.asin(two), g.div(zero, zero)];
+    assert!(matches!(
+        kept.map(|k| g.node(k)),
+        [Node::Sqrt(_), Node::Asin(_), Node::Div(..)]
+    ));
 }
 
 #[test]
