@@ -1,11 +1,12 @@
 //! The macro's entry, as a plain function so tests, benches and the CLI can call it: input
 //! tokens -> (path | inline source) -> model text -> [`pipeline`](crate::pipeline) -> module
 //! tokens.
-//! Every failure becomes a `compile_error!` at the path literal plus a stub module with the
-//! same public names, so one model mistake gives one error.
+//! Every failure becomes a `compile_error!` at the path literal plus a module with the same
+//! public names: the [stand-in](crate::stand_in) of the model's shape, or a generic stub when the
+//! model did not parse that far; so one model mistake gives one error.
 
-use crate::emit;
 pub use crate::pipeline::compile_source;
+use crate::{emit, stand_in};
 use proc_macro2::{Span, TokenStream};
 use quote::quote;
 use syn::parse::{Parse, ParseStream};
@@ -58,10 +59,12 @@ impl Parse for Input {
     }
 }
 
-/// A model that failed: the message and where rustc should point.
+/// A model that failed: the message, where rustc should point, and the model text if it was
+/// read.
 struct Failure {
     message: String,
     span: Span,
+    source: Option<String>,
 }
 
 /// Expand `parallel_robot!(...)`. `manifest_dir` is the invoking crate's directory (from
@@ -76,7 +79,13 @@ pub fn expand(input: TokenStream, manifest_dir: Option<&str>) -> TokenStream {
         Err(f) => {
             let msg = f.message;
             let err = quote::quote_spanned!(f.span=> ::core::compile_error!{ #msg });
-            let stub = emit::stub::module(&input.attrs, &input.vis, &input.name);
+            let attrs = &input.attrs;
+            let stub = f
+                .source
+                .as_deref()
+                .and_then(|source| stand_in_module(source, &input))
+                .map(|module| quote!(#(#attrs)* #module))
+                .unwrap_or_else(|| emit::stub::module(attrs, &input.vis, &input.name));
             quote!(#err #stub)
         }
     }
@@ -122,15 +131,28 @@ pub fn read_model(
 
 fn try_expand(input: &Input, manifest_dir: Option<&str>) -> Result<TokenStream, Failure> {
     let span = input.lit.span();
-    let fail = |message: String| Failure { message, span };
-    let (source, display, anchor) = read_model(input, manifest_dir).map_err(fail)?;
-    let tokens = compile_source(
+    let (source, display, anchor) = read_model(input, manifest_dir).map_err(|message| Failure {
+        message,
+        span,
+        source: None,
+    })?;
+    compile_source(
         &source,
         &display,
         &input.vis,
         &input.name,
         anchor.as_deref(),
     )
-    .map_err(fail)?;
-    Ok(tokens)
+    .map_err(|message| Failure {
+        message,
+        span,
+        source: Some(source),
+    })
+}
+
+/// The module of the failed model's [stand-in](crate::stand_in), or `None` when its shape did
+/// not parse far enough (then the generic stub serves).
+fn stand_in_module(source: &str, input: &Input) -> Option<TokenStream> {
+    let text = stand_in::stand_in_source(&stand_in::shape_of(source))?;
+    compile_source(&text, "<stand-in>", &input.vis, &input.name, None).ok()
 }

@@ -63,4 +63,7 @@ pub mod emit;
 /// The macro's entry: input -> model text -> pipeline -> tokens (or diagnostics).
 pub mod expand;
 
+/// The stand-in module emitted after a model error, with the failed model's public shape.
+pub mod stand_in;
+
 pub use expand::expand;

@@ -8,6 +8,6 @@ chain 1 {
 }");
 fn main() {
     let p = r::Params::<f64>::nominal();
-    let x = r::Pose::new(0.0, 0.0, -0.4, 0.0);
+    let x = r::Pose::new(-0.4);
     let _ = r::ikm(&p, &x);
 }

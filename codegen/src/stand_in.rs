@@ -1,0 +1,125 @@
+//! The stand-in for a model that failed to compile: a trivial model with the failed one's
+//! public shape (robot name, pose variables, joints, sensors and parameters, as far as they
+//! parsed), compiled by the normal pipeline. The macro emits it after the `compile_error!`, so
+//! user code written for the real model (`Pose::new` with its arity, the `ParallelRobot`
+//! impl for its `N` and `R`, every constant and function) type-checks and the model mistake is
+//! the only error reported.
+
+use pkm_dsl::ast::{File, Stmt, StmtKind};
+use std::fmt::Write as _;
+
+/// The public shape of a model, read from its syntax tree.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Shape {
+    /// Robot name (the module's `NAME`).
+    pub name: Option<String>,
+    /// Pose variables and whether each is an angle.
+    pub pose: Vec<(String, bool)>,
+    /// Joint names (`q1`, ...), in chain order.
+    pub joints: Vec<String>,
+    /// Sensor names, in declaration order.
+    pub sensors: Vec<String>,
+    /// Parameters and their array lengths.
+    pub params: Vec<(String, Option<usize>)>,
+}
+
+/// The shape of `source` as far as it parses (statements that fail to parse are skipped).
+pub fn shape_of(source: &str) -> Shape {
+    let mut ignored = Vec::new();
+    let tokens = pkm_dsl::lexer::lex(source, &mut ignored);
+    let file: File = pkm_dsl::parser::parse(&tokens, &mut ignored);
+    let mut shape = Shape::default();
+    for stmt in &file.stmts {
+        match &stmt.kind {
+            StmtKind::Robot { name, .. } => shape.name = Some(name.name.clone()),
+            StmtKind::Pose { vars } => {
+                shape.pose.extend(
+                    vars.iter()
+                        .map(|(v, kind)| (v.name.clone(), kind.name == "angle")),
+                );
+            }
+            StmtKind::Param { name, len, .. } => {
+                let len = len.and_then(|(n, _)| whole(n));
+                shape.params.push((name.name.clone(), len));
+            }
+            StmtKind::Chain { range, body, .. } => chain_shape(&mut shape, *range, body),
+            StmtKind::Sensor { name, .. } => shape.sensors.push(name.name.clone()),
+            _ => {}
+        }
+    }
+    shape
+}
+
+/// A whole number up to a size any real model stays below, or `None`.
+fn whole(v: f64) -> Option<usize> {
+    (v.fract() == 0.0 && (1.0..=64.0).contains(&v)).then_some(v as usize)
+}
+
+fn chain_shape(shape: &mut Shape, (first, last): (f64, f64), body: &[Stmt]) {
+    let (Some(first), Some(last)) = (whole(first), whole(last)) else {
+        return;
+    };
+    for number in first..=last {
+        for stmt in body {
+            match &stmt.kind {
+                StmtKind::Actuator { name, .. } => {
+                    shape.joints.push(format!("{}{number}", name.name));
+                }
+                StmtKind::Sensor { name, chains, .. } => {
+                    let on =
+                        chains.is_none_or(|((lo, hi), _)| (lo..=hi).contains(&(number as f64)));
+                    if on {
+                        shape.sensors.push(format!("{}{number}", name.name));
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+}
+
+/// The text of a trivial model with this shape, or `None` when the shape has no pose. The
+/// pose decides `N`; joints missing from the shape are named `q1`, `q2`, ...
+pub fn stand_in_source(shape: &Shape) -> Option<String> {
+    if shape.pose.is_empty() {
+        return None;
+    }
+    let mut s = String::new();
+    let _ = writeln!(s, "robot {};", shape.name.as_deref().unwrap_or("robot"));
+    let vars: Vec<String> = shape
+        .pose
+        .iter()
+        .map(|(v, angle)| format!("{v}: {};", if *angle { "angle" } else { "length" }))
+        .collect();
+    let _ = writeln!(s, "pose {{ {} }}", vars.join(" "));
+    for (name, len) in &shape.params {
+        match len {
+            Some(n) => _ = writeln!(s, "param {name}[{n}] = 1;"),
+            None => _ = writeln!(s, "param {name} = 1;"),
+        }
+    }
+    for (k, (v, angle)) in shape.pose.iter().enumerate() {
+        let number = k + 1;
+        let joint = shape.joints.get(k).cloned().unwrap_or(format!("q{number}"));
+        // The joint's base name: the chain number is appended again by the language.
+        let base = joint.strip_suffix(&number.to_string()).unwrap_or(&joint);
+        let along = if *angle {
+            format!("cos({v}) * 1 m")
+        } else {
+            v.clone()
+        };
+        let _ = writeln!(
+            s,
+            "chain {number} {{ actuator {base} prismatic; closure distance([0 m, 0 m, 0 m], [{along}, 1 m, {base}]) = 3 m; branch max; }}"
+        );
+    }
+    let (first, angle) = &shape.pose[0];
+    let resolution = if *angle { "1 deg" } else { "1 mm" };
+    for sensor in &shape.sensors {
+        let _ = writeln!(
+            s,
+            "sensor {sensor} {{ measures {first}; resolution {resolution}; }}"
+        );
+    }
+    Some(s)
+}
