@@ -2,26 +2,22 @@
 //! stand-in built from its text compiles and declares the same pose, joints, sensors and
 //! parameters as the model itself.
 
-use pkm_codegen::stand_in::{shape_of, stand_in_source};
+use pkm_codegen::stand_in::{Shape, shape_of, stand_in_source};
 use pkm_dsl::ir::Model;
 
-fn public_shape(
-    m: &Model,
-) -> (
-    Vec<(String, bool)>,
-    Vec<String>,
-    Vec<String>,
-    Vec<(String, Option<usize>)>,
-) {
-    (
-        m.pose
+/// The shape the model's generated module exposes, read from its IR.
+fn public_shape(m: &Model) -> Shape {
+    Shape {
+        name: Some(m.name.clone()),
+        pose: m
+            .pose
             .iter()
             .map(|v| (v.name.clone(), v.kind == pkm_dsl::ir::PoseKind::Angle))
             .collect(),
-        m.chains.iter().map(|c| c.joint_name.clone()).collect(),
-        m.sensors.iter().map(|s| s.name.clone()).collect(),
-        m.params.iter().map(|p| (p.name.clone(), p.len)).collect(),
-    )
+        joints: m.chains.iter().map(|c| c.joint_name.clone()).collect(),
+        sensors: m.sensors.iter().map(|s| s.name.clone()).collect(),
+        params: m.params.iter().map(|p| (p.name.clone(), p.len)).collect(),
+    }
 }
 
 #[test]
@@ -43,7 +39,6 @@ fn the_stand_in_of_every_robot_has_its_public_shape() {
                 d.render("<stand-in>", &text)
             )
         });
-        assert_eq!(stand_in.name, real.name);
         assert_eq!(
             public_shape(&stand_in),
             public_shape(&real),
