@@ -22,9 +22,18 @@
 //! only, so no function allocates. [`calibration`] is offline code in `f64`
 //! with dynamic sizes: it allocates, and it does not panic either.
 
+//!
+//! The default feature `std` adds [`calibration`], parameter files and [`rng`].
+//! Without it (`default-features = false`) the crate is `#![no_std]`: the
+//! robots, forward kinematics, the TEJ and the controllers remain, with their
+//! math (`sin`, `sqrt`, ...) through `libm`.
+
+#![cfg_attr(not(feature = "std"), no_std)]
+
 // Lets code generated inside this crate name it as `::pkm`, like outside users do.
 extern crate self as pkm;
 
+#[cfg(feature = "std")]
 pub mod calibration;
 pub mod control;
 pub mod error;
@@ -36,6 +45,7 @@ pub mod robot;
 
 pub mod robots;
 pub use pkm_macros::parallel_robot;
+#[cfg(feature = "std")]
 /// The workspace's seeded generator (SplitMix64), shared with the code
 /// generator, the simulation and the tests.
 pub use pkm_rng as rng;

@@ -3,6 +3,9 @@
 //! robots, and the plain data types it returns.
 
 use nalgebra::{RealField, SMatrix, SVector};
+// Without std, `f64::sqrt` is the trait method (libm); with std the inherent one.
+#[cfg(not(feature = "std"))]
+use nalgebra::ComplexField as _;
 
 use crate::error::{Error, Result};
 use crate::linalg;

@@ -14,10 +14,15 @@
 //! [`ParallelRobot`]: crate::ParallelRobot
 
 use nalgebra::{Cholesky, RealField, SMatrix, SVector};
+// Without std, `f64::sqrt` is the trait method (libm); with std the inherent one.
+#[cfg(not(feature = "std"))]
+use nalgebra::ComplexField as _;
 
 use crate::error::{Error, Result};
 
+#[cfg(feature = "std")]
 mod dynamic;
+#[cfg(feature = "std")]
 pub use dynamic::solve_checked_dynamic;
 
 /// Largest acceptable row-equilibrated condition number for scalar type `T`:
