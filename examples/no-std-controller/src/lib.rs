@@ -1,4 +1,22 @@
-//! A `#![no_std]
+//! A `#![no_std]` library running the redundant-sensor controller of Marquet et al.
+//! (ICRA 2002) on the H4 robot in `f32`, the way it would run on an embedded board with an
+//! f32 FPU and no operating system.
+//!
+//! It depends on `pkm` with `default-features = false`: the robot is compiled by
+//! [`pkm::parallel_robot!`] inside this crate ([`h4`]), the controller, the FKM and the TEJ
+//! come from `pkm`, and every `sin`, `sqrt`, `atan2` goes through `libm`. Nothing allocates:
+//! [`run`] writes into a buffer the caller owns.
+//!
+//! ```
+//! use no_std_controller::{Sample, run};
+//!
+//! let mut trace = [Sample::<f32>::default(); 200];
+//! run(&mut trace)?;
+//! assert!(trace[199].torque.iter().all(|u| u.is_finite()));
+//! # Ok::<(), pkm::Error>(())
+//! ```
+
+#![no_std]
 
 use pkm::ParallelRobot;
 use pkm::control::{PidGains, RedundantPd};

@@ -17,8 +17,8 @@
 //! largest difference between the f32 and the f64 run (the same code in f64):
 //! [`OPEN_LOOP`] for the kinematics, [`CLOSED_LOOP`] for the loop, where each path's
 //! rounding feeds back into its next steps. Measured (Linux, glibc): 7216 of the 13000
-//! values differ; the open-loop ratios are at most 0.75 (at most 1.2e-7 rad), the
-//! closed-loop ones at most 1.55 (torque of motor 2); the first 18 periods are identical.
+//! values differ; the open-loop ratios are at most 0.75 (at most 1.2e-7 absolute), the
+//! closed-loop ones at most 1.55 (torque of motor 2).
 
 use std::path::Path;
 
