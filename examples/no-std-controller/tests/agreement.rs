@@ -20,6 +20,7 @@
 //! values differ; the open-loop ratios are at most 0.75 (at most 1.2e-7 absolute), the
 //! closed-loop ones at most 1.55 (torque of motor 2).
 
+use std::cmp::Ordering;
 use std::path::Path;
 
 use no_std_controller::{DT, Sample, h4, run, trajectory};
@@ -134,7 +135,9 @@ fn no_std_f32_trace_matches_the_std_f32_trace() {
             "channel {c:2}: |this - std f32| {:.3e}, |std f32 - f64| {:.3e}, ratio {ratio:.3} (at most {fraction})",
             paths[c], f32_error[c]
         );
-        if !(paths[c] <= fraction * f32_error[c]) {
+        // A NaN on either side is incomparable, hence a failure.
+        let within = paths[c].partial_cmp(&(fraction * f32_error[c]));
+        if !matches!(within, Some(Ordering::Less | Ordering::Equal)) {
             failed.push(c);
         }
     }
