@@ -1,6 +1,7 @@
 //! Diagnostics located inside a model file, rendered like rustc's (file:line:col, the source
 //! line, a caret under the offending part and a hint).
 
+use crate::limits::{MAX_ERRORS, MAX_SHOWN_LINE};
 use std::fmt::Write as _;
 
 /// A byte range in the model source.
@@ -62,23 +63,28 @@ impl Diagnostic {
 
     /// Render against the source text, naming the file as `file`.
     pub fn render(&self, file: &str, source: &str) -> String {
-        let (line_no, col, line_text) = locate(source, self.span.start);
-        let caret_start = line_text[..col_byte(line_text, col)].chars().count();
-        let end_in_line = self
-            .span
-            .end
-            .min(line_start(source, self.span.start) + line_text.len());
+        self.render_in(file, &Lines::new(source))
+    }
+
+    /// Render with the line table of the source built once (see [`Diagnostics::render`]).
+    fn render_in(&self, file: &str, lines: &Lines<'_>) -> String {
+        let source = lines.source;
+        let offset = clamp_to_char(source, self.span.start);
+        let (line_no, start, line_text) = lines.locate(offset);
+        let col = source[start..offset].chars().count();
+        let end_in_line = self.span.end.min(start + line_text.len());
         let width = source
-            .get(self.span.start.min(end_in_line)..end_in_line)
+            .get(offset.min(end_in_line)..end_in_line)
             .map_or(1, |s| s.chars().count())
             .max(1);
+        let (shown, caret_start, width) = window(line_text.trim_end(), col, width);
         let gutter = line_no.to_string().len();
         let pad = " ".repeat(gutter);
         let mut out = String::new();
         let _ = writeln!(out, "error: {}", self.message);
         let _ = writeln!(out, "{pad}--> {file}:{line_no}:{}", col + 1);
         let _ = writeln!(out, "{pad} |");
-        let _ = writeln!(out, "{line_no} | {}", line_text.trim_end());
+        let _ = writeln!(out, "{line_no} | {shown}");
         let _ = write!(
             out,
             "{pad} | {}{}",
@@ -102,9 +108,11 @@ impl Diagnostic {
 pub struct Diagnostics(pub Vec<Diagnostic>);
 
 impl Diagnostics {
-    /// Render all, separated by blank lines.
+    /// Render all, separated by blank lines. The source's line table is built once, so the
+    /// cost is linear in the source and the number of diagnostics.
     pub fn render(&self, file: &str, source: &str) -> String {
-        let mut parts: Vec<String> = self.0.iter().map(|d| d.render(file, source)).collect();
+        let lines = Lines::new(source);
+        let mut parts: Vec<String> = self.0.iter().map(|d| d.render_in(file, &lines)).collect();
         if self.0.len() > 1 {
             parts.push(format!(
                 "error: aborting due to {} previous errors\n",
@@ -114,17 +122,57 @@ impl Diagnostics {
         parts.join("\n")
     }
 
-    /// Sort by position and drop exact duplicates, so output is stable.
+    /// Sort by position and drop exact duplicates, so output is stable; then keep the first
+    /// [`MAX_ERRORS`] and count the rest in one last diagnostic.
     pub fn normalise(&mut self) {
         self.0
             .sort_by(|a, b| a.span.cmp(&b.span).then(a.message.cmp(&b.message)));
         self.0.dedup();
+        if self.0.len() > MAX_ERRORS {
+            let total = self.0.len();
+            let first_hidden = self.0[MAX_ERRORS].span;
+            self.0.truncate(MAX_ERRORS);
+            self.0.push(
+                Diagnostic::new(
+                    format!(
+                        "too many errors: {} more not shown ({total} in all)",
+                        total - MAX_ERRORS
+                    ),
+                    first_hidden,
+                )
+                .label("the next error is here")
+                .hint(format!(
+                    "fix the errors above and compile again (the first {MAX_ERRORS} are shown)"
+                )),
+            );
+        }
     }
 }
 
-fn line_start(source: &str, offset: usize) -> usize {
-    let offset = clamp_to_char(source, offset);
-    source[..offset].rfind('\n').map_or(0, |i| i + 1)
+/// The start of every line of a source, so locating an offset is a binary search.
+struct Lines<'a> {
+    source: &'a str,
+    starts: Vec<usize>,
+}
+
+impl<'a> Lines<'a> {
+    fn new(source: &'a str) -> Self {
+        let starts = std::iter::once(0)
+            .chain(source.match_indices('\n').map(|(i, _)| i + 1))
+            .collect();
+        Lines { source, starts }
+    }
+
+    /// (1-based line, line start, text of the line) of a char-boundary `offset`.
+    fn locate(&self, offset: usize) -> (usize, usize, &'a str) {
+        let line = self.starts.partition_point(|&s| s <= offset).max(1);
+        let start = self.starts[line - 1];
+        let end = self
+            .starts
+            .get(line)
+            .map_or(self.source.len(), |&next| next - 1);
+        (line, start, &self.source[start..end])
+    }
 }
 
 fn clamp_to_char(source: &str, offset: usize) -> usize {
@@ -135,20 +183,28 @@ fn clamp_to_char(source: &str, offset: usize) -> usize {
     o
 }
 
-/// (1-based line, 0-based char column, text of the line).
-fn locate(source: &str, offset: usize) -> (usize, usize, &str) {
-    let offset = clamp_to_char(source, offset);
-    let start = line_start(source, offset);
-    let end = source[start..]
-        .find('\n')
-        .map_or(source.len(), |i| start + i);
-    let line_no = source[..start].matches('\n').count() + 1;
-    let col = source[start..offset].chars().count();
-    (line_no, col, &source[start..end])
-}
-
-fn col_byte(line: &str, col: usize) -> usize {
-    line.char_indices().nth(col).map_or(line.len(), |(i, _)| i)
+/// The part of `line` shown for a caret at char `col`, `width` chars wide: the whole line
+/// when it has at most [`MAX_SHOWN_LINE`] chars, else a window around the caret with `...`
+/// where it is cut. Returns (text, caret column in it, caret width).
+fn window(line: &str, col: usize, width: usize) -> (String, usize, usize) {
+    let len = line.chars().count();
+    if len <= MAX_SHOWN_LINE {
+        return (line.to_string(), col, width);
+    }
+    let context = MAX_SHOWN_LINE / 3;
+    let from = col.saturating_sub(context);
+    let to = (from + MAX_SHOWN_LINE).min(len);
+    let mut text: String = line.chars().skip(from).take(to - from).collect();
+    let mut caret = col - from;
+    if from > 0 {
+        text.insert_str(0, "...");
+        caret += 3;
+    }
+    if to < len {
+        text.push_str("...");
+    }
+    let width = width.min(to.saturating_sub(col)).max(1);
+    (text, caret, width)
 }
 
 #[cfg(test)]

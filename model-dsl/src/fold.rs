@@ -27,7 +27,7 @@ fn is(e: &ExprRef, v: f64) -> bool {
 }
 
 fn same(a: &ExprRef, b: &ExprRef) -> bool {
-    Rc::ptr_eq(a, b) || a == b
+    Rc::ptr_eq(a, b) || a.same_as(b)
 }
 
 fn finite_or(v: f64, otherwise: impl FnOnce() -> ExprRef) -> ExprRef {

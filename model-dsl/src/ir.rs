@@ -5,6 +5,7 @@
 use crate::diagnostic::Span;
 use crate::op::Op;
 use crate::units::Dim;
+use std::collections::{HashMap, HashSet};
 use std::rc::Rc;
 
 /// A shared scalar expression.
@@ -86,14 +87,21 @@ impl Expr {
         }
     }
 
-    /// Visit every leaf, calling `f` on pose, joint and parameter references.
+    /// Visit every distinct leaf node once, calling `f` on pose, joint and parameter
+    /// references. Shared subtrees are walked once, so the cost is linear in the DAG.
     pub fn for_each_leaf(&self, f: &mut dyn FnMut(&Expr)) {
         // Explicit stack: expressions may be deep.
+        let mut seen: HashSet<*const Expr> = HashSet::new();
         let mut stack: Vec<&Expr> = vec![self];
         while let Some(e) = stack.pop() {
             match e.operation() {
                 None => f(e),
-                Some((_, args)) => stack.extend(args.into_iter().flatten().map(|a| &**a)),
+                Some((_, args)) => stack.extend(
+                    args.into_iter()
+                        .flatten()
+                        .filter(|a| seen.insert(Rc::as_ptr(a)))
+                        .map(|a| &**a),
+                ),
             }
         }
     }
@@ -120,23 +128,77 @@ impl Expr {
     }
 
     /// Value of an expression of parameters, with `param` giving each slot's value; `None` if
-    /// it mentions the pose or a joint, or a slot has no value.
+    /// it mentions the pose or a joint, or a slot has no value. Each shared node is evaluated
+    /// once (post-order with an explicit stack and a memo by address).
     pub fn eval_nominal(&self, param: &dyn Fn(usize) -> Option<f64>) -> Option<f64> {
-        match self.operation() {
-            Some((op, [a, b])) => {
-                let x = a?.eval_nominal(param)?;
-                let y = match b {
-                    Some(b) => b.eval_nominal(param)?,
-                    None => 0.0,
-                };
-                Some(op.eval(x, y))
+        let mut value_of: HashMap<*const Expr, f64> = HashMap::new();
+        let mut stack: Vec<&Expr> = vec![self];
+        while let Some(&e) = stack.last() {
+            let key: *const Expr = e;
+            if value_of.contains_key(&key) {
+                stack.pop();
+                continue;
             }
-            None => match self {
-                Expr::Num(v) => Some(*v),
-                Expr::Param(k) => param(*k),
-                _ => None,
-            },
+            let value = match e.operation() {
+                Some((op, [a, b])) => {
+                    let pending: Vec<&Expr> = [a, b]
+                        .into_iter()
+                        .flatten()
+                        .map(|x| &**x)
+                        .filter(|x| !value_of.contains_key(&(*x as *const Expr)))
+                        .collect();
+                    if !pending.is_empty() {
+                        stack.extend(pending);
+                        continue;
+                    }
+                    let get = |x: &ExprRef| value_of.get(&Rc::as_ptr(x)).copied();
+                    let x = get(a?)?;
+                    let y = match b {
+                        Some(b) => get(b)?,
+                        None => 0.0,
+                    };
+                    op.eval(x, y)
+                }
+                None => match e {
+                    Expr::Num(v) => *v,
+                    Expr::Param(k) => param(*k)?,
+                    _ => return None,
+                },
+            };
+            stack.pop();
+            value_of.insert(key, value);
         }
+        value_of.get(&(self as *const Expr)).copied()
+    }
+
+    /// Structural equality (what `==` computes), comparing each pair of shared nodes once, so
+    /// the cost is linear in the DAGs rather than in their expanded trees.
+    pub fn same_as(&self, other: &Expr) -> bool {
+        let mut done: HashSet<(*const Expr, *const Expr)> = HashSet::new();
+        let mut stack: Vec<(&Expr, &Expr)> = vec![(self, other)];
+        while let Some((a, b)) = stack.pop() {
+            if !done.insert((a, b)) {
+                continue;
+            }
+            match (a.operation(), b.operation()) {
+                (None, None) => {
+                    if a != b {
+                        return false;
+                    }
+                }
+                (Some((op_a, args_a)), Some((op_b, args_b))) if op_a == op_b => {
+                    for (x, y) in args_a.into_iter().zip(args_b) {
+                        match (x, y) {
+                            (Some(x), Some(y)) if !Rc::ptr_eq(x, y) => stack.push((x, y)),
+                            (Some(_), Some(_)) | (None, None) => {}
+                            _ => return false,
+                        }
+                    }
+                }
+                _ => return false,
+            }
+        }
+        true
     }
 }
 

@@ -16,6 +16,7 @@ pub mod diagnostic;
 pub mod fold;
 pub mod ir;
 pub mod lexer;
+pub mod limits;
 pub mod lower;
 pub mod op;
 pub mod parser;

@@ -9,6 +9,7 @@ use crate::ast::{self, BinOp, ExprKind};
 use crate::diagnostic::{Diagnostic, Span};
 use crate::fold;
 use crate::ir::ExprRef;
+use crate::limits::MAX_ERRORS;
 use crate::units::{self, Dim};
 
 /// An operator combining two operands, for the diagnostic when their types do not combine.
@@ -53,7 +54,17 @@ impl Combination {
 impl Lowerer<'_> {
     // ---- expressions ----
 
+    /// The value of `e`, or `Value::Error` (reported) past the depth or size limit.
     pub(super) fn eval(&mut self, e: &ast::Expr) -> Value {
+        let v = self.eval_node(e);
+        if self.within_limits(e.span, &v) {
+            v
+        } else {
+            Value::Error
+        }
+    }
+
+    fn eval_node(&mut self, e: &ast::Expr) -> Value {
         match &e.kind {
             ExprKind::Number(n) => Value::Scalar(fold::num(*n), Dim::NONE),
             ExprKind::Quantity(n, unit) => match units::lookup(&unit.name) {
@@ -86,7 +97,14 @@ impl Lowerer<'_> {
         }
         let mut d =
             Diagnostic::new(format!("unknown name `{}`", id.name), id.span).label("not declared");
-        if let Some(s) = closest(&id.name, &self.all_names()) {
+        // Past the error limit, skip the search over every name (quadratic when thousands of
+        // names are unknown); the generic hint is given instead.
+        let suggestion = if self.errors.len() < MAX_ERRORS {
+            closest(&id.name, &self.all_names())
+        } else {
+            None
+        };
+        if let Some(s) = suggestion {
             d = d.hint(format!("did you mean `{s}`?"));
         } else if builtins::is_listed(&id.name) {
             d = d.hint(format!("`{}` is a function: call it with `(...)`", id.name));

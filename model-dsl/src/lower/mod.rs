@@ -9,6 +9,7 @@
 //! once). Whole-model rules are not run here but by the driver ([`crate::compile`]), on the IR
 //! alone.
 
+mod budget;
 mod builtins;
 mod chains;
 mod declarations;
@@ -22,6 +23,7 @@ mod values;
 use crate::ast::{self, StmtKind};
 use crate::diagnostic::{Diagnostic, Span};
 use crate::ir::Model;
+use crate::limits::Heights;
 use scope::Binding;
 use std::collections::BTreeMap;
 
@@ -35,6 +37,7 @@ pub fn lower(file: &ast::File, errors: &mut Vec<Diagnostic>) -> Option<Model> {
         model: empty_model(),
         robot_span: None,
         pose_span: None,
+        heights: Heights::new(),
     };
     cx.declare_builtin_constants();
     for stmt in &file.stmts {
@@ -68,6 +71,8 @@ struct Lowerer<'e> {
     robot_span: Option<Span>,
     /// The `pose` statement, once seen.
     pose_span: Option<Span>,
+    /// Heights of the IR bound so far, for the limits.
+    heights: Heights,
 }
 
 impl Lowerer<'_> {

@@ -2,7 +2,9 @@
 
 use super::Parser;
 use crate::ast::*;
+use crate::diagnostic::Span;
 use crate::lexer::Tok;
+use crate::limits::MAX_DEPTH;
 
 impl Parser<'_, '_> {
     pub(super) fn chain(&mut self) -> StmtKind {
@@ -45,6 +47,23 @@ impl Parser<'_, '_> {
             self.recover();
             return StmtKind::Error;
         }
+        if self.blocks >= MAX_DEPTH {
+            self.too_deep(open);
+            return StmtKind::Error;
+        }
+        self.blocks += 1;
+        let body = self.chain_body(open);
+        self.blocks -= 1;
+        StmtKind::Chain {
+            var,
+            range,
+            range_span,
+            body,
+        }
+    }
+
+    /// The statements of a chain block, up to its `}`.
+    fn chain_body(&mut self, open: Span) -> Vec<Stmt> {
         let mut body = Vec::new();
         loop {
             self.skip_trailing_docs();
@@ -59,12 +78,7 @@ impl Parser<'_, '_> {
             }
             body.push(self.stmt());
         }
-        StmtKind::Chain {
-            var,
-            range,
-            range_span,
-            body,
-        }
+        body
     }
 
     pub(super) fn actuator(&mut self) -> StmtKind {

@@ -1,10 +1,18 @@
 //! Expressions by precedence climbing: sums, products, unary minus and powers, postfix
 //! indexing and fields, and primaries (numbers with units, names, calls, parentheses, lists).
+//!
+//! Each function returns the expression and its height. The descent is refused past
+//! [`MAX_DEPTH`] nesting levels and a node is refused when its height would pass it, so the
+//! syntax tree every later stage recurses over is at most [`MAX_DEPTH`] levels deep.
 
-use super::{MAX_DEPTH, MAX_TERMS, Parser};
+use super::Parser;
 use crate::ast::*;
 use crate::diagnostic::{Diagnostic, Span};
 use crate::lexer::Tok;
+use crate::limits::MAX_DEPTH;
+
+/// An expression and the height of its tree (a leaf is 1).
+pub(super) type Parsed = (Expr, usize);
 
 impl Parser<'_, '_> {
     pub(super) fn err_expr(&self, span: Span) -> Expr {
@@ -14,40 +22,53 @@ impl Parser<'_, '_> {
         }
     }
 
+    /// An expression, at nesting `depth` (0 for a statement's own expression).
     pub(super) fn expr(&mut self, depth: usize) -> Expr {
+        self.expr_h(depth).0
+    }
+
+    fn expr_h(&mut self, depth: usize) -> Parsed {
         if depth > MAX_DEPTH {
             let span = self.peek().span;
+            return (self.too_deep(span), 1);
+        }
+        self.left_assoc(depth, [("+", BinOp::Add), ("-", BinOp::Sub)], Self::product)
+    }
+
+    /// Report an expression or block nested past [`MAX_DEPTH`] and give up on the rest of the
+    /// file: every enclosing level then returns at once, and nothing cascades.
+    pub(super) fn too_deep(&mut self, span: Span) -> Expr {
+        if !self.abandoned {
             self.errors.push(
                 Diagnostic::new("expression nested too deeply", span)
                     .label("nesting limit reached here")
                     .hint(format!("split it with `let` (at most {MAX_DEPTH} levels)")),
             );
-            self.pos = self.tokens.len().saturating_sub(1);
-            return self.err_expr(span);
         }
-        self.left_assoc(depth, [("+", BinOp::Add), ("-", BinOp::Sub)], Self::product)
+        self.abandoned = true;
+        self.pos = self.tokens.len().saturating_sub(1);
+        self.err_expr(span)
     }
 
-    /// One precedence level of left-associative binary operators over `operand`, with at most
-    /// [`MAX_TERMS`] operands.
+    /// One precedence level of left-associative binary operators over `operand`; each term
+    /// adds one level to the tree, so a sum or product has fewer than [`MAX_DEPTH`] terms.
     pub(super) fn left_assoc(
         &mut self,
         depth: usize,
         ops: [(&str, BinOp); 2],
-        operand: fn(&mut Self, usize) -> Expr,
-    ) -> Expr {
-        let mut lhs = operand(self, depth);
-        let mut terms = 0usize;
+        operand: fn(&mut Self, usize) -> Parsed,
+    ) -> Parsed {
+        let (mut lhs, mut height) = operand(self, depth);
         loop {
-            terms += 1;
-            if terms > MAX_TERMS {
-                return self.too_long(lhs);
-            }
             let Some(&(_, op)) = ops.iter().find(|(p, _)| self.is_punct(p)) else {
-                return lhs;
+                return (lhs, height);
             };
+            if height + 1 > MAX_DEPTH {
+                return (self.too_long(lhs), 1);
+            }
             self.bump();
-            let rhs = operand(self, depth);
+            let (rhs, h) = operand(self, depth);
+            height = height.max(h) + 1;
             lhs = binary(op, lhs, rhs);
         }
     }
@@ -57,56 +78,73 @@ impl Parser<'_, '_> {
             Diagnostic::new("expression too long", lhs.span)
                 .label("too many terms")
                 .hint(format!(
-                    "split it with `let` (at most {MAX_TERMS} terms per sum or product)"
+                    "split it with `let` (at most {MAX_DEPTH} levels; each term of a sum or product is one)"
                 )),
         );
         self.recover();
         self.err_expr(lhs.span)
     }
 
-    pub(super) fn product(&mut self, depth: usize) -> Expr {
+    pub(super) fn product(&mut self, depth: usize) -> Parsed {
         self.left_assoc(depth, [("*", BinOp::Mul), ("/", BinOp::Div)], Self::unary)
     }
 
-    pub(super) fn unary(&mut self, depth: usize) -> Expr {
+    /// Unary minus and `^` (right-associative): each nests one level, iteratively bounded by
+    /// the depth check at the top.
+    pub(super) fn unary(&mut self, depth: usize) -> Parsed {
+        if depth > MAX_DEPTH {
+            let span = self.peek().span;
+            return (self.too_deep(span), 1);
+        }
         if self.is_punct("-") {
             let start = self.bump().span;
-            if depth > MAX_DEPTH {
-                return self.expr(depth + 1);
-            }
-            let inner = self.unary(depth + 1);
+            let (inner, h) = self.unary(depth + 1);
             let span = start.to(inner.span);
             if inner.kind == ExprKind::Error {
-                return self.err_expr(span);
+                return (self.err_expr(span), 1);
             }
-            return Expr {
+            let neg = Expr {
                 kind: ExprKind::Neg(Box::new(inner)),
                 span,
             };
+            return self.checked(neg, h + 1);
         }
-        let base = self.postfix(depth);
+        let (base, hb) = self.postfix(depth);
         if self.is_punct("^") {
             self.bump();
-            let exp = self.unary(depth + 1);
-            return binary(BinOp::Pow, base, exp);
+            let (exp, he) = self.unary(depth + 1);
+            return self.checked(binary(BinOp::Pow, base, exp), hb.max(he) + 1);
         }
-        base
+        (base, hb)
     }
 
-    pub(super) fn postfix(&mut self, depth: usize) -> Expr {
-        let mut e = self.primary(depth);
+    /// `e` of height `height`, or the depth error if that passes [`MAX_DEPTH`].
+    fn checked(&mut self, e: Expr, height: usize) -> Parsed {
+        if height > MAX_DEPTH && e.kind != ExprKind::Error {
+            return (self.too_deep(e.span), 1);
+        }
+        (e, height)
+    }
+
+    pub(super) fn postfix(&mut self, depth: usize) -> Parsed {
+        let (mut e, mut height) = self.primary(depth);
         loop {
             if e.kind == ExprKind::Error {
-                return e;
+                return (e, height);
+            }
+            if height + 1 > MAX_DEPTH && (self.is_punct("[") || self.is_punct(".")) {
+                let span = self.peek().span;
+                return (self.too_deep(span), 1);
             }
             if self.is_punct("[") {
                 self.bump();
-                let idx = self.expr(depth + 1);
+                let (idx, hi) = self.expr_h(depth + 1);
                 let end = self.peek().span;
                 if !self.expect_punct("]", "") || idx.kind == ExprKind::Error {
-                    return self.err_expr(e.span.to(end));
+                    return (self.err_expr(e.span.to(end)), 1);
                 }
                 let span = e.span.to(end);
+                height = height.max(hi) + 1;
                 e = Expr {
                     kind: ExprKind::Index(Box::new(e), Box::new(idx)),
                     span,
@@ -114,22 +152,23 @@ impl Parser<'_, '_> {
             } else if self.is_punct(".") {
                 self.bump();
                 let Some(field) = self.ident("a field name") else {
-                    return self.err_expr(e.span);
+                    return (self.err_expr(e.span), 1);
                 };
                 let span = e.span.to(field.span);
+                height += 1;
                 e = Expr {
                     kind: ExprKind::Field(Box::new(e), field),
                     span,
                 };
             } else {
-                return e;
+                return self.checked(e, height);
             }
         }
     }
 
-    pub(super) fn primary(&mut self, depth: usize) -> Expr {
+    pub(super) fn primary(&mut self, depth: usize) -> Parsed {
         let t = self.peek().clone();
-        match t.tok {
+        let e = match t.tok {
             Tok::Number(n) => {
                 self.bump();
                 if let Tok::Ident(u) = &self.peek().tok {
@@ -148,12 +187,13 @@ impl Parser<'_, '_> {
                                     crate::units::names()
                                 )),
                         );
-                        return self.err_expr(t.span.to(us));
+                        return (self.err_expr(t.span.to(us)), 1);
                     }
-                    return Expr {
+                    let e = Expr {
                         kind: ExprKind::Quantity(n, unit),
                         span: t.span.to(us),
                     };
+                    return (e, 1);
                 }
                 Expr {
                     kind: ExprKind::Number(n),
@@ -165,15 +205,16 @@ impl Parser<'_, '_> {
                 let id = Ident { name, span: t.span };
                 if self.is_punct("(") {
                     self.bump();
-                    let (args, end, ok) = self.list(")", depth);
+                    let (args, end, ok, h) = self.list(")", depth);
                     let span = t.span.to(end);
                     if !ok {
-                        return self.err_expr(span);
+                        return (self.err_expr(span), 1);
                     }
-                    return Expr {
+                    let call = Expr {
                         kind: ExprKind::Call(id, args),
                         span,
                     };
+                    return self.checked(call, h + 1);
                 }
                 Expr {
                     kind: ExprKind::Name(id),
@@ -182,61 +223,65 @@ impl Parser<'_, '_> {
             }
             Tok::Punct("(") => {
                 self.bump();
-                let inner = self.expr(depth + 1);
+                let (inner, h) = self.expr_h(depth + 1);
                 if inner.kind == ExprKind::Error {
-                    return inner;
+                    return (inner, 1);
                 }
                 let end = self.peek().span;
                 if !self.expect_punct(")", "close the parenthesis") {
-                    return self.err_expr(t.span.to(end));
+                    return (self.err_expr(t.span.to(end)), 1);
                 }
-                Expr {
+                let e = Expr {
                     kind: inner.kind,
                     span: t.span.to(end),
-                }
+                };
+                return (e, h);
             }
             Tok::Punct("[") => {
                 self.bump();
-                let (items, end, ok) = self.list("]", depth);
+                let (items, end, ok, h) = self.list("]", depth);
                 let span = t.span.to(end);
                 if !ok {
-                    return self.err_expr(span);
+                    return (self.err_expr(span), 1);
                 }
-                Expr {
+                let list = Expr {
                     kind: ExprKind::List(items),
                     span,
-                }
+                };
+                return self.checked(list, h + 1);
             }
             _ => {
                 self.error_here("an expression", "");
                 self.err_expr(t.span)
             }
-        }
+        };
+        (e, 1)
     }
 
-    /// Comma-separated expressions up to `close` (consumed). Returns (items, close span, ok).
-    pub(super) fn list(&mut self, close: &str, depth: usize) -> (Vec<Expr>, Span, bool) {
+    /// Comma-separated expressions up to `close` (consumed). Returns (items, close span, ok,
+    /// the greatest item height).
+    pub(super) fn list(&mut self, close: &str, depth: usize) -> (Vec<Expr>, Span, bool, usize) {
         let mut items = Vec::new();
+        let mut height = 0;
         if self.is_punct(close) {
-            return (items, self.bump().span, true);
+            return (items, self.bump().span, true, height);
         }
         loop {
-            let e = self.expr(depth + 1);
+            let (e, h) = self.expr_h(depth + 1);
             if e.kind == ExprKind::Error {
-                return (items, e.span, false);
+                return (items, e.span, false, height);
             }
+            height = height.max(h);
             items.push(e);
             if self.eat_punct(",") {
                 if self.is_punct(close) {
-                    return (items, self.bump().span, true);
+                    return (items, self.bump().span, true, height);
                 }
                 continue;
             }
             let end = self.peek().span;
-            if self.expect_punct(close, "separate items with `,`") {
-                return (items, end, true);
-            }
-            return (items, end, false);
+            let ok = self.expect_punct(close, "separate items with `,`");
+            return (items, end, ok, height);
         }
     }
 }

@@ -19,6 +19,8 @@ pub fn parse(tokens: &[Token], errors: &mut Vec<Diagnostic>) -> File {
         tokens,
         pos: 0,
         errors,
+        blocks: 0,
+        abandoned: false,
     };
     let mut stmts = Vec::new();
     loop {
@@ -36,12 +38,12 @@ struct Parser<'a, 'e> {
     tokens: &'a [Token],
     pos: usize,
     errors: &'e mut Vec<Diagnostic>,
+    /// Blocks (`chain { }`) open around the current statement.
+    blocks: usize,
+    /// Set once nesting passed [`crate::limits::MAX_DEPTH`]: the rest of the file is skipped,
+    /// and the blocks left open are not reported again.
+    abandoned: bool,
 }
-
-/// Expression nesting beyond this is refused, so hostile input cannot overflow the stack.
-const MAX_DEPTH: usize = 200;
-/// Terms in one sum or product beyond this are refused, for the same reason.
-const MAX_TERMS: usize = 1000;
 
 impl Parser<'_, '_> {
     fn peek(&self) -> &Token {
@@ -299,6 +301,9 @@ impl Parser<'_, '_> {
     }
 
     fn unclosed(&mut self, open: Span, what: &str) {
+        if self.abandoned {
+            return;
+        }
         self.errors.push(
             Diagnostic::new(format!("unclosed `{{` of {what}"), open)
                 .label("this block is never closed")
