@@ -68,10 +68,22 @@ fn nested_chain_blocks_are_refused() {
 #[test]
 fn deep_field_power_minus_paren_list_and_call_chains_are_refused() {
     let cases = [
-        ("field chain", format!("const a = ex{};", repeat(".x", 30_000))),
-        ("power chain", format!("const a = 1{};", repeat("^1", 30_000))),
-        ("short power chain", format!("const a = 1{};", repeat("^1", 8_000))),
-        ("minus chain", format!("const a = {}1;", repeat("-", 30_000))),
+        (
+            "field chain",
+            format!("const a = ex{};", repeat(".x", 30_000)),
+        ),
+        (
+            "power chain",
+            format!("const a = 1{};", repeat("^1", 30_000)),
+        ),
+        (
+            "short power chain",
+            format!("const a = 1{};", repeat("^1", 8_000)),
+        ),
+        (
+            "minus chain",
+            format!("const a = {}1;", repeat("-", 30_000)),
+        ),
         (
             "parentheses",
             format!("const a = {}1{};", repeat("(", 30_000), repeat(")", 30_000)),
@@ -82,7 +94,11 @@ fn deep_field_power_minus_paren_list_and_call_chains_are_refused() {
         ),
         (
             "calls",
-            format!("const a = {}1{};", repeat("sin(", 30_000), repeat(")", 30_000)),
+            format!(
+                "const a = {}1{};",
+                repeat("sin(", 30_000),
+                repeat(")", 30_000)
+            ),
         ),
     ];
     for (what, text) in cases {
@@ -141,7 +157,11 @@ fn many_errors_are_capped_and_rendered_in_linear_time() {
     for (what, text) in cases {
         let err = refused(what, text, "too many errors");
         // 50 diagnostics of at most a 120-character window each, plus the summary.
-        assert!(err.len() < 40_000, "{what}: {} bytes of diagnostics", err.len());
+        assert!(
+            err.len() < 40_000,
+            "{what}: {} bytes of diagnostics",
+            err.len()
+        );
         assert!(err.contains("aborting due to 51 previous errors"), "{what}");
     }
 }
@@ -211,7 +231,10 @@ fn random_dag_models_compile_in_linear_time() {
         t_small.as_secs_f64() * 1e6 / (bytes_small as f64 / 1024.0),
         t_large.as_secs_f64() * 1e6 / (bytes_large as f64 / 1024.0),
     );
-    assert!(compiled > 0, "no random model compiled: the test exercises nothing");
+    assert!(
+        compiled > 0,
+        "no random model compiled: the test exercises nothing"
+    );
     // Linear would be the size ratio (about 8); quadratic would be its square (64).
     assert!(
         ratio < 3.0 * size_ratio,
@@ -222,7 +245,10 @@ fn random_dag_models_compile_in_linear_time() {
 #[test]
 fn the_macro_gives_a_diagnostic_for_a_deep_model() {
     // The 30 KB model that overflowed rustc's stack through `parallel_robot!`.
-    let model = format!("const v = [1, 2, 3]; const zz = v{};", repeat("[1]", 10_000));
+    let model = format!(
+        "const v = [1, 2, 3]; const zz = v{};",
+        repeat("[1]", 10_000)
+    );
     let out = std::thread::Builder::new()
         .stack_size(STACK)
         .spawn(move || {
@@ -233,6 +259,14 @@ fn the_macro_gives_a_diagnostic_for_a_deep_model() {
         .expect("spawn")
         .join()
         .expect("the macro panicked or overflowed its stack");
-    assert!(out.contains("compile_error"), "{}", &out[..out.len().min(400)]);
-    assert!(out.contains("expression nested too deeply"), "{}", &out[..out.len().min(400)]);
+    assert!(
+        out.contains("compile_error"),
+        "{}",
+        &out[..out.len().min(400)]
+    );
+    assert!(
+        out.contains("expression nested too deeply"),
+        "{}",
+        &out[..out.len().min(400)]
+    );
 }
