@@ -36,6 +36,9 @@ pub struct Diagnostic {
     pub label: String,
     /// How to fix it.
     pub hint: Option<String>,
+    /// For a placeholder left by [`Capped`]: the number of errors it stands for (they were
+    /// counted, not kept); 0 for an ordinary diagnostic.
+    pub suppressed: usize,
 }
 
 impl Diagnostic {
@@ -46,6 +49,7 @@ impl Diagnostic {
             span,
             label: String::new(),
             hint: None,
+            suppressed: 0,
         }
     }
 
@@ -123,28 +127,89 @@ impl Diagnostics {
     }
 
     /// Sort by position and drop exact duplicates, so output is stable; then keep the first
-    /// [`MAX_ERRORS`] and count the rest in one last diagnostic.
+    /// [`MAX_ERRORS`] and count the rest (and those a [`Capped`] stage only counted) in one
+    /// last diagnostic.
     pub fn normalise(&mut self) {
         self.0
             .sort_by(|a, b| a.span.cmp(&b.span).then(a.message.cmp(&b.message)));
         self.0.dedup();
-        if self.0.len() > MAX_ERRORS {
-            let total = self.0.len();
-            let first_hidden = self.0[MAX_ERRORS].span;
-            self.0.truncate(MAX_ERRORS);
-            self.0.push(
-                Diagnostic::new(
-                    format!(
-                        "too many errors: {} more not shown ({total} in all)",
-                        total - MAX_ERRORS
-                    ),
-                    first_hidden,
-                )
-                .label("the next error is here")
-                .hint(format!(
-                    "fix the errors above and compile again (the first {MAX_ERRORS} are shown)"
-                )),
-            );
+        let counted: usize = self.0.iter().map(|d| d.suppressed).sum();
+        let placeholder = self.0.iter().find(|d| d.suppressed > 0).map(|d| d.span);
+        self.0.retain(|d| d.suppressed == 0);
+        let total = self.0.len() + counted;
+        if total <= MAX_ERRORS {
+            return;
+        }
+        let first_hidden = self
+            .0
+            .get(MAX_ERRORS)
+            .map(|d| d.span)
+            .or(placeholder)
+            .unwrap_or_default();
+        self.0.truncate(MAX_ERRORS);
+        self.0.push(
+            Diagnostic::new(
+                format!(
+                    "too many errors: {} more not shown ({total} in all)",
+                    total - self.0.len()
+                ),
+                first_hidden,
+            )
+            .label("the next error is here")
+            .hint(format!(
+                "fix the errors above and compile again (the first {MAX_ERRORS} are shown)"
+            )),
+        );
+    }
+}
+
+/// One stage's access to the shared list of diagnostics: it keeps the stage's first
+/// [`MAX_ERRORS`] and only counts the rest, so a file of a million bad tokens does not hold a
+/// million diagnostics. A stage reports in source order, so the dropped ones would not be
+/// shown anyway; [`Capped::finish`] leaves their count for [`Diagnostics::normalise`].
+#[derive(Debug)]
+pub struct Capped<'e> {
+    list: &'e mut Vec<Diagnostic>,
+    kept: usize,
+    dropped: usize,
+    first_dropped: Span,
+}
+
+impl<'e> Capped<'e> {
+    /// A view of `list`.
+    pub fn new(list: &'e mut Vec<Diagnostic>) -> Self {
+        Capped {
+            list,
+            kept: 0,
+            dropped: 0,
+            first_dropped: Span::default(),
+        }
+    }
+
+    /// Report `d` (kept or counted).
+    pub fn push(&mut self, d: Diagnostic) {
+        if self.kept < MAX_ERRORS {
+            self.kept += 1;
+            self.list.push(d);
+        } else {
+            if self.dropped == 0 {
+                self.first_dropped = d.span;
+            }
+            self.dropped += 1;
+        }
+    }
+
+    /// Whether no diagnostic is in the shared list.
+    pub fn is_empty(&self) -> bool {
+        self.list.is_empty() && self.dropped == 0
+    }
+
+    /// Leave the count of the dropped diagnostics in the list, as one placeholder.
+    pub fn finish(self) {
+        if self.dropped > 0 {
+            let mut d = Diagnostic::new("errors not kept", self.first_dropped);
+            d.suppressed = self.dropped;
+            self.list.push(d);
         }
     }
 }

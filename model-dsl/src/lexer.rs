@@ -1,7 +1,7 @@
 //! Stage 1: model text -> tokens with spans. Never fails: bad characters become error tokens
 //! so the parser can report them all and keep going.
 
-use crate::diagnostic::{Diagnostic, Span};
+use crate::diagnostic::{Capped, Diagnostic, Span};
 
 /// Token kinds of the model language.
 #[derive(Clone, Debug, PartialEq)]
@@ -38,6 +38,7 @@ const PUNCTS: [&str; 16] = [
 /// Split `source` into tokens. Lexical errors are pushed to `errors`; the token stream always
 /// ends with `Eof`.
 pub fn lex(source: &str, errors: &mut Vec<Diagnostic>) -> Vec<Token> {
+    let mut errors = Capped::new(errors);
     let bytes = source.as_bytes();
     let mut out = Vec::new();
     let mut i = 0;
@@ -75,7 +76,7 @@ pub fn lex(source: &str, errors: &mut Vec<Diagnostic>) -> Vec<Token> {
             continue;
         }
         if c.is_ascii_digit() || (c == b'.' && bytes.get(i + 1).is_some_and(u8::is_ascii_digit)) {
-            let (token, next) = lex_number(source, i, errors);
+            let (token, next) = lex_number(source, i, &mut errors);
             out.push(token);
             i = next;
             continue;
@@ -145,6 +146,7 @@ pub fn lex(source: &str, errors: &mut Vec<Diagnostic>) -> Vec<Token> {
         line_start: false,
     });
     mark_line_starts(source, &mut out);
+    errors.finish();
     out
 }
 
@@ -160,7 +162,7 @@ fn mark_line_starts(source: &str, tokens: &mut [Token]) {
     }
 }
 
-fn lex_number(source: &str, start: usize, errors: &mut Vec<Diagnostic>) -> (Token, usize) {
+fn lex_number(source: &str, start: usize, errors: &mut Capped<'_>) -> (Token, usize) {
     let bytes = source.as_bytes();
     let mut i = start;
     while i < bytes.len() && bytes[i].is_ascii_digit() {

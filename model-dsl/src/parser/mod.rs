@@ -2,7 +2,7 @@
 //! and skipped up to its `;` or closing `}`, so every syntax error of a file is reported at once.
 
 use crate::ast::*;
-use crate::diagnostic::{Diagnostic, Span};
+use crate::diagnostic::{Capped, Diagnostic, Span};
 use crate::lexer::{Tok, Token};
 
 mod chains;
@@ -18,7 +18,7 @@ pub fn parse(tokens: &[Token], errors: &mut Vec<Diagnostic>) -> File {
     let mut p = Parser {
         tokens,
         pos: 0,
-        errors,
+        errors: Capped::new(errors),
         blocks: 0,
         abandoned: false,
     };
@@ -31,13 +31,14 @@ pub fn parse(tokens: &[Token], errors: &mut Vec<Diagnostic>) -> File {
         }
         stmts.push(p.stmt());
     }
+    p.errors.finish();
     File { stmts }
 }
 
 struct Parser<'a, 'e> {
     tokens: &'a [Token],
     pos: usize,
-    errors: &'e mut Vec<Diagnostic>,
+    errors: Capped<'e>,
     /// Blocks (`chain { }`) open around the current statement.
     blocks: usize,
     /// Set once nesting passed [`crate::limits::MAX_DEPTH`]: the rest of the file is skipped,
