@@ -1,6 +1,6 @@
 //! The depth and size limits of lowered values ([`crate::limits`]): a chain of `let`s can
 //! nest IR far deeper than any one statement, so the value of every expression is measured
-//! (each IR node once, [`crate::limits::Heights`]).
+//! (each IR node once, [`crate::heights::Heights`]).
 
 use super::Lowerer;
 use super::values::Value;

@@ -22,8 +22,8 @@ mod values;
 
 use crate::ast::{self, StmtKind};
 use crate::diagnostic::{Diagnostic, Span};
+use crate::heights::Heights;
 use crate::ir::Model;
-use crate::limits::Heights;
 use scope::Binding;
 use std::collections::BTreeMap;
 
