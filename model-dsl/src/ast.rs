@@ -16,6 +16,9 @@ pub struct Ident {
 pub struct File {
     /// Top-level statements in source order.
     pub stmts: Vec<Stmt>,
+    /// Whether parsing gave up before the end (nesting past [`crate::limits::MAX_DEPTH`]);
+    /// such a file is not lowered, so only its syntax errors are reported.
+    pub truncated: bool,
 }
 
 /// A statement, at top level or inside a chain.

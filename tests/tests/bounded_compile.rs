@@ -61,7 +61,7 @@ fn nested_chain_blocks_are_refused() {
     refused(
         "nested chains",
         repeat("chain 1 {", 6_000),
-        "expression nested too deeply",
+        "blocks nested too deeply",
     );
 }
 

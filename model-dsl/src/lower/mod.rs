@@ -29,6 +29,10 @@ use std::collections::BTreeMap;
 
 /// Lower a parsed file. Returns the model only when no error was found.
 pub fn lower(file: &ast::File, errors: &mut Vec<Diagnostic>) -> Option<Model> {
+    // A file the parser gave up on is cut short: lowering it would report what is missing.
+    if file.truncated {
+        return None;
+    }
     let before = errors.len();
     let mut cx = Lowerer {
         errors,

@@ -2,7 +2,7 @@
 
 use super::Parser;
 use crate::ast::*;
-use crate::diagnostic::Span;
+use crate::diagnostic::{Diagnostic, Span};
 use crate::lexer::Tok;
 use crate::limits::MAX_DEPTH;
 
@@ -48,7 +48,13 @@ impl Parser<'_, '_> {
             return StmtKind::Error;
         }
         if self.blocks >= MAX_DEPTH {
-            self.too_deep(open);
+            self.give_up(
+                Diagnostic::new("blocks nested too deeply", open)
+                    .label("nesting limit reached here")
+                    .hint(format!(
+                        "chains do not nest: close each `chain {{ }}` before the next (at most {MAX_DEPTH} levels are read)"
+                    )),
+            );
             return StmtKind::Error;
         }
         self.blocks += 1;

@@ -35,19 +35,24 @@ impl Parser<'_, '_> {
         self.left_assoc(depth, [("+", BinOp::Add), ("-", BinOp::Sub)], Self::product)
     }
 
-    /// Report an expression or block nested past [`MAX_DEPTH`] and give up on the rest of the
-    /// file: every enclosing level then returns at once, and nothing cascades.
+    /// Report an expression nested past [`MAX_DEPTH`] and give up on the rest of the file:
+    /// every enclosing level then returns at once, and nothing cascades.
     pub(super) fn too_deep(&mut self, span: Span) -> Expr {
+        self.give_up(
+            Diagnostic::new("expression nested too deeply", span)
+                .label("nesting limit reached here")
+                .hint(format!("split it with `let` (at most {MAX_DEPTH} levels)")),
+        );
+        self.err_expr(span)
+    }
+
+    /// Report `d` (once) and skip to the end of the file.
+    pub(super) fn give_up(&mut self, d: Diagnostic) {
         if !self.abandoned {
-            self.errors.push(
-                Diagnostic::new("expression nested too deeply", span)
-                    .label("nesting limit reached here")
-                    .hint(format!("split it with `let` (at most {MAX_DEPTH} levels)")),
-            );
+            self.errors.push(d);
         }
         self.abandoned = true;
         self.pos = self.tokens.len().saturating_sub(1);
-        self.err_expr(span)
     }
 
     /// One precedence level of left-associative binary operators over `operand`; each term

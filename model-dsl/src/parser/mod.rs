@@ -32,7 +32,10 @@ pub fn parse(tokens: &[Token], errors: &mut Vec<Diagnostic>) -> File {
         stmts.push(p.stmt());
     }
     p.errors.finish();
-    File { stmts }
+    File {
+        stmts,
+        truncated: p.abandoned,
+    }
 }
 
 struct Parser<'a, 'e> {
