@@ -242,13 +242,28 @@ fn random_dag_models_compile_in_linear_time() {
     );
 }
 
+/// The 30 KB model that overflowed rustc's stack through `parallel_robot!` (also the model of
+/// the trybuild case `tests/ui/deep_index.rs`).
+fn deep_index_model() -> String {
+    format!(
+        "const v = [1, 2, 3]; const zz = v{};\n",
+        repeat("[1]", 10_000)
+    )
+}
+
+#[test]
+fn the_ui_case_holds_the_deep_index_model() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/ui/deep_index.robot");
+    let file = std::fs::read_to_string(path).expect("tests/ui/deep_index.robot");
+    assert!(
+        file == deep_index_model(),
+        "regenerate {path} from deep_index_model()"
+    );
+}
+
 #[test]
 fn the_macro_gives_a_diagnostic_for_a_deep_model() {
-    // The 30 KB model that overflowed rustc's stack through `parallel_robot!`.
-    let model = format!(
-        "const v = [1, 2, 3]; const zz = v{};",
-        repeat("[1]", 10_000)
-    );
+    let model = deep_index_model();
     let out = std::thread::Builder::new()
         .stack_size(STACK)
         .spawn(move || {

@@ -68,13 +68,13 @@ impl Parser<'_, '_> {
             let Some(&(_, op)) = ops.iter().find(|(p, _)| self.is_punct(p)) else {
                 return (lhs, height);
             };
-            if height + 1 > MAX_DEPTH {
-                return (self.too_long(lhs), 1);
-            }
             self.bump();
             let (rhs, h) = operand(self, depth);
             height = height.max(h) + 1;
             lhs = binary(op, lhs, rhs);
+            if height > MAX_DEPTH {
+                return (self.too_long(lhs), 1);
+            }
         }
     }
 
@@ -94,8 +94,8 @@ impl Parser<'_, '_> {
         self.left_assoc(depth, [("*", BinOp::Mul), ("/", BinOp::Div)], Self::unary)
     }
 
-    /// Unary minus and `^` (right-associative): each nests one level, iteratively bounded by
-    /// the depth check at the top.
+    /// Unary minus and `^` (right-associative): each nests one level, so their recursion is
+    /// bounded by the depth check at the top.
     pub(super) fn unary(&mut self, depth: usize) -> Parsed {
         if depth > MAX_DEPTH {
             let span = self.peek().span;
