@@ -7,8 +7,8 @@
 use pkm::rng::Rng;
 use std::time::{Duration, Instant};
 
-/// Wall-clock bound per reproducer (debug build, shared machine); release `pkmc check` takes
-/// milliseconds on each.
+/// Wall-clock bound per reproducer (the test profile, on a shared machine); release `pkmc
+/// check` takes at most 60 ms on each.
 const BOUND: Duration = Duration::from_secs(5);
 
 /// Stack of the thread each compilation runs on.
