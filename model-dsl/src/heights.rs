@@ -30,6 +30,9 @@ impl Heights {
 
     /// The height of `e`, with an explicit stack (the measured tree may be too deep to recurse).
     pub fn of(&mut self, e: &ExprRef) -> usize {
+        if let Some(h) = self.get(e) {
+            return h;
+        }
         let mut stack: Vec<ExprRef> = vec![e.clone()];
         while let Some(cur) = stack.last().cloned() {
             if self.get(&cur).is_some() {
@@ -37,14 +40,13 @@ impl Heights {
                 continue;
             }
             let args = cur.operation().map_or([None, None], |(_, a)| a);
-            let missing: Vec<ExprRef> = args
-                .into_iter()
-                .flatten()
-                .filter(|a| self.get(a).is_none())
-                .cloned()
-                .collect();
-            if !missing.is_empty() {
-                stack.extend(missing);
+            let depth = stack.len();
+            for a in args.into_iter().flatten() {
+                if self.get(a).is_none() {
+                    stack.push(a.clone());
+                }
+            }
+            if stack.len() > depth {
                 continue;
             }
             let below = args.into_iter().flatten().filter_map(|a| self.get(a)).max();

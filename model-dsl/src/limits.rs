@@ -18,4 +18,4 @@ pub const MAX_ERRORS: usize = 50;
 pub const MAX_SHOWN_LINE: usize = 120;
 
 /// Distinct IR nodes of one model (the size budget).
-pub const MAX_IR_NODES: usize = 1 << 20;
+pub const MAX_IR_NODES: usize = 1 << 17;

@@ -142,6 +142,21 @@ fn shared_lets_compile_in_time_linear_in_the_dag() {
 }
 
 #[test]
+fn the_size_budget_refuses_a_runaway_template() {
+    // 64 chains of 6 000 shallow lets each: about 1.5 million distinct IR nodes from 245 KB.
+    let mut s = String::from(
+        "robot r;\npose { x: length; y: length; z: length; }\nparam L[64] = 300 mm;\n\
+         chain i in 1..64 {\n    actuator q prismatic;\n    let e0 = L[i];\n",
+    );
+    for k in 1..=6_000 {
+        s += &format!("    let e{k} = e{} * x / L[i] + e{};\n", k / 2, k / 3);
+    }
+    s += "    closure distance([x, y, z], [0 mm, 0 mm, q]) = e6000;\n    branch max;\n}\n";
+    let err = refused("runaway template", s, "the model is too large");
+    assert_eq!(err.matches("the model is too large").count(), 1, "{err}");
+}
+
+#[test]
 fn many_errors_are_capped_and_rendered_in_linear_time() {
     let cases = [
         ("64 000 braces", repeat("}", 64_000)),

@@ -14,6 +14,16 @@ impl Lowerer<'_> {
     /// A value's depth is the height of its scalar expressions, and for a rotation also the
     /// number of elementary rotations it composes (each becomes levels when applied).
     pub(super) fn within_limits(&mut self, span: Span, value: &Value) -> bool {
+        let depth = match value {
+            // The common case, without collecting.
+            Value::Scalar(e, _) => self.heights.of(e),
+            _ => self.depth_of(value),
+        };
+        self.report_limits(span, depth)
+    }
+
+    /// The depth of a value that is not a scalar.
+    fn depth_of(&mut self, value: &Value) -> usize {
         let mut depth = 0;
         let mut scalars: Vec<&ExprRef> = Vec::new();
         let mut stack = vec![value];
@@ -38,6 +48,12 @@ impl Lowerer<'_> {
         for e in scalars {
             depth = depth.max(self.heights.of(e));
         }
+        depth
+    }
+
+    /// Whether a value of `depth` at `span` is within the limits; if not, the error is
+    /// reported.
+    fn report_limits(&mut self, span: Span, depth: usize) -> bool {
         if depth > MAX_DEPTH {
             self.err(
                 Diagnostic::new(
@@ -52,6 +68,11 @@ impl Lowerer<'_> {
             return false;
         }
         if self.heights.nodes() > MAX_IR_NODES {
+            // Reported once: every later expression is refused silently.
+            if self.over_budget {
+                return false;
+            }
+            self.over_budget = true;
             self.err(
                 Diagnostic::new(
                     format!(

@@ -42,6 +42,7 @@ pub fn lower(file: &ast::File, errors: &mut Vec<Diagnostic>) -> Option<Model> {
         robot_span: None,
         pose_span: None,
         heights: Heights::new(),
+        over_budget: false,
     };
     cx.declare_builtin_constants();
     for stmt in &file.stmts {
@@ -75,8 +76,10 @@ struct Lowerer<'e> {
     robot_span: Option<Span>,
     /// The `pose` statement, once seen.
     pose_span: Option<Span>,
-    /// Heights of the IR bound so far, for the limits.
+    /// Heights of the IR lowered so far, for the limits.
     heights: Heights,
+    /// Whether the IR passed [`crate::limits::MAX_IR_NODES`] (reported once).
+    over_budget: bool,
 }
 
 impl Lowerer<'_> {
