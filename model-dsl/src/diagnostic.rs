@@ -1,6 +1,7 @@
 //! Diagnostics located inside a model file, rendered like rustc's (file:line:col, the source
 //! line, a caret under the offending part and a hint).
 
+use crate::limits::{MAX_ERRORS, MAX_SHOWN_LINE};
 use std::fmt::Write as _;
 
 /// A byte range in the model source.
@@ -35,6 +36,9 @@ pub struct Diagnostic {
     pub label: String,
     /// How to fix it.
     pub hint: Option<String>,
+    /// For a placeholder left by [`Capped`]: the number of errors it stands for (they were
+    /// counted, not kept); 0 for an ordinary diagnostic.
+    pub suppressed: usize,
 }
 
 impl Diagnostic {
@@ -45,6 +49,7 @@ impl Diagnostic {
             span,
             label: String::new(),
             hint: None,
+            suppressed: 0,
         }
     }
 
@@ -62,23 +67,28 @@ impl Diagnostic {
 
     /// Render against the source text, naming the file as `file`.
     pub fn render(&self, file: &str, source: &str) -> String {
-        let (line_no, col, line_text) = locate(source, self.span.start);
-        let caret_start = line_text[..col_byte(line_text, col)].chars().count();
-        let end_in_line = self
-            .span
-            .end
-            .min(line_start(source, self.span.start) + line_text.len());
+        self.render_in(file, &Lines::new(source))
+    }
+
+    /// Render with the line table of the source built once (see [`Diagnostics::render`]).
+    fn render_in(&self, file: &str, lines: &Lines<'_>) -> String {
+        let source = lines.source;
+        let offset = clamp_to_char(source, self.span.start);
+        let (line_no, start, line_text) = lines.locate(offset);
+        let col = source[start..offset].chars().count();
+        let end_in_line = self.span.end.min(start + line_text.len());
         let width = source
-            .get(self.span.start.min(end_in_line)..end_in_line)
+            .get(offset.min(end_in_line)..end_in_line)
             .map_or(1, |s| s.chars().count())
             .max(1);
+        let (shown, caret_start, width) = window(line_text.trim_end(), col, width);
         let gutter = line_no.to_string().len();
         let pad = " ".repeat(gutter);
         let mut out = String::new();
         let _ = writeln!(out, "error: {}", self.message);
         let _ = writeln!(out, "{pad}--> {file}:{line_no}:{}", col + 1);
         let _ = writeln!(out, "{pad} |");
-        let _ = writeln!(out, "{line_no} | {}", line_text.trim_end());
+        let _ = writeln!(out, "{line_no} | {shown}");
         let _ = write!(
             out,
             "{pad} | {}{}",
@@ -102,9 +112,11 @@ impl Diagnostic {
 pub struct Diagnostics(pub Vec<Diagnostic>);
 
 impl Diagnostics {
-    /// Render all, separated by blank lines.
+    /// Render all, separated by blank lines. The source's line table is built once, so the
+    /// cost is linear in the source and the number of diagnostics.
     pub fn render(&self, file: &str, source: &str) -> String {
-        let mut parts: Vec<String> = self.0.iter().map(|d| d.render(file, source)).collect();
+        let lines = Lines::new(source);
+        let mut parts: Vec<String> = self.0.iter().map(|d| d.render_in(file, &lines)).collect();
         if self.0.len() > 1 {
             parts.push(format!(
                 "error: aborting due to {} previous errors\n",
@@ -114,17 +126,118 @@ impl Diagnostics {
         parts.join("\n")
     }
 
-    /// Sort by position and drop exact duplicates, so output is stable.
+    /// Sort by position and drop exact duplicates, so output is stable; then keep the first
+    /// [`MAX_ERRORS`] and count the rest (and those a [`Capped`] stage only counted) in one
+    /// last diagnostic.
     pub fn normalise(&mut self) {
         self.0
             .sort_by(|a, b| a.span.cmp(&b.span).then(a.message.cmp(&b.message)));
         self.0.dedup();
+        let counted: usize = self.0.iter().map(|d| d.suppressed).sum();
+        let placeholder = self.0.iter().find(|d| d.suppressed > 0).map(|d| d.span);
+        self.0.retain(|d| d.suppressed == 0);
+        let total = self.0.len() + counted;
+        if total <= MAX_ERRORS {
+            return;
+        }
+        let first_hidden = self
+            .0
+            .get(MAX_ERRORS)
+            .map(|d| d.span)
+            .or(placeholder)
+            .unwrap_or_default();
+        self.0.truncate(MAX_ERRORS);
+        self.0.push(
+            Diagnostic::new(
+                format!(
+                    "too many errors: {} more not shown ({total} in all)",
+                    total - self.0.len()
+                ),
+                first_hidden,
+            )
+            .label("the next error is here")
+            .hint(format!(
+                "fix the errors above and compile again (the first {MAX_ERRORS} are shown)"
+            )),
+        );
     }
 }
 
-fn line_start(source: &str, offset: usize) -> usize {
-    let offset = clamp_to_char(source, offset);
-    source[..offset].rfind('\n').map_or(0, |i| i + 1)
+/// One stage's access to the shared list of diagnostics: it keeps the stage's first
+/// [`MAX_ERRORS`] and only counts the rest, so a file of a million bad tokens does not hold a
+/// million diagnostics. A stage reports in source order, so the dropped ones would not be
+/// shown anyway; [`Capped::finish`] leaves their count for [`Diagnostics::normalise`].
+#[derive(Debug)]
+pub struct Capped<'e> {
+    list: &'e mut Vec<Diagnostic>,
+    kept: usize,
+    dropped: usize,
+    first_dropped: Span,
+}
+
+impl<'e> Capped<'e> {
+    /// A view of `list`.
+    pub fn new(list: &'e mut Vec<Diagnostic>) -> Self {
+        Capped {
+            list,
+            kept: 0,
+            dropped: 0,
+            first_dropped: Span::default(),
+        }
+    }
+
+    /// Report `d` (kept or counted).
+    pub fn push(&mut self, d: Diagnostic) {
+        if self.kept < MAX_ERRORS {
+            self.kept += 1;
+            self.list.push(d);
+        } else {
+            if self.dropped == 0 {
+                self.first_dropped = d.span;
+            }
+            self.dropped += 1;
+        }
+    }
+
+    /// Whether no diagnostic is in the shared list.
+    pub fn is_empty(&self) -> bool {
+        self.list.is_empty() && self.dropped == 0
+    }
+
+    /// Leave the count of the dropped diagnostics in the list, as one placeholder.
+    pub fn finish(self) {
+        if self.dropped > 0 {
+            let mut d = Diagnostic::new("errors not kept", self.first_dropped);
+            d.suppressed = self.dropped;
+            self.list.push(d);
+        }
+    }
+}
+
+/// The start of every line of a source, so locating an offset is a binary search.
+struct Lines<'a> {
+    source: &'a str,
+    starts: Vec<usize>,
+}
+
+impl<'a> Lines<'a> {
+    fn new(source: &'a str) -> Self {
+        let starts = std::iter::once(0)
+            .chain(source.match_indices('\n').map(|(i, _)| i + 1))
+            .collect();
+        Lines { source, starts }
+    }
+
+    /// (1-based line, line start, text of the line) of a char-boundary `offset`.
+    fn locate(&self, offset: usize) -> (usize, usize, &'a str) {
+        let line = self.starts.partition_point(|&s| s <= offset).max(1);
+        let start = self.starts[line - 1];
+        let end = self
+            .starts
+            .get(line)
+            .map_or(self.source.len(), |&next| next - 1);
+        (line, start, &self.source[start..end])
+    }
 }
 
 fn clamp_to_char(source: &str, offset: usize) -> usize {
@@ -135,20 +248,28 @@ fn clamp_to_char(source: &str, offset: usize) -> usize {
     o
 }
 
-/// (1-based line, 0-based char column, text of the line).
-fn locate(source: &str, offset: usize) -> (usize, usize, &str) {
-    let offset = clamp_to_char(source, offset);
-    let start = line_start(source, offset);
-    let end = source[start..]
-        .find('\n')
-        .map_or(source.len(), |i| start + i);
-    let line_no = source[..start].matches('\n').count() + 1;
-    let col = source[start..offset].chars().count();
-    (line_no, col, &source[start..end])
-}
-
-fn col_byte(line: &str, col: usize) -> usize {
-    line.char_indices().nth(col).map_or(line.len(), |(i, _)| i)
+/// The part of `line` shown for a caret at char `col`, `width` chars wide: the whole line
+/// when it has at most [`MAX_SHOWN_LINE`] chars, else a window around the caret with `...`
+/// where it is cut. Returns (text, caret column in it, caret width).
+fn window(line: &str, col: usize, width: usize) -> (String, usize, usize) {
+    let len = line.chars().count();
+    if len <= MAX_SHOWN_LINE {
+        return (line.to_string(), col, width);
+    }
+    let context = MAX_SHOWN_LINE / 3;
+    let from = col.saturating_sub(context);
+    let to = (from + MAX_SHOWN_LINE).min(len);
+    let mut text: String = line.chars().skip(from).take(to - from).collect();
+    let mut caret = col - from;
+    if from > 0 {
+        text.insert_str(0, "...");
+        caret += 3;
+    }
+    if to < len {
+        text.push_str("...");
+    }
+    let width = width.min(to.saturating_sub(col)).max(1);
+    (text, caret, width)
 }
 
 #[cfg(test)]

@@ -14,8 +14,10 @@
 pub mod ast;
 pub mod diagnostic;
 pub mod fold;
+pub mod heights;
 pub mod ir;
 pub mod lexer;
+pub mod limits;
 pub mod lower;
 pub mod op;
 pub mod parser;

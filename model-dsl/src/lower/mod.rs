@@ -9,6 +9,7 @@
 //! once). Whole-model rules are not run here but by the driver ([`crate::compile`]), on the IR
 //! alone.
 
+mod budget;
 mod builtins;
 mod chains;
 mod declarations;
@@ -21,12 +22,17 @@ mod values;
 
 use crate::ast::{self, StmtKind};
 use crate::diagnostic::{Diagnostic, Span};
+use crate::heights::Heights;
 use crate::ir::Model;
 use scope::Binding;
 use std::collections::BTreeMap;
 
 /// Lower a parsed file. Returns the model only when no error was found.
 pub fn lower(file: &ast::File, errors: &mut Vec<Diagnostic>) -> Option<Model> {
+    // A file the parser gave up on is cut short: lowering it would report what is missing.
+    if file.truncated {
+        return None;
+    }
     let before = errors.len();
     let mut cx = Lowerer {
         errors,
@@ -35,6 +41,8 @@ pub fn lower(file: &ast::File, errors: &mut Vec<Diagnostic>) -> Option<Model> {
         model: empty_model(),
         robot_span: None,
         pose_span: None,
+        heights: Heights::new(),
+        over_budget: false,
     };
     cx.declare_builtin_constants();
     for stmt in &file.stmts {
@@ -68,6 +76,10 @@ struct Lowerer<'e> {
     robot_span: Option<Span>,
     /// The `pose` statement, once seen.
     pose_span: Option<Span>,
+    /// Heights of the IR lowered so far, for the limits.
+    heights: Heights,
+    /// Whether the IR passed [`crate::limits::MAX_IR_NODES`] (reported once).
+    over_budget: bool,
 }
 
 impl Lowerer<'_> {

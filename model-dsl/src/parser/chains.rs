@@ -2,7 +2,9 @@
 
 use super::Parser;
 use crate::ast::*;
+use crate::diagnostic::{Diagnostic, Span};
 use crate::lexer::Tok;
+use crate::limits::MAX_DEPTH;
 
 impl Parser<'_, '_> {
     pub(super) fn chain(&mut self) -> StmtKind {
@@ -45,6 +47,29 @@ impl Parser<'_, '_> {
             self.recover();
             return StmtKind::Error;
         }
+        if self.blocks >= MAX_DEPTH {
+            self.give_up(
+                Diagnostic::new("blocks nested too deeply", open)
+                    .label("nesting limit reached here")
+                    .hint(format!(
+                        "chains do not nest: close each `chain {{ }}` before the next (at most {MAX_DEPTH} levels are read)"
+                    )),
+            );
+            return StmtKind::Error;
+        }
+        self.blocks += 1;
+        let body = self.chain_body(open);
+        self.blocks -= 1;
+        StmtKind::Chain {
+            var,
+            range,
+            range_span,
+            body,
+        }
+    }
+
+    /// The statements of a chain block, up to its `}`.
+    fn chain_body(&mut self, open: Span) -> Vec<Stmt> {
         let mut body = Vec::new();
         loop {
             self.skip_trailing_docs();
@@ -59,12 +84,7 @@ impl Parser<'_, '_> {
             }
             body.push(self.stmt());
         }
-        StmtKind::Chain {
-            var,
-            range,
-            range_span,
-            body,
-        }
+        body
     }
 
     pub(super) fn actuator(&mut self) -> StmtKind {
