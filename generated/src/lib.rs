@@ -36,7 +36,7 @@ pub mod robot;
 
 pub mod robots;
 pub use pkm_macros::parallel_robot;
-/// The workspace's seeded generator (SplitMix64), shared with the code
+/// The workspace's seeded generator (PCG64 MCG over `rand`), shared with the code
 /// generator, the simulation and the tests.
 pub use pkm_rng as rng;
 

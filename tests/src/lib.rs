@@ -1,7 +1,7 @@
 //! Shared helpers for the numeric tests: a seeded generator, workspace sampling, generic
 //! finite-difference oracles and the numeric battery common to every generated robot.
 
-/// The workspace's seeded generator ([`pkm::rng::Rng`], SplitMix64), with the test-workspace
+/// The workspace's seeded generator ([`pkm::rng::Rng`], PCG64 MCG), with the test-workspace
 /// samplers below; every draw of [`pkm::rng::Rng`] is reached through `Deref`.
 #[derive(Clone, Debug)]
 pub struct Rng(pkm::rng::Rng);
