@@ -15,7 +15,7 @@
 //!   a sensor) row by row; without it, or where its field is empty, the default of its kind
 //!   applies (see [`Measured`]).
 //! - Values in SI units (m, rad; joints in rad or m; readings in reading units), as everywhere
-//!   in the API. Fields are trimmed; quoting is not supported (no field needs it).
+//!   in the API. Fields are trimmed and may be quoted (RFC 4180, read by the `csv` crate).
 //! - An empty pose or sensor field means "not measured at this pose"; joint fields are
 //!   always required.
 //!
@@ -113,6 +113,12 @@ pub enum DataErrorKind {
     },
     /// A sigma given where its value is not measured.
     SigmaWithoutValue,
+    /// Text the CSV reader rejects (not expected: the input is UTF-8 and rows may have any
+    /// length, which [`FieldCount`](Self::FieldCount) checks; kept so no reader error is lost).
+    Malformed {
+        /// The reader's message.
+        message: String,
+    },
 }
 
 /// A data-file error at `line` (1-based), in column `column` when there is one.
@@ -161,6 +167,7 @@ impl fmt::Display for DataError {
                 write!(f, "standard deviation must be positive, got {value}")
             }
             DataErrorKind::SigmaWithoutValue => f.write_str("a sigma for a value not measured"),
+            DataErrorKind::Malformed { message } => write!(f, "malformed CSV: {message}"),
         }
     }
 }
@@ -185,20 +192,56 @@ fn error(line: usize, column: Option<&str>, kind: DataErrorKind) -> DataError {
     }
 }
 
-/// Lines that hold data (not blank, not comments), with their 1-based numbers.
-fn content_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+/// The records that hold data (not blank, not comments), with their 1-based lines. Comment
+/// lines start with `#`, after any blanks.
+fn records(text: &str) -> impl Iterator<Item = Result<(usize, csv::StringRecord), DataError>> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    text.lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'))
+    let reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
+    let line = move |p: Option<&csv::Position>| p.map_or(1, |p| record_line(text, p));
+    reader
+        .into_records()
+        .filter_map(move |record| match record {
+            Ok(r) if r.get(0).is_some_and(|f| f.starts_with('#')) => None,
+            Ok(r) if r.iter().all(str::is_empty) && r.len() <= 1 => None,
+            Ok(r) => Some(Ok((line(r.position()), r))),
+            Err(e) => Some(Err(error(
+                e.position().map_or(1, |p| p.line() as usize),
+                None,
+                DataErrorKind::Malformed {
+                    message: e.to_string(),
+                },
+            ))),
+        })
 }
 
-fn parse_header(line: usize, header: &str, columns: &Columns) -> Result<Vec<Target>, DataError> {
+/// The 1-based line where the record read from `p` starts: the reader's position is where it
+/// began reading, before the empty and comment lines it skipped.
+fn record_line(text: &str, p: &csv::Position) -> usize {
+    let rest = usize::try_from(p.byte())
+        .ok()
+        .and_then(|b| text.get(b..))
+        .unwrap_or("");
+    let skipped = rest
+        .split_inclusive('\n')
+        .take_while(|l| l.trim_end_matches(['\r', '\n']).is_empty() || l.starts_with('#'))
+        .count();
+    p.line() as usize + skipped
+}
+
+fn parse_header(
+    line: usize,
+    header: &csv::StringRecord,
+    columns: &Columns,
+) -> Result<Vec<Target>, DataError> {
     let position = |names: &[String], n: &str| names.iter().position(|m| m == n);
     let mut targets = Vec::new();
     let mut names: Vec<&str> = Vec::new();
-    for (k, name) in header.split(',').map(str::trim).enumerate() {
+    for (k, name) in header.iter().enumerate() {
         if name.is_empty() {
             return Err(error(
                 line,
@@ -302,16 +345,18 @@ pub fn read_observations(text: &str, columns: &Columns) -> Result<Vec<Observatio
 /// # Errors
 /// As [`read_observations`].
 pub fn read_rows(text: &str, columns: &Columns) -> Result<Vec<Row>, DataError> {
-    let mut lines = content_lines(text);
-    let Some((header_line, header)) = lines.next() else {
+    let mut records = records(text);
+    let Some(first) = records.next() else {
         return Err(error(1, None, DataErrorKind::EmptyFile));
     };
-    let targets = parse_header(header_line, header, columns)?;
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let (header_line, header) = first?;
+    let targets = parse_header(header_line, &header, columns)?;
+    let names: Vec<&str> = header.iter().collect();
     let (n, r) = (columns.pose.len(), columns.sensors.len());
     let mut observations = Vec::new();
-    for (line, row) in lines {
-        let fields: Vec<&str> = row.split(',').map(str::trim).collect();
+    for record in records {
+        let (line, row) = record?;
+        let fields: Vec<&str> = row.iter().collect();
         if fields.len() != targets.len() {
             return Err(error(
                 line,
@@ -460,7 +505,9 @@ pub fn write_observations(
     for line in comment.lines() {
         let _ = writeln!(out, "# {line}");
     }
-    let _ = writeln!(out, "{}", header.join(","));
+    // Writing to memory cannot fail (as `writeln!` to a String above).
+    let mut csv = csv::Writer::from_writer(Vec::new());
+    let _ = csv.write_record(&header);
     for o in observations {
         let fields: Vec<String> = targets
             .iter()
@@ -477,8 +524,11 @@ pub fn write_observations(
                 value.map(|v| format!("{v:?}")).unwrap_or_default()
             })
             .collect();
-        let _ = writeln!(out, "{}", fields.join(","));
+        let _ = csv.write_record(&fields);
     }
+    out.push_str(&String::from_utf8_lossy(
+        &csv.into_inner().unwrap_or_default(),
+    ));
     out
 }
 
@@ -581,6 +631,17 @@ mod tests {
         assert_eq!(e.kind, DataErrorKind::EmptyColumnName { position: 3 });
         let e = fails("q1,q2,q3,q4,x\n1,2,3,4,inf\n");
         assert_eq!(e.kind, DataErrorKind::NonFinite);
+        // Line numbers count comments, blank lines and the lines of a quoted field.
+        let e = fails("# a\n\n  # b\nq1,q2,q3,q4,\"x\"\n\"1\",2,3,4,\"0.1\n\"\n \n1,2,3,4,y\n");
+        assert_eq!((e.line, e.column.as_deref()), (8, Some("x")));
+        assert_eq!(e.kind, DataErrorKind::NotANumber { text: "y".into() });
+    }
+
+    #[test]
+    fn quoted_fields_and_crlf_read() {
+        let obs = read("\u{feff}q1,q2,q3,\" q4 \",x\r\n1,2,3,\"4\",\"0.5\"\r\n").expect("valid");
+        assert_eq!(obs[0].q, vec![1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(obs[0].pose[0], Some(Measured::new(0.5)));
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! Geometric calibration: identify the parameter slots of a robot from measured poses and
 //! redundant readings (offline code: it allocates, it never panics).
 //!
-//! - [`data`]: measurements from CSV files (header by joint, pose and sensor names);
+//! - `data`: measurements from CSV files (header by joint, pose and sensor names; feature
+//!   `calibration-data`);
 //! - [`config`], [`error`](mod@error), [`residuals`]: the settings, the failures and the residual
 //!   summaries of an identification;
 //! - [`observation`]: what was measured at each calibration pose;
@@ -16,6 +17,7 @@
 //! The method and its equations are in `docs/calibration.md`.
 
 pub mod config;
+#[cfg(feature = "calibration-data")]
 pub mod data;
 pub mod error;
 pub mod identifiability;
