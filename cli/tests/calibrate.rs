@@ -299,7 +299,7 @@ fn interpreted_agrees<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usi
     assert_eq!(interpreted.pose_is_angle(), generated.pose_is_angle());
     assert_eq!(interpreted.sensors(), generated.sensors());
     // Away from the nominal values, so every parameter matters.
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     let p: Vec<f64> = generated
         .nominal()
         .iter()
@@ -400,7 +400,7 @@ fn delta_campaign(rng: &mut Rng) -> Vec<Observation> {
 
 #[test]
 fn another_model_calibrates_through_the_command_too() {
-    let mut rng = Rng(3);
+    let mut rng = Rng::new(3);
     let observations = delta_campaign(&mut rng);
     let model = RobotModel::<delta::Robot, 3, 1>::new();
     let data = scratch("delta.csv");

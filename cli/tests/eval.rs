@@ -37,7 +37,7 @@ fn h4_agrees_with_generated_code_at_1000_random_poses() {
     let p = ev.nominal();
     let gp = h4::Params::<f64>::nominal();
     assert_eq!(p, gp.to_array().to_vec(), "nominal parameters");
-    let mut rng = Rng(2002);
+    let mut rng = Rng::new(2002);
     for _ in 0..1000 {
         let x = h4_pose(&mut rng);
         let pose = h4::Pose::new(x[0], x[1], x[2], x[3]);
@@ -69,7 +69,7 @@ fn h4_errors_match_generated_code() {
     let ev = evaluator("h4");
     let p = ev.nominal();
     let gp = h4::Params::<f64>::nominal();
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     let mut unreachable = 0;
     for _ in 0..300 {
         let x = [
@@ -114,7 +114,7 @@ fn agree<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     let ev = evaluator(name);
     let p = ev.nominal();
     let gp = Rb::nominal();
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     let mut checked = 0;
     for _ in 0..200 {
         let x = sample(&mut rng);

@@ -103,7 +103,7 @@ fn mutated_models_never_panic() {
         .unwrap_or(4000);
     let vis: syn::Visibility = syn::parse_quote!(pub);
     let name: syn::Ident = syn::parse_quote!(robot);
-    let mut rng = Rng(0x5eed);
+    let mut rng = Rng::new(0x5eed);
     let (mut compiled, mut rejected, mut panics) = (0usize, 0usize, Vec::new());
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));
