@@ -4,18 +4,19 @@
 
 use crate::calibration_study::{Calibrated, DrawResult, StudyConfig, theta_rms};
 use crate::experiment::MonteCarlo;
+use crate::report::Csv;
 use crate::stats::{Table3, mean_std};
-use crate::svg::{Panel, Series, figure};
+use crate::svg::{FigureError, Panel, Series, figure};
 use std::fmt::Write as _;
 
 /// The rendered section.
 pub struct CalibrationSection {
     /// Markdown text.
     pub markdown: String,
-    /// `case,law,draw,xyz_norm_average_mm,theta_rms_deg` per draw.
+    /// `case,draw,xyz_norm_average_mm,theta_rms_deg` per calibrated draw.
     pub csv: String,
-    /// The figure (SVG).
-    pub svg: String,
+    /// The figure (SVG), or why it could not be drawn.
+    pub svg: Result<String, FigureError>,
 }
 
 /// The cases of the section, in report order: (label, law index, per-draw value).
@@ -143,7 +144,7 @@ pub fn render(
         study.measurement.position_sigma * 1e3,
         study.measurement.angle_sigma.to_degrees()
     );
-    let mut csv = String::from("case,draw,xyz_norm_average_mm,theta_rms_deg\n");
+    let mut csv = Csv::new(&["case", "draw", "xyz_norm_average_mm", "theta_rms_deg"]);
     for c in &all {
         let ok: Vec<(f64, f64)> = c.values.iter().flatten().copied().collect();
         let norms: Vec<f64> = ok.iter().map(|v| v.0).collect();
@@ -159,7 +160,8 @@ pub fn render(
         );
         for (k, v) in c.values.iter().enumerate() {
             if let Some((n, t)) = v {
-                let _ = writeln!(csv, "{},{},{n:e},{t:e}", c.label, k + 1);
+                let (draw, n, t) = ((k + 1).to_string(), format!("{n:e}"), format!("{t:e}"));
+                csv.row([c.label, &draw, &n, &t]);
             }
         }
     }
@@ -190,7 +192,7 @@ pub fn render(
     }
     CalibrationSection {
         markdown: md,
-        csv,
+        csv: csv.finish(),
         svg: comparison_figure(&all),
     }
 }
@@ -231,7 +233,7 @@ fn points(case: &Case, theta: bool) -> Vec<(f64, f64)> {
 
 /// Four panels over the draws: the x-y-z norm and the theta rms, with the nominal model and with
 /// the calibrated ones.
-fn comparison_figure(all: &[Case]) -> String {
+fn comparison_figure(all: &[Case]) -> Result<String, FigureError> {
     let norm: Vec<Vec<(f64, f64)>> = all.iter().map(|c| points(c, false)).collect();
     let theta: Vec<Vec<(f64, f64)>> = all.iter().map(|c| points(c, true)).collect();
     // Indices into `cases`: both laws on the nominal model; both after the tracker calibration

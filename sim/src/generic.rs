@@ -4,7 +4,7 @@
 
 use crate::equilibrium::{Law, equilibrium};
 use crate::errors::ErrorDraw;
-use crate::report::{Report, law_row};
+use crate::report::{Csv, Report, law_row};
 use crate::rng::Rng;
 use crate::stats::AxisStats;
 use nalgebra::SVector;
@@ -243,7 +243,7 @@ pub fn run<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
         "\n## Average of absolute errors, mean ± std over {} draws\n\n| axis | joint | redundant | cartesian |\n|---|---:|---:|---:|",
         per_law.len()
     );
-    let mut csv = String::from("axis,law,mean_abs_mean,mean_abs_std\n");
+    let mut csv = Csv::new(&["axis", "law", "mean_abs_mean", "mean_abs_std"]);
     for i in 0..=N {
         let label = if i < N {
             format!("{} ({})", Rb::POSE_NAMES[i], unit(i))
@@ -262,7 +262,8 @@ pub fn run<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
                 })
                 .collect();
             let sp = crate::stats::mean_std(&v);
-            let _ = writeln!(csv, "{},{},{},{}", label, Law::ALL[l].name(), sp.0, sp.1);
+            let (mean, std) = (sp.0.to_string(), sp.1.to_string());
+            csv.row([label.as_str(), Law::ALL[l].name(), &mean, &std]);
             sp
         });
         let _ = writeln!(md, "{row}");
@@ -276,7 +277,7 @@ pub fn run<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
         "\nEquilibria that failed: {failures}. Run time {:.1} s.",
         started.elapsed().as_secs_f64()
     );
-    rep.write(&format!("{}_accuracy.csv", Rb::NAME), &csv)
+    rep.write(&format!("{}_accuracy.csv", Rb::NAME), &csv.finish())
         .map_err(io)?;
     rep.md(&md);
     rep.finish_and_announce(started).map_err(io)?;

@@ -5,7 +5,7 @@
 //!
 //! Stages, one module each: [`errors`] (geometric error draws), [`plant`] (dynamics of the real
 //! robot), [`equilibrium`] (quasi-static rest poses of each law), [`scenario`] (time runs:
-//! Figures 11-13), [`experiment`] (Tables 2-3 and Monte Carlo), [`stats`], [`svg`] (plots),
+//! Figures 11-13), [`experiment`] (Tables 2-3 and Monte Carlo), [`stats`], [`svg`] (plots, through `plotters`),
 //! [`report`] (markdown, CSV, SVG); [`campaign`] simulates calibration measurements (the
 //! example data file), [`calibration_study`] and [`calibration_report`] the report's
 //! calibration section.

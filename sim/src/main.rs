@@ -19,7 +19,7 @@ use pkm_sim::experiment::{
 use pkm_sim::generic::run;
 use pkm_sim::plant::{Dynamics, SensorModel};
 use pkm_sim::report::{
-    Report, error_line, law_row, run_csv, run_figure, spread, table3_csv, table3_markdown,
+    Csv, Report, error_line, law_row, run_csv, run_figure, spread, table3_csv, table3_markdown,
 };
 use pkm_sim::rng::Rng;
 use pkm_sim::scenario::{Move, Timing, simulate};
@@ -354,7 +354,7 @@ fn scenario1(rep: &mut Report, s: &H4Setup) -> Result<(), String> {
     let mut s1 = String::from(
         "## Scenario 1: the move of Figures 11-13\n\nThe 0.2 s fifth-degree move from (0, 0, -500 mm, 0) to (100, -100, -400 mm, 0.2 rad), then a 1.0 s hold; the plant is the dynamic model above, started at rest where each law holds the start pose. Errors are true pose minus desired pose.\n\n| case | static error at 1.2 s, exact sensors | static error at 1.2 s, quantised sensors | fallbacks |\n|---|---|---|---|\n",
     );
-    let mut runs_csv = String::new();
+    let mut runs_csv = Csv::new(&["case", "ex_m", "ey_m", "ez_m", "etheta_rad"]);
     for (file, title, law, erroneous) in cases {
         let robot = if erroneous { real } else { nominal };
         let simulate_with = |sensors| {
@@ -363,8 +363,8 @@ fn scenario1(rep: &mut Report, s: &H4Setup) -> Result<(), String> {
         };
         let exact = simulate_with(SensorModel::IDEAL)?;
         let quant = simulate_with(SensorModel::QUANTISED)?;
-        rep.write(&format!("{file}.svg"), &run_figure(title, &exact))
-            .map_err(io)?;
+        let svg = run_figure(title, &exact).map_err(|e| format!("{title}: {e}"))?;
+        rep.write(&format!("{file}.svg"), &svg).map_err(io)?;
         rep.write(&format!("{file}.csv"), &run_csv(&exact))
             .map_err(io)?;
         let _ = writeln!(
@@ -374,23 +374,12 @@ fn scenario1(rep: &mut Report, s: &H4Setup) -> Result<(), String> {
             error_line(&quant.final_error()),
             exact.fallbacks + quant.fallbacks
         );
-        let _ = writeln!(
-            runs_csv,
-            "{file},{}",
-            exact
-                .final_error()
-                .iter()
-                .map(|v| format!("{v:e}"))
-                .collect::<Vec<_>>()
-                .join(",")
-        );
+        let errors = exact.final_error().map(|v| format!("{v:e}"));
+        runs_csv.row(std::iter::once(file.to_string()).chain(errors.iter().cloned()));
         println!("  {title}: {}", error_line(&exact.final_error()));
     }
-    rep.write(
-        "scenario1_static_errors.csv",
-        &format!("case,ex_m,ey_m,ez_m,etheta_rad\n{runs_csv}"),
-    )
-    .map_err(io)?;
+    rep.write("scenario1_static_errors.csv", &runs_csv.finish())
+        .map_err(io)?;
     s1.push_str("\nAs in the paper: without geometric errors the joint PD has no static error (Figure 11); with them a millimetre-level static error remains while the joints are on target (Figure 12); the redundant-sensor control lowers the theta error and leaves x, y, z nearly unchanged (Figure 13). Quantised sensors leave the static errors within a few counts of the exact-sensor figures.\n");
     rep.md(&format!("\n{s1}"));
     Ok(())
@@ -421,25 +410,34 @@ fn scenario2(rep: &mut Report, s: &H4Setup) -> Result<Vec<LawAccuracy>, String> 
         "\nEquilibria that failed to converge: {failures} of {}.",
         grid.len() * acc.len()
     );
-    let mut per_loc = String::from("law,x_mm,y_mm,z_mm,theta_deg,ex_mm,ey_mm,ez_mm,etheta_deg\n");
+    let mut per_loc = Csv::new(&[
+        "law",
+        "x_mm",
+        "y_mm",
+        "z_mm",
+        "theta_deg",
+        "ex_mm",
+        "ey_mm",
+        "ez_mm",
+        "etheta_deg",
+    ]);
+    // Millimetres and degrees: location to 0.1, error to 1e-6.
+    let display = |v: [f64; 4], digits: usize| {
+        let d = [v[0] * 1e3, v[1] * 1e3, v[2] * 1e3, v[3].to_degrees()];
+        d.map(|c| format!("{c:.digits$}"))
+    };
     for a in &acc {
         for (x, e) in grid.iter().zip(&a.errors) {
-            let _ = writeln!(
-                per_loc,
-                "{},{:.1},{:.1},{:.1},{:.1},{:.6},{:.6},{:.6},{:.6}",
-                a.law.name(),
-                x[0] * 1e3,
-                x[1] * 1e3,
-                x[2] * 1e3,
-                x[3].to_degrees(),
-                e[0] * 1e3,
-                e[1] * 1e3,
-                e[2] * 1e3,
-                e[3].to_degrees()
+            let name = a.law.name().to_string();
+            per_loc.row(
+                std::iter::once(name)
+                    .chain(display((*x).into(), 1))
+                    .chain(display(*e, 6)),
             );
         }
     }
-    rep.write("scenario2_locations.csv", &per_loc).map_err(io)?;
+    rep.write("scenario2_locations.csv", &per_loc.finish())
+        .map_err(io)?;
     rep.write(
         "scenario2_table3.csv",
         &table3_csv(
@@ -488,7 +486,7 @@ fn monte_carlo_section(rep: &mut Report, s: &H4Setup) -> Result<(MonteCarlo, Mon
         "## Monte Carlo: {} robots with independent error draws\n\nMean ± standard deviation over the draws of each Table 3 statistic (625 locations each).\n\n",
         draws.len()
     );
-    let mut csv = String::from("sensor_set,law,row,statistic,mean,std\n");
+    let mut csv = Csv::new(&["sensor_set", "law", "row", "statistic", "mean", "std"]);
     for (set, m) in [
         ("h4 (gripper encoder, as the paper)", &mc),
         ("h4_rich (gripper + 3 telemeters)", &mc_rich),
@@ -502,16 +500,9 @@ fn monte_carlo_section(rep: &mut Report, s: &H4Setup) -> Result<(MonteCarlo, Mon
                 let line = law_row(&format!("{row} | {col}"), |l| {
                     let tabs: Vec<Table3> = m.tables.iter().map(|t| t[l]).collect();
                     let sp = spread(&tabs, r, c);
-                    let _ = writeln!(
-                        csv,
-                        "{},{},{},{},{},{}",
-                        set.split(' ').next().unwrap_or(set),
-                        Law::ALL[l].name(),
-                        row,
-                        col,
-                        sp.0,
-                        sp.1
-                    );
+                    let set = set.split(' ').next().unwrap_or(set);
+                    let (mean, std) = (sp.0.to_string(), sp.1.to_string());
+                    csv.row([set, Law::ALL[l].name(), row, col, &mean, &std]);
                     sp
                 });
                 let _ = writeln!(s3, "{line}");
@@ -519,7 +510,7 @@ fn monte_carlo_section(rep: &mut Report, s: &H4Setup) -> Result<(MonteCarlo, Mon
         }
         let _ = writeln!(s3, "\nEquilibria that failed: {}.\n", m.failures);
     }
-    rep.write("montecarlo.csv", &csv).map_err(io)?;
+    rep.write("montecarlo.csv", &csv.finish()).map_err(io)?;
     rep.md(&format!("\n{s3}"));
     Ok((mc, mc_rich))
 }
@@ -571,7 +562,11 @@ fn calibration_section(rep: &mut Report, s: &H4Setup, mc: &MonteCarlo) -> Result
     })?;
     eprintln!();
     let section = calibration_report::render(&study, grid.len(), mc, &calibrations);
-    rep.write("calibration.svg", &section.svg).map_err(io)?;
+    let svg = section
+        .svg
+        .as_ref()
+        .map_err(|e| format!("calibration: {e}"))?;
+    rep.write("calibration.svg", svg).map_err(io)?;
     rep.write("calibration.csv", &section.csv).map_err(io)?;
     rep.md(&format!(
         "\n{}\n![Accuracy before and after calibration](calibration.svg)\n",

@@ -1,9 +1,10 @@
-//! Output: CSV tables, SVG figures and the markdown report, all in one folder.
+//! Output: CSV tables (through the `csv` crate), SVG figures and the markdown report, all in one
+//! folder.
 
 use crate::equilibrium::Law;
 use crate::scenario::Run;
 use crate::stats::{COLUMNS, PAPER_TABLE3, ROWS, Table3, mean_std};
-use crate::svg::{Panel, Series, figure};
+use crate::svg::{FigureError, Panel, Series, figure};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -64,6 +65,34 @@ impl Report {
     }
 }
 
+/// A CSV table built in memory through the `csv` crate (a field with a comma, a quote or a
+/// line break is quoted).
+pub struct Csv(csv::Writer<Vec<u8>>);
+
+impl Csv {
+    /// A table whose first row is `header`.
+    pub fn new(header: &[&str]) -> Self {
+        let mut table = Csv(csv::Writer::from_writer(Vec::new()));
+        table.row(header);
+        table
+    }
+
+    /// Appends one row.
+    pub fn row<I>(&mut self, fields: I)
+    where
+        I: IntoIterator,
+        I::Item: AsRef<[u8]>,
+    {
+        // Writing to memory cannot fail (as `writeln!` to a String).
+        let _ = self.0.write_record(fields);
+    }
+
+    /// The CSV text.
+    pub fn finish(self) -> String {
+        String::from_utf8_lossy(&self.0.into_inner().unwrap_or_default()).into_owned()
+    }
+}
+
 /// Pose errors of a run in display units: (t s, x mm, y mm, z mm, theta deg).
 fn display(run: &Run<4>) -> Vec<[f64; 5]> {
     run.t
@@ -74,7 +103,10 @@ fn display(run: &Run<4>) -> Vec<[f64; 5]> {
 }
 
 /// The four error-versus-time panels of one case (like the paper's Figures 11-13).
-pub fn run_figure(title: &str, run: &Run<4>) -> String {
+///
+/// # Errors
+/// A failure of the drawing backend ([`figure`]).
+pub fn run_figure(title: &str, run: &Run<4>) -> Result<String, FigureError> {
     let d = display(run);
     let pts = |k: usize| -> Vec<(f64, f64)> { d.iter().map(|r| (r[0], r[k])).collect() };
     let (px, py, pz, pt) = (pts(1), pts(2), pts(3), pts(4));
@@ -121,15 +153,12 @@ pub fn run_figure(title: &str, run: &Run<4>) -> String {
 
 /// CSV of a run: `t_s,ex_mm,ey_mm,ez_mm,etheta_deg`.
 pub fn run_csv(run: &Run<4>) -> String {
-    let mut s = String::from("t_s,ex_mm,ey_mm,ez_mm,etheta_deg\n");
+    let mut table = Csv::new(&["t_s", "ex_mm", "ey_mm", "ez_mm", "etheta_deg"]);
     for r in display(run) {
-        let _ = writeln!(
-            s,
-            "{:.4},{:.6},{:.6},{:.6},{:.6}",
-            r[0], r[1], r[2], r[3], r[4]
-        );
+        let errors = r[1..].iter().map(|v| format!("{v:.6}"));
+        table.row(std::iter::once(format!("{:.4}", r[0])).chain(errors));
     }
-    s
+    table.finish()
 }
 
 fn fmt(v: f64) -> String {
@@ -184,15 +213,16 @@ pub fn table3_markdown(tables: &[(Law, Table3)]) -> String {
 
 /// CSV of a Table 3: `law,row,statistic,value`.
 pub fn table3_csv(tables: &[(String, Table3)]) -> String {
-    let mut s = String::from("set,row,statistic,value\n");
+    let mut table = Csv::new(&["set", "row", "statistic", "value"]);
     for (name, t) in tables {
         for (r, row) in ROWS.iter().enumerate() {
             for (c, col) in COLUMNS.iter().enumerate() {
-                let _ = writeln!(s, "{name},{row},{col},{}", t.rows[r].get(c));
+                let value = t.rows[r].get(c).to_string();
+                table.row([name.as_str(), row, col, value.as_str()]);
             }
         }
     }
-    s
+    table.finish()
 }
 
 /// Mean and standard deviation over draws of statistic (row, column) of each table.

@@ -1,9 +1,17 @@
-//! Minimal SVG line charts for the simulation report (no dependencies).
+//! SVG line charts for the simulation report, drawn by `plotters` through its SVG backend (text
+//! as `<text>` elements, so no font library is needed).
 //!
-//! [`figure`] lays out [`Panel`]s in a grid; each panel has a frame, "nice" ticks (1, 2, 5 x 10^k),
-//! light grid lines, axis labels, a title and (for more than one curve) a legend. Non-finite
-//! points are skipped (they break the line), long series are decimated (min/max per bucket, so
-//! spikes survive), and the output is deterministic.
+//! [`figure`] lays out [`Panel`]s in a grid under a title; each panel has a frame, "nice" ticks
+//! (1, 2, 5 x 10^k), light grid lines, axis labels, a title and (for more than one curve) a
+//! legend. The ticks and their labels are computed here (`nice_ticks`, `labels`) because
+//! plotters' own float labels stop at 5 decimals, which prints the sub-micrometre errors of the
+//! ideal robot as 0. Non-finite points are skipped (they break the line), long series are
+//! decimated (min/max per bucket, so spikes survive), and the output is deterministic.
+
+use plotters::coord::Shift;
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// One curve.
 pub struct Series<'a> {
@@ -25,49 +33,88 @@ pub struct Panel<'a> {
     pub series: Vec<Series<'a>>,
 }
 
+/// A failure of the drawing backend (plotters' error, as text).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FigureError(pub String);
+
+impl std::fmt::Display for FigureError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "drawing a figure: {}", self.0)
+    }
+}
+
+impl std::error::Error for FigureError {}
+
+fn drawing(e: impl std::fmt::Display) -> FigureError {
+    FigureError(e.to_string())
+}
+
 /// Panel size in px.
-const PW: f64 = 480.0;
-const PH: f64 = 300.0;
+const PW: u32 = 480;
+const PH: u32 = 300;
 /// Height of the figure title band.
-const TITLE_H: f64 = 40.0;
+const TITLE_H: u32 = 40;
 /// Most points kept per series (after decimation).
 const MAX_POINTS: usize = 2000;
 /// Okabe-Ito colours; series past the palette are drawn dashed.
-const PALETTE: [&str; 7] = [
-    "#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000",
+const PALETTE: [RGBColor; 7] = [
+    RGBColor(0x00, 0x72, 0xB2),
+    RGBColor(0xD5, 0x5E, 0x00),
+    RGBColor(0x00, 0x9E, 0x73),
+    RGBColor(0xCC, 0x79, 0xA7),
+    RGBColor(0xE6, 0x9F, 0x00),
+    RGBColor(0x56, 0xB4, 0xE9),
+    RGBColor(0x00, 0x00, 0x00),
 ];
-/// Approximate glyph width of the 11 px tick/legend font.
+/// Frame, ticks and tick labels.
+const INK: RGBColor = RGBColor(0x33, 0x33, 0x33);
+/// Grid lines.
+const GRID: RGBColor = RGBColor(0xec, 0xec, 0xec);
+const FONT: &str = "sans-serif";
+/// Plotters writes a font of size `s` as `s / 1.24` px: the sizes below give 18 px for the
+/// figure title, 13 px for panel titles, 12 px for axis labels and 11 px for ticks and legends.
+const TITLE_PX: f64 = 22.3;
+const PANEL_TITLE_PX: f64 = 16.1;
+const AXIS_PX: f64 = 14.9;
+const TICK_PX: f64 = 13.6;
+/// Approximate glyph width of the 11 px tick font, to size the y label area.
 const CHAR_W: f64 = 6.3;
 
 /// A figure of panels laid out in a grid of `columns` columns, with an overall title.
-/// Returns the SVG document as a String. Deterministic (same input -> same bytes).
+/// Returns the SVG document. Deterministic (same input -> same bytes).
 ///
 /// `columns = 0` is treated as 1, and more columns than panels as one column per panel.
-pub fn figure(title: &str, panels: &[Panel<'_>], columns: usize) -> String {
+///
+/// # Errors
+/// A failure of plotters' SVG backend (none is expected when drawing into memory).
+pub fn figure(title: &str, panels: &[Panel<'_>], columns: usize) -> Result<String, FigureError> {
     let cols = columns.clamp(1, panels.len().max(1));
     let rows = panels.len().div_ceil(cols);
-    let (w, h) = (cols as f64 * PW, TITLE_H + rows as f64 * PH);
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" \
-         viewBox=\"0 0 {0} {1}\" font-family=\"Helvetica, Arial, sans-serif\">\n\
-         <rect width=\"{0}\" height=\"{1}\" fill=\"#ffffff\"/>\n\
-         <text x=\"{2}\" y=\"26\" font-size=\"18\" font-weight=\"bold\" text-anchor=\"middle\" \
-         fill=\"#000000\">{3}</text>\n",
-        num(w),
-        num(h),
-        num(w / 2.0),
-        esc(title)
-    );
-    for (i, p) in panels.iter().enumerate() {
-        let (ox, oy) = ((i % cols) as f64 * PW, TITLE_H + (i / cols) as f64 * PH);
-        panel(&mut s, p, ox, oy);
+    let size = (cols as u32 * PW, TITLE_H + rows as u32 * PH);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(drawing)?;
+        let (band, body) = root.split_vertically(TITLE_H);
+        let style = (FONT, TITLE_PX)
+            .into_font()
+            .style(FontStyle::Bold)
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Center, VPos::Center));
+        band.draw_text(title, &style, (size.0 as i32 / 2, 22))
+            .map_err(drawing)?;
+        if rows > 0 {
+            for (area, p) in body.split_evenly((rows, cols)).iter().zip(panels) {
+                panel(area, p)?;
+            }
+        }
+        root.present().map_err(drawing)?;
     }
-    s.push_str("</svg>\n");
-    s
+    Ok(svg)
 }
 
-/// Appends one panel whose top-left corner is at `(ox, oy)`.
-fn panel(s: &mut String, p: &Panel<'_>, ox: f64, oy: f64) {
+/// Draws one panel into `area`.
+fn panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel<'_>) -> Result<(), FigureError> {
     let curves: Vec<Vec<Vec<(f64, f64)>>> = p.series.iter().map(|c| runs(c.points)).collect();
     let all = || curves.iter().flatten().flatten();
     let (xr, yr) = (
@@ -78,138 +125,116 @@ fn panel(s: &mut String, p: &Panel<'_>, ox: f64, oy: f64) {
     let (y0, y1, yt) = nice_ticks(yr.0, yr.1);
     let (xl, yl) = (labels(&xt), labels(&yt));
     let widest = yl.iter().map(|l| l.chars().count()).max().unwrap_or(1) as f64;
-    // Plot area (absolute coordinates).
-    let left = ox + (32.0 + CHAR_W * widest).clamp(50.0, 150.0);
-    let (right, top, bottom) = (ox + PW - 16.0, oy + 30.0, oy + PH - 44.0);
-    let sx = |x: f64| left + (x - x0) / (x1 - x0) * (right - left);
-    let sy = |y: f64| bottom - (y - y0) / (y1 - y0) * (bottom - top);
-
-    s.push_str("<g>\n");
-    // Grid, ticks and tick labels.
-    for (&v, l) in xt.iter().zip(&xl) {
-        let x = num(sx(v));
-        s.push_str(&format!(
-            "<line x1=\"{x}\" y1=\"{t}\" x2=\"{x}\" y2=\"{b}\" stroke=\"#e4e4e4\"/>\n\
-             <line x1=\"{x}\" y1=\"{b}\" x2=\"{x}\" y2=\"{b5}\" stroke=\"#333333\"/>\n\
-             <text x=\"{x}\" y=\"{ty}\" font-size=\"11\" text-anchor=\"middle\" \
-             fill=\"#333333\">{l}</text>\n",
-            t = num(top),
-            b = num(bottom),
-            b5 = num(bottom + 5.0),
-            ty = num(bottom + 17.0),
-        ));
-    }
-    for (&v, l) in yt.iter().zip(&yl) {
-        let y = num(sy(v));
-        s.push_str(&format!(
-            "<line x1=\"{l0}\" y1=\"{y}\" x2=\"{r}\" y2=\"{y}\" stroke=\"#e4e4e4\"/>\n\
-             <line x1=\"{l5}\" y1=\"{y}\" x2=\"{l0}\" y2=\"{y}\" stroke=\"#333333\"/>\n\
-             <text x=\"{tx}\" y=\"{y}\" dy=\"0.35em\" font-size=\"11\" text-anchor=\"end\" \
-             fill=\"#333333\">{l}</text>\n",
-            l0 = num(left),
-            r = num(right),
-            l5 = num(left - 5.0),
-            tx = num(left - 7.0),
-        ));
-    }
-    // Frame, title and axis labels.
-    s.push_str(&format!(
-        "<rect x=\"{l}\" y=\"{t}\" width=\"{w}\" height=\"{h}\" fill=\"none\" stroke=\"#333333\"/>\n\
-         <text x=\"{cx}\" y=\"{ty}\" font-size=\"13\" font-weight=\"bold\" text-anchor=\"middle\" \
-         fill=\"#000000\">{title}</text>\n\
-         <text x=\"{cx}\" y=\"{xy}\" font-size=\"12\" text-anchor=\"middle\" \
-         fill=\"#000000\">{xlab}</text>\n\
-         <text transform=\"translate({yx} {cy}) rotate(-90)\" font-size=\"12\" \
-         text-anchor=\"middle\" fill=\"#000000\">{ylab}</text>\n",
-        l = num(left),
-        t = num(top),
-        w = num(right - left),
-        h = num(bottom - top),
-        cx = num((left + right) / 2.0),
-        ty = num(oy + 20.0),
-        xy = num(bottom + 35.0),
-        yx = num(ox + 18.0),
-        cy = num((top + bottom) / 2.0),
-        title = esc(p.title),
-        xlab = esc(p.x_label),
-        ylab = esc(p.y_label),
-    ));
-    // Curves.
-    for (i, c) in curves.iter().enumerate() {
-        let mut d = String::new();
-        for run in c {
-            if let [(x, y)] = run[..] {
-                // A lone point (no neighbour to draw a line to): a dot.
-                s.push_str(&format!(
-                    "<circle cx=\"{}\" cy=\"{}\" r=\"2.5\" fill=\"{}\"/>\n",
-                    num(sx(x)),
-                    num(sy(y)),
-                    color(i)
-                ));
-                continue;
+    let mut chart = ChartBuilder::on(area)
+        .caption(
+            p.title,
+            (FONT, PANEL_TITLE_PX).into_font().style(FontStyle::Bold),
+        )
+        .margin_top(4)
+        .margin_right(16)
+        .margin_left(6)
+        .x_label_area_size(40)
+        .y_label_area_size((26.0 + CHAR_W * widest).clamp(44.0, 144.0) as u32)
+        .build_cartesian_2d(Axis::new(x0, x1, &xt), Axis::new(y0, y1, &yt))
+        .map_err(drawing)?;
+    // Plotters hands back the key points given above: look their labels up.
+    let label = |ticks: &[f64], names: &[String], v: f64| {
+        let i = ticks.iter().position(|t| *t == v);
+        i.and_then(|i| names.get(i).cloned())
+            .unwrap_or_else(|| format!("{v}"))
+    };
+    chart
+        .configure_mesh()
+        .x_desc(p.x_label)
+        .y_desc(p.y_label)
+        .axis_desc_style((FONT, AXIS_PX).into_font().color(&BLACK))
+        .label_style((FONT, TICK_PX).into_font().color(&INK))
+        .bold_line_style(GRID)
+        .light_line_style(TRANSPARENT)
+        .axis_style(INK)
+        .x_label_formatter(&|v| label(&xt, &xl, *v))
+        .y_label_formatter(&|v| label(&yt, &yl, *v))
+        .draw()
+        .map_err(drawing)?;
+    // Close the frame: the mesh draws the left and bottom axes.
+    let frame = PathElement::new(vec![(x0, y1), (x1, y1), (x1, y0)], INK.stroke_width(1));
+    chart.plotting_area().draw(&frame).map_err(drawing)?;
+    for (i, (series, runs)) in p.series.iter().zip(&curves).enumerate() {
+        let style = PALETTE[i % PALETTE.len()].stroke_width(2);
+        let dashed = i >= PALETTE.len();
+        // The first element drawn carries the legend entry (an empty series still gets one).
+        let mut legend = Some(series.label);
+        let empty: &[(f64, f64)] = &[];
+        let parts = runs.iter().map(Vec::as_slice);
+        for run in parts.chain(runs.is_empty().then_some(empty)) {
+            let anno = match run {
+                [q] => chart.draw_series(std::iter::once(Circle::new(*q, 3, style.filled()))),
+                _ if dashed => {
+                    chart.draw_series(DashedLineSeries::new(run.iter().copied(), 6, 3, style))
+                }
+                _ => chart.draw_series(LineSeries::new(run.iter().copied(), style)),
             }
-            for (j, &(x, y)) in run.iter().enumerate() {
-                d.push(if j == 0 { 'M' } else { 'L' });
-                d.push_str(&format!("{} {}", num(sx(x)), num(sy(y))));
+            .map_err(drawing)?;
+            if let Some(text) = legend.take() {
+                anno.label(text)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
             }
         }
-        if !d.is_empty() {
-            s.push_str(&format!(
-                "<path d=\"{d}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.5\" \
-                 stroke-linejoin=\"round\"{}/>\n",
-                color(i),
-                dash(i)
-            ));
-        }
     }
-    // Legend, top-right inside the plot area.
     if p.series.len() > 1 {
-        let longest = p
-            .series
-            .iter()
-            .map(|c| c.label.chars().count())
-            .max()
-            .unwrap_or(0);
-        let (lw, lh) = (
-            34.0 + CHAR_W * longest as f64,
-            8.0 + 16.0 * p.series.len() as f64,
-        );
-        let (lx, ly) = (right - 8.0 - lw, top + 8.0);
-        s.push_str(&format!(
-            "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#ffffff\" \
-             fill-opacity=\"0.85\" stroke=\"#999999\"/>\n",
-            num(lx),
-            num(ly),
-            num(lw),
-            num(lh)
-        ));
-        for (i, c) in p.series.iter().enumerate() {
-            let y = ly + 12.0 + 16.0 * i as f64;
-            s.push_str(&format!(
-                "<line x1=\"{}\" y1=\"{y}\" x2=\"{}\" y2=\"{y}\" stroke=\"{}\" stroke-width=\"2\"{}/>\n\
-                 <text x=\"{}\" y=\"{y}\" dy=\"0.35em\" font-size=\"11\" fill=\"#000000\">{}</text>\n",
-                num(lx + 6.0),
-                num(lx + 24.0),
-                color(i),
-                dash(i),
-                num(lx + 28.0),
-                esc(c.label),
-                y = num(y),
-            ));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .margin(8)
+            .legend_area_size(26)
+            .label_font((FONT, TICK_PX).into_font().color(&BLACK))
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(0x99, 0x99, 0x99))
+            .draw()
+            .map_err(drawing)?;
+    }
+    Ok(())
+}
+
+/// A linear `f64` axis over `lo..hi` whose ticks and grid lines are `ticks` (and no minor
+/// lines).
+struct Axis {
+    lo: f64,
+    hi: f64,
+    ticks: Vec<f64>,
+}
+
+impl Axis {
+    fn new(lo: f64, hi: f64, ticks: &[f64]) -> Self {
+        Axis {
+            lo,
+            hi,
+            ticks: ticks.to_vec(),
         }
     }
-    s.push_str("</g>\n");
 }
 
-fn color(i: usize) -> &'static str {
-    PALETTE[i % PALETTE.len()]
-}
+impl Ranged for Axis {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
 
-fn dash(i: usize) -> &'static str {
-    if i >= PALETTE.len() {
-        " stroke-dasharray=\"6 3\""
-    } else {
-        ""
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        let t = (value - self.lo) / (self.hi - self.lo);
+        let px = (f64::from(limit.1 - limit.0) * t + 1e-3).floor();
+        // Clamped so that a point far outside cannot overflow; NaN casts to 0.
+        limit.0.saturating_add(px.clamp(-1e6, 1e6) as i32)
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.lo..self.hi
     }
 }
 
@@ -375,39 +400,6 @@ fn labels(ticks: &[f64]) -> Vec<String> {
         .collect()
 }
 
-/// A coordinate with at most 2 decimals (non-finite becomes 0), without trailing zeros or `-0`.
-fn num(v: f64) -> String {
-    let v = if v.is_finite() {
-        (v * 100.0).round() / 100.0
-    } else {
-        0.0
-    };
-    let s = format!("{v:.2}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" {
-        "0".to_string()
-    } else {
-        s.to_string()
-    }
-}
-
-/// Escapes XML text; drops control characters that XML 1.0 does not allow.
-fn esc(t: &str) -> String {
-    let mut s = String::with_capacity(t.len());
-    for c in t.chars() {
-        match c {
-            '&' => s.push_str("&amp;"),
-            '<' => s.push_str("&lt;"),
-            '>' => s.push_str("&gt;"),
-            '"' => s.push_str("&quot;"),
-            '\'' => s.push_str("&apos;"),
-            c if c.is_control() && !matches!(c, '\t' | '\n' | '\r') => {}
-            c => s.push(c),
-        }
-    }
-    s
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -426,18 +418,33 @@ mod tests {
             y_label: "y [m]",
             series,
         };
-        figure("T & U", &[p], 2)
+        figure("T & U", &[p], 2).expect("drawn")
     }
 
     #[test]
     fn valid_document() {
         let s = one(&[(0.0, 1.0), (1.0, 2.0)]);
-        assert!(s.starts_with("<svg xmlns=\"http://www.w3.org/2000/svg\""));
-        assert!(s.ends_with("</svg>\n"));
-        assert!(s.contains("T &amp; U") && s.contains("b &lt;&amp;&gt; &quot;c&quot;"));
-        assert!(!s.contains("T & U"));
-        let empty = figure("only", &[], 0);
-        assert!(empty.starts_with("<svg") && empty.ends_with("</svg>\n") && empty.contains("only"));
+        assert!(s.starts_with("<svg"), "{s}");
+        assert!(s.trim_end().ends_with("</svg>"), "{s}");
+        assert!(
+            s.contains("T &amp; U") && s.contains("b &lt;&amp;&gt;"),
+            "{s}"
+        );
+        assert!(!s.contains("T & U") && !s.contains("<&>"));
+        // Plotters writes each text on a line of its own.
+        for text in [
+            "T &amp; U",
+            "t",
+            "x [s]",
+            "y [m]",
+            "a",
+            "b &lt;&amp;&gt; \"c\"",
+        ] {
+            assert!(s.contains(&format!("\n{text}\n")), "{text}");
+        }
+        let empty = figure("only", &[], 0).expect("drawn");
+        assert!(empty.starts_with("<svg") && empty.trim_end().ends_with("</svg>"));
+        assert!(empty.contains("only"));
     }
 
     #[test]
@@ -500,8 +507,6 @@ mod tests {
         );
         assert_eq!(labels(&[-1.0, -0.5, 0.0, 0.5]), ["-1", "-0.5", "0", "0.5"]);
         assert_eq!(labels(&[2e5, 4e5, 6e5]), ["2e5", "4e5", "6e5"]);
-        assert_eq!(num(-0.001), "0");
-        assert_eq!(num(1.005_1), "1.01");
     }
 
     #[test]
