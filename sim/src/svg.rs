@@ -96,6 +96,7 @@ pub fn figure(title: &str, panels: &[Panel<'_>], columns: usize) -> Result<Strin
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE).map_err(drawing)?;
         let (band, body) = root.split_vertically(TITLE_H);
+        let title = &xml_text(title);
         let style = (FONT, TITLE_PX)
             .into_font()
             .style(FontStyle::Bold)
@@ -125,9 +126,10 @@ fn panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel<'_>) -> Result<(),
     let (y0, y1, yt) = nice_ticks(yr.0, yr.1);
     let (xl, yl) = (labels(&xt), labels(&yt));
     let widest = yl.iter().map(|l| l.chars().count()).max().unwrap_or(1) as f64;
+    let (title, x_desc, y_desc) = (xml_text(p.title), xml_text(p.x_label), xml_text(p.y_label));
     let mut chart = ChartBuilder::on(area)
         .caption(
-            p.title,
+            title,
             (FONT, PANEL_TITLE_PX).into_font().style(FontStyle::Bold),
         )
         .margin_top(4)
@@ -145,8 +147,8 @@ fn panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel<'_>) -> Result<(),
     };
     chart
         .configure_mesh()
-        .x_desc(p.x_label)
-        .y_desc(p.y_label)
+        .x_desc(x_desc)
+        .y_desc(y_desc)
         .axis_desc_style((FONT, AXIS_PX).into_font().color(&BLACK))
         .label_style((FONT, TICK_PX).into_font().color(&INK))
         .bold_line_style(GRID)
@@ -163,7 +165,7 @@ fn panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel<'_>) -> Result<(),
         let style = PALETTE[i % PALETTE.len()].stroke_width(2);
         let dashed = i >= PALETTE.len();
         // The first element drawn carries the legend entry (an empty series still gets one).
-        let mut legend = Some(series.label);
+        let mut legend = Some(xml_text(series.label));
         let empty: &[(f64, f64)] = &[];
         let parts = runs.iter().map(Vec::as_slice);
         for run in parts.chain(runs.is_empty().then_some(empty)) {
@@ -194,6 +196,13 @@ fn panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel<'_>) -> Result<(),
             .map_err(drawing)?;
     }
     Ok(())
+}
+
+/// `t` without the control characters that XML 1.0 does not allow (plotters escapes the rest).
+fn xml_text(t: &str) -> String {
+    t.chars()
+        .filter(|c| !c.is_control() || matches!(c, '\t' | '\n' | '\r'))
+        .collect()
 }
 
 /// A linear `f64` axis over `lo..hi` whose ticks and grid lines are `ticks` (and no minor
@@ -431,6 +440,8 @@ mod tests {
             "{s}"
         );
         assert!(!s.contains("T & U") && !s.contains("<&>"));
+        let bell = figure("ring\u{7}", &[], 1).expect("drawn");
+        assert!(bell.contains("ring") && !bell.contains('\u{7}'));
         // Plotters writes each text on a line of its own.
         for text in [
             "T &amp; U",
@@ -438,7 +449,7 @@ mod tests {
             "x [s]",
             "y [m]",
             "a",
-            "b &lt;&amp;&gt; \"c\"",
+            "b &lt;&amp;&gt; &quot;c&quot;",
         ] {
             assert!(s.contains(&format!("\n{text}\n")), "{text}");
         }
