@@ -16,6 +16,7 @@ use crate::equilibrium::{Law, real_state};
 use crate::errors::ErrorDraw;
 use crate::experiment::{Measurement, accuracy, h4_estimators};
 use crate::plant::{SensorModel, quantise};
+use crate::progress::Progress;
 use crate::rng::Rng;
 use crate::stats::Table3;
 use nalgebra::SVector;
@@ -25,6 +26,7 @@ use pkm::calibration::{
 };
 use pkm::fkm::RedundantFkmConfig;
 use pkm::robots::{h4, h4_rich};
+use rayon::prelude::*;
 
 /// What a campaign measures at each pose.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -228,7 +230,10 @@ pub fn calibrate_and_evaluate<Rb: ParallelRobot<f64, 4, R>, const R: usize>(
     estimator: &RedundantFkmConfig<f64, 4, R>,
     config: &StudyConfig,
     rng: &mut Rng,
-) -> Result<Calibrated, String> {
+) -> Result<Calibrated, String>
+where
+    Rb::Params: Sync,
+{
     let nominal = Rb::nominal();
     let observations = measure::<Rb, R>(real, poses, source, config, rng)?;
     let model = RobotModel::<Rb, 4, R>::new();
@@ -293,6 +298,8 @@ pub fn study_draw<A, B>(
 where
     A: ParallelRobot<f64, 4, 1>,
     B: ParallelRobot<f64, 4, 4>,
+    A::Params: Sync,
+    B::Params: Sync,
 {
     let real = draw.apply::<A, 4, 1>(&A::nominal());
     let real_rich = draw.apply::<B, 4, 4>(&B::nominal());
@@ -341,7 +348,7 @@ pub fn run_h4_study(
     grid: &[SVector<f64, 4>],
     config: &StudyConfig,
     seed: u64,
-    progress: &mut dyn FnMut(usize),
+    progress: &Progress,
 ) -> Result<(Plan, Vec<DrawResult>), String> {
     let (estimator, estimator_rich) = h4_estimators();
     run_study::<h4::Robot, h4_rich::Robot>(
@@ -362,7 +369,7 @@ pub fn theta_rms(t: &Table3, count: usize) -> f64 {
 
 /// The whole study: candidates and pose choice (once, at the nominal model), then the three
 /// calibrations of every draw (`h4`-shaped model `A` with one sensor, its `h4_rich` variant `B`
-/// with four), calling `progress` after each draw.
+/// with four), the draws in parallel, ticking `progress` after each.
 ///
 /// # Errors
 /// A message when the pose selection fails (a failed calibration of one draw is kept in its
@@ -375,11 +382,13 @@ pub fn run_study<A, B>(
     estimator_rich: &RedundantFkmConfig<f64, 4, 4>,
     config: &StudyConfig,
     seed: u64,
-    progress: &mut dyn FnMut(usize),
+    progress: &Progress,
 ) -> Result<(Plan, Vec<DrawResult>), String>
 where
     A: ParallelRobot<f64, 4, 1>,
     B: ParallelRobot<f64, 4, 4>,
+    A::Params: Sync,
+    B::Params: Sync,
 {
     let mut rng = Rng::new(seed ^ 0xca1b_2a7e);
     let candidates = candidate_poses(config.candidates, &mut rng);
@@ -389,7 +398,7 @@ where
         gripper: choose_poses::<A, 1>(&candidates, Source::Readings, config)?,
     };
     let results = draws
-        .iter()
+        .par_iter()
         .enumerate()
         .map(|(k, draw)| {
             let r = study_draw::<A, B>(
@@ -401,7 +410,7 @@ where
                 config,
                 seed ^ (0x5eed_ca1b * (k as u64 + 1)),
             );
-            progress(k + 1);
+            progress.tick();
             r
         })
         .collect();

@@ -5,12 +5,14 @@
 
 use crate::equilibrium::{Law, equilibrium};
 use crate::errors::ErrorDraw;
+use crate::progress::Progress;
 use crate::rng::Rng;
 use crate::stats::Table3;
 use nalgebra::SVector;
 use pkm::ParallelRobot;
 use pkm::fkm::RedundantFkmConfig;
 use pkm::robots::{h4, h4_rich};
+use rayon::prelude::*;
 
 /// The paper's Table 2: x, y in [-100, 100] mm step 50, z in [-450, -350] mm step 25, nacelle
 /// theta in [-30, 30] deg step 15 (the "(pi/6)*4" row read as the gripper angle, 4 theta; see
@@ -84,13 +86,22 @@ pub fn accuracy<Rb: ParallelRobot<f64, 4, R>, const R: usize>(
     estimator: &RedundantFkmConfig<f64, 4, R>,
     measurement: &Measurement,
     rng: &mut Rng,
-) -> Vec<LawAccuracy> {
+) -> Vec<LawAccuracy>
+where
+    Rb::Params: Sync,
+{
     laws.iter()
         .map(|&law| {
+            // The equilibria in parallel, the measurement noise drawn after them in grid order,
+            // so the numbers do not depend on the thread count.
+            let rests: Vec<_> = grid
+                .par_iter()
+                .map(|x_d| equilibrium::<Rb, 4, R>(law, nominal, real, x_d, estimator))
+                .collect();
             let mut errors = Vec::with_capacity(grid.len());
             let mut failures = 0;
-            for x_d in grid {
-                match equilibrium::<Rb, 4, R>(law, nominal, real, x_d, estimator) {
+            for (rest, x_d) in rests.into_iter().zip(grid) {
+                match rest {
                     Ok(rest) => {
                         let e = rest.x - x_d;
                         let n = [rng.normal(), rng.normal(), rng.normal(), rng.normal()];
@@ -125,33 +136,43 @@ pub struct MonteCarlo {
     pub failures: usize,
 }
 
-/// Run `draws` error draws on robot `Rb` (draw `k` from `draw_of(k)`), calling `progress` after each.
-#[allow(clippy::too_many_arguments)]
+/// Run `draws` error draws on robot `Rb` in parallel, ticking `progress` after each.
 pub fn monte_carlo<Rb: ParallelRobot<f64, 4, R>, const R: usize>(
     draws: &[ErrorDraw],
     grid: &[SVector<f64, 4>],
     estimator: &RedundantFkmConfig<f64, 4, R>,
     measurement: &Measurement,
     seed: u64,
-    progress: &mut dyn FnMut(usize),
-) -> MonteCarlo {
+    progress: &Progress,
+) -> MonteCarlo
+where
+    Rb::Params: Sync,
+{
     let nominal = Rb::nominal();
+    // One seed per draw: the draws are independent, whatever thread runs them.
+    let per_draw: Vec<Vec<LawAccuracy>> = draws
+        .par_iter()
+        .enumerate()
+        .map(|(k, draw)| {
+            let real = draw.apply::<Rb, 4, R>(&nominal);
+            let mut rng = Rng::new(seed ^ (0x9e37_79b9 * (k as u64 + 1)));
+            let res = accuracy::<Rb, R>(
+                &nominal,
+                &real,
+                grid,
+                &Law::ALL,
+                estimator,
+                measurement,
+                &mut rng,
+            );
+            progress.tick();
+            res
+        })
+        .collect();
     let mut mc = MonteCarlo::default();
-    for (k, draw) in draws.iter().enumerate() {
-        let real = draw.apply::<Rb, 4, R>(&nominal);
-        let mut rng = Rng::new(seed ^ (0x9e37_79b9 * (k as u64 + 1)));
-        let res = accuracy::<Rb, R>(
-            &nominal,
-            &real,
-            grid,
-            &Law::ALL,
-            estimator,
-            measurement,
-            &mut rng,
-        );
+    for res in per_draw {
         mc.failures += res.iter().map(|r| r.failures).sum::<usize>();
         mc.tables.push(res.into_iter().map(|r| r.table).collect());
-        progress(k + 1);
     }
     mc
 }

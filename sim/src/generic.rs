@@ -4,12 +4,14 @@
 
 use crate::equilibrium::{Law, equilibrium};
 use crate::errors::ErrorDraw;
+use crate::progress::Progress;
 use crate::report::{Report, law_row};
 use crate::rng::Rng;
 use crate::stats::AxisStats;
 use nalgebra::SVector;
 use pkm::ParallelRobot;
 use pkm::fkm::RedundantFkmConfig;
+use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::time::Instant;
 
@@ -126,19 +128,24 @@ pub fn accuracy<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     real: &Rb::Params,
     grid: &[SVector<f64, N>],
     estimator: &RedundantFkmConfig<f64, N, R>,
-) -> Vec<AxisAccuracy> {
+) -> Vec<AxisAccuracy>
+where
+    Rb::Params: Sync,
+{
     let nominal = Rb::nominal();
     Law::ALL
         .iter()
         .map(|&law| {
-            let mut errs: Vec<SVector<f64, N>> = Vec::new();
-            let mut failures = 0;
-            for x_d in grid {
-                match equilibrium::<Rb, N, R>(law, &nominal, real, x_d, estimator) {
-                    Ok(rest) => errs.push(rest.x - x_d),
-                    Err(_) => failures += 1,
-                }
-            }
+            let rests: Vec<_> = grid
+                .par_iter()
+                .map(|x_d| equilibrium::<Rb, N, R>(law, &nominal, real, x_d, estimator))
+                .collect();
+            let failures = rests.iter().filter(|r| r.is_err()).count();
+            let errs: Vec<SVector<f64, N>> = rests
+                .into_iter()
+                .zip(grid)
+                .filter_map(|(rest, x_d)| rest.ok().map(|rest| rest.x - x_d))
+                .collect();
             let scale = |i: usize| {
                 if Rb::POSE_IS_ANGLE[i] {
                     180.0 / std::f64::consts::PI
@@ -180,7 +187,10 @@ pub fn run<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     out: &std::path::Path,
     seed: u64,
     draws: usize,
-) -> Result<(), String> {
+) -> Result<(), String>
+where
+    Rb::Params: Sync,
+{
     let io = |e: std::io::Error| format!("cannot write the report: {e}");
     if R == 0 {
         return Err(format!(
@@ -225,19 +235,20 @@ pub fn run<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
             .collect::<Vec<_>>()
             .join(", ")
     );
-    let mut per_law: Vec<Vec<AxisAccuracy>> = Vec::new();
-    for k in 0..draws.max(1) {
-        let draw = relative_draw::<Rb, N, R>(rel, &mut rng);
-        let real = draw.apply::<Rb, N, R>(&nominal);
-        per_law.push(accuracy::<Rb, N, R>(&real, &grid, &est));
-        eprint!(
-            "\rmonte carlo: draw {}/{} {:.0} s",
-            k + 1,
-            draws.max(1),
-            started.elapsed().as_secs_f64()
-        );
-    }
-    eprintln!();
+    // The draws from one stream, in order; then their equilibria in parallel.
+    let reals: Vec<Rb::Params> = (0..draws.max(1))
+        .map(|_| relative_draw::<Rb, N, R>(rel, &mut rng).apply::<Rb, N, R>(&nominal))
+        .collect();
+    let progress = Progress::new("monte carlo", reals.len());
+    let per_law: Vec<Vec<AxisAccuracy>> = reals
+        .par_iter()
+        .map(|real| {
+            let acc = accuracy::<Rb, N, R>(real, &grid, &est);
+            progress.tick();
+            acc
+        })
+        .collect();
+    drop(progress);
     let _ = writeln!(
         md,
         "\n## Average of absolute errors, mean ± std over {} draws\n\n| axis | joint | redundant | cartesian |\n|---|---:|---:|---:|",

@@ -6,9 +6,9 @@
 //! Stages, one module each: [`errors`] (geometric error draws), [`plant`] (dynamics of the real
 //! robot), [`equilibrium`] (quasi-static rest poses of each law), [`scenario`] (time runs:
 //! Figures 11-13), [`experiment`] (Tables 2-3 and Monte Carlo), [`stats`], [`svg`] (plots),
-//! [`report`] (markdown, CSV, SVG); [`campaign`] simulates calibration measurements (the
-//! example data file), [`calibration_study`] and [`calibration_report`] the report's
-//! calibration section.
+//! [`report`] (markdown, CSV, SVG), [`progress`] (stderr) and [`parallel`] (the thread pool);
+//! [`campaign`] simulates calibration measurements (the example data file),
+//! [`calibration_study`] and [`calibration_report`] the report's calibration section.
 
 pub mod calibration_report;
 pub mod calibration_study;
@@ -17,7 +17,9 @@ pub mod equilibrium;
 pub mod errors;
 pub mod experiment;
 pub mod generic;
+pub mod parallel;
 pub mod plant;
+pub mod progress;
 pub mod report;
 /// The seeded generator of every run: the workspace's one ([`pkm::rng`]).
 pub use pkm::rng;

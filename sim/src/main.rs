@@ -1,6 +1,6 @@
 //! `pkm-sim`: the main command.
 //!
-//! `pkm-sim reproduce [--out DIR] [--seed N] [--draws N] [--quick]` reproduces the paper's
+//! `pkm-sim reproduce [--out DIR] [--seed N] [--draws N] [--quick] [--threads N]` reproduces the paper's
 //! simulation (Figures 11-13) and accuracy experiment (Tables 2-3) on the compiled H4 model,
 //! adds the Cartesian controller, a Monte Carlo over error draws and a richer sensor set, and
 //! writes a markdown report with CSV and SVG files. `pkm-sim summary` prints the compiled model.
@@ -18,6 +18,7 @@ use pkm_sim::experiment::{
 };
 use pkm_sim::generic::run;
 use pkm_sim::plant::{Dynamics, SensorModel};
+use pkm_sim::progress::Progress;
 use pkm_sim::report::{
     Report, error_line, law_row, run_csv, run_figure, spread, table3_csv, table3_markdown,
 };
@@ -25,7 +26,6 @@ use pkm_sim::rng::Rng;
 use pkm_sim::scenario::{Move, Timing, simulate};
 use pkm_sim::stats::{ROWS, Table3};
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -35,9 +35,11 @@ struct Options {
     seed: u64,
     draws: usize,
     robot: String,
+    /// Worker threads of the experiments (`None`: one per core).
+    threads: Option<usize>,
 }
 
-const USAGE: &str = "usage: pkm-sim reproduce [--robot NAME|robots/NAME.robot] [--out DIR] [--seed N] [--draws N] [--quick]\n       pkm-sim summary\n       pkm-sim campaign [--seed N] [--poses K] [--out FILE.csv]\n\nrobots: h4 (default: the paper's experiment), h4_rich, delta, linear_delta, gough_stewart";
+const USAGE: &str = "usage: pkm-sim reproduce [--robot NAME|robots/NAME.robot] [--out DIR] [--seed N] [--draws N] [--quick] [--threads N]\n       pkm-sim summary\n       pkm-sim campaign [--seed N] [--poses K] [--out FILE.csv]\n\nrobots: h4 (default: the paper's experiment), h4_rich, delta, linear_delta, gough_stewart";
 
 /// The robots compiled into `pkm::robots`, by the stem of their model file.
 const ROBOTS: [&str; 5] = ["h4", "h4_rich", "delta", "linear_delta", "gough_stewart"];
@@ -50,6 +52,7 @@ fn parse(args: &[String]) -> Result<(String, Options), String> {
         seed: 2002,
         draws: 100,
         robot: "h4".into(),
+        threads: None,
     };
     while let Some(a) = it.next() {
         let mut value = |name: &str| it.next().cloned().ok_or(format!("{name} needs a value"));
@@ -66,6 +69,15 @@ fn parse(args: &[String]) -> Result<(String, Options), String> {
                     .map_err(|e| format!("--draws: {e}"))?
             }
             "--quick" => o.draws = 4,
+            "--threads" => {
+                let n: usize = value("--threads")?
+                    .parse()
+                    .map_err(|e| format!("--threads: {e}"))?;
+                if n == 0 {
+                    return Err("--threads: at least 1".into());
+                }
+                o.threads = Some(n);
+            }
             "--robot" => {
                 let v = value("--robot")?;
                 // `robots/delta.robot`, `delta.robot` or `delta`.
@@ -110,17 +122,9 @@ fn main() -> ExitCode {
         }
     };
     let result = match cmd.as_str() {
-        "reproduce" => match opts.robot.as_str() {
-            "h4" | "h4_rich" => reproduce(&opts),
-            "delta" => run::<pkm::robots::delta::Robot, 3, 1>(&opts.out, opts.seed, opts.draws),
-            "linear_delta" => {
-                run::<pkm::robots::linear_delta::Robot, 3, 1>(&opts.out, opts.seed, opts.draws)
-            }
-            "gough_stewart" => {
-                run::<pkm::robots::gough_stewart::Robot, 6, 2>(&opts.out, opts.seed, opts.draws)
-            }
-            other => Err(format!("no experiment for `{other}`")),
-        },
+        "reproduce" => {
+            pkm_sim::parallel::with_threads(opts.threads, || reproduce_robot(&opts)).and_then(|r| r)
+        }
         "summary" => summary().map_err(|e| e.to_string()),
         other => Err(format!("unknown command `{other}`\n{USAGE}")),
     };
@@ -130,6 +134,21 @@ fn main() -> ExitCode {
             eprintln!("error: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// `pkm-sim reproduce` for the chosen robot.
+fn reproduce_robot(opts: &Options) -> Result<(), String> {
+    match opts.robot.as_str() {
+        "h4" | "h4_rich" => reproduce(opts),
+        "delta" => run::<pkm::robots::delta::Robot, 3, 1>(&opts.out, opts.seed, opts.draws),
+        "linear_delta" => {
+            run::<pkm::robots::linear_delta::Robot, 3, 1>(&opts.out, opts.seed, opts.draws)
+        }
+        "gough_stewart" => {
+            run::<pkm::robots::gough_stewart::Robot, 6, 2>(&opts.out, opts.seed, opts.draws)
+        }
+        other => Err(format!("no experiment for `{other}`")),
     }
 }
 
@@ -167,7 +186,6 @@ fn io(e: std::io::Error) -> String {
 /// error draws and the Table 2 grid.
 struct H4Setup {
     seed: u64,
-    started: Instant,
     nominal: h4::Params<f64>,
     /// The erroneous robot of scenarios 1 and 2 (draw 1).
     real: h4::Params<f64>,
@@ -181,7 +199,7 @@ struct H4Setup {
 }
 
 impl H4Setup {
-    fn new(o: &Options, started: Instant) -> Self {
+    fn new(o: &Options) -> Self {
         let nominal = h4::Params::<f64>::nominal();
         let (est, est_rich) = h4_estimators();
         let mut rng = Rng::new(o.seed);
@@ -191,7 +209,6 @@ impl H4Setup {
         let real = draws[0].apply::<h4::Robot, 4, 1>(&nominal);
         Self {
             seed: o.seed,
-            started,
             nominal,
             real,
             dynamics: Dynamics::h4(),
@@ -209,7 +226,7 @@ impl H4Setup {
 fn reproduce(o: &Options) -> Result<(), String> {
     let started = Instant::now();
     let mut rep = Report::new(&o.out).map_err(io)?;
-    let setup = H4Setup::new(o, started);
+    let setup = H4Setup::new(o);
     println!(
         "pkm-sim reproduce: H4 (robots/h4.robot), seed {}, {} error draws, output {}",
         o.seed,
@@ -458,7 +475,6 @@ fn scenario2(rep: &mut Report, s: &H4Setup) -> Result<Vec<LawAccuracy>, String> 
 fn monte_carlo_section(rep: &mut Report, s: &H4Setup) -> Result<(MonteCarlo, MonteCarlo), String> {
     let H4Setup {
         seed,
-        started,
         measurement,
         est,
         est_rich,
@@ -466,24 +482,11 @@ fn monte_carlo_section(rep: &mut Report, s: &H4Setup) -> Result<(MonteCarlo, Mon
         grid,
         ..
     } = s;
-    let total = 2 * draws.len();
-    let mut done = 0usize;
-    let mut tick = |k: usize, label: &str| {
-        done += 1;
-        eprint!(
-            "\rmonte carlo: {label} draw {k}/{} [{done}/{total}] {:.0} s",
-            draws.len(),
-            started.elapsed().as_secs_f64()
-        );
-        let _ = std::io::stderr().flush();
-    };
-    let mc =
-        monte_carlo::<h4::Robot, 1>(draws, grid, est, measurement, *seed, &mut |k| tick(k, "h4"));
+    let progress = Progress::new("monte carlo", 2 * draws.len());
+    let mc = monte_carlo::<h4::Robot, 1>(draws, grid, est, measurement, *seed, &progress);
     let mc_rich =
-        monte_carlo::<h4_rich::Robot, 4>(draws, grid, est_rich, measurement, *seed, &mut |k| {
-            tick(k, "h4_rich")
-        });
-    eprintln!();
+        monte_carlo::<h4_rich::Robot, 4>(draws, grid, est_rich, measurement, *seed, &progress);
+    drop(progress);
     let mut s3 = format!(
         "## Monte Carlo: {} robots with independent error draws\n\nMean ± standard deviation over the draws of each Table 3 statistic (625 locations each).\n\n",
         draws.len()
@@ -554,22 +557,12 @@ fn sensor_sets(rep: &mut Report, mc: &MonteCarlo, mc_rich: &MonteCarlo) {
 /// Beyond the paper: calibration, and the accuracy with the identified parameters.
 fn calibration_section(rep: &mut Report, s: &H4Setup, mc: &MonteCarlo) -> Result<(), String> {
     let H4Setup {
-        seed,
-        started,
-        draws,
-        grid,
-        ..
+        seed, draws, grid, ..
     } = s;
     let study = StudyConfig::default();
-    let (_, calibrations) = run_h4_study(draws, grid, &study, *seed, &mut |k| {
-        eprint!(
-            "\rcalibration: draw {k}/{} {:.0} s",
-            draws.len(),
-            started.elapsed().as_secs_f64()
-        );
-        let _ = std::io::stderr().flush();
-    })?;
-    eprintln!();
+    let progress = Progress::new("calibration", draws.len());
+    let (_, calibrations) = run_h4_study(draws, grid, &study, *seed, &progress)?;
+    drop(progress);
     let section = calibration_report::render(&study, grid.len(), mc, &calibrations);
     rep.write("calibration.svg", &section.svg).map_err(io)?;
     rep.write("calibration.csv", &section.csv).map_err(io)?;

@@ -4,6 +4,7 @@ use pkm::robots::h4;
 use pkm_sim::calibration_study::{StudyConfig, run_h4_study, theta_rms};
 use pkm_sim::errors::{ErrorDraw, PAPER_RANGES};
 use pkm_sim::experiment::table2_grid;
+use pkm_sim::progress::Progress;
 use pkm_sim::rng::Rng;
 
 #[test]
@@ -15,7 +16,7 @@ fn tracker_calibration_reaches_a_tenth_of_a_millimetre_on_the_table2_grid() {
     let grid = table2_grid();
     let study = StudyConfig::default();
     let (plan, results) =
-        run_h4_study(&draws, &grid, &study, 2002, &mut |_| {}).expect("pose selection");
+        run_h4_study(&draws, &grid, &study, 2002, &Progress::hidden()).expect("pose selection");
     assert_eq!(plan.tracker.len(), 50);
     let (mut norm, mut theta) = (0.0, 0.0);
     for (k, r) in results.iter().enumerate() {

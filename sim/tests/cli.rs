@@ -18,6 +18,7 @@ fn pkm_sim(args: &[&str]) -> (i32, String) {
 fn bad_flags_give_a_message_and_usage() {
     for (args, needle) in [
         (vec!["reproduce", "--bogus"], "unknown option `--bogus`"),
+        (vec!["reproduce", "--threads", "0"], "--threads: at least 1"),
         (
             vec!["reproduce", "--draws", "many"],
             "--draws: invalid digit",
@@ -52,17 +53,28 @@ fn a_model_without_redundant_sensors_is_refused_clearly() {
 }
 
 #[test]
-fn another_robot_runs_end_to_end() {
-    let dir = std::env::temp_dir().join(format!("pkm-sim-delta-{}", std::process::id()));
-    let (code, err) = pkm_sim(&[
-        "reproduce",
-        "--robot",
-        "robots/delta.robot",
-        "--quick",
-        "--out",
-        &dir.to_string_lossy(),
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let report = std::fs::read_to_string(dir.join("report.md")).expect("report written");
-    assert!(report.contains("| translation norm (mm) |"), "{report}");
+fn another_robot_runs_end_to_end_with_the_same_numbers_on_one_and_two_threads() {
+    let mut csv = Vec::new();
+    for threads in ["1", "2"] {
+        let dir =
+            std::env::temp_dir().join(format!("pkm-sim-delta-{}-{threads}", std::process::id()));
+        let (code, err) = pkm_sim(&[
+            "reproduce",
+            "--robot",
+            "robots/delta.robot",
+            "--quick",
+            "--threads",
+            threads,
+            "--out",
+            &dir.to_string_lossy(),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        // stderr is a pipe here: a few plain progress lines, no `\r` updates.
+        assert!(!err.contains('\r'), "{err:?}");
+        assert!(err.lines().count() <= 6, "{err}");
+        let report = std::fs::read_to_string(dir.join("report.md")).expect("report written");
+        assert!(report.contains("| translation norm (mm) |"), "{report}");
+        csv.push(std::fs::read(dir.join("delta_accuracy.csv")).expect("csv written"));
+    }
+    assert_eq!(csv[0], csv[1], "the thread count changed the numbers");
 }
