@@ -29,6 +29,17 @@ pub struct Stmt {
     pub span: Span,
 }
 
+/// One entry of `pose { }`: `NAME: KIND` or `NAME: KIND in LO .. HI`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PoseDecl {
+    /// Variable name.
+    pub name: Ident,
+    /// Its kind (`length` or `angle`; `?` after a reported syntax error).
+    pub kind: Ident,
+    /// The physical range `in LO .. HI`, if declared.
+    pub range: Option<(Expr, Expr)>,
+}
+
 /// The kinds of statement.
 #[derive(Clone, Debug, PartialEq)]
 pub enum StmtKind {
@@ -39,10 +50,10 @@ pub enum StmtKind {
         /// Optional one-line description.
         description: Option<String>,
     },
-    /// `pose { x: length; theta: angle; }`
+    /// `pose { x: length; theta: angle in -45 deg .. 45 deg; }`
     Pose {
-        /// Variable name and its kind (`length` or `angle`).
-        vars: Vec<(Ident, Ident)>,
+        /// The variables, in declaration order.
+        vars: Vec<PoseDecl>,
     },
     /// `param NAME[LEN] = VALUE;` (calibratable, a runtime field of `Params`).
     Param {

@@ -196,6 +196,10 @@ pub struct PoseVar {
     pub name: String,
     /// Kind.
     pub kind: PoseKind,
+    /// Physical range `(lo, hi)` in SI (m or rad), `lo < hi`, both finite, if declared
+    /// (`theta: angle in -45 deg .. 45 deg`). The IKM refuses a pose outside it and the FKM
+    /// takes a solution outside it for another assembly mode.
+    pub range: Option<(f64, f64)>,
     /// Declaration.
     pub span: Span,
 }

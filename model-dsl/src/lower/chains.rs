@@ -276,31 +276,12 @@ impl Lowerer<'_> {
             ActuatorKind::Revolute => Dim::ANGLE,
             ActuatorKind::Prismatic => Dim::LENGTH,
         };
-        let mut bound = |e: &ast::Expr| -> Option<f64> {
-            match self.eval(e) {
-                Value::Scalar(v, d) if d == dim && fold::as_num(&v).is_some() => fold::as_num(&v),
-                Value::Error => None,
-                other => {
-                    let t = other.type_name();
-                    self.err(
-                        Diagnostic::new(format!("joint range bound is {t}, expected a constant {dim}"), e.span)
-                            .label("bad bound")
-                            .hint("write the range with units of the joint, e.g. `in 600 mm .. 1000 mm` or `in -90 deg .. 90 deg`"),
-                    );
-                    None
-                }
-            }
-        };
-        let (l, h) = (bound(lo)?, bound(hi)?);
-        if l >= h {
-            self.err(
-                Diagnostic::new("empty joint range", lo.span.to(hi.span))
-                    .label("the lower bound is not below the upper one")
-                    .hint("write `in LOW .. HIGH` with LOW < HIGH"),
-            );
-            return None;
-        }
-        Some((l, h))
+        self.constant_range(
+            "joint",
+            dim,
+            (lo, hi),
+            "write the range with units of the joint, e.g. `in 600 mm .. 1000 mm` or `in -90 deg .. 90 deg`",
+        )
     }
 
     pub(super) fn closure(

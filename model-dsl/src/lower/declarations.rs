@@ -53,13 +53,13 @@ impl Lowerer<'_> {
         self.bind(name, v, Origin::Const);
     }
 
-    pub(super) fn pose(&mut self, span: Span, vars: &[(ast::Ident, ast::Ident)]) {
+    pub(super) fn pose(&mut self, span: Span, vars: &[ast::PoseDecl]) {
         if self.repeated(self.pose_span.is_some(), OnceOnly::Pose, span) {
             return;
         }
         self.pose_span = Some(span);
         self.model.pose_span = span;
-        for (name, kind) in vars {
+        for ast::PoseDecl { name, kind, range } in vars {
             let (k, dim) = match kind.name.as_str() {
                 "length" => (PoseKind::Length, Dim::LENGTH),
                 "angle" => (PoseKind::Angle, Dim::ANGLE),
@@ -80,6 +80,15 @@ impl Lowerer<'_> {
             if !self.check_field_name(name, "pose variable") {
                 continue;
             }
+            // A bad range is reported and dropped; the variable is still declared.
+            let range = range.as_ref().and_then(|(lo, hi)| {
+                let example = match k {
+                    PoseKind::Length => "`z: length in -1 m .. -200 mm`",
+                    PoseKind::Angle => "`theta: angle in -45 deg .. 45 deg`",
+                };
+                let hint = format!("write the range with units of the variable, e.g. {example}");
+                self.constant_range("pose", dim, (lo, hi), &hint)
+            });
             let index = self.model.pose.len();
             let before = self.errors.len();
             self.bind(
@@ -91,10 +100,57 @@ impl Lowerer<'_> {
                 self.model.pose.push(PoseVar {
                     name: name.name.clone(),
                     kind: k,
+                    range,
                     span: name.span,
                 });
             }
         }
+    }
+
+    /// `in LO .. HI` of a `what` ("pose" variable or "joint"): finite constants of dimension
+    /// `dim` with LO < HI, in SI; `None` if not (reported, with `hint` on a bad bound).
+    pub(super) fn constant_range(
+        &mut self,
+        what: &str,
+        dim: Dim,
+        (lo, hi): (&ast::Expr, &ast::Expr),
+        hint: &str,
+    ) -> Option<(f64, f64)> {
+        let mut bound = |e: &ast::Expr| -> Option<f64> {
+            let problem = match self.eval(e) {
+                Value::Error => return None,
+                Value::Scalar(v, d) if d == dim => match fold::as_num(&v) {
+                    Some(x) if x.is_finite() => return Some(x),
+                    // Numbers only, yet not folded: the product overflowed.
+                    _ if !mentions_a_variable(&v) => {
+                        Diagnostic::new(format!("{what} range bound is not finite"), e.span)
+                            .label("overflows to infinity")
+                    }
+                    _ => Diagnostic::new(format!("{what} range bound is not a constant"), e.span)
+                        .label("depends on the pose, a joint or a parameter"),
+                },
+                other => {
+                    let t = other.type_name();
+                    Diagnostic::new(
+                        format!("{what} range bound is {t}, expected a constant {dim}"),
+                        e.span,
+                    )
+                    .label("bad bound")
+                }
+            };
+            self.err(problem.hint(hint));
+            None
+        };
+        let (l, h) = (bound(lo)?, bound(hi)?);
+        if l >= h {
+            self.err(
+                Diagnostic::new(format!("empty {what} range"), lo.span.to(hi.span))
+                    .label("the lower bound is not below the upper one")
+                    .hint("write `in LOW .. HIGH` with LOW < HIGH"),
+            );
+            return None;
+        }
+        Some((l, h))
     }
 
     /// Declare a parameter; if that fails, its name is still declared (as an error value) so
@@ -289,6 +345,13 @@ impl Lowerer<'_> {
         }
         self.bind(name, v, Origin::Let);
     }
+}
+
+/// Whether `e` mentions a pose variable, a joint or a parameter.
+fn mentions_a_variable(e: &ir::Expr) -> bool {
+    let mut found = false;
+    e.for_each_leaf(&mut |leaf| found |= !matches!(leaf, ir::Expr::Num(_)));
+    found
 }
 
 /// `param l[n] = [...]` with `given` values.

@@ -75,23 +75,10 @@ impl Parser<'_, '_> {
             self.recover();
             return StmtKind::Error;
         };
-        let mut range = None;
-        if matches!(&self.peek().tok, Tok::Ident(w) if w == "in") {
-            self.bump();
-            let lo = self.expr(0);
-            if lo.kind == ExprKind::Error
-                || !self.expect_punct("..", "a joint range reads `in 600 mm .. 1000 mm`")
-            {
-                self.recover();
-                return StmtKind::Error;
-            }
-            let hi = self.expr(0);
-            if hi.kind == ExprKind::Error {
-                self.recover();
-                return StmtKind::Error;
-            }
-            range = Some((lo, hi));
-        }
+        let Some(range) = self.range_after_in("a joint range reads `in 600 mm .. 1000 mm`") else {
+            self.recover();
+            return StmtKind::Error;
+        };
         if self.end_stmt(true) {
             StmtKind::Actuator { name, kind, range }
         } else {

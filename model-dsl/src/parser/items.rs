@@ -4,6 +4,19 @@ use super::{Parser, poisoned_let, poisoned_param};
 use crate::ast::*;
 use crate::lexer::Tok;
 
+/// A malformed pose entry: the name is kept with kind `?`, declared but broken.
+fn broken(name: Ident) -> PoseDecl {
+    let kind = Ident {
+        name: "?".into(),
+        span: name.span,
+    };
+    PoseDecl {
+        name,
+        kind,
+        range: None,
+    }
+}
+
 impl Parser<'_, '_> {
     pub(super) fn robot(&mut self) -> StmtKind {
         let Some(name) = self.name_after_keyword("the robot's name") else {
@@ -39,25 +52,27 @@ impl Parser<'_, '_> {
                 self.recover_in_block();
                 continue;
             };
-            // On a malformed entry the name is kept with kind `?`, declared but broken.
-            let unknown = Ident {
-                name: "?".into(),
-                span: name.span,
-            };
             if !self.expect_punct(
                 ":",
                 "give each pose variable a kind: `x: length;` or `theta: angle;`",
             ) {
-                vars.push((name, unknown));
+                vars.push(broken(name));
                 self.recover_in_block();
                 continue;
             }
             let Some(kind) = self.ident("`length` or `angle`") else {
-                vars.push((name, unknown));
+                vars.push(broken(name));
                 self.recover_in_block();
                 continue;
             };
-            vars.push((name, kind));
+            let Some(range) =
+                self.range_after_in("a pose range reads `theta: angle in -45 deg .. 45 deg;`")
+            else {
+                vars.push(broken(name));
+                self.recover_in_block();
+                continue;
+            };
+            vars.push(PoseDecl { name, kind, range });
             if !(self.eat_punct(";") || self.eat_punct(",") || self.is_punct("}")) {
                 self.error_here("`;`", "separate pose variables with `;`");
                 self.recover_in_block();
@@ -66,6 +81,24 @@ impl Parser<'_, '_> {
         self.bump();
         self.eat_punct(";");
         StmtKind::Pose { vars }
+    }
+
+    /// An optional range `in LO .. HI` (of a pose variable or a joint): `Some(None)` when there
+    /// is no `in`, `None` after a reported syntax error (the caller recovers).
+    pub(super) fn range_after_in(&mut self, hint: &str) -> Option<Option<(Expr, Expr)>> {
+        if !matches!(&self.peek().tok, Tok::Ident(w) if w == "in") {
+            return Some(None);
+        }
+        self.bump();
+        let lo = self.expr(0);
+        if lo.kind == ExprKind::Error || !self.expect_punct("..", hint) {
+            return None;
+        }
+        let hi = self.expr(0);
+        if hi.kind == ExprKind::Error {
+            return None;
+        }
+        Some(Some((lo, hi)))
     }
 
     pub(super) fn param(&mut self) -> StmtKind {
