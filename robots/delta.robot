@@ -19,10 +19,11 @@
 robot delta "Delta: Clavel's 3-dof translational parallel robot with rotary motors (ABB IRB 360 geometry)";
 
 /// Centre of the travelling platform (z up, the workspace is below the base: z < 0).
+/// Range: below the base, within upper arm + forearm reach (1768 mm).
 pose {
     x: length;
     y: length;
-    z: length;
+    z: length in -1.8 m .. 0 m;
 }
 
 /// Base triangle side sB (the motor axes lie on its sides).

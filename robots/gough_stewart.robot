@@ -16,13 +16,15 @@ robot gough_stewart "Gough-Stewart: 6-dof hexapod with six prismatic legs (6-6, 
 
 /// Platform pose: centre t = (x, y, z) of the platform joint circle and the fixed-axis
 /// angles roll (x), pitch (y), yaw (z), R = rot_z(yaw) rot_y(pitch) rot_x(roll).
+/// Ranges: the platform above the base, within the 1050 mm legs, and tilted or turned by at
+/// most 45 deg (beyond it the legs cross and the joints leave their cones).
 pose {
     x: length;
     y: length;
-    z: length;
-    roll: angle;
-    pitch: angle;
-    yaw: angle;
+    z: length in 0 m .. 1.05 m;
+    roll: angle in -45 deg .. 45 deg;
+    pitch: angle in -45 deg .. 45 deg;
+    yaw: angle in -45 deg .. 45 deg;
 }
 
 /// Radius of the base joint circle.

@@ -12,10 +12,11 @@
 robot linear_delta "Linear delta: 3-dof translational parallel robot on three vertical prismatic rails (3D-printer kinematics)";
 
 /// Nozzle position (z up, z = 0 on the bed).
+/// Range: on or above the bed, up to the 300 mm build height of a Kossel Mini class printer.
 pose {
     x: length;
     y: length;
-    z: length;
+    z: length in 0 mm .. 300 mm;
 }
 
 /// Angle of tower i about z, from +x (Klipper's tower angles).

@@ -41,6 +41,28 @@ pub enum Error {
         /// Norm of the residual at the last iterate.
         residual: f64,
     },
+    /// Pose variable `variable` is `value` (m or rad), outside its declared range (the
+    /// model's `theta: angle in LO .. HI`, the generated `POSE_RANGES`): the IKM refuses it.
+    OutOfRange {
+        /// The pose variable's name (one of the robot's `POSE_NAMES`).
+        variable: &'static str,
+        /// Its value, SI units.
+        value: f64,
+    },
+    /// The FKM converged (the loops close within the tolerances after `iterations`) to a
+    /// pose of another assembly or working mode than the model's, so the pose is refused:
+    /// either a pose variable is outside its declared range (`outside`), or every variable
+    /// is in range but `IKM(pose)` does not give back the joints (`joint_mismatch`).
+    OtherAssemblyMode {
+        /// Iterations the solver used to converge.
+        iterations: usize,
+        /// The first pose variable outside its declared range and its value (m or rad);
+        /// `None` when the pose is within every declared range.
+        outside: Option<(&'static str, f64)>,
+        /// `|IKM(pose) - q|_inf`, joint units (rad or m): above the FKM's `branch_tolerance`;
+        /// infinite when the IKM refuses the pose, as it does any pose outside a range.
+        joint_mismatch: f64,
+    },
     /// A slice argument `what` has `found` entries where `expected` are needed.
     Length {
         /// Which argument has the wrong length.
@@ -77,6 +99,32 @@ impl fmt::Display for Error {
                 "iterative solver did not converge after {iterations} iterations \
                  (residual norm {residual:e})"
             ),
+            Error::OutOfRange { variable, value } => write!(
+                f,
+                "pose variable `{variable}` = {value:e} is outside its declared range"
+            ),
+            Error::OtherAssemblyMode {
+                iterations,
+                outside,
+                joint_mismatch,
+            } => {
+                write!(
+                    f,
+                    "forward kinematics converged after {iterations} iterations to a pose of \
+                     another assembly mode: "
+                )?;
+                match outside {
+                    Some((variable, value)) => write!(
+                        f,
+                        "pose variable `{variable}` = {value:e} is outside its declared range"
+                    ),
+                    None if joint_mismatch.is_finite() => write!(
+                        f,
+                        "the IKM of that pose differs from the joints by {joint_mismatch:e}"
+                    ),
+                    None => write!(f, "the IKM refuses that pose"),
+                }
+            }
             Error::Length {
                 what,
                 expected,
@@ -113,6 +161,26 @@ mod tests {
         }
         .to_string();
         assert!(s.contains("20 iterations") && s.contains("1.5e-3"), "{s}");
+        let s = Error::OutOfRange {
+            variable: "theta",
+            value: 2.5,
+        }
+        .to_string();
+        assert!(s.contains("`theta` = 2.5e0") && s.contains("range"), "{s}");
+        let s = Error::OtherAssemblyMode {
+            iterations: 4,
+            outside: Some(("theta", 2.97)),
+            joint_mismatch: f64::INFINITY,
+        }
+        .to_string();
+        assert!(s.contains("converged after 4") && s.contains("`theta` = 2.97e0"), "{s}");
+        let s = Error::OtherAssemblyMode {
+            iterations: 6,
+            outside: None,
+            joint_mismatch: 0.25,
+        }
+        .to_string();
+        assert!(s.contains("another assembly mode") && s.contains("2.5e-1"), "{s}");
     }
 
     #[test]

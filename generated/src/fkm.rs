@@ -10,8 +10,19 @@
 //!   the inverse variance of its sensor.
 //!
 //! Both are allocation-free (fixed-size `nalgebra` only), never panic, and
-//! return a typed [`Error`] (`NotConverged`, `Singular`, `NonFinite`) instead
-//! of a wrong pose.
+//! return a typed [`Error`] (`NotConverged`, `OtherAssemblyMode`, `Singular`,
+//! `NonFinite`) instead of a wrong pose.
+//!
+//! **Assembly modes.** The closure equations also hold in the robot's other
+//! assembly modes (an H4 nacelle turned by about half a turn, a Gough-Stewart
+//! platform mirrored below its base, ...), and Newton from a far start may
+//! converge to one. A converged pose is returned only if it is the model's:
+//! every pose variable within its declared range (`pose { theta: angle in
+//! -45 deg .. 45 deg; }`, [`ParallelRobot::POSE_RANGES`]) and, for [`fkm`],
+//! `IKM(pose)` giving back `q` within [`FkmConfig::branch_tolerance`] (the
+//! IKM's working mode, its `branch` per chain). Any other converged pose is
+//! [`Error::OtherAssemblyMode`]; a mode that is inside the declared ranges and
+//! has the same joints as the model's cannot be told apart by either check.
 //!
 //! ```
 //! use pkm::fkm::{fkm, FkmConfig};
@@ -60,7 +71,7 @@ pub struct FkmConfig<T> {
     /// Largest accepted `|IKM(x) - q|_inf` (joint units) when checking that
     /// the solution is in the IKM's working mode (default `max(1e-6, 1e3 eps)`).
     /// A pose that closes the loops in another assembly or working mode is
-    /// refused (see [`fkm`]).
+    /// refused with [`Error::OtherAssemblyMode`] (see [`fkm`]).
     pub branch_tolerance: T,
 }
 
@@ -110,9 +121,10 @@ pub struct FkmSolution<T, const N: usize> {
 /// is that of [`FkmConfig`]. The solve uses [`linalg::solve_jacobian`]
 /// (row-equilibrated elimination with a conditioning check).
 ///
-/// After convergence the pose is checked against the IKM: the closure
-/// equations also hold in the other assembly modes of the robot, so unless
-/// `IKM(x)` reproduces `q` within `branch_tolerance` the pose is refused.
+/// After convergence the pose is checked (see the module's "Assembly modes"): it
+/// must lie within every declared pose range ([`ParallelRobot::POSE_RANGES`])
+/// and `IKM(x)` must reproduce `q` within `branch_tolerance`; otherwise it is
+/// a pose of another assembly or working mode and is refused.
 ///
 /// # Errors
 /// - [`Error::NonFinite`] `{ what: "joints" }` / `{ what: "pose" }` for
@@ -121,10 +133,12 @@ pub struct FkmSolution<T, const N: usize> {
 /// - [`Error::Singular`] if `J_x` is (near) singular at an iterate (a
 ///   parallel singularity on the way);
 /// - [`Error::NotConverged`] `{ iterations, residual }` after
-///   `max_iterations` (residual `|f|_inf`, constraint units), and also when
-///   the converged pose is in another working mode than the IKM's (an IKM
-///   failure or `|IKM(x) - q|_inf > branch_tolerance`; `residual` is then that
-///   joint mismatch, infinite if the IKM fails).
+///   `max_iterations` (residual `|f|_inf`, constraint units);
+/// - [`Error::OtherAssemblyMode`] `{ iterations, outside, joint_mismatch }`
+///   when the solver converged to a pose of another assembly or working mode:
+///   `outside` names the first pose variable outside its declared range (with
+///   its value), else `joint_mismatch` is `|IKM(x) - q|_inf > branch_tolerance`
+///   (joint units; infinite if the IKM refuses the pose).
 pub fn fkm<Rb, T, const N: usize, const R: usize>(
     p: &Rb::Params,
     q: &SVector<T, N>,
@@ -157,7 +171,7 @@ where
         }
         let residual = f.amax();
         if small_step(&dx, &x, config.step_tolerance) && residual <= config.residual_tolerance {
-            check_branch::<Rb, T, N, R>(p, &x, q, k, config.branch_tolerance)?;
+            check_assembly_mode::<Rb, T, N, R>(p, &x, q, k, config.branch_tolerance)?;
             return Ok(FkmSolution {
                 pose: x,
                 iterations: k,
@@ -249,7 +263,11 @@ pub fn quantisation_sigma(s: &SensorInfo) -> f64 {
 /// - [`Error::Singular`] when `J_q` is near singular (serial singularity) or
 ///   the normal matrix is not positive definite;
 /// - [`Error::NotConverged`] after `max_iterations` Gauss-Newton iterations
-///   (`residual`: the weighted residual norm).
+///   (`residual`: the weighted residual norm);
+/// - [`Error::OtherAssemblyMode`] `{ outside: Some(..), .. }` when the
+///   converged estimate has a pose variable outside its declared range. The
+///   estimate is not held to `IKM(x) = q` (the motors are measurements with
+///   noise); its working mode is that of the initial [`fkm`] solve.
 pub fn fkm_redundant<Rb, T, const N: usize, const R: usize>(
     p: &Rb::Params,
     q: &SVector<T, N>,
@@ -311,6 +329,7 @@ where
             return Err(Error::NonFinite { what: "result" });
         }
         if small_step(&dx, &x, config.newton.step_tolerance) {
+            check_pose_ranges::<Rb, T, N, R>(&x, used)?;
             return Ok(FkmSolution {
                 pose: x,
                 iterations: used,
@@ -367,8 +386,9 @@ fn small_step<T: RealField + Copy, const N: usize>(
     dx.amax() <= tol * (T::one() + x.amax())
 }
 
-/// `NotConverged` unless `IKM(x)` reproduces `q` within `tol` (same working mode).
-fn check_branch<Rb, T, const N: usize, const R: usize>(
+/// `OtherAssemblyMode` unless the converged pose `x` is within the declared pose ranges and
+/// `IKM(x)` reproduces `q` within `tol` (the model's assembly and working mode).
+fn check_assembly_mode<Rb, T, const N: usize, const R: usize>(
     p: &Rb::Params,
     x: &SVector<T, N>,
     q: &SVector<T, N>,
@@ -379,21 +399,41 @@ where
     Rb: ParallelRobot<T, N, R>,
     T: RealField + Copy,
 {
+    check_pose_ranges::<Rb, T, N, R>(x, iterations)?;
     let mismatch = match Rb::ikm(p, x) {
-        Ok(qx) => (qx - q).amax(),
-        Err(_) => {
-            return Err(Error::NotConverged {
+        Ok(qx) if (qx - q).amax() <= tol => return Ok(()),
+        Ok(qx) => linalg::to_f64((qx - q).amax()),
+        Err(_) => f64::INFINITY,
+    };
+    Err(Error::OtherAssemblyMode {
+        iterations,
+        outside: None,
+        joint_mismatch: mismatch,
+    })
+}
+
+/// `OtherAssemblyMode` naming the first pose variable of `x` outside its declared range
+/// ([`ParallelRobot::POSE_RANGES`]), if any.
+fn check_pose_ranges<Rb, T, const N: usize, const R: usize>(
+    x: &SVector<T, N>,
+    iterations: usize,
+) -> Result<()>
+where
+    Rb: ParallelRobot<T, N, R>,
+    T: RealField + Copy,
+{
+    let names = Rb::POSE_NAMES.iter();
+    for ((range, name), v) in Rb::POSE_RANGES.iter().zip(names).zip(x.iter()) {
+        let v = linalg::to_f64(*v);
+        if let Some((lo, hi)) = *range
+            && !(v >= lo && v <= hi)
+        {
+            return Err(Error::OtherAssemblyMode {
                 iterations,
-                residual: f64::INFINITY,
+                outside: Some((name, v)),
+                joint_mismatch: f64::INFINITY,
             });
         }
-    };
-    if mismatch <= tol {
-        Ok(())
-    } else {
-        Err(Error::NotConverged {
-            iterations,
-            residual: linalg::to_f64(mismatch),
-        })
     }
+    Ok(())
 }

@@ -106,6 +106,28 @@ pub fn check_joint_range<T: RealField + Copy>(
     }
 }
 
+/// `Ok` when pose variable `variable` lies in `[lo, hi]` (its declared range).
+///
+/// # Errors
+/// [`Error::OutOfRange`] with the variable's name and value otherwise.
+#[inline]
+pub fn check_pose_range<T: RealField + Copy>(
+    variable: &'static str,
+    value: T,
+    lo: f64,
+    hi: f64,
+) -> Result<()> {
+    let v = to_f64(value);
+    if v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(Error::OutOfRange {
+            variable,
+            value: v,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -104,6 +104,11 @@ pub trait ParallelRobot<T: RealField + Copy, const N: usize, const R: usize> {
     const JOINT_NAMES: [&'static str; N];
     /// Which pose variables are rotations (rad); the others are translations (m).
     const POSE_IS_ANGLE: [bool; N] = [false; N];
+    /// Declared physical range `(lo, hi)` of each pose variable (m or rad), `None` where the
+    /// model declares none. The IKM refuses a pose outside them ([`Error::OutOfRange`]) and
+    /// the FKM takes a solution outside them for another assembly mode
+    /// ([`Error::OtherAssemblyMode`]).
+    const POSE_RANGES: [Option<(f64, f64)>; N] = [None; N];
     /// The `R` redundant sensors, in the order of the readings.
     const SENSORS: [SensorInfo; R];
 

@@ -2,7 +2,7 @@
 //! (`ikm_constraint_jacobians_vector`): the coefficient program, then each chain's solve as the
 //! token backend of [`closed_form`] writes it.
 
-use super::{Context, emit_function, joint_limits, matrix};
+use super::{Context, emit_function, joint_limits, matrix, pose_ranges};
 use crate::closed_form::{self, Backend, HalfAngle};
 use crate::differentiate::Kinematics;
 use crate::expr::Var;
@@ -215,6 +215,14 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
         l.map(|(lo, hi)| quote!(#rt::check_joint_range(#chain, q[#k], #lo, #hi)?;))
     });
     let limit_checks: TokenStream = limit_checks.flatten().collect();
+    // Declared pose ranges: a pose outside them is refused before any solve.
+    let range_checks = pose_ranges(model).into_iter().zip(&model.pose).enumerate();
+    let range_checks: TokenStream = range_checks
+        .filter_map(|(k, (r, v))| {
+            let name = &v.name;
+            r.map(|(lo, hi)| quote!(#rt::check_pose_range(#name, x[#k], #lo, #hi)?;))
+        })
+        .collect();
 
     // The Jacobians at q = IKM(x): sin q_k and cos q_k of a revolute chain are the leaves of the
     // fuse stage, bound to the solve's sq_k / cq_k.
@@ -247,6 +255,7 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
     // with the result checks.
     let inputs_and_coefficients = quote! {
         #rt::check_finite("pose", x)?;
+        #range_checks
         if !p.is_finite() {
             return Err(#rt::Error::NonFinite { what: "params" });
         }

@@ -225,11 +225,20 @@ pub fn positive_or_negative(v: f64, wrap: impl Fn(Literal) -> TokenStream) -> To
 
 /// Each chain's declared joint range as two signed `f64` literals.
 pub fn joint_limits(model: &Model) -> Vec<Option<(TokenStream, TokenStream)>> {
+    signed_ranges(model.chains.iter().map(|c| c.limits))
+}
+
+/// Each pose variable's declared range as two signed `f64` literals.
+pub fn pose_ranges(model: &Model) -> Vec<Option<(TokenStream, TokenStream)>> {
+    signed_ranges(model.pose.iter().map(|v| v.range))
+}
+
+fn signed_ranges(
+    ranges: impl Iterator<Item = Option<(f64, f64)>>,
+) -> Vec<Option<(TokenStream, TokenStream)>> {
     let signed = |v: f64| positive_or_negative(v, |l| quote!(#l));
-    model
-        .chains
-        .iter()
-        .map(|c| c.limits.map(|(lo, hi)| (signed(lo), signed(hi))))
+    ranges
+        .map(|r| r.map(|(lo, hi)| (signed(lo), signed(hi))))
         .collect()
 }
 

@@ -1,7 +1,7 @@
 //! The module's constants and data types: `N`, `R`, the names, joint ranges, sensors and
 //! `OP_COUNTS`, then `Params`, `Pose`, `Joints` and `Readings`.
 
-use super::{Context, joint_limits, positive_or_negative};
+use super::{Context, joint_limits, pose_ranges, positive_or_negative};
 use pkm_dsl::ir::{ActuatorKind, Model, PoseKind};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -13,13 +13,12 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
     let (n, r) = (model.pose.len(), model.sensors.len());
     let pose_names: Vec<&str> = model.pose.iter().map(|v| v.name.as_str()).collect();
     let joint_names: Vec<&str> = model.chains.iter().map(|c| c.joint_name.as_str()).collect();
-    let limits: Vec<TokenStream> = joint_limits(model)
-        .into_iter()
-        .map(|l| match l {
-            Some((lo, hi)) => quote!(Some((#lo, #hi))),
-            None => quote!(None),
-        })
-        .collect();
+    let optional = |l: Option<(TokenStream, TokenStream)>| match l {
+        Some((lo, hi)) => quote!(Some((#lo, #hi))),
+        None => quote!(None),
+    };
+    let limits: Vec<TokenStream> = joint_limits(model).into_iter().map(optional).collect();
+    let ranges: Vec<TokenStream> = pose_ranges(model).into_iter().map(optional).collect();
     let sensor_infos = model.sensors.iter().map(|s| {
         let (name, res, w, unit) = (
             &s.name,
@@ -49,6 +48,10 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
         pub const R: usize = #r;
         /// Pose variable names, in vector order.
         pub const POSE_NAMES: [&str; N] = [#(#pose_names),*];
+        /// Declared physical pose ranges (SI: m, rad), in [`POSE_NAMES`] order, `None` where
+        /// the model declares none; the IKM returns `OutOfRange` for a pose outside them and
+        /// the FKM `OtherAssemblyMode` for a solution outside them.
+        pub const POSE_RANGES: [Option<(f64, f64)>; N] = [#(#ranges),*];
         /// Joint names, in vector order.
         pub const JOINT_NAMES: [&str; N] = [#(#joint_names),*];
         /// Declared joint ranges (SI), in [`JOINT_NAMES`] order; the IKM returns
