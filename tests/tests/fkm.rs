@@ -302,7 +302,11 @@ fn fkm_refuses_other_assembly_mode() {
                     wrong += 1;
                 }
             }
-            Err(Error::NotConverged { .. } | Error::Singular { .. }) => refused += 1,
+            Err(
+                Error::NotConverged { .. }
+                | Error::OtherAssemblyMode { .. }
+                | Error::Singular { .. },
+            ) => refused += 1,
             Err(e) => panic!("unexpected {e}"),
         }
     }

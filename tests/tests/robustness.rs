@@ -1,7 +1,8 @@
 //! Run-time robustness of the generated code, for every robot in `pkm::robots`: random inputs
 //! (including NaN, infinities and extreme magnitudes) give a typed error or a finite result,
-//! never a panic or a NaN; the workspace boundary gives `Unreachable` with the chain named; an
-//! approaching singularity gives `Singular` before the Jacobian degrades.
+//! never a panic or a NaN; the workspace boundary gives `Unreachable` with the chain named (or
+//! `OutOfRange` at a declared pose range); an approaching singularity gives `Singular` before
+//! the Jacobian degrades.
 
 use nalgebra::SVector;
 use pkm::robots::h4;
@@ -215,6 +216,17 @@ fn boundary_is_unreachable<Rb: ParallelRobot<f64, N, R>, const N: usize, const R
                     Rb::NAME
                 )
             }
+            // The boundary is a declared pose range of z: refused at its bound.
+            Err(Error::OutOfRange { variable, value }) => {
+                let bound = Rb::POSE_RANGES[2].map(|(lo, hi)| if dir < 0.0 { lo } else { hi });
+                assert!(
+                    variable == Rb::POSE_NAMES[2]
+                        && bound.is_some_and(|b| (value - b).abs() < 1e-6),
+                    "{}: {variable} = {value} refused, declared range {:?}",
+                    Rb::NAME,
+                    Rb::POSE_RANGES[2]
+                )
+            }
             other => panic!("{}: 1 nm beyond the boundary gave {other:?}", Rb::NAME),
         }
         println!(
@@ -307,6 +319,7 @@ fn far_start_fkm_is_clean<Rb: ParallelRobot<f64, N, R>, const N: usize, const R:
                     matches!(
                         e,
                         Error::NotConverged { .. }
+                            | Error::OtherAssemblyMode { .. }
                             | Error::Singular { .. }
                             | Error::Unreachable { .. }
                             | Error::NonFinite { .. }
