@@ -72,7 +72,10 @@ fn random_inputs_give_errors_or_finite<
             Err(e) => {
                 err += 1;
                 assert!(
-                    matches!(e, Error::Unreachable { .. } | Error::NonFinite { .. }),
+                    matches!(
+                        e,
+                        Error::Unreachable { .. } | Error::OutOfRange { .. } | Error::NonFinite { .. }
+                    ),
                     "{}: ikm gave {e:?}",
                     Rb::NAME
                 );
