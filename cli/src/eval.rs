@@ -48,6 +48,9 @@ pub fn error_json(error: &EvalError) -> Value {
             expected,
             found,
         } => json!({"kind": "length", "what": what, "expected": expected, "found": found}),
+        EvalError::OutOfRange { variable, value } => {
+            json!({"kind": "out_of_range", "variable": variable, "value": value})
+        }
         // `pkm::Error` is non-exhaustive: a kind added later still prints its message.
         _ => json!({"kind": "other"}),
     };
@@ -198,10 +201,25 @@ impl Evaluator {
     ///
     /// # Errors
     /// `NonFinite` for a non-finite pose (`"pose"`), parameters (`"params"`), discriminant or
-    /// result; `Unreachable` when a chain cannot reach the pose.
+    /// result; `OutOfRange` for a pose outside a declared pose range; `Unreachable` when a
+    /// chain cannot reach the pose.
     pub fn ikm(&self, p: &[f64], x: &[f64]) -> Result<Vec<f64>, EvalError> {
         if x.len() != self.n() || !all_finite(x) {
             return Err(EvalError::NonFinite { what: "pose" });
+        }
+        // Declared pose ranges, as the generated code checks them (before any solve).
+        for (v, value) in self.model.pose.iter().zip(x) {
+            if let Some((lo, hi)) = v.range
+                && !(*value >= lo && *value <= hi)
+            {
+                // The error names the variable with a `&'static str`, as the generated code's
+                // does: one short name leaked on this error path of a one-shot command.
+                let variable: &'static str = Box::leak(v.name.clone().into_boxed_str());
+                return Err(EvalError::OutOfRange {
+                    variable,
+                    value: *value,
+                });
+            }
         }
         if p.len() != self.model.param_slots || !all_finite(p) {
             return Err(EvalError::NonFinite { what: "params" });

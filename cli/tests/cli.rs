@@ -110,15 +110,36 @@ fn eval_prints_json_that_agrees_with_the_generated_code() {
     );
 }
 
+/// A pose outside a declared range (h4: theta in -45 deg .. 45 deg) is refused as the generated
+/// IKM refuses it.
+#[test]
+fn eval_outside_a_pose_range_is_out_of_range() {
+    let out = pkmc(&["eval", &robot_path("h4"), "--pose", "0,0,-0.4,1.0", "--compact"]);
+    assert_eq!(out.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+    assert_eq!(v["error"]["kind"], "out_of_range");
+    assert_eq!(v["error"]["variable"], "theta");
+    assert_eq!(v["error"]["value"], 1.0);
+    let want = h4::ikm(&h4::Params::nominal(), &h4::Pose::new(0.0, 0.0, -0.4, 1.0));
+    assert_eq!(
+        want,
+        Err(pkm::Error::OutOfRange {
+            variable: "theta",
+            value: 1.0
+        })
+    );
+}
+
 #[test]
 fn eval_unreachable_is_a_json_error_with_exit_1() {
-    let out = pkmc(&["eval", &robot_path("h4"), "--pose", "0,0,-2,0", "--compact"]);
+    // z = -0.95 m: inside the declared range (-1 m .. 0 m), beyond the 850 mm of arm + forearm.
+    let out = pkmc(&["eval", &robot_path("h4"), "--pose", "0,0,-0.95,0", "--compact"]);
     assert_eq!(out.status.code(), Some(1));
     let v: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("JSON");
     assert_eq!(v["error"]["kind"], "unreachable");
-    let want = h4::ikm(&h4::Params::nominal(), &h4::Pose::new(0.0, 0.0, -2.0, 0.0));
+    let want = h4::ikm(&h4::Params::nominal(), &h4::Pose::new(0.0, 0.0, -0.95, 0.0));
     let Err(pkm::Error::Unreachable { chain, .. }) = want else {
-        panic!("generated code reaches z = -2 m: {want:?}");
+        panic!("generated code reaches z = -0.95 m: {want:?}");
     };
     assert_eq!(v["error"]["chain"], chain);
     // Usage errors are JSON too.

@@ -70,7 +70,7 @@ fn h4_errors_match_generated_code() {
     let p = ev.nominal();
     let gp = h4::Params::<f64>::nominal();
     let mut rng = Rng(7);
-    let mut unreachable = 0;
+    let (mut unreachable, mut out_of_range) = (0, 0);
     for _ in 0..300 {
         let x = [
             rng.uniform(-0.6, 0.6),
@@ -96,10 +96,12 @@ fn h4_errors_match_generated_code() {
                 assert_eq!(chain, gc);
                 assert_close("discriminant", &[discriminant], &[gd], TOL);
             }
+            (Err(a @ EvalError::OutOfRange { .. }), Err(b)) if a == b => out_of_range += 1,
             (a, b) => panic!("at {x:?}: evaluator {a:?}, generated {b:?}"),
         }
     }
     assert!(unreachable > 30, "the sample reaches outside the workspace");
+    assert!(out_of_range > 30, "the sample leaves the declared pose ranges");
     assert_eq!(
         ev.ikm(&p, &[f64::NAN, 0.0, -0.4, 0.0]),
         Err(EvalError::NonFinite { what: "pose" })

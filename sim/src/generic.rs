@@ -14,7 +14,8 @@ use std::fmt::Write as _;
 use std::time::Instant;
 
 /// A reachable, non-singular pose in the middle of the robot's reach along its vertical pose
-/// variable (the one named `z`, else the third, else the first): all other variables 0.
+/// variable (the one named `z`, else the third, else the first) within its declared range:
+/// all other variables 0.
 pub fn home<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     p: &Rb::Params,
 ) -> Option<SVector<f64, N>> {
@@ -29,9 +30,12 @@ pub fn home<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
             .and_then(|q| Rb::jacobians(p, &x, &q))
             .is_ok()
     };
-    // The longest reachable interval of a scan from -3 m to 3 m (1 mm steps), then its middle.
+    // The longest reachable interval of a scan in 1 mm steps over the axis's declared range
+    // (else from -3 m to 3 m), then its middle.
+    let (lo, hi) = Rb::POSE_RANGES[axis].unwrap_or((-3.0, 3.0));
+    let (first, last) = ((lo * 1e3).ceil() as i64, (hi * 1e3).floor() as i64);
     let (mut best, mut run_start) = (None::<(f64, f64)>, None::<f64>);
-    for k in -3000..=3000 {
+    for k in first..=last {
         let z = k as f64 * 1e-3;
         match (ok(z), run_start) {
             (true, None) => run_start = Some(z),
@@ -44,10 +48,11 @@ pub fn home<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
             _ => {}
         }
     }
+    let end = last as f64 * 1e-3;
     if let Some(s) = run_start
-        && best.is_none_or(|(a, b)| 3.0 - s > b - a)
+        && best.is_none_or(|(a, b)| end - s > b - a)
     {
-        best = Some((s, 3.0));
+        best = Some((s, end));
     }
     let (a, b) = best?;
     let mut x = SVector::<f64, N>::zeros();
