@@ -114,7 +114,13 @@ fn eval_prints_json_that_agrees_with_the_generated_code() {
 /// IKM refuses it.
 #[test]
 fn eval_outside_a_pose_range_is_out_of_range() {
-    let out = pkmc(&["eval", &robot_path("h4"), "--pose", "0,0,-0.4,1.0", "--compact"]);
+    let out = pkmc(&[
+        "eval",
+        &robot_path("h4"),
+        "--pose",
+        "0,0,-0.4,1.0",
+        "--compact",
+    ]);
     assert_eq!(out.status.code(), Some(1));
     let v: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("JSON");
     assert_eq!(v["error"]["kind"], "out_of_range");
@@ -133,7 +139,13 @@ fn eval_outside_a_pose_range_is_out_of_range() {
 #[test]
 fn eval_unreachable_is_a_json_error_with_exit_1() {
     // z = -0.95 m: inside the declared range (-1 m .. 0 m), beyond the 850 mm of arm + forearm.
-    let out = pkmc(&["eval", &robot_path("h4"), "--pose", "0,0,-0.95,0", "--compact"]);
+    let out = pkmc(&[
+        "eval",
+        &robot_path("h4"),
+        "--pose",
+        "0,0,-0.95,0",
+        "--compact",
+    ]);
     assert_eq!(out.status.code(), Some(1));
     let v: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("JSON");
     assert_eq!(v["error"]["kind"], "unreachable");

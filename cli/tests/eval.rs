@@ -101,7 +101,10 @@ fn h4_errors_match_generated_code() {
         }
     }
     assert!(unreachable > 30, "the sample reaches outside the workspace");
-    assert!(out_of_range > 30, "the sample leaves the declared pose ranges");
+    assert!(
+        out_of_range > 30,
+        "the sample leaves the declared pose ranges"
+    );
     assert_eq!(
         ev.ikm(&p, &[f64::NAN, 0.0, -0.4, 0.0]),
         Err(EvalError::NonFinite { what: "pose" })

@@ -173,14 +173,20 @@ mod tests {
             joint_mismatch: f64::INFINITY,
         }
         .to_string();
-        assert!(s.contains("converged after 4") && s.contains("`theta` = 2.97e0"), "{s}");
+        assert!(
+            s.contains("converged after 4") && s.contains("`theta` = 2.97e0"),
+            "{s}"
+        );
         let s = Error::OtherAssemblyMode {
             iterations: 6,
             outside: None,
             joint_mismatch: 0.25,
         }
         .to_string();
-        assert!(s.contains("another assembly mode") && s.contains("2.5e-1"), "{s}");
+        assert!(
+            s.contains("another assembly mode") && s.contains("2.5e-1"),
+            "{s}"
+        );
     }
 
     #[test]

@@ -121,10 +121,7 @@ pub fn check_pose_range<T: RealField + Copy>(
     if v >= lo && v <= hi {
         Ok(())
     } else {
-        Err(Error::OutOfRange {
-            variable,
-            value: v,
-        })
+        Err(Error::OutOfRange { variable, value: v })
     }
 }
 

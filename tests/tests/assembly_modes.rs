@@ -181,7 +181,10 @@ fn gough_stewart_mirrored_below_the_base_is_refused() {
             assert!(z < 0.0, "{z}");
             let msg = e.to_string();
             println!("gough_stewart from z = -0.7 m: {msg}");
-            assert!(msg.contains("converged") && !msg.contains("did not converge"), "{msg}");
+            assert!(
+                msg.contains("converged") && !msg.contains("did not converge"),
+                "{msg}"
+            );
         }
         other => panic!("expected OtherAssemblyMode naming z, got {other:?}"),
     }
@@ -196,7 +199,11 @@ fn h4_far_starts_to_a_turned_nacelle_are_refused() {
         pkm_tests::registry::H4.fkm_seed ^ 0xa55e,
         pkm_tests::registry::H4.sample,
     );
-    let theta = o.outside.iter().find(|(n, _)| *n == "theta").map_or(0, |(_, c)| *c);
+    let theta = o
+        .outside
+        .iter()
+        .find(|(n, _)| *n == "theta")
+        .map_or(0, |(_, c)| *c);
     println!("h4: {theta} far starts refused for theta outside +-45 deg");
     assert!(theta > 0);
 }

@@ -74,7 +74,9 @@ fn random_inputs_give_errors_or_finite<
                 assert!(
                     matches!(
                         e,
-                        Error::Unreachable { .. } | Error::OutOfRange { .. } | Error::NonFinite { .. }
+                        Error::Unreachable { .. }
+                            | Error::OutOfRange { .. }
+                            | Error::NonFinite { .. }
                     ),
                     "{}: ikm gave {e:?}",
                     Rb::NAME
