@@ -110,19 +110,18 @@ fn eval_prints_json_that_agrees_with_the_generated_code() {
     );
 }
 
+/// The JSON `pkmc eval robots/h4.robot --pose POSE` prints, which must exit with status 1.
+fn h4_eval_failure(pose: &str) -> serde_json::Value {
+    let out = pkmc(&["eval", &robot_path("h4"), "--pose", pose, "--compact"]);
+    assert_eq!(out.status.code(), Some(1));
+    serde_json::from_str(&stdout(&out)).expect("JSON")
+}
+
 /// A pose outside a declared range (h4: theta in -45 deg .. 45 deg) is refused as the generated
 /// IKM refuses it.
 #[test]
 fn eval_outside_a_pose_range_is_out_of_range() {
-    let out = pkmc(&[
-        "eval",
-        &robot_path("h4"),
-        "--pose",
-        "0,0,-0.4,1.0",
-        "--compact",
-    ]);
-    assert_eq!(out.status.code(), Some(1));
-    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+    let v = h4_eval_failure("0,0,-0.4,1.0");
     assert_eq!(v["error"]["kind"], "out_of_range");
     assert_eq!(v["error"]["variable"], "theta");
     assert_eq!(v["error"]["value"], 1.0);
@@ -139,15 +138,7 @@ fn eval_outside_a_pose_range_is_out_of_range() {
 #[test]
 fn eval_unreachable_is_a_json_error_with_exit_1() {
     // z = -0.95 m: inside the declared range (-1 m .. 0 m), beyond the 850 mm of arm + forearm.
-    let out = pkmc(&[
-        "eval",
-        &robot_path("h4"),
-        "--pose",
-        "0,0,-0.95,0",
-        "--compact",
-    ]);
-    assert_eq!(out.status.code(), Some(1));
-    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+    let v = h4_eval_failure("0,0,-0.95,0");
     assert_eq!(v["error"]["kind"], "unreachable");
     let want = h4::ikm(&h4::Params::nominal(), &h4::Pose::new(0.0, 0.0, -0.95, 0.0));
     let Err(pkm::Error::Unreachable { chain, .. }) = want else {

@@ -94,15 +94,12 @@ pub fn check_joint_range<T: RealField + Copy>(
     lo: f64,
     hi: f64,
 ) -> Result<()> {
-    let v = to_f64(value);
-    if v >= lo && v <= hi {
-        Ok(())
-    } else {
-        let outside = if v < lo { lo - v } else { v - hi };
-        Err(Error::Unreachable {
+    match distance_outside(to_f64(value), lo, hi) {
+        None => Ok(()),
+        Some(outside) => Err(Error::Unreachable {
             chain,
             discriminant: -outside,
-        })
+        }),
     }
 }
 
@@ -117,11 +114,21 @@ pub fn check_pose_range<T: RealField + Copy>(
     lo: f64,
     hi: f64,
 ) -> Result<()> {
-    let v = to_f64(value);
+    let value = to_f64(value);
+    match distance_outside(value, lo, hi) {
+        None => Ok(()),
+        Some(_) => Err(Error::OutOfRange { variable, value }),
+    }
+}
+
+/// How far `v` lies outside `[lo, hi]`; `None` inside (NaN is outside, by NaN).
+fn distance_outside(v: f64, lo: f64, hi: f64) -> Option<f64> {
     if v >= lo && v <= hi {
-        Ok(())
+        None
+    } else if v < lo {
+        Some(lo - v)
     } else {
-        Err(Error::OutOfRange { variable, value: v })
+        Some(v - hi)
     }
 }
 

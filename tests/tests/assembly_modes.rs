@@ -123,40 +123,43 @@ fn far_starts<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     out
 }
 
+/// The far-start test of one robot: the outcome counts printed, at least one `Ok`.
+fn far_starts_report<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    name: &str,
+    entry: &pkm_tests::registry::Entry<N>,
+) {
+    let o = far_starts::<Rb, N, R>(entry.fkm_seed ^ 0xa55e, entry.sample);
+    let outside: usize = o.outside.iter().map(|(_, c)| c).sum();
+    println!(
+        "{name}: {FAR_STARTS} far starts: {} Ok ({} of them not the drawn pose), {} \
+         OtherAssemblyMode ({outside} outside a range {:?}, {} IKM mismatch), {} NotConverged, \
+         {} other errors",
+        o.ok,
+        o.ok_elsewhere,
+        outside + o.mismatch,
+        o.outside,
+        o.mismatch,
+        o.not_converged,
+        o.other_error
+    );
+    assert!(
+        o.ok > 0,
+        "{name}: no far start converged: the test would be vacuous"
+    );
+}
+
 macro_rules! assembly_mode_tests {
     ($name:ident, $module:path, $n:literal, $r:literal, $entry:expr) => {
-        mod $name {
-            use pkm_tests::registry::Entry;
+        #[test]
+        fn $name() {
             use $module as robot;
-
-            const ENTRY: Entry<$n> = $entry;
-
-            #[test]
-            fn far_starts_never_return_another_assembly_mode() {
-                let o =
-                    crate::far_starts::<robot::Robot, $n, $r>(ENTRY.fkm_seed ^ 0xa55e, ENTRY.sample);
-                let outside: usize = o.outside.iter().map(|(_, c)| c).sum();
-                println!(
-                    "{}: {} far starts: {} Ok ({} of them not the drawn pose), {} OtherAssemblyMode \
-                     ({} outside a range {:?}, {} IKM mismatch), {} NotConverged, {} other errors",
-                    stringify!($name),
-                    crate::FAR_STARTS,
-                    o.ok,
-                    o.ok_elsewhere,
-                    outside + o.mismatch,
-                    outside,
-                    o.outside,
-                    o.mismatch,
-                    o.not_converged,
-                    o.other_error
-                );
-                assert!(o.ok > 0, "no far start converged: the test would be vacuous");
-            }
+            crate::far_starts_report::<robot::Robot, $n, $r>(stringify!($name), &$entry);
         }
     };
 }
 
-mod registry {
+/// One test per robot of the registry, named after it.
+mod far_starts_never_return_another_assembly_mode {
     pkm_tests::for_every_robot!(assembly_mode_tests);
 }
 
