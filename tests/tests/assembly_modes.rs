@@ -224,7 +224,7 @@ fn ikm_refuses_a_pose_outside_its_range() {
         })
     );
     assert_eq!(
-        h4::Robot::POSE_RANGES[3],
+        h4::POSE_RANGES[3],
         Some((-45f64.to_radians(), 45f64.to_radians()))
     );
     let inside = h4::Pose::new(0.0, 0.0, -0.4, 44f64.to_radians());

@@ -37,8 +37,6 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
             pub const NAME: &'static str = #robot_name;
             /// Names of the pose coordinates, in the order of `x`.
             pub const POSE_NAMES: [&'static str; N] = POSE_NAMES;
-            /// Declared physical pose ranges (SI), `None` where none is declared.
-            pub const POSE_RANGES: [Option<(f64, f64)>; N] = POSE_RANGES;
             /// Names of the motors, in the order of `q`.
             pub const JOINT_NAMES: [&'static str; N] = JOINT_NAMES;
             /// The redundant sensors, in the order of the readings.
