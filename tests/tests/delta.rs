@@ -207,7 +207,7 @@ fn sensor_matches_independent_model() {
 fn unreachable_poses_are_refused() {
     let p = nominal();
     for x in [
-        V3::new(0.0, 0.0, -2.0),  // below the reach of every arm
+        V3::new(0.0, 0.0, -1.79), // below the reach of every arm, inside the declared range
         V3::new(0.0, 0.0, 0.0),   // in the base plane
         V3::new(1.6, 0.0, -0.9),  // far outside
         V3::new(0.0, -1.5, -1.0), // beyond arm 1
@@ -221,6 +221,14 @@ fn unreachable_poses_are_refused() {
     assert_eq!(
         <Delta as ParallelRobot<f64, N, R>>::ikm(&p, &V3::new(f64::NAN, 0.0, -1.0)),
         Err(Error::NonFinite { what: "pose" })
+    );
+    // Below the declared range (z in -1.8 m .. 0 m): refused before any solve.
+    assert_eq!(
+        <Delta as ParallelRobot<f64, N, R>>::ikm(&p, &V3::new(0.0, 0.0, -2.0)),
+        Err(Error::OutOfRange {
+            variable: "z",
+            value: -2.0
+        })
     );
 }
 

@@ -130,14 +130,14 @@ fn poses_beyond_the_stroke_are_unreachable_and_non_finite_input_is_refused() {
     let p = nominal();
     assert_eq!(gs::JOINT_LIMITS, [Some((0.55, 1.05)); 6]);
     for (x, why) in [
-        (V6::new(5.0, -3.0, -2.0, 3.0, -1.4, 2.0), "far away"),
+        (V6::new(5.0, -3.0, 0.7, 0.5, -0.4, 0.6), "far away"),
         (
             V6::new(0.0, 0.0, 0.3, 0.0, 0.0, 0.0),
             "too low: legs shorter than 550 mm",
         ),
         (
-            V6::new(0.0, 0.0, 1.2, 0.0, 0.0, 0.0),
-            "too high: legs longer than 1050 mm",
+            V6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
+            "too high: legs longer than 1050 mm (inside the declared z range)",
         ),
     ] {
         let legs = leg_lengths(&x);
@@ -155,6 +155,18 @@ fn poses_beyond_the_stroke_are_unreachable_and_non_finite_input_is_refused() {
             }
             other => panic!("{why}: {other:?}"),
         }
+    }
+    // Outside the declared z range (0 m .. 1.05 m): refused before any solve, the platform
+    // mirrored below the base included (its legs have the same lengths).
+    for z in [1.2, -0.7] {
+        let x = V6::new(0.0, 0.0, z, 0.0, 0.0, 0.0);
+        assert_eq!(
+            <Hexapod as ParallelRobot<f64, N, R>>::ikm(&p, &x),
+            Err(Error::OutOfRange {
+                variable: "z",
+                value: z
+            })
+        );
     }
     // Every pose of the test workspace is inside the stroke.
     for x in draw(99, 2000, gough_stewart_pose) {

@@ -417,7 +417,8 @@ fn f32_agrees_with_f64() {
 fn unreachable_poses_give_unreachable() {
     let p = nominal();
     let at = |z: f64| h4::ikm(&p, &pose([0.0, 0.0, z, 0.0]));
-    for z in [-0.1, -2.0] {
+    // Inside the declared range z in -1 m .. 0 m: beyond it the IKM says `OutOfRange`.
+    for z in [-0.1, -0.95] {
         match at(z) {
             Err(Error::Unreachable {
                 chain,
@@ -430,8 +431,8 @@ fn unreachable_poses_give_unreachable() {
         }
     }
 
-    // Bisection downward from z = -0.5 m (reachable) to z = -2 m (unreachable).
-    let (mut inside, mut outside) = (-0.5, -2.0);
+    // Bisection downward from z = -0.5 m (reachable) to z = -0.95 m (unreachable).
+    let (mut inside, mut outside) = (-0.5, -0.95);
     assert!(at(inside).is_ok());
     for _ in 0..200 {
         let mid = 0.5 * (inside + outside);
