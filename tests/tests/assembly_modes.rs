@@ -150,16 +150,18 @@ fn far_starts_report<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usiz
 
 macro_rules! assembly_mode_tests {
     ($name:ident, $module:path, $n:literal, $r:literal, $entry:expr) => {
-        #[test]
-        fn $name() {
-            use $module as robot;
-            crate::far_starts_report::<robot::Robot, $n, $r>(stringify!($name), &$entry);
+        mod $name {
+            #[test]
+            fn far_starts_never_return_another_assembly_mode() {
+                use $module as robot;
+                crate::far_starts_report::<robot::Robot, $n, $r>(stringify!($name), &$entry);
+            }
         }
     };
 }
 
-/// One test per robot of the registry, named after it.
-mod far_starts_never_return_another_assembly_mode {
+/// The far-start test once per robot of the registry, in a module named after it.
+mod every_robot {
     pkm_tests::for_every_robot!(assembly_mode_tests);
 }
 
