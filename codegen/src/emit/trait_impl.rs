@@ -53,6 +53,7 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
             const POSE_NAMES: [&'static str; N] = POSE_NAMES;
             const JOINT_NAMES: [&'static str; N] = JOINT_NAMES;
             const POSE_IS_ANGLE: [bool; N] = [#(#pose_is_angle),*];
+            const POSE_RANGES: [Option<(f64, f64)>; N] = POSE_RANGES;
             const SENSORS: [#rt::SensorInfo; R] = SENSORS;
             fn nominal() -> Params<T> { Params::nominal() }
             const PARAM_NAMES: &'static [&'static str] = &PARAM_NAMES;
