@@ -131,6 +131,7 @@ fn solve_error(e: SolveError) -> EvalError {
         SolveError::NonFiniteDiscriminant => EvalError::NonFinite {
             what: "discriminant",
         },
+        SolveError::Underflow { chain, scale } => EvalError::Underflow { chain, scale },
     }
 }
 

@@ -9,6 +9,10 @@
 //! - quadratic `k2 q^2 + k1 q + k0 = 0`: `s = sqrt(k1^2 - 4 k2 k0)`,
 //!   `q = (-k1 +- sign(k2) s) / (2 k2)` (the larger root for `+`);
 //! - linear `k1 q + k0 = 0`: `q = -k0 / k1`.
+//!
+//! The sign of a discriminant is only judged when its terms are normal numbers: terms that
+//! underflowed (a geometry scaled towards the float limits) give a typed error, not the
+//! false solution `d = 0 - 0` would.
 
 use crate::ikm::ChainSolution;
 use crate::schedule::OpCount;
@@ -39,14 +43,18 @@ pub trait Backend {
         values: [Self::Value; K],
         typed: bool,
     ) -> [Self::Value; K];
-    /// `sqrt(d)` of chain `chain`'s discriminant, or the error of an unreachable pose.
+    /// `sqrt(d)` of chain `chain`'s discriminant `d = plus - minus`, or the error of an
+    /// unreachable pose. The terms give the scale `max(|plus|, |minus|)` the sign of `d` is
+    /// judged at: below the normal range they have underflowed, and `d` (often exactly 0)
+    /// says nothing.
     ///
     /// # Errors
-    /// A negative or non-finite discriminant.
+    /// A non-finite discriminant, terms below the normal range, a negative discriminant.
     fn sqrt_discriminant(
         &mut self,
         chain: usize,
-        d: Self::Value,
+        plus: Self::Value,
+        minus: Self::Value,
     ) -> Result<Self::Value, Self::Error>;
     /// `atan2(y, x)` given `r = sqrt(x^2 + y^2)`.
     fn revolute_angle(&mut self, y: Self::Value, x: Self::Value, r: Self::Value) -> Self::Value;
@@ -97,8 +105,7 @@ pub fn solve<B: Backend>(
             let r = b.add(a2, b2);
             let [r] = b.bind(["n2"], [r], false);
             let c2 = b.mul(c.clone(), c.clone());
-            let d = b.sub(r.clone(), c2);
-            let s = b.sqrt_discriminant(chain, d)?;
+            let s = b.sqrt_discriminant(chain, r.clone(), c2)?;
             let [s] = b.bind(["s"], [s], false);
             let bc = b.mul(bb.clone(), c.clone());
             let a_s = b.mul(a.clone(), s.clone());
@@ -127,8 +134,7 @@ pub fn solve<B: Backend>(
             let four = b.lit(4.0);
             let four_k2 = b.mul(four, k2.clone());
             let four_k2_k0 = b.mul(four_k2, k0);
-            let d = b.sub(k1k1, four_k2_k0);
-            let s = b.sqrt_discriminant(chain, d)?;
+            let s = b.sqrt_discriminant(chain, k1k1, four_k2_k0)?;
             let [s] = b.bind(["s"], [s], false);
             // The larger root is (-k1 + sign(k2) s) / (2 k2).
             let sg = b.sign(k2.clone());
@@ -192,7 +198,9 @@ impl Backend for Counter {
     fn bind<const K: usize>(&mut self, _: [&str; K], values: [(); K], _: bool) -> [(); K] {
         values
     }
-    fn sqrt_discriminant(&mut self, _: usize, _: ()) -> Result<(), Self::Error> {
+    /// `plus - minus` and the square root (the scale test is a comparison, not counted).
+    fn sqrt_discriminant(&mut self, _: usize, _: (), _: ()) -> Result<(), Self::Error> {
+        self.count.adds += 1;
         self.count.calls += 1;
         Ok(())
     }
@@ -231,6 +239,13 @@ pub enum SolveError {
     },
     /// The discriminant is NaN or infinite.
     NonFiniteDiscriminant,
+    /// The discriminant's terms of chain `chain` are zero or below the normal range.
+    Underflow {
+        /// 1-based chain number.
+        chain: usize,
+        /// The larger term, `max(|plus|, |minus|)`.
+        scale: f64,
+    },
 }
 
 /// The `f64` evaluator, with the generated code's arithmetic (`pkm::__private`).
@@ -261,9 +276,20 @@ impl Backend for F64 {
     fn bind<const K: usize>(&mut self, _: [&str; K], values: [f64; K], _: bool) -> [f64; K] {
         values
     }
-    fn sqrt_discriminant(&mut self, chain: usize, d: f64) -> Result<f64, SolveError> {
+    /// As `pkm::__private::sqrt_discriminant`.
+    fn sqrt_discriminant(
+        &mut self,
+        chain: usize,
+        plus: f64,
+        minus: f64,
+    ) -> Result<f64, SolveError> {
+        let d = plus - minus;
         if !d.is_finite() {
             return Err(SolveError::NonFiniteDiscriminant);
+        }
+        let scale = plus.abs().max(minus.abs());
+        if scale < f64::MIN_POSITIVE {
+            return Err(SolveError::Underflow { chain, scale });
         }
         if d < 0.0 {
             return Err(SolveError::Unreachable {
@@ -351,6 +377,22 @@ mod tests {
             Err(SolveError::Unreachable {
                 chain: 2,
                 discriminant: -3.0
+            })
+        );
+        // 1e-85 times an unreachable (a, b, c): every square underflows to 0, so d = 0.
+        let mut coefficients = [1e-85, 0.0, 2e-85].into_iter();
+        let tiny = solve(
+            &mut F64,
+            3,
+            &revolute(Branch::Plus),
+            || coefficients.next().unwrap_or(f64::NAN),
+            "q",
+        );
+        assert_eq!(
+            tiny.map(|s| s.q),
+            Err(SolveError::Underflow {
+                chain: 3,
+                scale: 0.0
             })
         );
     }

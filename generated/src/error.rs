@@ -41,6 +41,33 @@ pub enum Error {
         /// Norm of the residual at the last iterate.
         residual: f64,
     },
+    /// The closure equation of chain `chain` (1-based) is too small for the
+    /// scalar type: its terms (`scale`, in the solver's units) are zero or
+    /// below the normal range (about `2.2e-308` for `f64`, `1.2e-38` for
+    /// `f32`), so they have lost their precision and the solve cannot tell a
+    /// reachable pose from an unreachable one (a geometry or pose scaled
+    /// towards the float limits).
+    Underflow {
+        /// The kinematic chain (1-based) whose equation underflows.
+        chain: usize,
+        /// The larger of the discriminant's two terms.
+        scale: f64,
+    },
+    /// The redundant FKM's estimate does not explain the readings
+    /// ([`fkm_redundant`](crate::fkm::fkm_redundant)): the statistic `what`
+    /// is `value`, above its `bound`. `what` is `"chi2"` (the weighted
+    /// residual sum of squares, against the chi-square bound of the
+    /// configuration) or `"motors"` (the largest `|IKM(x) - q| / motor_sigma`
+    /// at the estimate, infinite when the IKM of the estimate fails: an
+    /// estimate outside the workspace).
+    Inconsistent {
+        /// Which test failed: `"chi2"` or `"motors"`.
+        what: &'static str,
+        /// The statistic (dimensionless).
+        value: f64,
+        /// Its largest accepted value.
+        bound: f64,
+    },
     /// A slice argument `what` has `found` entries where `expected` are needed.
     Length {
         /// Which argument has the wrong length.
@@ -76,6 +103,16 @@ impl fmt::Display for Error {
                 f,
                 "iterative solver did not converge after {iterations} iterations \
                  (residual norm {residual:e})"
+            ),
+            Error::Underflow { chain, scale } => write!(
+                f,
+                "the closure equation of chain {chain} underflows the scalar type \
+                 (terms of size {scale:e}): reachability cannot be decided at this scale"
+            ),
+            Error::Inconsistent { what, value, bound } => write!(
+                f,
+                "the readings are inconsistent with the model: {what} = {value:e} \
+                 exceeds its bound {bound:e}"
             ),
             Error::Length {
                 what,
@@ -113,6 +150,19 @@ mod tests {
         }
         .to_string();
         assert!(s.contains("20 iterations") && s.contains("1.5e-3"), "{s}");
+        let s = Error::Underflow {
+            chain: 2,
+            scale: 1e-320,
+        }
+        .to_string();
+        assert!(s.contains("chain 2") && s.contains("1e-320"), "{s}");
+        let s = Error::Inconsistent {
+            what: "chi2",
+            value: 1.5e6,
+            bound: 37.3,
+        }
+        .to_string();
+        assert!(s.contains("chi2 = 1.5e6") && s.contains("3.73e1"), "{s}");
     }
 
     #[test]

@@ -10,8 +10,11 @@
 //!   the inverse variance of its sensor.
 //!
 //! Both are allocation-free (fixed-size `nalgebra` only), never panic, and
-//! return a typed [`Error`] (`NotConverged`, `Singular`, `NonFinite`) instead
-//! of a wrong pose.
+//! return a typed [`Error`] (`NotConverged`, `Singular`, `NonFinite`,
+//! `Inconsistent`) instead of a wrong pose: an `Ok` pose is finite, closes the
+//! loops in the IKM's working mode and, for [`fkm_redundant`], is a pose of the
+//! workspace whose IKM gives back the motors (and, with the consistency gate
+//! on, explains all the readings to the configured chi-square bound).
 //!
 //! ```
 //! use pkm::fkm::{fkm, FkmConfig};
@@ -33,6 +36,15 @@ use nalgebra::{Cholesky, RealField, SMatrix, SVector};
 use crate::error::{Error, Result};
 use crate::linalg;
 use crate::robot::{ParallelRobot, SensorInfo, sensor_ratios};
+
+mod chi_square;
+pub use chi_square::chi_square_quantile;
+
+/// The default tail probability of the consistency gate
+/// ([`RedundantFkmConfig::with_chi2_gate`]): a false alarm once in `1e9`
+/// estimates when the readings follow the configured noise (the bound is 37.3
+/// for one sensor, 41.4 for two, 47.9 for four).
+pub const DEFAULT_GATE_TAIL: f64 = 1e-9;
 
 /// Stopping rules and step limiting of the Newton / Gauss-Newton iterations.
 ///
@@ -183,15 +195,30 @@ pub struct RedundantFkmConfig<T, const N: usize, const R: usize> {
     /// Standard deviation of each measured quantity `h_k = reading_k / ratio_k`
     /// (`R`, measured units). Must be finite and `> 0`.
     pub sensor_sigma: SVector<T, R>,
+    /// The consistency gate: the largest accepted weighted residual sum of
+    /// squares `chi^2 = e^T W e` of the estimate (see [`fkm_redundant`]), or
+    /// `None` for no statistical gate (the estimate must still be a pose of
+    /// the workspace). [`with_chi2_gate`](Self::with_chi2_gate) sets it to a
+    /// chi-square quantile.
+    pub chi2_bound: Option<T>,
 }
 
 impl<T: RealField + Copy, const N: usize, const R: usize> RedundantFkmConfig<T, N, R> {
     /// Default stopping rules, motor standard deviation `motor_sigma` on
     /// every motor, and the quantisation noise of each sensor of `Rb`:
     /// `sigma_k = resolution_k / |ratio_k| / sqrt(12)` (see
-    /// [`quantisation_sigma`]).
+    /// [`quantisation_sigma`]); no chi-square gate (`chi2_bound: None`).
+    ///
+    /// The gate is not on by default because these sigmas describe the
+    /// sensors, not the model: a nominal model driving a robot with
+    /// millimetre geometric errors (the simulation's main job, H4 with the
+    /// gripper) leaves residuals of hundreds of these sigmas (`chi` up to
+    /// 500 measured), which the gate would rightly refuse. Turn it on with
+    /// [`with_chi2_gate`](Self::with_chi2_gate) when the sigmas cover the
+    /// model's error.
     pub fn quantisation<Rb: ParallelRobot<T, N, R>>(motor_sigma: T) -> Self {
         Self {
+            chi2_bound: None,
             newton: FkmConfig::default(),
             motor_sigma: SVector::repeat(motor_sigma),
             sensor_sigma: SVector::from_fn(|k, _| {
@@ -199,6 +226,22 @@ impl<T: RealField + Copy, const N: usize, const R: usize> RedundantFkmConfig<T, 
                     .get(k)
                     .map_or_else(T::one, |s| nalgebra::convert(quantisation_sigma(s)))
             }),
+        }
+    }
+}
+
+impl<T: RealField + Copy, const N: usize, const R: usize> RedundantFkmConfig<T, N, R> {
+    /// This configuration with the consistency gate at the upper `tail`
+    /// quantile of the chi-square distribution with `R` degrees of freedom
+    /// (`N + R` measurements, `N` pose unknowns): with readings that follow
+    /// the configured noise, a fraction `tail` of the estimates is refused
+    /// ([`DEFAULT_GATE_TAIL`] = `1e-9`: 37.3 for one sensor). No bound for
+    /// `R = 0` (nothing to compare) or a `tail` outside `(0, 1)`.
+    pub fn with_chi2_gate(self, tail: f64) -> Self {
+        let bound = chi_square_quantile(R, tail);
+        Self {
+            chi2_bound: bound.is_finite().then(|| nalgebra::convert(bound)),
+            ..self
         }
     }
 }
@@ -240,6 +283,21 @@ pub fn quantisation_sigma(s: &SensorInfo) -> f64 {
 /// solved by Cholesky, until the step test of [`FkmConfig`] holds.
 /// `iterations` counts the Newton and Gauss-Newton iterations together.
 ///
+/// **Gate.** A converged estimate is returned only if it is consistent:
+/// - with [`RedundantFkmConfig::chi2_bound`] set, the weighted residual of the
+///   last iteration (the returned `residual`, squared) is at most the bound
+///   (`chi^2 = e_q^T W_q e_q + e_r^T W_r e_r` has `R` degrees of freedom);
+/// - always, `IKM(x)` is `Ok` (the estimate is a pose of the workspace) and,
+///   with the bound set, gives back the motors: `|IKM(x)_k - q_k|`, less
+///   `branch_tolerance` of rounding, is at most `sqrt(bound) motor_sigma_k`
+///   (to first order `e_q = IKM(x) - q`, so this is the chi-square test's
+///   own bound on each motor, checked without the linearisation).
+///
+/// A reading off by a gross error (a 1 rad jump of an encoder) or readings
+/// that no pose explains then give [`Error::Inconsistent`] instead of a
+/// pose centimetres away, and [`CartesianPd`](crate::control::CartesianPd)
+/// falls back to joint control for that step ([`Fault::Estimator`](crate::control::Fault::Estimator)).
+///
 /// # Errors
 /// - those of [`fkm`];
 /// - [`Error::NonFinite`] `{ what: "readings" }` for non-finite `r`,
@@ -249,7 +307,11 @@ pub fn quantisation_sigma(s: &SensorInfo) -> f64 {
 /// - [`Error::Singular`] when `J_q` is near singular (serial singularity) or
 ///   the normal matrix is not positive definite;
 /// - [`Error::NotConverged`] after `max_iterations` Gauss-Newton iterations
-///   (`residual`: the weighted residual norm).
+///   (`residual`: the weighted residual norm);
+/// - [`Error::Inconsistent`] `{ what: "chi2", value: chi^2, bound }` above the
+///   gate, `{ what: "motors", value, bound: sqrt(bound) }` when the IKM of the
+///   estimate misses a motor (in motor sigmas, less `branch_tolerance`), and
+///   `value: inf` when the IKM of the estimate fails.
 pub fn fkm_redundant<Rb, T, const N: usize, const R: usize>(
     p: &Rb::Params,
     q: &SVector<T, N>,
@@ -311,6 +373,7 @@ where
             return Err(Error::NonFinite { what: "result" });
         }
         if small_step(&dx, &x, config.newton.step_tolerance) {
+            check_consistency::<Rb, T, N, R>(p, &x, q, chi, config)?;
             return Ok(FkmSolution {
                 pose: x,
                 iterations: used,
@@ -322,6 +385,58 @@ where
         iterations: used,
         residual: linalg::to_f64(chi),
     })
+}
+
+/// The gate of [`fkm_redundant`] at the converged estimate `x` with weighted
+/// residual `chi`: `chi^2` within the bound, and `IKM(x)` `Ok` and within
+/// `sqrt(bound)` motor sigmas of `q`.
+fn check_consistency<Rb, T, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    x: &SVector<T, N>,
+    q: &SVector<T, N>,
+    chi: T,
+    config: &RedundantFkmConfig<T, N, R>,
+) -> Result<()>
+where
+    Rb: ParallelRobot<T, N, R>,
+    T: RealField + Copy,
+{
+    let bound = config.chi2_bound;
+    let chi2 = chi * chi;
+    if let Some(b) = bound
+        && !(chi2 <= b)
+    {
+        return Err(Error::Inconsistent {
+            what: "chi2",
+            value: linalg::to_f64(chi2),
+            bound: linalg::to_f64(b),
+        });
+    }
+    let limit = bound.map(|b| b.sqrt());
+    let motors_bound = limit.map_or(f64::INFINITY, linalg::to_f64);
+    let qx = Rb::ikm(p, x).map_err(|_| Error::Inconsistent {
+        what: "motors",
+        value: f64::INFINITY,
+        bound: motors_bound,
+    })?;
+    let Some(limit) = limit else {
+        return Ok(());
+    };
+    let tol = config.newton.branch_tolerance;
+    let mut worst = T::zero();
+    for k in 0..N {
+        let miss = (qx[k] - q[k]).abs() - tol;
+        worst = worst.max(miss / config.motor_sigma[k]);
+    }
+    if worst <= limit {
+        Ok(())
+    } else {
+        Err(Error::Inconsistent {
+            what: "motors",
+            value: linalg::to_f64(worst),
+            bound: motors_bound,
+        })
+    }
 }
 
 /// `a^-1 b` for a vector `b` (`N`), with the conditioning check of

@@ -35,18 +35,34 @@ pub fn all_finite_array<T: RealField + Copy, const K: usize>(a: &[T; K]) -> bool
     linalg::all_finite_slice(a)
 }
 
-/// `sqrt(d)` of the discriminant `d` of chain `chain`'s (1-based) closure
-/// equation.
+/// `sqrt(d)` of the discriminant `d = plus - minus` of chain `chain`'s (1-based)
+/// closure equation (`n2 - c^2` for a revolute chain, `k1^2 - 4 k2 k0` for a
+/// quadratic one).
+///
+/// The sign of `d` is judged at the scale of its terms, `max(|plus|, |minus|)`:
+/// when that is below the smallest normal number of `T` the terms have
+/// underflowed (a geometry or pose near the float limits) and `d`, often
+/// exactly `0 - 0`, would pass a false solution off as reachable. Above it, a
+/// term's underflow error is at most one unit of the last place of the scale.
 ///
 /// # Errors
-/// [`Error::Unreachable`] `{ chain, discriminant: d }` when `d < 0` (the pose is
-/// outside that chain's workspace), [`Error::NonFinite`]
-/// `{ what: "discriminant" }` when `d` is NaN or infinite.
+/// [`Error::NonFinite`] `{ what: "discriminant" }` when `d` is NaN or
+/// infinite, [`Error::Underflow`] `{ chain, scale }` when the scale is zero or
+/// below the normal range, [`Error::Unreachable`] `{ chain, discriminant: d }`
+/// when `d < 0` (the pose is outside that chain's workspace).
 #[inline]
-pub fn sqrt_discriminant<T: RealField + Copy>(chain: usize, d: T) -> Result<T> {
+pub fn sqrt_discriminant<T: RealField + Copy>(chain: usize, plus: T, minus: T) -> Result<T> {
+    let d = plus - minus;
     if !d.is_finite() {
         return Err(Error::NonFinite {
             what: "discriminant",
+        });
+    }
+    let scale = plus.abs().max(minus.abs());
+    if scale < smallest_normal::<T>() {
+        return Err(Error::Underflow {
+            chain,
+            scale: to_f64(scale),
         });
     }
     if d < T::zero() {
@@ -56,6 +72,15 @@ pub fn sqrt_discriminant<T: RealField + Copy>(chain: usize, d: T) -> Result<T> {
         });
     }
     Ok(d.sqrt())
+}
+
+/// The smallest positive normal number of `T` (`f64::MIN_POSITIVE`,
+/// `f32::MIN_POSITIVE`): `max_value = (2 - eps) 2^emax`, so `2^emax` and
+/// `2^(1 - emax)` below are exact quotients (0 for a type without a largest value).
+#[inline(always)]
+fn smallest_normal<T: RealField + Copy>() -> T {
+    let two = lit::<T>(2.0);
+    T::max_value().map_or_else(T::zero, |m| two / (m / (two - T::default_epsilon())))
 }
 
 /// The angle `q = atan2(y, x)` of a revolute chain's closed-form solve, where
@@ -133,20 +158,39 @@ mod tests {
     #[test]
     fn helpers() {
         assert_eq!(lit::<f32>(0.5), 0.5f32);
-        assert_eq!(sqrt_discriminant(2, 4.0f64), Ok(2.0));
+        assert_eq!(sqrt_discriminant(2, 5.0f64, 1.0), Ok(2.0));
         assert_eq!(
-            sqrt_discriminant(2, -0.5f64),
+            sqrt_discriminant(2, 0.5f64, 1.0),
             Err(Error::Unreachable {
                 chain: 2,
                 discriminant: -0.5
             })
         );
         assert_eq!(
-            sqrt_discriminant(1, f64::NAN),
+            sqrt_discriminant(1, f64::NAN, 1.0),
             Err(Error::NonFinite {
                 what: "discriminant"
             })
         );
+        // Terms that underflowed: d = 0 - 0 is no solution.
+        assert_eq!(
+            sqrt_discriminant(3, 0.0f64, 0.0),
+            Err(Error::Underflow {
+                chain: 3,
+                scale: 0.0
+            })
+        );
+        assert_eq!(
+            sqrt_discriminant(1, 1e-310f64, 0.0),
+            Err(Error::Underflow {
+                chain: 1,
+                scale: 1e-310
+            })
+        );
+        assert_eq!(smallest_normal::<f64>(), f64::MIN_POSITIVE);
+        assert_eq!(smallest_normal::<f32>(), f32::MIN_POSITIVE);
+        assert!(sqrt_discriminant(1, f64::MIN_POSITIVE, 0.0).is_ok());
+        assert!(sqrt_discriminant(1, 2e-38f32, 0.0).is_ok());
         assert!(all_finite_array(&[1.0f64, -2.0, 0.0, 1e300]));
         assert!(all_finite_array::<f32, 0>(&[]));
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {

@@ -125,10 +125,15 @@ impl Backend for TokenBackend<'_> {
         self.statements.extend(statement);
         idents.map(|i| Tokens::new(quote!(#i), Precedence::Atom))
     }
-    fn sqrt_discriminant(&mut self, chain: usize, d: Tokens) -> Result<Tokens, Infallible> {
-        let (rt, d) = (self.rt, d.tokens);
+    fn sqrt_discriminant(
+        &mut self,
+        chain: usize,
+        plus: Tokens,
+        minus: Tokens,
+    ) -> Result<Tokens, Infallible> {
+        let (rt, plus, minus) = (self.rt, plus.tokens, minus.tokens);
         Ok(Tokens::new(
-            quote!(#rt::sqrt_discriminant(#chain, #d)?),
+            quote!(#rt::sqrt_discriminant(#chain, #plus, #minus)?),
             Precedence::Atom,
         ))
     }
@@ -179,7 +184,8 @@ fn solves(kin: &Kinematics, coefficients: &[TokenStream], rt: &TokenStream) -> S
         out.fused.extend(statements);
         if let Some(HalfAngle { y, x, r }) = solved.half_angle {
             let (y, x, r) = (y.tokens, x.tokens, r.tokens);
-            // x^2 + y^2 = r^2, so (sin q, cos q) = (y, x) / r needs no further call.
+            // x^2 + y^2 = r^2, so (sin q, cos q) = (y, x) / r needs no further call. The solve
+            // refused an r below the normal range, so 1 / r is finite and |y|, |x| <= r.
             let (sq, cq) = (format_ident!("sq_{}", chain), format_ident!("cq_{}", chain));
             out.fused.extend(quote! {
                 let (#sq, #cq): (T, T) = if #r > T::zero() {
@@ -257,6 +263,11 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
         #rt::check_finite("result", &q)?;
         #limit_checks
     };
+    // An `Ok` of the fused function carries finite Jacobians, like its q.
+    let jacobians_checked = quote! {
+        #rt::check_finite("jacobian", &jx)?;
+        #rt::check_finite("jacobian", &jq)?;
+    };
     quote! {
         #[doc = #ikm_doc]
         fn ikm_vector<T: RealField + Copy>(p: &Params<T>, x: &SVector<T, N>) -> #rt::Result<SVector<T, N>> {
@@ -275,7 +286,9 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
             #solve_fused
             #joints_checked
             #fused_stmts
-            Ok((q, #fused_jx, #fused_jq))
+            let (jx, jq) = (#fused_jx, #fused_jq);
+            #jacobians_checked
+            Ok((q, jx, jq))
         }
     }
 }
