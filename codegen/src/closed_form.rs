@@ -364,32 +364,28 @@ mod tests {
             let q = solved.map(|s| s.q).unwrap_or(f64::NAN);
             assert!((0.3 * q.cos() + 0.4 * q.sin() - 0.2).abs() < 1e-15, "{q}");
         }
-        let mut coefficients = [1.0, 0.0, 2.0].into_iter();
-        let unreachable = solve(
-            &mut F64,
-            2,
-            &revolute(Branch::Plus),
-            || coefficients.next().unwrap_or(f64::NAN),
-            "q",
-        );
+        let solve_at = |chain, abc: [f64; 3]| {
+            let mut coefficients = abc.into_iter();
+            let revolute = revolute(Branch::Plus);
+            solve(
+                &mut F64,
+                chain,
+                &revolute,
+                || coefficients.next().unwrap_or(f64::NAN),
+                "q",
+            )
+            .map(|s| s.q)
+        };
         assert_eq!(
-            unreachable.map(|s| s.q),
+            solve_at(2, [1.0, 0.0, 2.0]),
             Err(SolveError::Unreachable {
                 chain: 2,
                 discriminant: -3.0
             })
         );
         // 1e-85 times an unreachable (a, b, c): every square underflows to 0, so d = 0.
-        let mut coefficients = [1e-85, 0.0, 2e-85].into_iter();
-        let tiny = solve(
-            &mut F64,
-            3,
-            &revolute(Branch::Plus),
-            || coefficients.next().unwrap_or(f64::NAN),
-            "q",
-        );
         assert_eq!(
-            tiny.map(|s| s.q),
+            solve_at(3, [1e-85, 0.0, 2e-85]),
             Err(SolveError::Underflow {
                 chain: 3,
                 scale: 0.0

@@ -83,35 +83,23 @@ where
 /// and every scale around them.
 #[test]
 fn delta_scaled_towards_underflow_is_solved_or_refused() {
-    let mut solved = Vec::new();
-    for k in 60..=90 {
-        let s = 10f64.powi(-k);
-        // Joint angles as precise as at the nominal scale (a few ulp of 1 rad).
-        if delta_at_scale::<f64>(s, 1e-13) {
-            solved.push(k);
-        }
-    }
+    // f64: joint angles as precise as at the nominal scale (a few ulp of 1 rad); f32: 1.6e-7
+    // rad at the nominal scale.
+    let solved: Vec<i32> = (60..=90)
+        .filter(|&k| delta_at_scale::<f64>(10f64.powi(-k), 1e-13))
+        .collect();
+    let solved32: Vec<i32> = (0..=20)
+        .filter(|&k| delta_at_scale::<f32>(10f32.powi(-k), 1e-5))
+        .collect();
     println!(
-        "delta f64: solved at 1e-60 ..= 1e-{}",
-        solved.last().unwrap_or(&0)
+        "delta: solved at 1e-60 ..= 1e-{:?} in f64, 1 ..= 1e-{:?} in f32",
+        solved.last(),
+        solved32.last()
     );
     assert!(
-        solved.contains(&70),
-        "the normal range is still solved: {solved:?}"
+        solved.contains(&70) && solved32.contains(&8),
+        "{solved:?} {solved32:?}"
     );
-    let mut solved32 = Vec::new();
-    for k in 0..=20 {
-        let s = 10f32.powi(-k);
-        // f32: 1.6e-7 rad at the nominal scale.
-        if delta_at_scale::<f32>(s, 1e-5) {
-            solved32.push(k);
-        }
-    }
-    println!(
-        "delta f32: solved at 1 ..= 1e-{}",
-        solved32.last().unwrap_or(&0)
-    );
-    assert!(solved32.contains(&8), "{solved32:?}");
     // The reproducers themselves.
     for s in [1e-80, 1e-85] {
         delta_at_scale::<f64>(s, 1e-13);
@@ -249,27 +237,22 @@ where
     (refused_gated, refused_plain, worst)
 }
 
+/// One test per robot of the registry, named after it: no false alarm at the configured noise.
 macro_rules! false_alarm_tests {
     ($name:ident, $module:path, $n:literal, $r:literal, $entry:expr) => {
-        mod $name {
-            use pkm_tests::registry::Entry;
+        #[test]
+        fn $name() {
             use $module as robot;
-
-            const ENTRY: Entry<$n> = $entry;
-
-            #[test]
-            fn no_false_alarm_at_the_configured_noise() {
-                let (gated, plain, _) = super::false_alarms::<robot::Robot, $n, $r>(
-                    ENTRY.redundant_fkm_seed + 0x9a7e,
-                    ENTRY.redundant_fkm_sample,
-                );
-                assert_eq!((gated, plain), (0, 0));
-            }
+            let entry: pkm_tests::registry::Entry<$n> = $entry;
+            let seed = entry.redundant_fkm_seed + 0x9a7e;
+            let refused = false_alarms::<robot::Robot, $n, $r>(seed, entry.redundant_fkm_sample);
+            assert_eq!((refused.0, refused.1), (0, 0));
         }
     };
 }
 
-mod every_robot {
+/// `no_false_alarm::h4`, `no_false_alarm::delta`, ...
+mod no_false_alarm {
     use super::*;
 
     pkm_tests::for_every_robot!(false_alarm_tests);
