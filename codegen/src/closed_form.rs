@@ -383,9 +383,10 @@ mod tests {
                 discriminant: -3.0
             })
         );
-        // 1e-85 times an unreachable (a, b, c): every square underflows to 0, so d = 0.
+        // An unreachable (a, b, c) of a geometry scaled by 1e-85 (lengths squared, 1e-170):
+        // every square underflows to 0, so d = 0 - 0.
         assert_eq!(
-            solve_at(3, [1e-85, 0.0, 2e-85]),
+            solve_at(3, [1e-170, 0.0, 2e-170]),
             Err(SolveError::Underflow {
                 chain: 3,
                 scale: 0.0

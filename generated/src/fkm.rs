@@ -31,6 +31,8 @@
 //! # Ok::<(), pkm::Error>(())
 //! ```
 
+use core::cmp::Ordering;
+
 use nalgebra::{Cholesky, RealField, SMatrix, SVector};
 
 use crate::error::{Error, Result};
@@ -403,8 +405,10 @@ where
 {
     let bound = config.chi2_bound;
     let chi2 = chi * chi;
+    // A NaN bound refuses too.
+    let within = |b: T| matches!(chi2.partial_cmp(&b), Some(Ordering::Less | Ordering::Equal));
     if let Some(b) = bound
-        && !(chi2 <= b)
+        && !within(b)
     {
         return Err(Error::Inconsistent {
             what: "chi2",

@@ -84,7 +84,7 @@ fn continued_fraction(a: f64, y: f64) -> f64 {
 /// `ln Gamma(dof / 2)`, exactly from `Gamma(1) = 1`, `Gamma(1/2) = sqrt(pi)` and
 /// `Gamma(a + 1) = a Gamma(a)`.
 fn ln_gamma_half(dof: usize) -> f64 {
-    let (mut a, mut ln) = if dof % 2 == 0 {
+    let (mut a, mut ln) = if dof.is_multiple_of(2) {
         (1.0, 0.0)
     } else {
         (0.5, 0.5 * core::f64::consts::PI.ln())
