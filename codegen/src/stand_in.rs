@@ -35,7 +35,7 @@ pub fn shape_of(source: &str) -> Shape {
             StmtKind::Pose { vars } => {
                 shape.pose.extend(
                     vars.iter()
-                        .map(|(v, kind)| (v.name.clone(), kind.name == "angle")),
+                        .map(|v| (v.name.name.clone(), v.kind.name == "angle")),
                 );
             }
             StmtKind::Param { name, len, .. } => {
