@@ -87,6 +87,38 @@ fn robot<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
             }),
         ),
         (
+            "control_step (fused)",
+            time(|i| {
+                let k = i % K;
+                black_box(
+                    Rb::control_step(
+                        black_box(&p),
+                        black_box(&xs[k]),
+                        black_box(&q_meas[k]),
+                        black_box(&r_meas[k]),
+                    )
+                    .ok(),
+                );
+            }),
+        ),
+        (
+            "tej_error (fused, at q)",
+            time(|i| {
+                let k = i % K;
+                let (eq, er) = (q_meas[k] - qs[k], SVector::<f64, R>::repeat(1e-4));
+                black_box(
+                    Rb::tej_error(
+                        black_box(&p),
+                        black_box(&xs[k]),
+                        black_box(&qs[k]),
+                        &eq,
+                        &er,
+                    )
+                    .ok(),
+                );
+            }),
+        ),
+        (
             "fkm",
             time(|i| {
                 let k = i % K;

@@ -93,11 +93,7 @@ pub fn kinematics(model: &Model) -> Result<Kinematics, Vec<Diagnostic>> {
 
 /// The fuse stage: the constraint Jacobians with sin q / cos q of each revolute chain as leaves.
 pub fn fuse(kin: &Kinematics) -> Rewritten {
-    let revolute: Vec<bool> = kin
-        .ikm
-        .iter()
-        .map(|s| matches!(s, ChainSolution::Revolute { .. }))
-        .collect();
+    let revolute = crate::plan::revolute_chains(&kin.ikm);
     rewrite::substitute_joint_trig(&kin.graph, &kin.constraint_jacobian_outputs(), &revolute)
 }
 

@@ -7,10 +7,12 @@
 
 use crate::closed_form;
 use crate::differentiate::Kinematics;
+use crate::expr::Node;
 use crate::expr::{Graph, NodeId};
 use crate::ikm;
+use crate::ikm::ChainSolution;
 use crate::op_count::FunctionOps;
-use crate::rewrite::Rewritten;
+use crate::rewrite::{self, Rewritten};
 use crate::schedule::{Program, count_scheduled, count_tree, schedule};
 use pkm_dsl::ir::Model;
 use std::collections::HashSet;
@@ -32,11 +34,17 @@ pub enum Function {
     ParamJacobians,
     /// The constraint Jacobians at q = IKM(x), on the fused graph, after the IKM's steps.
     IkmConstraintJacobians,
+    /// `J_x`, the diagonal of `J_q`, `dh/dx` and `dh/dq` at (x, q), one program (the fused
+    /// redundant-sensor error `tej_error`).
+    TejJacobians,
+    /// `J_x`, the diagonal of `J_q`, the readings, `dh/dx` and `dh/dq` at q = IKM(x), on the
+    /// step graph (sin q, cos q as leaves), after the IKM's steps (the fused `control_step`).
+    ControlStep,
 }
 
 impl Function {
-    /// Every function, in `OP_COUNTS` order (the fused one last).
-    pub const ALL: [Function; 7] = [
+    /// Every function, in `OP_COUNTS` order (the fused ones last).
+    pub const ALL: [Function; 9] = [
         Function::Ikm,
         Function::Constraints,
         Function::ConstraintJacobians,
@@ -44,6 +52,8 @@ impl Function {
         Function::SensorJacobians,
         Function::ParamJacobians,
         Function::IkmConstraintJacobians,
+        Function::TejJacobians,
+        Function::ControlStep,
     ];
 
     /// The name, as in `OP_COUNTS`.
@@ -56,17 +66,30 @@ impl Function {
             Function::SensorJacobians => "sensor_jacobians",
             Function::ParamJacobians => "param_jacobians",
             Function::IkmConstraintJacobians => "ikm_constraint_jacobians",
+            Function::TejJacobians => "tej_error",
+            Function::ControlStep => "control_step",
         }
     }
 
-    /// Whether it is listed in `OP_COUNTS` (the fused function shares the others' steps).
+    /// Whether it is listed in `OP_COUNTS` (the fused functions share the others' steps).
     pub fn in_op_counts(self) -> bool {
-        self != Function::IkmConstraintJacobians
+        !matches!(
+            self,
+            Function::IkmConstraintJacobians | Function::TejJacobians | Function::ControlStep
+        )
     }
 
     /// Whether its nodes live in the fused graph ([`Plan::fused_graph`]).
     pub fn on_fused_graph(self) -> bool {
         self == Function::IkmConstraintJacobians
+    }
+
+    /// Whether its program follows the IKM's, whose steps it drops.
+    fn after_ikm(self) -> bool {
+        matches!(
+            self,
+            Function::IkmConstraintJacobians | Function::ControlStep
+        )
     }
 }
 
@@ -90,8 +113,14 @@ pub struct Plan {
     pub graph: Graph,
     /// The rewritten graph of the fused function.
     pub fused_graph: Graph,
+    /// The rewritten graph of the fused control step (a copy of [`Plan::graph`] plus its
+    /// rewritten nodes).
+    pub step_graph: Graph,
+    /// Whether `J_q` is diagonal (literal zeros off the diagonal): the fused step functions
+    /// take only its diagonal, and are emitted only then.
+    pub jq_diagonal: bool,
     /// Indexed by `Function as usize` (built from [`Function::ALL`], in that order).
-    functions: [PlannedFunction; 7],
+    functions: [PlannedFunction; 9],
 }
 
 impl Plan {
@@ -115,6 +144,14 @@ impl Plan {
             .iter()
             .map(closed_form::cost)
             .fold(Default::default(), |a, b| a + b);
+        let jq_diagonal = is_diagonal(&graph, &kin.jq, kin.n);
+        let jq_diag: Vec<NodeId> = (0..kin.n)
+            .filter_map(|i| kin.jq.get(i * kin.n + i).copied())
+            .collect();
+        let step_jacobians = [kin.jx.as_slice(), &jq_diag, &readings, &kin.hx, &kin.hq].concat();
+        let step =
+            rewrite::substitute_joint_trig(&graph, &step_jacobians, &revolute_chains(&kin.ikm));
+        let tej_jacobians = [kin.jx.as_slice(), &jq_diag, &kin.hx, &kin.hq].concat();
         let functions = Function::ALL.map(|function| {
             let (outputs, g) = match function {
                 Function::Ikm => (ikm_outputs.clone(), &graph),
@@ -124,9 +161,11 @@ impl Plan {
                 Function::SensorJacobians => (kin.sensor_jacobian_outputs(), &graph),
                 Function::ParamJacobians => (kin.param_jacobian_outputs(), &graph),
                 Function::IkmConstraintJacobians => (fused.outputs.clone(), &fused.graph),
+                Function::TejJacobians => (tej_jacobians.clone(), &graph),
+                Function::ControlStep => (step.outputs.clone(), &step.graph),
             };
             let mut program = schedule(g, &outputs);
-            if function.on_fused_graph() {
+            if function.after_ikm() {
                 // The IKM program already computed these (they depend on x and p only).
                 program.steps.retain(|id| !ikm_steps.contains(id));
             }
@@ -149,6 +188,8 @@ impl Plan {
         Plan {
             graph,
             fused_graph: fused.graph,
+            step_graph: step.graph,
+            jq_diagonal,
             functions,
         }
     }
@@ -161,10 +202,10 @@ impl Plan {
 
     /// The graph that `function`'s nodes live in.
     pub fn graph_of(&self, function: Function) -> &Graph {
-        if function.on_fused_graph() {
-            &self.fused_graph
-        } else {
-            &self.graph
+        match function {
+            Function::IkmConstraintJacobians => &self.fused_graph,
+            Function::ControlStep => &self.step_graph,
+            _ => &self.graph,
         }
     }
 
@@ -176,4 +217,18 @@ impl Plan {
             .map(|f| f.ops)
             .collect()
     }
+}
+
+/// Whether every off-diagonal entry of the row-major `n x n` matrix `m` is a literal zero.
+fn is_diagonal(g: &Graph, m: &[NodeId], n: usize) -> bool {
+    m.iter().enumerate().all(|(k, &id)| {
+        k / n == k % n || matches!(g.node(id), Node::Const(bits) if f64::from_bits(bits) == 0.0)
+    })
+}
+
+/// Which chains have a revolute joint (their sin q and cos q come from the closed-form solve).
+pub fn revolute_chains(ikm: &[ChainSolution]) -> Vec<bool> {
+    ikm.iter()
+        .map(|s| matches!(s, ChainSolution::Revolute { .. }))
+        .collect()
 }

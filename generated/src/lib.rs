@@ -35,6 +35,7 @@ pub mod params_file;
 pub mod robot;
 
 pub mod robots;
+pub mod step;
 pub use pkm_macros::parallel_robot;
 /// The workspace's seeded generator (SplitMix64), shared with the code
 /// generator, the simulation and the tests.
@@ -51,4 +52,4 @@ pub use control::{
 pub use error::{Error, Result};
 pub use fkm::{FkmConfig, FkmSolution, RedundantFkmConfig, fkm, fkm_redundant};
 pub use nalgebra;
-pub use robot::{Jacobians, ParallelRobot, SensorInfo, Tej};
+pub use robot::{ControlStep, Jacobians, ParallelRobot, SensorInfo, Tej};

@@ -6,7 +6,10 @@ pub use nalgebra::{self, ComplexField, RealField, SMatrix, SVector};
 pub use crate::error::{Error, Result};
 pub use crate::linalg;
 use crate::linalg::to_f64;
-pub use crate::robot::{Jacobians, ParallelRobot, SensorInfo, Tej, check_param_jacobian_lengths};
+pub use crate::robot::{
+    ControlStep, Jacobians, ParallelRobot, SensorInfo, Tej, check_param_jacobian_lengths,
+};
+pub use crate::step::{StepJacobians, tej_error};
 
 /// A model-file literal as the scalar type `T` (exact for f64, rounded for f32).
 #[inline(always)]

@@ -62,6 +62,26 @@ impl<T: RealField + Copy, const N: usize, const R: usize> Tej<T, N, R> {
     }
 }
 
+/// What [`ParallelRobot::control_step`] returns.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControlStep<T, const N: usize, const R: usize> {
+    /// The joints `q = IKM(x_d)` (`N`).
+    pub q: SVector<T, N>,
+    /// The expected readings `r = RKM(x_d, q)` (`R`, reading units).
+    pub r: SVector<T, R>,
+    /// The mapped joint error `M+(x_d, q) [q - q_meas; (r - r_meas) / ratio]` (`N`).
+    pub e: SVector<T, N>,
+}
+
+/// The sensor weights of `Rb` (`R`, from [`ParallelRobot::SENSORS`]).
+pub fn sensor_weights<Rb, T, const N: usize, const R: usize>() -> SVector<T, R>
+where
+    Rb: ParallelRobot<T, N, R> + ?Sized,
+    T: RealField + Copy,
+{
+    sensor_field::<Rb, T, N, R>(|s| s.weight)
+}
+
 /// The sensor ratios of `Rb` (`R`, from [`ParallelRobot::SENSORS`]):
 /// reading = ratio x measured quantity.
 pub fn sensor_ratios<Rb, T, const N: usize, const R: usize>() -> SVector<T, R>
@@ -363,6 +383,52 @@ pub trait ParallelRobot<T: RealField + Copy, const N: usize, const R: usize> {
         let (jac, tej) = kinematics_from::<Self, T, N, R>(p, x, &q, jx, jq)?;
         Ok((q, jac, tej))
     }
+
+    /// The mapped joint error of the redundant-sensor law at `(x, q)`:
+    /// `e = M+(x, q) [eq; er]` (`N`), `M+` the [`tej`](Self::tej), `eq` the `N` motor errors
+    /// and `er` the `R` sensor errors (reading / ratio units).
+    ///
+    /// The default is `tej(p, x, q)?.apply(eq, er)`. Generated robots with sensors override it
+    /// with one fused function (the constraint and sensor Jacobians in one program, one
+    /// transposed solve per sensor instead of `J`, no `M+`; [`crate::step`]); same values to
+    /// rounding, same errors.
+    ///
+    /// # Errors
+    /// Those of [`tej`](Self::tej).
+    fn tej_error(
+        p: &Self::Params,
+        x: &SVector<T, N>,
+        q: &SVector<T, N>,
+        eq: &SVector<T, N>,
+        er: &SVector<T, R>,
+    ) -> Result<SVector<T, N>> {
+        Ok(Self::tej(p, x, q)?.apply(eq, er))
+    }
+
+    /// One redundant-sensor control step at the set-point `x_d` with the measured motors
+    /// `q_meas` (`N`) and readings `r_meas` (`R`): `q = ikm(x_d)`, `r = rkm(x_d, q)` and
+    /// `e = M+(x_d, q) [q - q_meas; (r - r_meas) / ratio]`.
+    ///
+    /// The default is [`ikm_kinematics`](Self::ikm_kinematics), [`rkm`](Self::rkm) and
+    /// [`Tej::apply`]. Generated robots with sensors override it with one fused function: the
+    /// IKM, the constraint and sensor Jacobians and the readings in one program (sin q and
+    /// cos q from the closed-form solves), then the tail of [`crate::step`]; same values to
+    /// rounding, same errors.
+    ///
+    /// # Errors
+    /// Those of [`ikm_kinematics`](Self::ikm_kinematics).
+    fn control_step(
+        p: &Self::Params,
+        x_d: &SVector<T, N>,
+        q_meas: &SVector<T, N>,
+        r_meas: &SVector<T, R>,
+    ) -> Result<ControlStep<T, N, R>> {
+        let (q, _, tej) = Self::ikm_kinematics(p, x_d)?;
+        let r = Self::rkm(p, x_d, &q);
+        let er = (r - r_meas).component_div(&sensor_ratios::<Self, T, N, R>());
+        let e = tej.apply(&(q - q_meas), &er);
+        Ok(ControlStep { q, r, e })
+    }
 }
 
 /// The shared tail of [`ParallelRobot::kinematics`]: `J` from `(jx, jq)`, then
@@ -413,7 +479,34 @@ where
     Rb: ParallelRobot<T, N, R> + ?Sized,
     T: RealField + Copy,
 {
-    let w = sensor_field::<Rb, T, N, R>(|s| s.weight);
+    tej_weighted(h, &sensor_weights::<Rb, T, N, R>())
+}
+
+/// `M+ [eq; er]` from the constraint and sensor Jacobians, by the separate calls' steps: `J`
+/// ([`linalg::solve_jacobian`], with its exact condition), `H`, the TEJ of
+/// [`ParallelRobot::tej`] with the weights `w`, [`Tej::apply`]. The exact path of
+/// [`crate::step::tej_error`].
+pub(crate) fn exact_tej_error<T: RealField + Copy, const N: usize, const R: usize>(
+    jx: &SMatrix<T, N, N>,
+    jq: &SMatrix<T, N, N>,
+    (hx, hq): (&SMatrix<T, R, N>, &SMatrix<T, R, N>),
+    w: &SVector<T, R>,
+    eq: &SVector<T, N>,
+    er: &SVector<T, R>,
+) -> Result<SVector<T, N>> {
+    let j = linalg::solve_jacobian(jx, jq)?;
+    if R == 0 {
+        return Ok(*eq);
+    }
+    let h = total_sensor_jacobian(hx, hq, &j)?;
+    Ok(tej_weighted(&h, w)?.apply(eq, er))
+}
+
+/// The TEJ of `H` (`R >= 1`) with the sensor weights `w`.
+fn tej_weighted<T: RealField + Copy, const N: usize, const R: usize>(
+    h: &SMatrix<T, R, N>,
+    w: &SVector<T, R>,
+) -> Result<Tej<T, N, R>> {
     if R == 1 {
         // The single row of H as a column; indices are bounded by N and R == 1.
         let j = SVector::<T, N>::from_fn(|i, _| h.get((0, i)).copied().unwrap_or_else(T::zero));
@@ -422,7 +515,7 @@ where
         let sensor = SMatrix::<T, N, R>::from_fn(|i, _| s.get(i).copied().unwrap_or_else(T::zero));
         return Ok(Tej { motor, sensor });
     }
-    let (motor, sensor) = linalg::tej(h, &w)?;
+    let (motor, sensor) = linalg::tej(h, w)?;
     Ok(Tej { motor, sensor })
 }
 

@@ -2,7 +2,7 @@
 //! (`ikm_constraint_jacobians_vector`): the coefficient program, then each chain's solve as the
 //! token backend of [`closed_form`] writes it.
 
-use super::{Context, emit_function, joint_limits, matrix};
+use super::{Context, Leaves, emit_function, joint_limits, matrix};
 use crate::closed_form::{self, Backend, HalfAngle};
 use crate::differentiate::Kinematics;
 use crate::expr::Var;
@@ -195,17 +195,23 @@ fn solves(kin: &Kinematics, coefficients: &[TokenStream], rt: &TokenStream) -> S
     out
 }
 
-/// `ikm_vector` and `ikm_constraint_jacobians_vector`.
-pub fn items(ctx: &Context<'_>) -> TokenStream {
+/// The parts every function that starts with the IKM shares: the input checks and the
+/// coefficients, each chain's solve (plain and fused), and the checks of the joints `q`.
+struct IkmParts {
+    inputs_and_coefficients: TokenStream,
+    solves: Solves,
+    joints_checked: TokenStream,
+}
+
+fn ikm_parts(ctx: &Context<'_>) -> IkmParts {
     let Context {
         model,
         kin,
         plan,
         leaves,
-        docs,
         rt,
+        ..
     } = ctx;
-    let n = kin.n;
     let leaf = |v: Var| leaves.tokens(v);
     let ikm = emit_function(plan, Function::Ikm, &leaf, rt);
     let solves = solves(kin, &ikm.outputs, rt);
@@ -215,34 +221,8 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
         l.map(|(lo, hi)| quote!(#rt::check_joint_range(#chain, q[#k], #lo, #hi)?;))
     });
     let limit_checks: TokenStream = limit_checks.flatten().collect();
-
-    // The Jacobians at q = IKM(x): sin q_k and cos q_k of a revolute chain are the leaves of the
-    // fuse stage, bound to the solve's sq_k / cq_k.
-    let fused_leaf = |v: Var| -> TokenStream {
-        match v {
-            Var::Joint(i) if usize::from(i) >= n => {
-                let i = usize::from(i);
-                let name = if i < 2 * n {
-                    format_ident!("sq_{}", i - n + 1)
-                } else {
-                    format_ident!("cq_{}", i - 2 * n + 1)
-                };
-                quote!(#name)
-            }
-            v => leaves.tokens(v),
-        }
-    };
-    let fused = emit_function(plan, Function::IkmConstraintJacobians, &fused_leaf, rt);
-    let fused_stmts = &fused.statements;
-    let fused_jx = matrix(fused.outputs.get(..n * n).unwrap_or_default(), n, n);
-    let fused_jq = matrix(fused.outputs.get(n * n..).unwrap_or_default(), n, n);
-    let (ikm_doc, ikm_stmts, solve, solve_fused, qs) = (
-        &docs.ikm,
-        &ikm.statements,
-        &solves.plain,
-        &solves.fused,
-        &solves.joints,
-    );
+    let ikm_stmts = &ikm.statements;
+    let qs = &solves.joints;
     // Both functions start with the checks, the coefficients and the solves, and end the IKM
     // with the result checks.
     let inputs_and_coefficients = quote! {
@@ -257,6 +237,67 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
         #rt::check_finite("result", &q)?;
         #limit_checks
     };
+    IkmParts {
+        inputs_and_coefficients,
+        solves,
+        joints_checked,
+    }
+}
+
+/// The statements of the IKM at `x` with the fused solves: they bind `q` (checked) and, for
+/// each revolute chain, `sq_k` / `cq_k` (sin q_k, cos q_k from its solve).
+pub fn fused_prologue(ctx: &Context<'_>) -> TokenStream {
+    let parts = ikm_parts(ctx);
+    let (a, b, c) = (
+        &parts.inputs_and_coefficients,
+        &parts.solves.fused,
+        &parts.joints_checked,
+    );
+    quote!(#a #b #c)
+}
+
+/// The tokens of a fused-graph leaf: sin q_k and cos q_k of a revolute chain (the leaves of
+/// the fuse stage) are the solve's sq_k / cq_k; the other leaves as in `leaves`.
+pub fn fused_leaf(leaves: &Leaves<'_>, n: usize, v: Var) -> TokenStream {
+    match v {
+        Var::Joint(i) if usize::from(i) >= n => {
+            let i = usize::from(i);
+            let name = if i < 2 * n {
+                format_ident!("sq_{}", i - n + 1)
+            } else {
+                format_ident!("cq_{}", i - 2 * n + 1)
+            };
+            quote!(#name)
+        }
+        v => leaves.tokens(v),
+    }
+}
+
+/// `ikm_vector` and `ikm_constraint_jacobians_vector`.
+pub fn items(ctx: &Context<'_>) -> TokenStream {
+    let Context {
+        kin,
+        plan,
+        leaves,
+        docs,
+        rt,
+        ..
+    } = ctx;
+    let n = kin.n;
+    let IkmParts {
+        inputs_and_coefficients,
+        solves,
+        joints_checked,
+    } = ikm_parts(ctx);
+
+    // The Jacobians at q = IKM(x): sin q_k and cos q_k of a revolute chain are the leaves of the
+    // fuse stage, bound to the solve's sq_k / cq_k.
+    let fused_leaf = |v: Var| fused_leaf(leaves, n, v);
+    let fused = emit_function(plan, Function::IkmConstraintJacobians, &fused_leaf, rt);
+    let fused_stmts = &fused.statements;
+    let fused_jx = matrix(fused.outputs.get(..n * n).unwrap_or_default(), n, n);
+    let fused_jq = matrix(fused.outputs.get(n * n..).unwrap_or_default(), n, n);
+    let (ikm_doc, solve, solve_fused) = (&docs.ikm, &solves.plain, &solves.fused);
     quote! {
         #[doc = #ikm_doc]
         fn ikm_vector<T: RealField + Copy>(p: &Params<T>, x: &SVector<T, N>) -> #rt::Result<SVector<T, N>> {

@@ -12,6 +12,7 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
         model, docs, rt, ..
     } = ctx;
     let e = ctx.kin.n + ctx.kin.r;
+    let step_methods = super::control_step::trait_methods(ctx);
     let robot_name = &model.name;
     let pose_is_angle = model.pose.iter().map(|v| v.kind == PoseKind::Angle);
     let Docs {
@@ -88,6 +89,7 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
                 }
                 Ok(())
             }
+            #step_methods
         }
 
         #[doc = #ikm_doc]

@@ -148,10 +148,11 @@ where
         input: &LawInput<'_, T, N, R>,
     ) -> Result<(SVector<T, N>, ())> {
         let readings = input.readings()?;
-        let tej = Rb::tej(params, input.x_d, input.q_d)?;
         let eq = input.q_d - input.q;
         let er = (readings.r_d - readings.r).component_div(readings.ratio);
-        Ok((tej.apply(&eq, &er), ()))
+        // The fused `M+ [eq; er]` of generated robots (`tej(..)?.apply(..)` otherwise).
+        let e = Rb::tej_error(params, input.x_d, input.q_d, &eq, &er)?;
+        Ok((e, ()))
     }
 }
 

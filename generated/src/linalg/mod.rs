@@ -371,6 +371,8 @@ macro_rules! unrolled {
         if $k < $n $body
     }};
 }
+// The fused step's factorisation (`crate::step`) is written out the same way.
+pub(crate) use unrolled;
 
 /// Gaussian elimination with row-equilibrated partial pivoting on the
 /// augmented matrix `[a | I | b]`: the condition number of the

@@ -1,0 +1,410 @@
+//! The tail of the fused control step that generated robots emit
+//! (`ParallelRobot::control_step`, `ParallelRobot::tej_error`): from `J_x`, the diagonal of
+//! `J_q`, `dh/dx` and `dh/dq` at one configuration, the mapped joint error
+//! `e = M+ [e_q; e_r]`, without forming `J`, `H` or `M+`.
+//!
+//! - One LU factorisation of the row-equilibrated `A_s = D^-1 J_x` with partial pivoting, and
+//!   one transposed solve per sensor: `H^T = J_q^T J_x^-T dh/dx^T + dh/dq^T` (`N x R`).
+//! - `e = A^-1 b`, `A = I + H^T W H`, `b = e_q + H^T W e_r`: for one sensor the rank-one closed
+//!   form `e = e_q + j w (e_r - j . e_q) / (1 + w |j|^2)` (`j = H^T`), otherwise
+//!   `e = b - G^T (I + G G^T)^-1 G b` with `G = W^1/2 H` (an `R x R` Cholesky solve).
+//! - The singularity guard is an upper bound of the condition number that
+//!   [`crate::linalg::solve_jacobian`] refuses: `κ_1(A_s) <= ||A_s||_1 ||M(U)^-1||_1
+//!   ||M(L)^-1||_1` for `P A_s = L U`, `M(.)` the comparison matrix (`|t_ii|` on the diagonal,
+//!   `-|t_ij|` off it; `|T^-1| <= M(T)^-1` for a triangular `T`, Higham, *Accuracy and
+//!   Stability of Numerical Algorithms*, 2nd ed., Thm 8.12), each norm one `O(N^2)` triangular
+//!   solve with a vector of ones. When the bound is within
+//!   [`crate::linalg::singularity_limit`], so is the exact figure and the pose is accepted, as
+//!   today; otherwise (and for any non-finite value, zero pivot or non-positive weight) the
+//!   step is decided by the exact path (`solve_jacobian`, `H`, the TEJ: the separate calls'
+//!   code), so a refusal, its error and its condition figure are exactly those of the
+//!   separate calls.
+
+use nalgebra::{Cholesky, RealField, SMatrix, SVector};
+
+use crate::error::Result;
+use crate::linalg::{self, all_finite, unrolled};
+use crate::robot::{ParallelRobot, exact_tej_error, sensor_weights};
+
+/// The constraint and sensor Jacobians of one configuration, as the fused step computes them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepJacobians<T, const N: usize, const R: usize> {
+    /// `J_x = df/dx` (`N x N`).
+    pub jx: SMatrix<T, N, N>,
+    /// The diagonal of `J_q = -df/dq` (each chain's closure involves its own joint only).
+    pub jq: SVector<T, N>,
+    /// `dh/dx` (`R x N`).
+    pub hx: SMatrix<T, R, N>,
+    /// `dh/dq` (`R x N`).
+    pub hq: SMatrix<T, R, N>,
+}
+
+/// `e = M+ [eq; er]` (`N`) at the configuration of `jac`, `M+` the TEJ of
+/// [`ParallelRobot::tej`] with `Rb`'s sensor weights: the same value (to rounding) and the same
+/// errors as `Rb::tej(..)?.apply(eq, er)` with the Jacobians of `jac`.
+///
+/// # Errors
+/// Those of [`ParallelRobot::tej`]: `Singular` past the singularity limit, `NonFinite`.
+#[inline]
+pub fn tej_error<Rb, T, const N: usize, const R: usize>(
+    jac: &StepJacobians<T, N, R>,
+    eq: &SVector<T, N>,
+    er: &SVector<T, R>,
+) -> Result<SVector<T, N>>
+where
+    Rb: ParallelRobot<T, N, R> + ?Sized,
+    T: RealField + Copy,
+{
+    weighted_tej_error(jac, &sensor_weights::<Rb, T, N, R>(), eq, er)
+}
+
+/// [`tej_error`] with the sensor weights `w`.
+#[inline(always)]
+fn weighted_tej_error<T: RealField + Copy, const N: usize, const R: usize>(
+    jac: &StepJacobians<T, N, R>,
+    w: &SVector<T, R>,
+    eq: &SVector<T, N>,
+    er: &SVector<T, R>,
+) -> Result<SVector<T, N>> {
+    match fast_tej_error(jac, w, eq, er) {
+        Some(e) => Ok(e),
+        None => exact(jac, w, eq, er),
+    }
+}
+
+/// The separate calls' path (not inlined: only refusals and near-singular poses take it).
+#[inline(never)]
+fn exact<T: RealField + Copy, const N: usize, const R: usize>(
+    jac: &StepJacobians<T, N, R>,
+    w: &SVector<T, R>,
+    eq: &SVector<T, N>,
+    er: &SVector<T, R>,
+) -> Result<SVector<T, N>> {
+    let jq = SMatrix::<T, N, N>::from_diagonal(&jac.jq);
+    exact_tej_error(&jac.jx, &jq, (&jac.hx, &jac.hq), w, eq, er)
+}
+
+/// The fast path, `None` whenever the exact path must decide.
+#[inline(always)]
+fn fast_tej_error<T: RealField + Copy, const N: usize, const R: usize>(
+    jac: &StepJacobians<T, N, R>,
+    w: &SVector<T, R>,
+    eq: &SVector<T, N>,
+    er: &SVector<T, R>,
+) -> Option<SVector<T, N>> {
+    let finite = all_finite(&jac.jx) & all_finite(&jac.jq) & all_finite(&jac.hx);
+    if !(finite & all_finite(&jac.hq)) {
+        return None;
+    }
+    let lu = BoundedLu::new(&jac.jx)?;
+    let limit: T = nalgebra::convert(linalg::singularity_limit::<T>());
+    if !(lu.condition_bound <= limit) {
+        return None;
+    }
+    // H^T, column k: J_q^T y + dh/dq^T with J_x^T y = dh/dx^T (row k).
+    let mut ht = SMatrix::<T, N, R>::zeros();
+    for k in 0..R {
+        let y = lu.solve_transposed(&SVector::<T, N>::from_fn(|i, _| jac.hx[(k, i)]));
+        for i in 0..N {
+            ht[(i, k)] = jac.jq[i] * y[i] + jac.hq[(k, i)];
+        }
+    }
+    let e = if R == 1 {
+        let j = ht.column(0);
+        let w0 = w[0];
+        let d = T::one() + w0 * j.norm_squared();
+        if !(d > T::zero()) {
+            return None;
+        }
+        let s = w0 * (er[0] - j.dot(eq)) / d;
+        eq + j * s
+    } else {
+        weighted_solve(&ht, w, eq, er)?
+    };
+    all_finite(&e).then_some(e)
+}
+
+/// `A^-1 b` for `R != 1` by the push-through identity: `G = W^1/2 H`,
+/// `e = b - G^T (I_R + G G^T)^-1 G b`, `b = e_q + G^T W^1/2 e_r`.
+fn weighted_solve<T: RealField + Copy, const N: usize, const R: usize>(
+    ht: &SMatrix<T, N, R>,
+    w: &SVector<T, R>,
+    eq: &SVector<T, N>,
+    er: &SVector<T, R>,
+) -> Option<SVector<T, N>> {
+    if w.iter().any(|&wk| !(wk >= T::zero())) {
+        return None;
+    }
+    let root = w.map(|wk| wk.sqrt());
+    // G^T: column k of H^T scaled by sqrt(w_k).
+    let mut gt = *ht;
+    for (mut col, &rk) in gt.column_iter_mut().zip(root.iter()) {
+        col *= rk;
+    }
+    let b = eq + gt * er.component_mul(&root);
+    let s = SMatrix::<T, R, R>::identity() + gt.transpose() * gt;
+    let z = Cholesky::new(s)?.solve(&(gt.transpose() * b));
+    Some(b - gt * z)
+}
+
+/// `P A_s = L U` for the row-equilibrated `A_s = D^-1 a` (partial pivoting), with the upper
+/// bound of `κ_1(A_s)` described in the module documentation.
+struct BoundedLu<T, const N: usize> {
+    /// `U` on and above the diagonal, the multipliers of `L` below it.
+    lu: [[T; N]; N],
+    /// `1 / U_kk`.
+    inv_pivot: [T; N],
+    /// Row `i` of `P A_s` is row `perm[i]` of `A_s`.
+    perm: [usize; N],
+    /// `1 / D_ii`, of the original rows.
+    scale: [T; N],
+    /// `||A_s||_1 ||M(U)^-1||_1 ||M(L)^-1||_1 >= κ_1(A_s)`.
+    condition_bound: T,
+}
+
+impl<T: RealField + Copy, const N: usize> BoundedLu<T, N> {
+    /// `None` for a zero row or a zero pivot. Expects finite input.
+    // Indices are loop counters bounded by N, or entries of `perm` (a permutation of 0..N).
+    #[allow(clippy::needless_range_loop, clippy::manual_swap)]
+    #[inline(always)]
+    fn new(a: &SMatrix<T, N, N>) -> Option<Self> {
+        let mut m = [[T::zero(); N]; N];
+        let mut scale = [T::zero(); N];
+        let mut perm = [0usize; N];
+        for i in 0..N {
+            let mut d = T::zero();
+            for j in 0..N {
+                d = d.max(a[(i, j)].abs());
+            }
+            if d == T::zero() {
+                return None;
+            }
+            scale[i] = T::one() / d;
+            for j in 0..N {
+                m[i][j] = a[(i, j)] * scale[i];
+            }
+            perm[i] = i;
+        }
+        let mut norm = T::zero();
+        for j in 0..N {
+            let mut s = T::zero();
+            for i in 0..N {
+                s += m[i][j].abs();
+            }
+            norm = norm.max(s);
+        }
+        let mut inv_pivot = [T::zero(); N];
+        // Row exchanges by comparing each candidate with the pivot row and moving elements,
+        // so that every index is a constant once `unrolled!` writes the loop out.
+        unrolled!(k in 0..N => {
+            let mut p = k;
+            let mut best = m[k][k].abs();
+            for i in (k + 1)..N {
+                let v = m[i][k].abs();
+                if v > best {
+                    best = v;
+                    p = i;
+                }
+            }
+            for i in (k + 1)..N {
+                if i == p {
+                    for c in 0..N {
+                        let t = m[k][c];
+                        m[k][c] = m[i][c];
+                        m[i][c] = t;
+                    }
+                    let t = perm[k];
+                    perm[k] = perm[i];
+                    perm[i] = t;
+                }
+            }
+            if m[k][k] == T::zero() {
+                return None;
+            }
+            let r = T::one() / m[k][k];
+            inv_pivot[k] = r;
+            for i in (k + 1)..N {
+                let l = m[i][k] * r;
+                m[i][k] = l;
+                for c in (k + 1)..N {
+                    m[i][c] -= l * m[k][c];
+                }
+            }
+        });
+        // ||M(U)^-1||_1 = max of z, M(U)^T z = 1 (forward substitution).
+        let mut z = [T::zero(); N];
+        let mut u_norm = T::zero();
+        for k in 0..N {
+            let mut s = T::one();
+            for i in 0..k {
+                s += m[i][k].abs() * z[i];
+            }
+            z[k] = s * inv_pivot[k].abs();
+            u_norm = u_norm.max(z[k]);
+        }
+        // ||M(L)^-1||_1 = max of z, M(L)^T z = 1 (back substitution, unit diagonal).
+        let mut l_norm = T::zero();
+        for t in 0..N {
+            let k = N - 1 - t;
+            let mut s = T::one();
+            for i in (k + 1)..N {
+                s += m[i][k].abs() * z[i];
+            }
+            z[k] = s;
+            l_norm = l_norm.max(s);
+        }
+        Some(Self {
+            lu: m,
+            inv_pivot,
+            perm,
+            scale,
+            condition_bound: norm * u_norm * l_norm,
+        })
+    }
+
+    /// `y` with `a^T y = b`: `A_s^T z = b` by `U^T w = b`, `L^T v = w`, `z = P^T v`, then
+    /// `y = D^-1 z`.
+    #[allow(clippy::needless_range_loop)]
+    #[inline(always)]
+    fn solve_transposed(&self, b: &SVector<T, N>) -> SVector<T, N> {
+        let m = &self.lu;
+        let mut v = [T::zero(); N];
+        for k in 0..N {
+            let mut s = b[k];
+            for i in 0..k {
+                s -= m[i][k] * v[i];
+            }
+            v[k] = s * self.inv_pivot[k];
+        }
+        for t in 0..N {
+            let k = N - 1 - t;
+            let mut s = v[k];
+            for i in (k + 1)..N {
+                s -= m[i][k] * v[i];
+            }
+            v[k] = s;
+        }
+        // z = P^T v: z[perm[i]] = v[i], by comparisons so every index stays a constant.
+        let mut y = SVector::<T, N>::zeros();
+        for i in 0..N {
+            for j in 0..N {
+                if self.perm[i] == j {
+                    y[j] = v[i] * self.scale[j];
+                }
+            }
+        }
+        y
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+    use nalgebra::{Matrix4, Vector4};
+
+    /// A random 4 x 4 `J_x` whose last column is `eps` away from a combination of the others,
+    /// with random row scales over two decades, and the rest of a step with `R` sensors (the
+    /// scales and weights kept moderate so that `A = I + H^T W H` stays well conditioned: the
+    /// test is about `J_x`).
+    fn near_singular_case<const R: usize>(
+        rng: &mut Rng,
+        eps: f64,
+    ) -> (
+        StepJacobians<f64, 4, R>,
+        SVector<f64, R>,
+        Vector4<f64>,
+        SVector<f64, R>,
+    ) {
+        let mut u = || rng.uniform(-1.0, 1.0);
+        let mut jx = Matrix4::from_fn(|_, _| u());
+        let (a, b) = (u(), u());
+        for i in 0..4 {
+            jx[(i, 3)] = a * jx[(i, 0)] + b * jx[(i, 1)] + eps * u();
+        }
+        for i in 0..4 {
+            let s = 10f64.powf(u());
+            for j in 0..4 {
+                jx[(i, j)] *= s;
+            }
+        }
+        let jac = StepJacobians {
+            jx,
+            jq: Vector4::from_fn(|_, _| 0.5 + u().abs()),
+            hx: SMatrix::from_fn(|_, _| u()),
+            hq: SMatrix::from_fn(|_, _| u()),
+        };
+        let w = SVector::from_fn(|_, _| 0.5 + u().abs() * 2.0);
+        (
+            jac,
+            w,
+            Vector4::from_fn(|_, _| 1e-3 * u()),
+            SVector::from_fn(|_, _| 1e-3 * u()),
+        )
+    }
+
+    /// The guard decides as the exact condition does: across conditions from 1 to past
+    /// 1e12, the fused tail and the separate calls' path give the same `Ok` / `Err` (the same
+    /// error and condition figure) and, when `Ok`, the same values to `1e-14 κ cond(A)`.
+    fn guard_agrees<const R: usize>() -> (usize, usize) {
+        let mut rng = Rng::new(0x57e9 + R as u64);
+        let (mut accepted, mut refused) = (0, 0);
+        for k in 0..4000 {
+            let eps = 10f64.powf(-14.0 * (k as f64 / 4000.0));
+            let (jac, w, eq, er) = near_singular_case::<R>(&mut rng, eps);
+            let jq = SMatrix::<f64, 4, 4>::from_diagonal(&jac.jq);
+            let want = exact_tej_error(&jac.jx, &jq, (&jac.hx, &jac.hq), &w, &eq, &er);
+            let got = weighted_tej_error(&jac, &w, &eq, &er);
+            match (&got, &want) {
+                (Ok(a), Ok(b)) => {
+                    // Both paths lose digits to J_x and to A = I + H^T W H (condition at
+                    // most 1 + max w |H|^2).
+                    let kappa = linalg::equilibrated_condition(&jac.jx);
+                    let j = linalg::solve_jacobian(&jac.jx, &jq).unwrap();
+                    let h = jac.hx * j + jac.hq;
+                    let cond_a = 1.0 + w.amax() * h.norm_squared();
+                    let tol = 1e-14 * kappa.max(1.0) * cond_a * b.amax().max(1e-3);
+                    assert!((a - b).amax() <= tol, "{a} vs {b}, condition {kappa:e}");
+                    accepted += 1;
+                }
+                (Err(a), Err(b)) => {
+                    assert_eq!(a, b);
+                    refused += 1;
+                }
+                _ => panic!("fused {got:?}, exact {want:?} at eps {eps:e}"),
+            }
+        }
+        (accepted, refused)
+    }
+
+    #[test]
+    fn guard_decides_as_the_exact_condition_one_sensor() {
+        let (accepted, refused) = guard_agrees::<1>();
+        assert!(accepted > 1000 && refused > 500, "{accepted} / {refused}");
+    }
+
+    #[test]
+    fn guard_decides_as_the_exact_condition_two_sensors() {
+        let (accepted, refused) = guard_agrees::<2>();
+        assert!(accepted > 1000 && refused > 500, "{accepted} / {refused}");
+    }
+
+    /// The bound is above the exact condition of `solve_jacobian`'s factorisation, and the
+    /// transposed solve solves.
+    #[test]
+    fn bound_holds_and_transposed_solve_solves() {
+        let a = Matrix4::new(
+            1e3, 2.0, -3.0, 0.5, 0.1, -4.0, 1.0, 2.0, 3.0, 1.0, 1e-2, -1.0, 2.0, 0.0, 5.0, 1e2,
+        );
+        let lu = BoundedLu::new(&a).unwrap();
+        let exact = linalg::equilibrated_condition(&a);
+        assert!(
+            lu.condition_bound >= exact * (1.0 - 1e-12),
+            "{} < {exact}",
+            lu.condition_bound
+        );
+        let b = Vector4::new(1.0, -2.0, 0.5, 3.0);
+        let y = lu.solve_transposed(&b);
+        assert!((a.transpose() * y - b).norm() < 1e-12);
+    }
+}
