@@ -10,9 +10,10 @@
 //! plus the ratio pkm / CasADi for each CasADi variant. Without `--bench` the checks run once.
 
 use std::hint::black_box;
-use std::time::Duration;
 
 use criterion::Criterion;
+
+mod common;
 use nalgebra::SVector;
 use pkm::ParallelRobot;
 
@@ -212,31 +213,21 @@ mod casadi {
         unsafe extern "C" fn(*const *const f64, *const *mut f64, *mut Int, *mut f64, i32) -> i32;
     type Work = unsafe extern "C" fn(*mut Int, *mut Int, *mut Int, *mut Int) -> i32;
 
-    unsafe extern "C" {
-        fn h4_step_full(
-            arg: *const *const f64,
-            res: *const *mut f64,
-            iw: *mut Int,
-            w: *mut f64,
-            mem: i32,
-        ) -> i32;
-        fn h4_step_full_work(a: *mut Int, r: *mut Int, iw: *mut Int, w: *mut Int) -> i32;
-        fn h4_step_transposed(
-            arg: *const *const f64,
-            res: *const *mut f64,
-            iw: *mut Int,
-            w: *mut f64,
-            mem: i32,
-        ) -> i32;
-        fn h4_step_transposed_work(a: *mut Int, r: *mut Int, iw: *mut Int, w: *mut Int) -> i32;
-        fn h4_step_minor(
-            arg: *const *const f64,
-            res: *const *mut f64,
-            iw: *mut Int,
-            w: *mut f64,
-            mem: i32,
-        ) -> i32;
-        fn h4_step_minor_work(a: *mut Int, r: *mut Int, iw: *mut Int, w: *mut Int) -> i32;
+    /// Declares each generated function and its `_work` (sizes of its work arrays).
+    macro_rules! casadi_functions {
+        ($($eval:ident, $work:ident;)*) => {
+            unsafe extern "C" {
+                $(
+                    fn $eval(arg: *const *const f64, res: *const *mut f64, iw: *mut Int, w: *mut f64, mem: i32) -> i32;
+                    fn $work(a: *mut Int, r: *mut Int, iw: *mut Int, w: *mut Int) -> i32;
+                )*
+            }
+        };
+    }
+    casadi_functions! {
+        h4_step_full, h4_step_full_work;
+        h4_step_transposed, h4_step_transposed_work;
+        h4_step_minor, h4_step_minor_work;
     }
 
     /// One generated function with its work arrays (allocated once, before timing).
@@ -338,12 +329,8 @@ mod casadi {
 }
 
 fn main() {
-    let quick = !std::env::args().any(|a| a == "--bench");
-    let mut c = Criterion::default()
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_secs(1))
-        .sample_size(20)
-        .configure_from_args();
+    let quick = common::quick();
+    let mut c = common::criterion();
     use pkm::robots::{delta, gough_stewart, h4, linear_delta};
     let deg = std::f64::consts::PI / 180.0;
     let only = std::env::var("PKM_BENCH_ONLY").ok();

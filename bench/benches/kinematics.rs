@@ -13,9 +13,11 @@
 //! baseline Newton on the interpreted constraints with finite-difference `J_x`.
 
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use criterion::Criterion;
+
+mod common;
 use nalgebra::{SMatrix, SVector};
 use pkm::ParallelRobot;
 use pkm::fkm::{FkmConfig, fkm};
@@ -415,12 +417,8 @@ fn expansion(c: &mut Criterion, rows: &mut Vec<Row>, quick: bool, models: &[(&st
 }
 
 fn main() {
-    let quick = !std::env::args().any(|a| a == "--bench");
-    let mut c = Criterion::default()
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_secs(1))
-        .sample_size(20)
-        .configure_from_args();
+    let quick = common::quick();
+    let mut c = common::criterion();
     let mut rows = Vec::new();
 
     use pkm::robots::{delta, gough_stewart, h4, linear_delta};

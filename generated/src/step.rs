@@ -98,7 +98,7 @@ fn fast_tej_error<T: RealField + Copy, const N: usize, const R: usize>(
     }
     let lu = BoundedLu::new(&jac.jx)?;
     let limit: T = nalgebra::convert(linalg::singularity_limit::<T>());
-    if !(lu.condition_bound <= limit) {
+    if lu.condition_bound > limit || !lu.condition_bound.is_finite() {
         return None;
     }
     // H^T, column k: J_q^T y + dh/dq^T with J_x^T y = dh/dx^T (row k).
@@ -113,7 +113,7 @@ fn fast_tej_error<T: RealField + Copy, const N: usize, const R: usize>(
         let j = ht.column(0);
         let w0 = w[0];
         let d = T::one() + w0 * j.norm_squared();
-        if !(d > T::zero()) {
+        if d <= T::zero() || !d.is_finite() {
             return None;
         }
         let s = w0 * (er[0] - j.dot(eq)) / d;
@@ -132,7 +132,7 @@ fn weighted_solve<T: RealField + Copy, const N: usize, const R: usize>(
     eq: &SVector<T, N>,
     er: &SVector<T, R>,
 ) -> Option<SVector<T, N>> {
-    if w.iter().any(|&wk| !(wk >= T::zero())) {
+    if w.iter().any(|&wk| wk < T::zero() || !wk.is_finite()) {
         return None;
     }
     let root = w.map(|wk| wk.sqrt());

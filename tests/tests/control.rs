@@ -716,6 +716,13 @@ fn exercise<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(sink: 
             *sink += Rb::kinematics(&p, &x, &q).map_or(0.0, |(j, t)| j.j[(0, 0)] + t.motor[(0, 0)]);
             *sink += Rb::ikm_kinematics(&p, &x).map_or(0.0, |(q, _, _)| q[0]);
             *sink += Rb::ikm_with_constraint_jacobians(&p, &x).map_or(0.0, |(q, _, _)| q[0]);
+            let (q_meas, r_meas) = (q * 0.99, Rb::rkm(&p, &x, &q) * 0.99);
+            *sink += Rb::control_step(&p, &x, &q_meas, &r_meas).map_or(0.0, |s| s.e[0]);
+            *sink += Rb::tej_error(&p, &x, &q, &(q - q_meas), &SVector::repeat(1e-4))
+                .map_or(0.0, |e| e[0]);
+            // The fused step's exact path (taken for a non-finite error) allocates nothing either.
+            let nan = SVector::repeat(f64::NAN);
+            *sink += Rb::tej_error(&p, &x, &q, &(q - q_meas), &nan).map_or(1.0, |e| e[0].min(1.0));
             let (mut df_dp, mut dh_dp) = ([0.0f64; 256], [0.0f64; 256]);
             let slots = Rb::PARAM_NAMES.len();
             if let (Some(f), Some(h)) = (df_dp.get_mut(..N * slots), dh_dp.get_mut(..R * slots)) {
