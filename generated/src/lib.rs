@@ -44,6 +44,7 @@ pub mod params_file;
 pub mod robot;
 
 pub mod robots;
+pub mod step;
 pub use pkm_macros::parallel_robot;
 #[cfg(feature = "std")]
 /// The workspace's seeded generator (PCG64 MCG over `rand`), shared with the code
@@ -61,4 +62,4 @@ pub use control::{
 pub use error::{Error, Result};
 pub use fkm::{FkmConfig, FkmSolution, RedundantFkmConfig, fkm, fkm_redundant};
 pub use nalgebra;
-pub use robot::{Jacobians, ParallelRobot, SensorInfo, Tej};
+pub use robot::{ControlStep, Jacobians, ParallelRobot, SensorInfo, Tej};
