@@ -225,17 +225,18 @@ pub struct RedundantFkmConfig<T, const N: usize, const R: usize> {
 
 impl<T: RealField + Copy, const N: usize, const R: usize> RedundantFkmConfig<T, N, R> {
     /// Default stopping rules, motor standard deviation `motor_sigma` on
-    /// every motor, and the quantisation noise of each sensor of `Rb`:
+    /// every motor, the quantisation noise of each sensor of `Rb`:
     /// `sigma_k = resolution_k / |ratio_k| / sqrt(12)` (see
-    /// [`quantisation_sigma`]); no chi-square gate (`chi2_bound: None`).
+    /// [`quantisation_sigma`]), and the chi-square gate at
+    /// [`DEFAULT_GATE_TAIL`] (an estimate whose readings are further from the
+    /// model than this noise allows is [`Error::Inconsistent`]).
     ///
-    /// The gate is not on by default because these sigmas describe the
-    /// sensors, not the model: a nominal model driving a robot with
-    /// millimetre geometric errors (the simulation's main job, H4 with the
-    /// gripper) leaves residuals of hundreds of these sigmas (`chi` up to
-    /// 500 measured), which the gate would rightly refuse. Turn it on with
-    /// [`with_chi2_gate`](Self::with_chi2_gate) when the sigmas cover the
-    /// model's error.
+    /// These sigmas describe the sensors, not the model: a nominal model
+    /// driving a robot with millimetre geometric errors (the simulation's main
+    /// job: H4 with the gripper) leaves residuals of hundreds of these sigmas
+    /// (`chi` up to 500 measured), which the gate rightly refuses. Such a
+    /// caller either states sigmas that cover the model's error or turns the
+    /// gate off with [`without_chi2_gate`](Self::without_chi2_gate).
     pub fn quantisation<Rb: ParallelRobot<T, N, R>>(motor_sigma: T) -> Self {
         Self {
             chi2_bound: None,
@@ -247,6 +248,7 @@ impl<T: RealField + Copy, const N: usize, const R: usize> RedundantFkmConfig<T, 
                     .map_or_else(T::one, |s| nalgebra::convert(quantisation_sigma(s)))
             }),
         }
+        .with_chi2_gate(DEFAULT_GATE_TAIL)
     }
 }
 
@@ -261,6 +263,18 @@ impl<T: RealField + Copy, const N: usize, const R: usize> RedundantFkmConfig<T, 
         let bound = chi_square_quantile(R, tail);
         Self {
             chi2_bound: bound.is_finite().then(|| nalgebra::convert(bound)),
+            ..self
+        }
+    }
+
+    /// This configuration without the chi-square gate (`chi2_bound: None`):
+    /// the estimate must still be a pose of the workspace whose IKM gives back
+    /// the motors, but its residual is not tested. For callers whose model is
+    /// knowingly further from the robot than the configured sigmas (see
+    /// [`quantisation`](Self::quantisation)).
+    pub fn without_chi2_gate(self) -> Self {
+        Self {
+            chi2_bound: None,
             ..self
         }
     }

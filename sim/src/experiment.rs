@@ -36,11 +36,13 @@ pub fn table2_grid() -> Vec<SVector<f64, 4>> {
 }
 
 /// The main job's Cartesian estimators of `h4` and `h4_rich`: motor-side uncertainty 1e-4 rad
-/// (model error dominates the encoders' noise), the redundant sensors at their quantisation.
+/// (model error dominates the encoders' noise), the redundant sensors at their quantisation,
+/// without the chi-square gate: the controllers run the nominal model on robots with
+/// millimetre errors, hundreds of these sigmas away, on purpose.
 pub fn h4_estimators() -> (RedundantFkmConfig<f64, 4, 1>, RedundantFkmConfig<f64, 4, 4>) {
     (
-        RedundantFkmConfig::quantisation::<h4::Robot>(1e-4),
-        RedundantFkmConfig::quantisation::<h4_rich::Robot>(1e-4),
+        RedundantFkmConfig::quantisation::<h4::Robot>(1e-4).without_chi2_gate(),
+        RedundantFkmConfig::quantisation::<h4_rich::Robot>(1e-4).without_chi2_gate(),
     )
 }
 

@@ -211,7 +211,7 @@ where
     ))?;
     let grid = grid::<Rb, N, R>(&nominal, &home, 5, 625);
     let rel = 1e-3;
-    let est = RedundantFkmConfig::quantisation::<Rb>(1e-4);
+    let est = RedundantFkmConfig::quantisation::<Rb>(1e-4).without_chi2_gate();
     let mut rng = Rng::new(seed);
     println!(
         "pkm-sim reproduce --robot {}: {} poses around {:?}, {} error draws",

@@ -15,7 +15,7 @@ use pkm_sim::scenario::{Move, Timing, simulate};
 type V4 = SVector<f64, 4>;
 
 fn estimator() -> RedundantFkmConfig<f64, 4, 1> {
-    RedundantFkmConfig::quantisation::<h4::Robot>(1e-4)
+    RedundantFkmConfig::quantisation::<h4::Robot>(1e-4).without_chi2_gate()
 }
 
 fn erroneous(seed: u64) -> h4::Params<f64> {
@@ -271,7 +271,7 @@ fn richer_sensor_set_reduces_the_xyz_norm() {
         &m,
         &mut Rng::new(4),
     );
-    let est_rich = RedundantFkmConfig::quantisation::<h4_rich::Robot>(1e-4);
+    let est_rich = RedundantFkmConfig::quantisation::<h4_rich::Robot>(1e-4).without_chi2_gate();
     let b = accuracy::<h4_rich::Robot, 4>(
         &h4_rich::Params::nominal(),
         &draw.apply::<h4_rich::Robot, 4, 4>(&h4_rich::Params::nominal()),

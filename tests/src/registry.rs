@@ -150,9 +150,11 @@ pub fn linear_delta_pose(rng: &mut Rng) -> Vector3<f64> {
     in_cylinder(rng, 0.09, (0.0, 0.25))
 }
 
-/// Linear delta, the box x, y in [-60, 60] mm, z in [0, 250] mm inside its cylinder.
+/// Linear delta, the box x, y in [-60, 60] mm, z in [5, 250] mm inside its cylinder: 5 mm
+/// above the declared floor `z in 0 mm ..`, so a noisy estimate of an inner pose is not refused
+/// as below it.
 pub fn linear_delta_inner_pose(rng: &mut Rng) -> Vector3<f64> {
-    in_box(rng, 0.06, (0.0, 0.25))
+    in_box(rng, 0.06, (0.005, 0.25))
 }
 
 /// Gough-Stewart: [`Rng::gough_stewart_pose`].

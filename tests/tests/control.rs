@@ -313,11 +313,13 @@ fn joint_pd() -> JointPd<H4, f64, 4, 1> {
 fn redundant_pd() -> RedundantPd<H4, f64, 4, 1> {
     RedundantPd::new(P::nominal(), gains())
 }
+/// Without the chi-square gate: the tests drive robots with geometric errors far beyond the
+/// sensor sigmas on purpose (the gate itself: `tests/tests/ok_means_valid.rs`).
 fn cartesian_pd() -> CartesianPd<H4, f64, 4, 1> {
     CartesianPd::new(
         P::nominal(),
         gains(),
-        RedundantFkmConfig::quantisation::<H4>(1e-4),
+        RedundantFkmConfig::quantisation::<H4>(1e-4).without_chi2_gate(),
     )
 }
 

@@ -143,13 +143,18 @@ fn redundant_fkm_refuses_an_estimate_outside_the_workspace() {
     let x = Vector3::new(-0.04, -0.065, 0.054);
     let q = <Printer as ParallelRobot<f64, 3, 1>>::ikm(&p, &x).unwrap();
     let r = <Printer as ParallelRobot<f64, 3, 1>>::rkm(&p, &x, &q) + Vector1::new(0.1);
-    let config = RedundantFkmConfig::quantisation::<Printer>(1e-4);
-    let got = fkm_redundant::<Printer, f64, 3, 1>(&p, &q, &r, &x, &config);
+    // The default configuration (gated) refuses it by its chi-square; without the gate, the
+    // workspace check alone refuses it.
+    let gated = RedundantFkmConfig::quantisation::<Printer>(1e-4);
+    let got = fkm_redundant::<Printer, f64, 3, 1>(&p, &q, &r, &x, &gated);
+    println!("linear delta, wire 0.1 m long, default: {got:?}");
+    assert!(matches!(got, Err(Error::Inconsistent { what: "chi2", .. })));
+    let got = fkm_redundant::<Printer, f64, 3, 1>(&p, &q, &r, &x, &gated.without_chi2_gate());
     if let Ok(s) = &got {
         let ikm = <Printer as ParallelRobot<f64, 3, 1>>::ikm(&p, &s.pose);
         panic!("Ok({s:?}), whose IKM is {ikm:?}");
     }
-    println!("linear delta, wire 0.1 m long: {got:?}");
+    println!("linear delta, wire 0.1 m long, no gate: {got:?}");
     assert!(matches!(
         got,
         Err(Error::Inconsistent { what: "motors", value, .. }) if value == f64::INFINITY
@@ -164,7 +169,9 @@ fn redundant_fkm_gate_refuses_a_gross_reading_error() {
         let p = Rb::nominal();
         let q = Rb::ikm(&p, &x).unwrap();
         let r = Rb::rkm(&p, &x, &q);
-        let gated = RedundantFkmConfig::quantisation::<Rb>(1e-4).with_chi2_gate(DEFAULT_GATE_TAIL);
+        // The default configuration is gated at DEFAULT_GATE_TAIL.
+        let gated = RedundantFkmConfig::quantisation::<Rb>(1e-4);
+        assert_eq!(gated, gated.with_chi2_gate(DEFAULT_GATE_TAIL));
         let bound = gated.chi2_bound.unwrap();
         assert!((bound - 37.32).abs() < 0.01, "{bound}");
         // The exact readings pass, the readings 1 rad off do not.
@@ -200,8 +207,8 @@ where
     let p = Rb::nominal();
     let mut rng = Rng::new(seed);
     let sigma = 1e-4;
-    let plain = RedundantFkmConfig::<f64, N, R>::quantisation::<Rb>(sigma);
-    let gated = plain.with_chi2_gate(DEFAULT_GATE_TAIL);
+    let gated = RedundantFkmConfig::<f64, N, R>::quantisation::<Rb>(sigma);
+    let plain = gated.without_chi2_gate();
     let (angular, mut done) = (Rb::POSE_IS_ANGLE, 0);
     let linear = angular.map(|a| !a);
     let (mut refused_gated, mut refused_plain, mut worst) = (0, 0, 0.0f64);
@@ -304,18 +311,18 @@ fn check_fallback<Rb: ParallelRobot<f64, N, 1>, const N: usize>(
     assert_eq!((cmd.status.mode, cmd.status.fault), (Mode::Cartesian, None));
 }
 
-/// The linear delta reproducer (default estimator) and H4's gripper 0.5 rad off (gated
-/// estimator; 0.125 rad of theta passes the sensor monitor's 0.2 rad innovation limit).
+/// The linear delta reproducer (estimator without the gate) and H4's gripper 0.5 rad off
+/// (default, gated estimator; 0.125 rad of theta passes the sensor monitor's 0.2 rad innovation limit).
 #[test]
 fn cartesian_pd_falls_back_on_an_inconsistent_estimate() {
     let x = Vector3::new(-0.04, -0.065, 0.054);
     check_fallback::<Printer, 3>(
-        RedundantFkmConfig::quantisation::<Printer>(1e-4),
+        RedundantFkmConfig::quantisation::<Printer>(1e-4).without_chi2_gate(),
         x,
         0.1,
         "motors",
     );
-    let gated = RedundantFkmConfig::quantisation::<H4>(1e-4).with_chi2_gate(DEFAULT_GATE_TAIL);
+    let gated = RedundantFkmConfig::quantisation::<H4>(1e-4);
     check_fallback::<H4, 4>(gated, Vector4::new(0.05, -0.05, -0.4, 0.2), 0.5, "chi2");
 }
 
