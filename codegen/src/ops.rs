@@ -9,7 +9,7 @@ pub use crate::op_count::FunctionOps;
 use pkm_dsl::ir::Model;
 
 /// Counts of `ikm`, `constraints`, `constraint_jacobians`, `rkm`, `sensor_jacobians`,
-/// `param_jacobians`, in the order of the generated `OP_COUNTS` (plans the functions of `kin`).
+/// `param_jacobians` and `control_step` (its steps after the IKM), in the order of the generated `OP_COUNTS` (plans the functions of `kin`).
 pub fn op_counts(model: &Model, kin: &Kinematics) -> Vec<FunctionOps> {
     crate::pipeline::plan(model, kin).op_counts()
 }

@@ -71,11 +71,13 @@ impl Function {
         }
     }
 
-    /// Whether it is listed in `OP_COUNTS` (the fused functions share the others' steps).
+    /// Whether it is listed in `OP_COUNTS`. The fused IKM + Jacobians and `tej_error` share
+    /// the other functions' steps and are not; `control_step` is, with the steps it adds after
+    /// the IKM (the `ikm` row counts the IKM itself).
     pub fn in_op_counts(self) -> bool {
         !matches!(
             self,
-            Function::IkmConstraintJacobians | Function::TejJacobians | Function::ControlStep
+            Function::IkmConstraintJacobians | Function::TejJacobians
         )
     }
 

@@ -13,6 +13,7 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
     } = ctx;
     let e = ctx.kin.n + ctx.kin.r;
     let step_methods = super::control_step::trait_methods(ctx);
+    let robot_type = robot_type(ctx);
     let robot_name = &model.name;
     let pose_is_angle = model.pose.iter().map(|v| v.kind == PoseKind::Angle);
     let Docs {
@@ -24,29 +25,7 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
         param_jacobians: pj_doc,
     } = docs;
     quote! {
-        /// The robot as a type, so FKM, controllers and simulation are written once for
-        /// every generated robot (see [`::pkm::ParallelRobot`]).
-        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-        pub struct Robot;
-
-        /// The trait's constants and the nominal parameters without its generic parameters
-        /// (`Robot::NAME`, `Robot::nominal()`): the trait cannot infer `T` for items with no
-        /// argument of type `T`. The trait's functions (`Robot::ikm(&p, &x)`, ..) need only
-        /// `use pkm::ParallelRobot`, their arguments fix `T`.
-        impl Robot {
-            /// Robot name from the model file.
-            pub const NAME: &'static str = #robot_name;
-            /// Names of the pose coordinates, in the order of `x`.
-            pub const POSE_NAMES: [&'static str; N] = POSE_NAMES;
-            /// Names of the motors, in the order of `q`.
-            pub const JOINT_NAMES: [&'static str; N] = JOINT_NAMES;
-            /// The redundant sensors, in the order of the readings.
-            pub const SENSORS: [#rt::SensorInfo; R] = SENSORS;
-            /// Names of the parameter slots.
-            pub const PARAM_NAMES: &'static [&'static str] = &PARAM_NAMES;
-            /// Nominal parameters from the model file, in `f64`.
-            pub fn nominal() -> Params<f64> { Params::nominal() }
-        }
+        #robot_type
 
         impl<T: RealField + Copy> #rt::ParallelRobot<T, N, R> for Robot {
             type Params = Params<T>;
@@ -155,6 +134,36 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
         pub fn tej<T: RealField + Copy>(p: &Params<T>, x: &Pose<T>, q: &Joints<T>) -> #rt::Result<SMatrix<T, N, #e>> {
             let t = <Robot as #rt::ParallelRobot<T, N, R>>::tej(p, &x.to_vector(), &q.to_vector())?;
             Ok(SMatrix::<T, N, #e>::from_fn(|i, j| if j < N { t.motor[(i, j)] } else { t.sensor[(i, j - N)] }))
+        }
+    }
+}
+
+/// `struct Robot` and its inherent constants (the trait's, without its generic parameters).
+fn robot_type(ctx: &Context<'_>) -> TokenStream {
+    let (robot_name, rt) = (&ctx.model.name, &ctx.rt);
+    quote! {
+        /// The robot as a type, so FKM, controllers and simulation are written once for
+        /// every generated robot (see [`::pkm::ParallelRobot`]).
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+        pub struct Robot;
+
+        /// The trait's constants and the nominal parameters without its generic parameters
+        /// (`Robot::NAME`, `Robot::nominal()`): the trait cannot infer `T` for items with no
+        /// argument of type `T`. The trait's functions (`Robot::ikm(&p, &x)`, ..) need only
+        /// `use pkm::ParallelRobot`, their arguments fix `T`.
+        impl Robot {
+            /// Robot name from the model file.
+            pub const NAME: &'static str = #robot_name;
+            /// Names of the pose coordinates, in the order of `x`.
+            pub const POSE_NAMES: [&'static str; N] = POSE_NAMES;
+            /// Names of the motors, in the order of `q`.
+            pub const JOINT_NAMES: [&'static str; N] = JOINT_NAMES;
+            /// The redundant sensors, in the order of the readings.
+            pub const SENSORS: [#rt::SensorInfo; R] = SENSORS;
+            /// Names of the parameter slots.
+            pub const PARAM_NAMES: &'static [&'static str] = &PARAM_NAMES;
+            /// Nominal parameters from the model file, in `f64`.
+            pub fn nominal() -> Params<f64> { Params::nominal() }
         }
     }
 }

@@ -60,7 +60,8 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
         /// The redundant sensors.
         pub const SENSORS: [#rt::SensorInfo; R] = [#(#sensor_infos),*];
         /// Operation counts of each generated function: (name, after CSE, before CSE), each
-        /// [additions, multiplications, divisions, calls].
+        /// [additions, multiplications, divisions, calls]. `control_step` counts what it
+        /// computes after the IKM (the `ikm` row); its small solve runs in `pkm::step`.
         pub const OP_COUNTS: [(&str, [u64; 4], [u64; 4]); #op_len] = [
             #( (#op_names, #op_after, #op_before), )*
         ];
