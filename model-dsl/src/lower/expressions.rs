@@ -211,8 +211,14 @@ impl Lowerer<'_> {
                 (Rotation(r), Rotation(s)) => Rotation(r.compose(&s)),
                 (Frame { origin, rot, .. }, Vector(v, d)) => {
                     if d != Dim::LENGTH {
+                        // A unitless vector is the usual slip (numbers written without `mm`).
+                        let found = if d == Dim::NONE {
+                            "a vector of plain numbers (no unit)".to_string()
+                        } else {
+                            format!("a vector of {d}")
+                        };
                         self.err(
-                            Diagnostic::new(format!("a body maps points, found a vector of {d}"), rhs_span)
+                            Diagnostic::new(format!("a body maps points (lengths), found {found}"), rhs_span)
                                 .label("expected lengths")
                                 .hint("give the point in the body with units, e.g. `side1 * [d, 0 mm, 0 mm]`"),
                         );
