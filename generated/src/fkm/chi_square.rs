@@ -3,6 +3,10 @@
 //! regularised upper incomplete gamma function, by its series below `a + 1` and its continued
 //! fraction above (the classic split, each convergent there to a few ulp), then bisection.
 
+// Without std, `f64::ln` / `exp` come from libm through nalgebra's `ComplexField`.
+#[cfg(not(feature = "std"))]
+use nalgebra::ComplexField as _;
+
 /// The `x` with `P(chi^2_dof > x) = tail` (`dof >= 1`, `tail` in `(0, 1)`): e.g. 37.32 for
 /// one degree of freedom and `tail = 1e-9`, `-2 ln(tail)` for two. `f64::INFINITY` for
 /// `dof = 0` or a `tail` outside `(0, 1)` (no bound).
