@@ -36,6 +36,7 @@ extern crate self as pkm;
 #[cfg(feature = "std")]
 pub mod calibration;
 pub mod control;
+pub mod dynamics;
 pub mod error;
 pub mod fkm;
 pub mod linalg;
@@ -59,6 +60,7 @@ pub use control::{
     CartesianPd, Command, Controller, Fault, FaultConfig, JointPd, Mode, PidController, PidGains,
     RedundantPd, SensorMonitor, Status,
 };
+pub use dynamics::RobotDynamics;
 pub use error::{Error, Result};
 pub use fkm::{FkmConfig, FkmSolution, RedundantFkmConfig, fkm, fkm_redundant};
 pub use nalgebra;
