@@ -69,40 +69,30 @@ fn entries<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Vec<f64> {
 
 /// The full redundant control step of the generated code: IKM of the set-point, its readings,
 /// the Jacobians, the TEJ and the modified joint error `M+ [q - q_meas; (r - r_meas) / ratio]`.
-/// The IKM, Jacobians and TEJ come from one `ParallelRobot::ikm_kinematics` call (IKM fused
-/// with the constraint Jacobians, one Jacobian solve shared by `J` and the TEJ).
-fn step<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+/// `FUSED`: the IKM, Jacobians and TEJ from one `ParallelRobot::ikm_kinematics` call (IKM fused
+/// with the constraint Jacobians, one Jacobian solve shared by `J` and the TEJ); else from the
+/// separate calls `ikm`, `jacobians` and `tej` (which recomputes the Jacobians), as the step was
+/// written before the fused calls existed.
+fn step<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize, const FUSED: bool>(
     p: &Rb::Params,
     xd: &SVector<f64, N>,
     q_meas: &SVector<f64, N>,
     r_meas: &SVector<f64, R>,
 ) -> pkm::Result<SVector<f64, N>> {
-    let (q, jac, t) = Rb::ikm_kinematics(p, xd)?;
+    let (q, jac, t) = if FUSED {
+        Rb::ikm_kinematics(p, xd)?
+    } else {
+        let q = Rb::ikm(p, xd)?;
+        (q, Rb::jacobians(p, xd, &q)?, Rb::tej(p, xd, &q)?)
+    };
     black_box(&jac);
     let r = Rb::rkm(p, xd, &q);
     let er = SVector::<f64, R>::from_fn(|k, _| (r[k] - r_meas[k]) / Rb::SENSORS[k].ratio);
     Ok(t.apply(&(q - q_meas), &er))
 }
 
-/// The same step from the separate calls `ikm`, `rkm`, `jacobians` and `tej` (which
-/// recomputes the Jacobians), as it was written before the fused calls existed.
-fn step_unfused<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
-    p: &Rb::Params,
-    xd: &SVector<f64, N>,
-    q_meas: &SVector<f64, N>,
-    r_meas: &SVector<f64, R>,
-) -> pkm::Result<SVector<f64, N>> {
-    let q = Rb::ikm(p, xd)?;
-    let r = Rb::rkm(p, xd, &q);
-    let jac = Rb::jacobians(p, xd, &q)?;
-    black_box(&jac);
-    let t = Rb::tej(p, xd, &q)?;
-    let er = SVector::<f64, R>::from_fn(|k, _| (r[k] - r_meas[k]) / Rb::SENSORS[k].ratio);
-    Ok(t.apply(&(q - q_meas), &er))
-}
-
-/// One timed call of a control step `f(p, xs[k], q_meas[k], r_meas[k])` ([`step`] or
-/// [`step_unfused`]), its inputs and result behind black boxes.
+/// One timed call of a control step `f(p, xs[k], q_meas[k], r_meas[k])` (fused or not, see
+/// [`step`]), its inputs and result behind black boxes.
 fn opaque_step<P, V, W, T>(
     f: impl Fn(&P, &V, &V, &W) -> T,
     p: &P,
@@ -182,8 +172,8 @@ fn robot<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
             ] {
                 agree(&format!("{name} {what}"), baseline, &generated);
             }
-            let ge = step::<Rb, N, R>(&p, &xs[k], &q_meas[k], &r_meas[k]).expect("step");
-            let gu = step_unfused::<Rb, N, R>(&p, &xs[k], &q_meas[k], &r_meas[k]).expect("step");
+            let ge = step::<Rb, N, R, true>(&p, &xs[k], &q_meas[k], &r_meas[k]).expect("step");
+            let gu = step::<Rb, N, R, false>(&p, &xs[k], &q_meas[k], &r_meas[k]).expect("step");
             same(&format!("{name} step"), ge.as_slice(), gu.as_slice());
             let (fq, fj, ft) = Rb::ikm_kinematics(&p, &xs[k]).expect("fused");
             for (what, fused, separate) in [
@@ -228,17 +218,17 @@ fn robot<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     g.bench_function("ikm", |b| {
         b.iter(|| opaque_pose_call(Rb::ikm, &p, &xs, next()))
     });
-    g.bench_function("rkm", |b| {
-        b.iter(|| opaque_call(Rb::rkm, &p, &xs, &qs, next()))
-    });
-    g.bench_function("jacobians", |b| {
-        b.iter(|| opaque_call(Rb::jacobians, &p, &xs, &qs, next()))
-    });
-    g.bench_function("tej", |b| {
-        b.iter(|| opaque_call(Rb::tej, &p, &xs, &qs, next()))
-    });
+    // The functions of one configuration (x, q), each under its own name.
+    macro_rules! bench_configuration_functions {
+        ($($func:ident),*) => {$(
+            g.bench_function(stringify!($func), |b| {
+                b.iter(|| opaque_call(Rb::$func, &p, &xs, &qs, next()))
+            });
+        )*};
+    }
+    bench_configuration_functions!(rkm, jacobians, tej);
     g.bench_function("step", |b| {
-        b.iter(|| opaque_step(step::<Rb, N, R>, &p, &xs, &q_meas, &r_meas, next()))
+        b.iter(|| opaque_step(step::<Rb, N, R, true>, &p, &xs, &q_meas, &r_meas, next()))
     });
     let cfg = FkmConfig::default();
     g.bench_function("fkm", |b| {
@@ -287,31 +277,24 @@ fn robot<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
             black_box(b.ikm(&bp, black_box(&bx[k]), &bq[prev(k)]));
         }),
     );
-    push(
-        "rkm",
-        median_ns(quick, |i| opaque_call(Rb::rkm, &p, &xs, &qs, i % K)),
-        time_base(&|b, k| {
-            black_box(b.rkm(&bp, black_box(&bx[k]), &bq[k]));
-        }),
-    );
-    push(
-        "jacobians",
-        median_ns(quick, |i| opaque_call(Rb::jacobians, &p, &xs, &qs, i % K)),
-        time_base(&|b, k| {
-            black_box(b.jacobians(&bp, black_box(&bx[k]), &bq[k]));
-        }),
-    );
-    push(
-        "tej",
-        median_ns(quick, |i| opaque_call(Rb::tej, &p, &xs, &qs, i % K)),
-        time_base(&|b, k| {
-            black_box(b.tej(&bp, black_box(&bx[k]), &bq[k]));
-        }),
-    );
+    // The functions of one configuration (x, q): generated, then the baselines' method of the
+    // same name.
+    macro_rules! compare_configuration_functions {
+        ($($func:ident),*) => {$(
+            push(
+                stringify!($func),
+                median_ns(quick, |i| opaque_call(Rb::$func, &p, &xs, &qs, i % K)),
+                time_base(&|b, k| {
+                    black_box(b.$func(&bp, black_box(&bx[k]), &bq[k]));
+                }),
+            );
+        )*};
+    }
+    compare_configuration_functions!(rkm, jacobians, tej);
     push(
         "step",
         median_ns(quick, |i| {
-            opaque_step(step::<Rb, N, R>, &p, &xs, &q_meas, &r_meas, i % K);
+            opaque_step(step::<Rb, N, R, true>, &p, &xs, &q_meas, &r_meas, i % K);
         }),
         time_base(&|b, k| {
             black_box(b.step(&bp, black_box(&bx[k]), &bq[prev(k)], &bqm[k], &brm[k]));
@@ -365,17 +348,20 @@ fn robot<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
             tape: None,
         });
     };
-    part("  constraints", &mut |k| {
-        opaque_call(Rb::constraints, &p, &xs, &qs, k)
-    });
-    part("  constraint_jacobians", &mut |k| {
-        opaque_call(Rb::constraint_jacobians, &p, &xs, &qs, k)
-    });
+    // Generated functions of one configuration (x, q), indented under their caller.
+    macro_rules! configuration_parts {
+        ($($func:ident),*) => {$(
+            part(concat!("  ", stringify!($func)), &mut |k| {
+                opaque_call(Rb::$func, &p, &xs, &qs, k);
+            });
+        )*};
+    }
+    configuration_parts!(constraints, constraint_jacobians);
     part("  linalg::solve_jacobian", &mut |k| {
         black_box(pkm::linalg::solve_jacobian(black_box(&jac[k].0), black_box(&jac[k].1)).ok());
     });
     part("  step, unfused", &mut |k| {
-        opaque_step(step_unfused::<Rb, N, R>, &p, &xs, &q_meas, &r_meas, k);
+        opaque_step(step::<Rb, N, R, false>, &p, &xs, &q_meas, &r_meas, k);
     });
     part("  ikm_with_constraint_jacobians", &mut |k| {
         opaque_pose_call(Rb::ikm_with_constraint_jacobians, &p, &xs, k);
@@ -383,9 +369,7 @@ fn robot<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     part("  kinematics (J + TEJ)", &mut |k| {
         opaque_call(Rb::kinematics, &p, &xs, &qs, k);
     });
-    part("  sensor_jacobians", &mut |k| {
-        opaque_call(Rb::sensor_jacobians, &p, &xs, &qs, k)
-    });
+    configuration_parts!(sensor_jacobians);
     part("  sensor_jacobian (H)", &mut |k| {
         opaque_call(Rb::sensor_jacobian, &p, &xs, &qs, k);
     });
@@ -430,50 +414,22 @@ fn main() {
     // `PKM_BENCH_ONLY=h4,expand` restricts the run to those robots (and the expansions).
     let only = std::env::var("PKM_BENCH_ONLY").ok();
     let want = |n: &str| only.as_deref().is_none_or(|v| v.split(',').any(|w| w == n));
-    if want("h4") {
-        robot::<h4::Robot, 4, 1>(
-            &mut c,
-            &mut rows,
-            quick,
-            "h4",
-            H4,
-            [0.0, 0.0, -0.4, 0.0],
-            [0.08, 0.08, 0.04, 25.0 * deg],
-        );
+    // Each robot with its model source, and the centre and half-widths of its pose box.
+    macro_rules! bench_robot {
+        ($module:ident<$n:literal, $r:literal>: $source:expr; centre $centre:expr; half $half:expr) => {
+            if want(stringify!($module)) {
+                let name = stringify!($module);
+                robot::<$module::Robot, $n, $r>(
+                    &mut c, &mut rows, quick, name, $source, $centre, $half,
+                );
+            }
+        };
     }
-    if want("delta") {
-        robot::<delta::Robot, 3, 1>(
-            &mut c,
-            &mut rows,
-            quick,
-            "delta",
-            DELTA,
-            [0.0, 0.0, -0.95],
-            [0.25, 0.25, 0.1],
-        );
-    }
-    if want("linear_delta") {
-        robot::<linear_delta::Robot, 3, 1>(
-            &mut c,
-            &mut rows,
-            quick,
-            "linear_delta",
-            LINEAR_DELTA,
-            [0.0, 0.0, 0.1],
-            [0.05, 0.05, 0.08],
-        );
-    }
-    if want("gough_stewart") {
-        robot::<gough_stewart::Robot, 6, 2>(
-            &mut c,
-            &mut rows,
-            quick,
-            "gough_stewart",
-            GOUGH_STEWART,
-            [0.0, 0.0, 0.7, 0.0, 0.0, 0.0],
-            [0.08, 0.08, 0.08, 8.0 * deg, 8.0 * deg, 8.0 * deg],
-        );
-    }
+    bench_robot!(h4<4, 1>: H4; centre [0.0, 0.0, -0.4, 0.0]; half [0.08, 0.08, 0.04, 25.0 * deg]);
+    bench_robot!(delta<3, 1>: DELTA; centre [0.0, 0.0, -0.95]; half [0.25, 0.25, 0.1]);
+    bench_robot!(linear_delta<3, 1>: LINEAR_DELTA; centre [0.0, 0.0, 0.1]; half [0.05, 0.05, 0.08]);
+    bench_robot!(gough_stewart<6, 2>: GOUGH_STEWART; centre [0.0, 0.0, 0.7, 0.0, 0.0, 0.0];
+        half [0.08, 0.08, 0.08, 8.0 * deg, 8.0 * deg, 8.0 * deg]);
     if want("expand") {
         expansion(
             &mut c,

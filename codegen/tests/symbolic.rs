@@ -19,12 +19,17 @@ const TOL: f64 = 1e-7;
 const X: Var = Var::Joint(0);
 const Y: Var = Var::Param(1);
 
+/// A fresh graph with the variables `x` and `y`.
+fn graph_xy() -> (Graph, NodeId, NodeId) {
+    let mut g = Graph::new();
+    let (x, y) = (g.var(X), g.var(Y));
+    (g, x, y)
+}
+
 /// Builds `f(x, y)` with `build`, then checks df/dx and df/dy at each point
 /// against central finite differences of `eval`.
 fn check(label: &str, build: impl Fn(&mut Graph, NodeId, NodeId) -> NodeId, points: &[(f64, f64)]) {
-    let mut g = Graph::new();
-    let x = g.var(X);
-    let y = g.var(Y);
+    let (mut g, x, y) = graph_xy();
     let f = build(&mut g, x, y);
     let grad = gradient(&mut g, f, &[X, Y]);
     for &(px, py) in points {
@@ -90,8 +95,7 @@ fn test_operands(
 #[test]
 fn d_every_op() {
     for op in Op::ALL {
-        let mut g = Graph::new();
-        let (x, y) = (g.var(X), g.var(Y));
+        let (mut g, x, y) = graph_xy();
         let (_, points) = test_operands(&mut g, op, x, y);
         check(
             op.name(),
@@ -123,9 +127,7 @@ fn d_composite() {
 #[test]
 fn d_second_order() {
     // d/dx of d/dx sin(x*y) = -y^2 sin(x*y): derivatives compose.
-    let mut g = Graph::new();
-    let x = g.var(X);
-    let y = g.var(Y);
+    let (mut g, x, y) = graph_xy();
     let m = g.mul(x, y);
     let f = g.sin(m);
     let d1 = derivative(&mut g, f, X);
@@ -182,9 +184,7 @@ fn cse_same_subexpression_same_id() {
 
 #[test]
 fn cse_add_mul_commutative() {
-    let mut g = Graph::new();
-    let x = g.var(X);
-    let y = g.var(Y);
+    let (mut g, x, y) = graph_xy();
     let two = g.constant(2.0);
     assert_eq!(g.add(x, y), g.add(y, x));
     assert_eq!(g.mul(x, y), g.mul(y, x));
@@ -197,9 +197,7 @@ fn cse_add_mul_commutative() {
 
 #[test]
 fn cse_scheduled_less_than_tree() {
-    let mut g = Graph::new();
-    let x = g.var(X);
-    let y = g.var(Y);
+    let (mut g, x, y) = graph_xy();
     let mut e = g.add(x, y);
     // e_{k+1} = e_k * e_k + sin(e_k): the tree doubles at each level.
     for _ in 0..10 {
@@ -217,9 +215,7 @@ fn cse_scheduled_less_than_tree() {
 #[test]
 fn cse_exact_counts_small_case() {
     // m = x*y; r = (m + sin m) * m; outputs [r, m].
-    let mut g = Graph::new();
-    let x = g.var(X);
-    let y = g.var(Y);
+    let (mut g, x, y) = graph_xy();
     let m = g.mul(x, y);
     let s = g.sin(m);
     let a = g.add(m, s);
@@ -331,9 +327,7 @@ fn fold_x_minus_x() {
 
 #[test]
 fn fold_local_identities() {
-    let mut g = Graph::new();
-    let x = g.var(X);
-    let y = g.var(Y);
+    let (mut g, x, y) = graph_xy();
     let (zero, one) = (g.zero(), g.one());
     let m1 = g.constant(-1.0);
     assert_eq!(g.add(x, zero), x);
@@ -365,9 +359,7 @@ fn fold_local_identities() {
 
 #[test]
 fn eval_all_matches_eval() {
-    let mut g = Graph::new();
-    let x = g.var(X);
-    let y = g.var(Y);
+    let (mut g, x, y) = graph_xy();
     let q = g.div(x, y);
     let f = g.atan2(q, x);
     let env = |v: Var| if v == X { 0.8 } else { -0.3 };

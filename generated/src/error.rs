@@ -182,61 +182,76 @@ mod tests {
 
     #[test]
     fn display_mentions_the_numbers() {
-        let s = Error::Unreachable {
-            chain: 3,
-            discriminant: -0.25,
+        let cases: [(Error, &[&str]); 10] = [
+            (
+                Error::Unreachable {
+                    chain: 3,
+                    discriminant: -0.25,
+                },
+                &["chain 3", "-2.5e-1"],
+            ),
+            (Error::Singular { condition: 1.0e9 }, &["1e9"]),
+            (Error::NonFinite { what: "pose" }, &["pose"]),
+            (
+                Error::NotConverged {
+                    iterations: 20,
+                    residual: 1.5e-3,
+                },
+                &["20 iterations", "1.5e-3"],
+            ),
+            (
+                Error::OutOfRange {
+                    variable: "theta",
+                    value: 2.5,
+                },
+                &["`theta` = 2.5e0", "range"],
+            ),
+            (
+                Error::OtherAssemblyMode {
+                    iterations: 4,
+                    outside: Some(("theta", 2.97)),
+                    joint_mismatch: f64::INFINITY,
+                },
+                &["converged after 4", "`theta` = 2.97e0"],
+            ),
+            (
+                Error::OtherAssemblyMode {
+                    iterations: 6,
+                    outside: None,
+                    joint_mismatch: 0.25,
+                },
+                &["another assembly mode", "2.5e-1"],
+            ),
+            (
+                Error::Underflow {
+                    chain: 2,
+                    scale: 1e-320,
+                },
+                &["chain 2", "1e-320"],
+            ),
+            (
+                Error::Inconsistent {
+                    what: "chi2",
+                    value: 1.5e6,
+                    bound: 37.3,
+                },
+                &["chi2 = 1.5e6", "3.73e1"],
+            ),
+            (
+                Error::Length {
+                    what: "df_dp",
+                    expected: 12,
+                    found: 3,
+                },
+                &["df_dp has 3 entries, expected 12"],
+            ),
+        ];
+        for (error, needles) in cases {
+            let s = error.to_string();
+            for needle in needles {
+                assert!(s.contains(needle), "{needle:?} not in {s:?}");
+            }
         }
-        .to_string();
-        assert!(s.contains("chain 3") && s.contains("-2.5e-1"), "{s}");
-        let s = Error::Singular { condition: 1.0e9 }.to_string();
-        assert!(s.contains("1e9"), "{s}");
-        let s = Error::NonFinite { what: "pose" }.to_string();
-        assert!(s.contains("pose"), "{s}");
-        let s = Error::NotConverged {
-            iterations: 20,
-            residual: 1.5e-3,
-        }
-        .to_string();
-        assert!(s.contains("20 iterations") && s.contains("1.5e-3"), "{s}");
-        let s = Error::OutOfRange {
-            variable: "theta",
-            value: 2.5,
-        }
-        .to_string();
-        assert!(s.contains("`theta` = 2.5e0") && s.contains("range"), "{s}");
-        let s = Error::OtherAssemblyMode {
-            iterations: 4,
-            outside: Some(("theta", 2.97)),
-            joint_mismatch: f64::INFINITY,
-        }
-        .to_string();
-        assert!(
-            s.contains("converged after 4") && s.contains("`theta` = 2.97e0"),
-            "{s}"
-        );
-        let s = Error::OtherAssemblyMode {
-            iterations: 6,
-            outside: None,
-            joint_mismatch: 0.25,
-        }
-        .to_string();
-        assert!(
-            s.contains("another assembly mode") && s.contains("2.5e-1"),
-            "{s}"
-        );
-        let s = Error::Underflow {
-            chain: 2,
-            scale: 1e-320,
-        }
-        .to_string();
-        assert!(s.contains("chain 2") && s.contains("1e-320"), "{s}");
-        let s = Error::Inconsistent {
-            what: "chi2",
-            value: 1.5e6,
-            bound: 37.3,
-        }
-        .to_string();
-        assert!(s.contains("chi2 = 1.5e6") && s.contains("3.73e1"), "{s}");
     }
 
     #[test]

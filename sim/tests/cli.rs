@@ -37,13 +37,7 @@ fn bad_flags_give_a_message_and_usage() {
     }
 }
 
-pkm::parallel_robot!(mod lift = inline "robot lift;
-pose { z: length; }
-chain 1 {
-    actuator q prismatic;
-    closure distance([0 m, 0 m, z], [0 m, 0.3 m, q]) = 0.5 m;
-    branch max;
-}");
+pkm::parallel_robot!(mod lift = "tests/lift.robot");
 
 #[test]
 fn a_model_without_redundant_sensors_is_refused_clearly() {
