@@ -132,6 +132,17 @@ pub struct Graph {
     memo: HashMap<Node, NodeId>,
 }
 
+/// The graph's unary constructors, one line each: `name => Op` builds `Op(a)` through
+/// [`Graph::unary`] (folding by the operation table, then interning).
+macro_rules! unary_constructors {
+    ($($(#[$doc:meta])* $name:ident => $op:ident,)*) => {$(
+        $(#[$doc])*
+        pub fn $name(&mut self, a: NodeId) -> NodeId {
+            self.unary(Op::$op, a)
+        }
+    )*};
+}
+
 impl Graph {
     /// An empty graph.
     pub fn new() -> Self {
@@ -386,34 +397,19 @@ impl Graph {
         self.intern(Node::of_op(op, a, a))
     }
 
-    /// Square root.
-    pub fn sqrt(&mut self, a: NodeId) -> NodeId {
-        self.unary(Op::Sqrt, a)
-    }
-
-    /// Sine; exact at multiples of pi/2.
-    pub fn sin(&mut self, a: NodeId) -> NodeId {
-        self.unary(Op::Sin, a)
-    }
-
-    /// Cosine; exact at multiples of pi/2.
-    pub fn cos(&mut self, a: NodeId) -> NodeId {
-        self.unary(Op::Cos, a)
-    }
-
-    /// Tangent; exactly 0 at multiples of pi, not folded at odd multiples of pi/2.
-    pub fn tan(&mut self, a: NodeId) -> NodeId {
-        self.unary(Op::Tan, a)
-    }
-
-    /// Arc sine.
-    pub fn asin(&mut self, a: NodeId) -> NodeId {
-        self.unary(Op::Asin, a)
-    }
-
-    /// Arc cosine.
-    pub fn acos(&mut self, a: NodeId) -> NodeId {
-        self.unary(Op::Acos, a)
+    unary_constructors! {
+        /// Square root.
+        sqrt => Sqrt,
+        /// Sine; exact at multiples of pi/2.
+        sin => Sin,
+        /// Cosine; exact at multiples of pi/2.
+        cos => Cos,
+        /// Tangent; exactly 0 at multiples of pi, not folded at odd multiples of pi/2.
+        tan => Tan,
+        /// Arc sine.
+        asin => Asin,
+        /// Arc cosine.
+        acos => Acos,
     }
 
     /// Four-quadrant arc tangent of `y / x`.

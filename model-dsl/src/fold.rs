@@ -50,19 +50,13 @@ pub fn add(a: &ExprRef, b: &ExprRef) -> ExprRef {
     if let Some(c) = constant(Op::Add, a, b) {
         return c;
     }
-    if is(a, 0.0) {
-        return b.clone();
+    match (&**a, &**b) {
+        _ if is(a, 0.0) => b.clone(),
+        _ if is(b, 0.0) => a.clone(),
+        (_, Expr::Neg(c)) => sub(a, c),
+        (Expr::Neg(c), _) => sub(b, c),
+        _ => Rc::new(Expr::Add(a.clone(), b.clone())),
     }
-    if is(b, 0.0) {
-        return a.clone();
-    }
-    if let Expr::Neg(c) = &**b {
-        return sub(a, c);
-    }
-    if let Expr::Neg(c) = &**a {
-        return sub(b, c);
-    }
-    Rc::new(Expr::Add(a.clone(), b.clone()))
 }
 
 /// `a - b`
@@ -70,19 +64,13 @@ pub fn sub(a: &ExprRef, b: &ExprRef) -> ExprRef {
     if let Some(c) = constant(Op::Sub, a, b) {
         return c;
     }
-    if is(b, 0.0) {
-        return a.clone();
+    match &**b {
+        _ if is(b, 0.0) => a.clone(),
+        _ if is(a, 0.0) => neg(b),
+        _ if same(a, b) => num(0.0),
+        Expr::Neg(c) => add(a, c),
+        _ => Rc::new(Expr::Sub(a.clone(), b.clone())),
     }
-    if is(a, 0.0) {
-        return neg(b);
-    }
-    if same(a, b) {
-        return num(0.0);
-    }
-    if let Expr::Neg(c) = &**b {
-        return add(a, c);
-    }
-    Rc::new(Expr::Sub(a.clone(), b.clone()))
 }
 
 /// `a * b`
@@ -117,16 +105,12 @@ pub fn div(a: &ExprRef, b: &ExprRef) -> ExprRef {
     {
         return c;
     }
-    if is(b, 1.0) {
-        return a.clone();
+    match as_num(b) {
+        Some(1.0) => a.clone(),
+        Some(-1.0) => neg(a),
+        divisor if is(a, 0.0) && divisor.is_none_or(|y| y != 0.0) => num(0.0),
+        _ => Rc::new(Expr::Div(a.clone(), b.clone())),
     }
-    if is(b, -1.0) {
-        return neg(a);
-    }
-    if is(a, 0.0) && as_num(b).is_none_or(|y| y != 0.0) {
-        return num(0.0);
-    }
-    Rc::new(Expr::Div(a.clone(), b.clone()))
 }
 
 /// `op` applied to constant operands, folded by the operation table ([`Op::fold`]); the
