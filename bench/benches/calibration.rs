@@ -9,7 +9,6 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use criterion::Criterion;
 use pkm::ParallelRobot;
 use pkm::calibration::{
     CalibrationConfig, CalibrationModel, Measured, Observation, RobotModel, identify, select_poses,
@@ -18,6 +17,8 @@ use pkm::robots::h4;
 use pkm_sim::errors::{ErrorDraw, PAPER_RANGES};
 use pkm_sim::plant::quantise;
 use pkm_sim::rng::Rng;
+
+mod common;
 
 type H4 = h4::Robot;
 type Model = RobotModel<H4, 4, 1>;
@@ -58,7 +59,7 @@ fn campaign(truth: &[f64], poses: &[[f64; 4]], noisy: bool, rng: &mut Rng) -> Ve
 }
 
 fn main() {
-    let quick = !std::env::args().any(|a| a == "--bench");
+    let quick = common::quick();
     let model = Model::new();
     let nominal = model.nominal();
     let grid: Vec<[f64; 4]> = pkm_sim::experiment::table2_grid()
@@ -98,11 +99,7 @@ fn main() {
     if quick {
         return;
     }
-    let mut c = Criterion::default()
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(3))
-        .sample_size(30)
-        .configure_from_args();
+    let mut c = common::criterion_for(Duration::from_millis(500), Duration::from_secs(3), 30);
     c.bench_function("calibration/h4_identify_50_poses", |b| {
         b.iter(|| identify(&model, &nominal, black_box(&observations), &config))
     });

@@ -224,6 +224,16 @@ pub fn assert_all_below(errors: &[(&str, f64)], bound: f64) {
     }
 }
 
+/// Prints `title: name error, ...` on one line, then [`assert_all_below`].
+pub fn report_all_below(title: &str, errors: &[(&str, f64)], bound: f64) {
+    let list: Vec<String> = errors
+        .iter()
+        .map(|(name, e)| format!("{name} {e:.3e}"))
+        .collect();
+    println!("{title}: {}", list.join(", "));
+    assert_all_below(errors, bound);
+}
+
 // ---------------------------------------------------------------------------------------------
 // The numeric battery: each function is one battery item over the poses it is given, prints
 // its worst errors on one line and asserts them. tests/tests/battery.rs runs the generic items

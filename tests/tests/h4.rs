@@ -10,7 +10,7 @@ use num_dual::Dual64;
 use pkm::robots::h4;
 use pkm::{Error, ParallelRobot};
 use pkm_tests::{
-    FiniteDifferences, Rng, assert_all_below, central_diff, max_abs_diff, pinv_extended, rel_err,
+    FiniteDifferences, Rng, central_diff, max_abs_diff, pinv_extended, rel_err, report_all_below,
 };
 
 type V4 = Vector4<f64>;
@@ -248,11 +248,8 @@ fn jacobians_against_central_differences() {
         let hs = <H4 as ParallelRobot<f64, 4, 1>>::sensor_jacobian(&p, &x, &q).unwrap();
         e_h = e_h.max(rel_err(&(hs * jinv), &dh_dx));
     }
-    println!(
-        "central differences (h = {STEP:e}, {POSES} poses), max relative Frobenius error: \
-         J^-1 {e_jinv:.3e}, J_q^-1 J_x {e_jqjx:.3e}, J_x {e_jx:.3e}, J_q {e_jq:.3e}, \
-         H J^-1 {e_h:.3e}"
-    );
+    let title =
+        format!("central differences (h = {STEP:e}, {POSES} poses), max relative Frobenius error");
     let errors = [
         ("J^-1", e_jinv),
         ("J_q^-1 J_x", e_jqjx),
@@ -260,7 +257,7 @@ fn jacobians_against_central_differences() {
         ("J_q", e_jq),
         ("H J^-1", e_h),
     ];
-    assert_all_below(&errors, 1e-6);
+    report_all_below(&title, &errors, 1e-6);
 }
 
 /// Item 4: forward-mode automatic differentiation (num-dual `Dual64`) through the generated
@@ -320,20 +317,16 @@ fn dual_number_oracle_agrees_to_1e_12() {
             e_hq = e_hq.max(rel(rq, hq[j]));
         }
     }
-    println!(
-        "Dual64 oracle ({POSES} poses x 4 seeds), max relative column error: \
-         dikm/dx vs J_q^-1 J_x {e_ikm:.3e}, vs inv(J) {e_ikm_jinv:.3e}, J_x {e_jx:.3e}, \
-         J_q {e_jq:.3e}, dh/dx {e_hx:.3e}, dh/dq {e_hq:.3e}"
-    );
+    let title = format!("Dual64 oracle ({POSES} poses x 4 seeds), max relative column error");
     let errors = [
-        ("d ikm/dx vs J_q^-1 J_x", e_ikm),
-        ("d ikm/dx vs inv(J)", e_ikm_jinv),
+        ("dikm/dx vs J_q^-1 J_x", e_ikm),
+        ("vs inv(J)", e_ikm_jinv),
         ("J_x", e_jx),
         ("J_q", e_jq),
         ("dh/dx", e_hx),
         ("dh/dq", e_hq),
     ];
-    assert_all_below(&errors, 1e-12);
+    report_all_below(&title, &errors, 1e-12);
 }
 
 /// Item 5: the TEJ against an SVD pseudo-inverse and the closed form of docs/h4.md §2.6.

@@ -71,21 +71,34 @@ fn random_inputs_give_errors_or_finite<
             }
             Err(e) => {
                 err += 1;
-                assert!(
-                    matches!(
-                        e,
-                        Error::Unreachable { .. }
-                            | Error::OutOfRange { .. }
-                            | Error::NonFinite { .. }
-                    ),
-                    "{}: ikm gave {e:?}",
-                    Rb::NAME
-                );
+                assert!(is_pose_refusal(&e), "{}: ikm gave {e:?}", Rb::NAME);
             }
         }
         check_derived::<Rb, N, R>(&p, &x, &q_rand);
     }
     (ok, err)
+}
+
+/// The errors with which the IKM refuses a pose: outside the workspace or a declared range,
+/// or not finite.
+fn is_pose_refusal(e: &Error) -> bool {
+    matches!(
+        e,
+        Error::Unreachable { .. } | Error::OutOfRange { .. } | Error::NonFinite { .. }
+    )
+}
+
+/// The errors with which the FKM refuses a start: no convergence, another assembly mode, a
+/// singular step, or an iterate outside the workspace.
+fn is_fkm_refusal(e: &Error) -> bool {
+    matches!(
+        e,
+        Error::NotConverged { .. }
+            | Error::OtherAssemblyMode { .. }
+            | Error::Singular { .. }
+            | Error::Unreachable { .. }
+            | Error::NonFinite { .. }
+    )
 }
 
 /// The random-input test of one robot: prints the outcome counts and requires both outcomes.
@@ -320,18 +333,7 @@ fn far_start_fkm_is_clean<Rb: ParallelRobot<f64, N, R>, const N: usize, const R:
             }
             Err(e) => {
                 refused += 1;
-                assert!(
-                    matches!(
-                        e,
-                        Error::NotConverged { .. }
-                            | Error::OtherAssemblyMode { .. }
-                            | Error::Singular { .. }
-                            | Error::Unreachable { .. }
-                            | Error::NonFinite { .. }
-                    ),
-                    "{}: {e:?}",
-                    Rb::NAME
-                );
+                assert!(is_fkm_refusal(&e), "{}: {e:?}", Rb::NAME);
             }
         }
     }

@@ -10,10 +10,17 @@ pub fn quick() -> bool {
 }
 
 /// Criterion with the benches' settings: warm-up 0.3 s, measurement 1 s, 20 samples.
+#[allow(dead_code)] // each bench binary compiles this module and uses one of the two
 pub fn criterion() -> Criterion {
+    criterion_for(Duration::from_millis(300), Duration::from_secs(1), 20)
+}
+
+/// Criterion with a longer warm-up and measurement, for slower functions; the command line
+/// (`--bench`, filters, `--save-baseline`) applies as usual.
+pub fn criterion_for(warm_up: Duration, measurement: Duration, samples: usize) -> Criterion {
     Criterion::default()
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_secs(1))
-        .sample_size(20)
+        .warm_up_time(warm_up)
+        .measurement_time(measurement)
+        .sample_size(samples)
         .configure_from_args()
 }
