@@ -22,6 +22,8 @@ use pkm_codegen::differentiate::Kinematics;
 use pkm_codegen::expr::{Graph, Node, NodeId, Var};
 use pkm_dsl::ir::Model;
 use pkm_dsl::op::Op;
+/// The velocity Jacobians `(jx, jq, j)` the baseline returns: the type of `pkmc eval`.
+pub use pkmc::eval::Jacobians;
 
 /// How the baseline evaluates expressions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -109,17 +111,6 @@ impl Tape {
     pub fn is_empty(&self) -> bool {
         self.ops.is_empty()
     }
-}
-
-/// Velocity Jacobians from finite differences.
-#[derive(Clone, Debug)]
-pub struct FdJacobians {
-    /// `df/dx` (N x N).
-    pub jx: DMatrix<f64>,
-    /// `-df/dq` (N x N).
-    pub jq: DMatrix<f64>,
-    /// `J_x^-1 J_q` (N x N).
-    pub j: DMatrix<f64>,
 }
 
 /// The generic baseline for one model.
@@ -274,11 +265,11 @@ impl Baseline {
     }
 
     /// `J_x`, `J_q` by central differences, `J = J_x^-1 J_q` by LU; `None` if singular.
-    pub fn jacobians(&self, p: &[f64], x: &[f64], q: &[f64]) -> Option<FdJacobians> {
+    pub fn jacobians(&self, p: &[f64], x: &[f64], q: &[f64]) -> Option<Jacobians> {
         let (jx, dfdq) = self.fd(&self.constraints, p, x, q);
         let jq = -dfdq;
         let j = jx.clone().lu().solve(&jq)?;
-        Some(FdJacobians { jx, jq, j })
+        Some(Jacobians { jx, jq, j })
     }
 
     /// Readings `ratio * h` (R).
