@@ -292,20 +292,16 @@ impl Graph {
         if let Some(id) = self.fold_op(Op::Add, a, b) {
             return id;
         }
-        if self.is_const(a, 0.0) {
-            return b;
+        match (self.as_neg(a), self.as_neg(b)) {
+            _ if self.is_const(a, 0.0) => b,
+            _ if self.is_const(b, 0.0) => a,
+            (_, Some(y)) => self.sub(a, y),
+            (Some(x), None) => self.sub(b, x),
+            (None, None) => {
+                let (a, b) = self.order(a, b);
+                self.intern(Node::Add(a, b))
+            }
         }
-        if self.is_const(b, 0.0) {
-            return a;
-        }
-        if let Some(y) = self.as_neg(b) {
-            return self.sub(a, y);
-        }
-        if let Some(x) = self.as_neg(a) {
-            return self.sub(b, x);
-        }
-        let (a, b) = self.order(a, b);
-        self.intern(Node::Add(a, b))
     }
 
     /// `a - b`.
@@ -313,19 +309,13 @@ impl Graph {
         if let Some(id) = self.fold_op(Op::Sub, a, b) {
             return id;
         }
-        if self.is_const(b, 0.0) {
-            return a;
+        match self.as_neg(b) {
+            _ if self.is_const(b, 0.0) => a,
+            _ if self.is_const(a, 0.0) => self.neg(b),
+            _ if a == b => self.zero(),
+            Some(y) => self.add(a, y),
+            None => self.intern(Node::Sub(a, b)),
         }
-        if self.is_const(a, 0.0) {
-            return self.neg(b);
-        }
-        if a == b {
-            return self.zero();
-        }
-        if let Some(y) = self.as_neg(b) {
-            return self.add(a, y);
-        }
-        self.intern(Node::Sub(a, b))
     }
 
     /// `a * b`.

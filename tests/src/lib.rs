@@ -234,6 +234,27 @@ pub fn report_all_below(title: &str, errors: &[(&str, f64)], bound: f64) {
     assert_all_below(errors, bound);
 }
 
+/// The largest error seen under each name, in the order the names first appear; a NaN
+/// counts as infinite (so that `f64::max` cannot hide it).
+#[derive(Clone, Debug, Default)]
+pub struct Worst(Vec<(&'static str, f64)>);
+
+impl Worst {
+    /// Records `error` under `name`.
+    pub fn record(&mut self, name: &'static str, error: f64) {
+        let error = if error.is_nan() { f64::INFINITY } else { error };
+        match self.0.iter_mut().find(|(n, _)| *n == name) {
+            Some((_, worst)) => *worst = worst.max(error),
+            None => self.0.push((name, error)),
+        }
+    }
+
+    /// [`report_all_below`] on the worst errors.
+    pub fn report_below(&self, title: &str, bound: f64) {
+        report_all_below(title, &self.0, bound);
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // The numeric battery: each function is one battery item over the poses it is given, prints
 // its worst errors on one line and asserts them. tests/tests/battery.rs runs the generic items

@@ -10,7 +10,7 @@ use num_dual::Dual64;
 use pkm::robots::h4;
 use pkm::{Error, ParallelRobot};
 use pkm_tests::{
-    FiniteDifferences, Rng, central_diff, max_abs_diff, pinv_extended, rel_err, report_all_below,
+    FiniteDifferences, Rng, Worst, central_diff, max_abs_diff, pinv_extended, rel_err,
 };
 
 type V4 = Vector4<f64>;
@@ -218,8 +218,7 @@ fn jacobians_against_central_differences() {
     const POSES: usize = 200;
     let p = nominal();
     let mut rng = Rng::new(3);
-    let (mut e_jinv, mut e_jqjx, mut e_jx, mut e_jq, mut e_h) =
-        (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut worst = Worst::default();
     assert_eq!(h4::SENSORS[0].ratio, 4.0);
     for _ in 0..POSES {
         let x = pose(rng.h4_pose()).to_vector();
@@ -239,25 +238,18 @@ fn jacobians_against_central_differences() {
         // (a) J^-1, both as the inverse of j and as J_q^-1 J_x.
         let jinv = jac.j.try_inverse().expect("J invertible");
         let jqjx = jac.jq.try_inverse().expect("J_q invertible") * jac.jx;
-        e_jinv = e_jinv.max(rel_err(&jinv, &dq_dx));
-        e_jqjx = e_jqjx.max(rel_err(&jqjx, &dq_dx));
+        worst.record("J^-1", rel_err(&jinv, &dq_dx));
+        worst.record("J_q^-1 J_x", rel_err(&jqjx, &dq_dx));
         // (b) J_x = df/dx, J_q = -df/dq.
-        e_jx = e_jx.max(rel_err(&jac.jx, &df_dx));
-        e_jq = e_jq.max(rel_err(&jac.jq, &(-df_dq)));
+        worst.record("J_x", rel_err(&jac.jx, &df_dx));
+        worst.record("J_q", rel_err(&jac.jq, &(-df_dq)));
         // (c) H J^-1 = d/dx h(x, ikm(x)).
         let hs = <H4 as ParallelRobot<f64, 4, 1>>::sensor_jacobian(&p, &x, &q).unwrap();
-        e_h = e_h.max(rel_err(&(hs * jinv), &dh_dx));
+        worst.record("H J^-1", rel_err(&(hs * jinv), &dh_dx));
     }
     let title =
         format!("central differences (h = {STEP:e}, {POSES} poses), max relative Frobenius error");
-    let errors = [
-        ("J^-1", e_jinv),
-        ("J_q^-1 J_x", e_jqjx),
-        ("J_x", e_jx),
-        ("J_q", e_jq),
-        ("H J^-1", e_h),
-    ];
-    report_all_below(&title, &errors, 1e-6);
+    worst.report_below(&title, 1e-6);
 }
 
 /// Item 4: forward-mode automatic differentiation (num-dual `Dual64`) through the generated
@@ -276,8 +268,7 @@ fn dual_number_oracle_agrees_to_1e_12() {
     let eps = |v: &SVector<Dual64, 4>| V4::from_fn(|i, _| v[i].eps);
     let col_err = |got: &V4, want: &V4| (got - want).norm() / want.norm();
     let mut rng = Rng::new(4);
-    let (mut e_ikm, mut e_ikm_jinv, mut e_jx, mut e_jq, mut e_hx, mut e_hq) =
-        (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut worst = Worst::default();
     for _ in 0..POSES {
         let x = pose(rng.h4_pose()).to_vector();
         let q = ikm_v(&p, &x);
@@ -294,14 +285,20 @@ fn dual_number_oracle_agrees_to_1e_12() {
             let dq = <H4 as ParallelRobot<Dual64, 4, 1>>::ikm(&pd, &xd).unwrap();
             let re = V4::from_fn(|i, _| dq[i].re);
             assert!((re - q).amax() < 1e-15, "real part of dual IKM differs");
-            e_ikm = e_ikm.max(col_err(&eps(&dq), &jqjx.column(j).into_owned()));
-            e_ikm_jinv = e_ikm_jinv.max(col_err(&eps(&dq), &jinv.column(j).into_owned()));
+            worst.record(
+                "dikm/dx vs J_q^-1 J_x",
+                col_err(&eps(&dq), &jqjx.column(j).into_owned()),
+            );
+            worst.record(
+                "dikm/dx vs inv(J)",
+                col_err(&eps(&dq), &jinv.column(j).into_owned()),
+            );
 
             // df/dx_j = column j of J_x, -df/dq_j = column j of J_q.
             let fx = <H4 as ParallelRobot<Dual64, 4, 1>>::constraints(&pd, &xd, &qr);
-            e_jx = e_jx.max(col_err(&eps(&fx), &jac.jx.column(j).into_owned()));
+            worst.record("J_x", col_err(&eps(&fx), &jac.jx.column(j).into_owned()));
             let fq = <H4 as ParallelRobot<Dual64, 4, 1>>::constraints(&pd, &xr, &qd);
-            e_jq = e_jq.max(col_err(&(-eps(&fq)), &jac.jq.column(j).into_owned()));
+            worst.record("J_q", col_err(&(-eps(&fq)), &jac.jq.column(j).into_owned()));
 
             // rkm / ratio against dh/dx (theta: e_4) and dh/dq (zero).
             let rx = <H4 as ParallelRobot<Dual64, 4, 1>>::rkm(&pd, &xd, &qr)[0].eps / 4.0;
@@ -313,20 +310,12 @@ fn dual_number_oracle_agrees_to_1e_12() {
                     (got - want).abs() / want.abs()
                 }
             };
-            e_hx = e_hx.max(rel(rx, hx[j]));
-            e_hq = e_hq.max(rel(rq, hq[j]));
+            worst.record("dh/dx", rel(rx, hx[j]));
+            worst.record("dh/dq", rel(rq, hq[j]));
         }
     }
     let title = format!("Dual64 oracle ({POSES} poses x 4 seeds), max relative column error");
-    let errors = [
-        ("dikm/dx vs J_q^-1 J_x", e_ikm),
-        ("vs inv(J)", e_ikm_jinv),
-        ("J_x", e_jx),
-        ("J_q", e_jq),
-        ("dh/dx", e_hx),
-        ("dh/dq", e_hq),
-    ];
-    report_all_below(&title, &errors, 1e-12);
+    worst.report_below(&title, 1e-12);
 }
 
 /// Item 5: the TEJ against an SVD pseudo-inverse and the closed form of docs/h4.md §2.6.
