@@ -23,8 +23,7 @@ chain 1 {
 
 /// A zero `N x P` and a zero `R x P` matrix (P = the robot's parameter slots): a pair of
 /// parameter Jacobians to fill.
-fn zeroed<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>()
--> (DMatrix<f64>, DMatrix<f64>) {
+fn zeroed<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>() -> ParamJacobians {
     let slots = Rb::PARAM_NAMES.len();
     (DMatrix::zeros(N, slots), DMatrix::zeros(R, slots))
 }
@@ -34,12 +33,20 @@ fn fd_step(v: f64) -> f64 {
     1e-6 * v.abs().max(1.0)
 }
 
+/// A configuration `(x, q)` of a robot with parameters `p`, where the Jacobians are compared.
+struct At<'a, P, const N: usize> {
+    p: &'a P,
+    x: &'a SVector<f64, N>,
+    q: &'a SVector<f64, N>,
+}
+
+/// `(df/dp, dh/dp)`: an `N x P` and an `R x P` matrix.
+type ParamJacobians = (DMatrix<f64>, DMatrix<f64>);
+
 /// `(df/dp, dh/dp)` through the trait, as dynamic matrices.
 fn symbolic<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
-    p: &Rb::Params,
-    x: &SVector<f64, N>,
-    q: &SVector<f64, N>,
-) -> (DMatrix<f64>, DMatrix<f64>) {
+    At { p, x, q }: At<'_, Rb::Params, N>,
+) -> ParamJacobians {
     let (mut fp, mut hp) = zeroed::<Rb, N, R>();
     Rb::param_jacobians_into(p, x, q, fp.as_mut_slice(), hp.as_mut_slice()).unwrap();
     (fp, hp)
@@ -47,10 +54,8 @@ fn symbolic<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
 
 /// Central differences over each slot: `f` from `constraints`, `h` from `rkm / ratio`.
 fn central<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
-    p: &Rb::Params,
-    x: &SVector<f64, N>,
-    q: &SVector<f64, N>,
-) -> (DMatrix<f64>, DMatrix<f64>) {
+    At { p, x, q }: At<'_, Rb::Params, N>,
+) -> ParamJacobians {
     let (mut fp, mut hp) = zeroed::<Rb, N, R>();
     for s in 0..Rb::PARAM_NAMES.len() {
         let v = Rb::param(p, s).unwrap();
@@ -70,10 +75,8 @@ fn central<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
 
 /// Forward-mode dual numbers: slot `s` seeded, the rest constant.
 fn dual<Rb, const N: usize, const R: usize>(
-    p: &<Rb as ParallelRobot<f64, N, R>>::Params,
-    x: &SVector<f64, N>,
-    q: &SVector<f64, N>,
-) -> (DMatrix<f64>, DMatrix<f64>)
+    At { p, x, q }: At<'_, <Rb as ParallelRobot<f64, N, R>>::Params, N>,
+) -> ParamJacobians
 where
     Rb: ParallelRobot<f64, N, R> + ParallelRobot<Dual64, N, R>,
 {
@@ -151,9 +154,14 @@ where
     let mut worst = [0.0f64; 4];
     for _ in 0..POSES {
         let (x, q) = near_home::<Rb, N, R>(&mut rng, &home);
-        let (fp, hp) = symbolic::<Rb, N, R>(&p, &x, &q);
-        let (fd_f, fd_h) = central::<Rb, N, R>(&p, &x, &q);
-        let (du_f, du_h) = dual::<Rb, N, R>(&p, &x, &q);
+        let at = || At {
+            p: &p,
+            x: &x,
+            q: &q,
+        };
+        let (fp, hp) = symbolic::<Rb, N, R>(at());
+        let (fd_f, fd_h) = central::<Rb, N, R>(at());
+        let (du_f, du_h) = dual::<Rb, N, R>(at());
         for (w, e) in worst.iter_mut().zip([
             rel(&fp, &fd_f),
             rel(&hp, &fd_h),
@@ -212,7 +220,11 @@ fn h4_parameters_enter_chain_i_only_through_r_minus_d() {
     let mut rng = Rng::new(16);
     let x = pkm_tests::home::<h4::Robot, 4, 1>();
     let (x, q) = near_home::<h4::Robot, 4, 1>(&mut rng, &x);
-    let (fp, _) = symbolic::<h4::Robot, 4, 1>(&p, &x, &q);
+    let (fp, _) = symbolic::<h4::Robot, 4, 1>(At {
+        p: &p,
+        x: &x,
+        q: &q,
+    });
     let slot = |name: String| h4::PARAM_NAMES.iter().position(|n| *n == name).unwrap();
     for i in 1..=4 {
         let (r, d) = (slot(format!("R[{i}]")), slot(format!("d[{i}]")));
@@ -229,7 +241,11 @@ fn typed_form_equals_trait_form_and_wrong_lengths_are_typed_errors() {
     let q = <h4::Robot as ParallelRobot<f64, 4, 1>>::ikm(&p, &x).unwrap();
     let (fp, hp) =
         h4::param_jacobians(&p, &h4::Pose::from_vector(&x), &h4::Joints::from_vector(&q));
-    let (dfp, dhp) = symbolic::<h4::Robot, 4, 1>(&p, &x, &q);
+    let (dfp, dhp) = symbolic::<h4::Robot, 4, 1>(At {
+        p: &p,
+        x: &x,
+        q: &q,
+    });
     assert_eq!(fp.as_slice(), dfp.as_slice());
     assert_eq!(hp.as_slice(), dhp.as_slice());
     let slots = h4::PARAM_SLOTS;
