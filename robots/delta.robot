@@ -51,7 +51,9 @@ chain i in 1..3 {
     let E = B + arm;                             // elbow
     let P = D + uP * a;                          // platform attachment P_i
     closure distance(E, P) = l[i];
-    branch +;                                    // knee out: Williams' published solutions
+    // Knee out (Williams' published solutions): the elbow lies outside the line from the
+    // motor joint to the platform point, i.e. (arm x (P - E)) . u > 0.
+    branch where dot(cross(arm, P - E), u) > 0;
 
     /// Elbow encoder on arm 1 only: the angle of the parallelogram about the elbow axis u,
     /// from the upper arm to the forearm (0 when the forearm prolongs the arm).
@@ -60,3 +62,7 @@ chain i in 1..3 {
         resolution 360 deg / 16384;
     }
 }
+
+// Williams' worked examples (published to 0.1 deg), checked at build time.
+check ikm at [0 mm, 0 mm, -900 mm] = [-20.5 deg, -20.5 deg, -20.5 deg] within 0.05 deg;
+check ikm at [300 mm, 500 mm, -1100 mm] = [47.5 deg, -11.6 deg, 21.4 deg] within 0.05 deg;

@@ -5,7 +5,9 @@
 //! model text --parse, lower, validate (pkm_dsl)--> ir::Model
 //!   --closures--> Graph + closure constraint f_i    (per chain, then
 //!   --ikm-------> ChainSolution                      its IKM shape)
+//!   --reference_check::resolve_branches--> the root of each `branch where`
 //!   --differentiate--> Kinematics (Jacobians, sensors, their Jacobians)
+//!   --reference_check::check_references--> the `check ikm` cases pass
 //!   --rewrite (fuse)--> Rewritten (sin q, cos q as leaves)
 //!   --plan------> Plan (each function: outputs, program, op counts)
 //!   --emit------> TokenStream (the robot's module)
@@ -17,6 +19,7 @@ use crate::emit;
 use crate::expr::Graph;
 use crate::ikm::{self, ChainSolution};
 use crate::plan::Plan;
+use crate::reference_check;
 use crate::rewrite::{self, Rewritten};
 use pkm_dsl::Diagnostic;
 use pkm_dsl::ir::Model;
@@ -58,11 +61,13 @@ pub fn front_end(source: &str, display: &str) -> Result<(Model, Kinematics), Str
     Ok((model, kin))
 }
 
-/// Derive the closures, solve the IKM and differentiate. IKM shapes the solver cannot handle
-/// are reported, one diagnostic per chain.
+/// Derive the closures, solve the IKM, decide the `branch where` roots, differentiate and run
+/// the `check ikm` cases. IKM shapes the solver cannot handle are reported, one diagnostic per
+/// chain.
 ///
 /// # Errors
-/// The chains whose closure has no closed-form solve.
+/// The chains whose closure has no closed-form solve, then the branch conditions that do not
+/// choose one root, then the failing reference cases.
 pub fn kinematics(model: &Model) -> Result<Kinematics, Vec<Diagnostic>> {
     let mut graph = Graph::new();
     let mut nodes = IrNodes::new();
@@ -82,13 +87,12 @@ pub fn kinematics(model: &Model) -> Result<Kinematics, Vec<Diagnostic>> {
     if !errors.is_empty() {
         return Err(errors);
     }
-    Ok(differentiate::differentiate(
-        graph,
-        &mut nodes,
-        model,
-        constraints,
-        solutions,
-    ))
+    // `branch where`: the root each condition selects, decided before anything reads it.
+    reference_check::resolve_branches(&graph, model, &mut solutions)?;
+    let kin = differentiate::differentiate(graph, &mut nodes, model, constraints, solutions);
+    // `check ikm`: the model's reference cases, on the IKM as it will be generated.
+    reference_check::check_references(&kin.graph, model, &kin.ikm)?;
+    Ok(kin)
 }
 
 /// The fuse stage: the constraint Jacobians with sin q / cos q of each revolute chain as leaves.

@@ -115,6 +115,20 @@ pub enum StmtKind {
         /// The branch word.
         which: Ident,
     },
+    /// `branch where LHS > RHS;` (or `<`): the root of the closure at which the condition holds.
+    BranchWhere {
+        /// The sign condition.
+        condition: Condition,
+    },
+    /// `check ikm at [POSE] = [JOINTS] within TOL;`: a reference case the compiler evaluates.
+    CheckIkm {
+        /// The pose, a list in pose order.
+        pose: Expr,
+        /// The expected joints, a list in chain order.
+        joints: Expr,
+        /// The largest accepted difference per joint.
+        tolerance: Expr,
+    },
     /// `sensor NAME { measures E; ratio E; resolution E; weight E; }`; inside a chain template,
     /// `sensor NAME in 1 { ... }` or `in 1..2` puts it on those chains only.
     Sensor {
@@ -127,6 +141,28 @@ pub enum StmtKind {
     },
     /// A statement that failed to parse (already reported).
     Error,
+}
+
+/// `LHS > RHS` or `LHS < RHS`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Condition {
+    /// Left side.
+    pub lhs: Expr,
+    /// The comparison.
+    pub comparison: Comparison,
+    /// Right side.
+    pub rhs: Expr,
+    /// The whole condition.
+    pub span: Span,
+}
+
+/// The comparisons of a sign condition.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Comparison {
+    /// `>`
+    Greater,
+    /// `<`
+    Less,
 }
 
 /// An expression.

@@ -131,6 +131,16 @@ impl Expr {
     /// it mentions the pose or a joint, or a slot has no value. Each shared node is evaluated
     /// once (post-order with an explicit stack and a memo by address).
     pub fn eval_nominal(&self, param: &dyn Fn(usize) -> Option<f64>) -> Option<f64> {
+        self.eval_with(&|leaf| match leaf {
+            Expr::Param(k) => param(*k),
+            _ => None,
+        })
+    }
+
+    /// Value of the expression with `leaf` giving the value of each pose, joint and parameter
+    /// leaf; `None` if a leaf has no value. Each shared node is evaluated once (post-order
+    /// with an explicit stack and a memo by address).
+    pub fn eval_with(&self, leaf: &dyn Fn(&Expr) -> Option<f64>) -> Option<f64> {
         let mut value_of: HashMap<*const Expr, f64> = HashMap::new();
         let mut stack: Vec<&Expr> = vec![self];
         while let Some(&e) = stack.last() {
@@ -161,8 +171,7 @@ impl Expr {
                 }
                 None => match e {
                     Expr::Num(v) => *v,
-                    Expr::Param(k) => param(*k)?,
-                    _ => return None,
+                    other => leaf(other)?,
                 },
             };
             stack.pop();
@@ -224,6 +233,9 @@ pub struct Model {
     pub chains: Vec<Chain>,
     /// Redundant sensors, in declaration order.
     pub sensors: Vec<Sensor>,
+    /// The `check ikm` reference cases, in declaration order (the first one's pose is the
+    /// model's reference pose).
+    pub checks: Vec<IkmCheck>,
 }
 
 impl Model {
@@ -334,6 +346,53 @@ pub struct Chain {
     pub branch: Branch,
     /// Where the branch is declared.
     pub branch_span: Span,
+    /// `branch where ...`: the condition the chosen root must satisfy. Until the code
+    /// generator has decided which root it selects, `branch` is the first root (`Plus` or
+    /// `Max`).
+    pub branch_condition: Option<BranchCondition>,
+}
+
+/// A geometric branch choice: the root of the closure at which `value > 0`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BranchCondition {
+    /// `lhs - rhs` for `lhs > rhs`, `rhs - lhs` for `lhs < rhs` (SI), an expression of the
+    /// pose, the parameters and the chain's joint.
+    pub value: ExprRef,
+    /// Where the condition is written.
+    pub span: Span,
+}
+
+/// A constant written with a unit in a `check ikm` statement.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Quantity {
+    /// The value in SI.
+    pub value: f64,
+    /// Its dimension.
+    pub dim: Dim,
+    /// The unit it was written in (the SI unit if none), to report values in.
+    pub unit: String,
+    /// SI per written unit.
+    pub scale: f64,
+    /// Where it is written.
+    pub span: Span,
+}
+
+/// `check ikm at [pose] = [joints] within tolerance;`: the IKM at the nominal parameters must
+/// give these joints at this pose, each within the tolerance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IkmCheck {
+    /// The pose, in pose order.
+    pub pose: Vec<Quantity>,
+    /// Where the pose list is written.
+    pub pose_span: Span,
+    /// The expected joints, in chain order.
+    pub joints: Vec<Quantity>,
+    /// Where the joint list is written.
+    pub joints_span: Span,
+    /// The largest accepted difference per joint.
+    pub tolerance: Quantity,
+    /// The whole statement.
+    pub span: Span,
 }
 
 /// A redundant sensor: reading = ratio * measured(x, q).

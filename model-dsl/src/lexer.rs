@@ -31,8 +31,8 @@ pub struct Token {
     pub line_start: bool,
 }
 
-const PUNCTS: [&str; 16] = [
-    "..", "{", "}", "(", ")", "[", "]", ",", ";", ":", "=", "+", "-", "*", "/", "^",
+const PUNCTS: [&str; 18] = [
+    "..", "{", "}", "(", ")", "[", "]", ",", ";", ":", "=", "+", "-", "*", "/", "^", ">", "<",
 ];
 
 /// Split `source` into tokens. Lexical errors are pushed to `errors`; the token stream always

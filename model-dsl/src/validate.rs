@@ -2,7 +2,8 @@
 //! lowered cleanly. They read the IR alone. Each says why it exists.
 
 use crate::diagnostic::{Diagnostic, Span};
-use crate::ir::{ActuatorKind, Chain, Expr, Model};
+use crate::ir::{ActuatorKind, Chain, Expr, Model, PoseKind, Quantity};
+use crate::units::Dim;
 
 /// Run every rule; push one diagnostic per violation.
 pub fn validate(model: &Model, errors: &mut Vec<Diagnostic>) {
@@ -13,6 +14,8 @@ pub fn validate(model: &Model, errors: &mut Vec<Diagnostic>) {
         check_closure_touches_platform,
         check_positive_lengths,
         check_finite_nominals,
+        check_branch_conditions,
+        check_reference_cases,
     ] {
         rule(model, errors);
     }
@@ -162,4 +165,131 @@ fn first_of_template(model: &Model, k: usize) -> usize {
         .iter()
         .position(|c| c.closure_span == span)
         .unwrap_or(k)
+}
+
+/// A condition that does not move with the joint has one sign at both roots: it selects
+/// neither or both, so it cannot choose the assembly.
+fn check_branch_conditions(model: &Model, errors: &mut Vec<Diagnostic>) {
+    for (k, c) in model.chains.iter().enumerate() {
+        let Some(condition) = &c.branch_condition else {
+            continue;
+        };
+        if first_of_template(model, k) != k || condition.value.uses_joint(k) {
+            continue;
+        }
+        let what = match &*condition.value {
+            Expr::Num(v) if *v == 0.0 => "is identically zero".to_string(),
+            Expr::Num(_) => "is constant".to_string(),
+            _ => format!("does not depend on the actuator `{}`", c.joint_name),
+        };
+        errors.push(
+            Diagnostic::new(
+                format!("the branch condition of chain {} {what}", c.number),
+                condition.span,
+            )
+            .label("the same sign at both roots")
+            .hint("state where the moving link lies, e.g. `branch where dot(cross(B - P, A - P), u) > 0;` with B on the arm"),
+        );
+    }
+}
+
+/// A reference case gives one value per pose variable and per chain, in their units, so that
+/// the compiler can evaluate it (`pkm_codegen`'s reference-check stage).
+fn check_reference_cases(model: &Model, errors: &mut Vec<Diagnostic>) {
+    let pose_dims: Vec<Dim> = model
+        .pose
+        .iter()
+        .map(|v| match v.kind {
+            PoseKind::Length => Dim::LENGTH,
+            PoseKind::Angle => Dim::ANGLE,
+        })
+        .collect();
+    let joint_dims: Vec<Dim> = model
+        .chains
+        .iter()
+        .map(|c| match c.actuator {
+            ActuatorKind::Revolute => Dim::ANGLE,
+            ActuatorKind::Prismatic => Dim::LENGTH,
+        })
+        .collect();
+    for check in &model.checks {
+        let before = errors.len();
+        arity(
+            "pose",
+            &check.pose,
+            check.pose_span,
+            pose_dims.len(),
+            errors,
+        );
+        arity(
+            "joint",
+            &check.joints,
+            check.joints_span,
+            joint_dims.len(),
+            errors,
+        );
+        if errors.len() > before {
+            continue;
+        }
+        let names = model.pose.iter().map(|v| v.name.clone());
+        units_of(&check.pose, &pose_dims, names, "pose variable", errors);
+        let names = model.chains.iter().map(|c| c.joint_name.clone());
+        units_of(&check.joints, &joint_dims, names, "joint", errors);
+        let tol = &check.tolerance;
+        if let Some(dim) = joint_dims.iter().find(|d| **d != tol.dim) {
+            errors.push(
+                Diagnostic::new(format!("the tolerance is {}, the joints are {dim}", tol.dim), tol.span)
+                    .label(format!("expected {dim}"))
+                    .hint("give the tolerance in the joints' unit, e.g. `within 0.001 deg` (revolute) or `within 0.001 mm` (prismatic); one check compares joints of one kind"),
+            );
+        }
+    }
+}
+
+/// One value per variable.
+fn arity(
+    what: &str,
+    values: &[Quantity],
+    span: Span,
+    expected: usize,
+    errors: &mut Vec<Diagnostic>,
+) {
+    if values.len() != expected {
+        errors.push(
+            Diagnostic::new(
+                format!(
+                    "the check gives {} {what} values, the model has {expected}",
+                    values.len()
+                ),
+                span,
+            )
+            .label(format!("expected {expected} values"))
+            .hint(format!(
+                "give one value per {what} variable, in declaration order"
+            )),
+        );
+    }
+}
+
+/// Each value in its variable's dimension.
+fn units_of(
+    values: &[Quantity],
+    dims: &[Dim],
+    names: impl Iterator<Item = String>,
+    what: &str,
+    errors: &mut Vec<Diagnostic>,
+) {
+    for ((v, dim), name) in values.iter().zip(dims).zip(names) {
+        if v.dim != *dim {
+            let example = if *dim == Dim::ANGLE { "deg" } else { "mm" };
+            errors.push(
+                Diagnostic::new(
+                    format!("the {what} `{name}` is {dim}, the check gives {}", v.dim),
+                    v.span,
+                )
+                .label(format!("expected {dim}"))
+                .hint(format!("write it with a unit of {dim}, e.g. `{example}`")),
+            );
+        }
+    }
 }

@@ -29,6 +29,8 @@ pub(super) struct ChainParts {
     limits: Option<(f64, f64)>,
     closure: Option<Closure>,
     branch: Option<(Branch, Span, ast::Ident)>,
+    /// `branch where ...`, with the statement's span.
+    condition: Option<(ir::BranchCondition, Span)>,
     failed: bool,
 }
 
@@ -124,6 +126,7 @@ impl Lowerer<'_> {
             }
             StmtKind::Closure { lhs, rhs } => self.closure(parts, s, lhs, rhs),
             StmtKind::Branch { which } => self.branch(parts, s, which),
+            StmtKind::BranchWhere { condition } => self.branch_where(parts, s, condition),
             StmtKind::Sensor {
                 name,
                 chains,
@@ -191,10 +194,19 @@ impl Lowerer<'_> {
             );
             return;
         };
-        let Some((branch, branch_span, _)) = parts.branch else {
+        // `branch where`: the first root until the code generator decides (see `ir::Chain`).
+        let first_root = match actuator {
+            ActuatorKind::Revolute => Branch::Plus,
+            ActuatorKind::Prismatic => Branch::Max,
+        };
+        let (condition, declared) = match parts.condition {
+            Some((c, span)) => (Some(c), Some((first_root, span))),
+            None => (None, parts.branch.map(|(b, span, _)| (b, span))),
+        };
+        let Some((branch, branch_span)) = declared else {
             let hint = match actuator {
                 ActuatorKind::Revolute => {
-                    "add `branch +;` or `branch -;` (which root of a cos q + b sin q = c)"
+                    "add `branch where CONDITION;` (e.g. `branch where dot(cross(B - P, A - P), u) > 0;`) or `branch +;` / `branch -;` (which root of a cos q + b sin q = c)"
                 }
                 ActuatorKind::Prismatic => {
                     "add `branch max;` or `branch min;` (which root of the quadratic)"
@@ -223,6 +235,7 @@ impl Lowerer<'_> {
             closure_length_span: closure.length_span,
             branch,
             branch_span,
+            branch_condition: condition,
         });
     }
 
@@ -358,9 +371,27 @@ impl Lowerer<'_> {
                 return;
             }
         };
-        if self.repeated(parts.branch.is_some(), OnceOnly::Branch, s.span) {
+        let declared = parts.branch.is_some() || parts.condition.is_some();
+        if self.repeated(declared, OnceOnly::Branch, s.span) {
             return;
         }
         parts.branch = Some((b, s.span, which.clone()));
+    }
+
+    /// `branch where CONDITION;`: the root is chosen by the condition (see `lower::checks`).
+    pub(super) fn branch_where(
+        &mut self,
+        parts: &mut ChainParts,
+        s: &ast::Stmt,
+        condition: &ast::Condition,
+    ) {
+        let declared = parts.branch.is_some() || parts.condition.is_some();
+        if self.repeated(declared, OnceOnly::Branch, s.span) {
+            return;
+        }
+        match self.branch_condition(condition) {
+            Some(c) => parts.condition = Some((c, s.span)),
+            None => parts.failed = true,
+        }
     }
 }

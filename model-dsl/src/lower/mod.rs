@@ -12,6 +12,7 @@
 mod budget;
 mod builtins;
 mod chains;
+mod checks;
 mod declarations;
 mod expressions;
 mod once;
@@ -62,6 +63,7 @@ fn empty_model() -> Model {
         param_slots: 0,
         chains: Vec::new(),
         sensors: Vec::new(),
+        checks: Vec::new(),
     }
 }
 
@@ -118,7 +120,15 @@ impl Lowerer<'_> {
                 }
                 self.sensor(stmt, name, fields, None)
             }
-            StmtKind::Actuator { .. } | StmtKind::Closure { .. } | StmtKind::Branch { .. } => {
+            StmtKind::CheckIkm {
+                pose,
+                joints,
+                tolerance,
+            } => self.check_ikm(stmt, pose, joints, tolerance),
+            StmtKind::Actuator { .. }
+            | StmtKind::Closure { .. }
+            | StmtKind::Branch { .. }
+            | StmtKind::BranchWhere { .. } => {
                 let word = match &stmt.kind {
                     StmtKind::Actuator { .. } => "actuator",
                     StmtKind::Closure { .. } => "closure",

@@ -127,6 +127,9 @@ impl Parser<'_, '_> {
 
     pub(super) fn branch(&mut self) -> StmtKind {
         self.bump();
+        if matches!(&self.peek().tok, Tok::Ident(w) if w == "where") {
+            return self.branch_where();
+        }
         let t = self.peek().clone();
         let which = match &t.tok {
             Tok::Punct(p @ ("+" | "-")) => Ident {
@@ -138,7 +141,7 @@ impl Parser<'_, '_> {
                 span: t.span,
             },
             _ => {
-                self.error_here("a branch", "revolute actuators take `branch +;` or `branch -;`, prismatic ones `branch max;` or `branch min;`");
+                self.error_here("a branch", "revolute actuators take `branch +;` or `branch -;`, prismatic ones `branch max;` or `branch min;`, any `branch where CONDITION;`");
                 self.recover();
                 return StmtKind::Error;
             }

@@ -6,12 +6,13 @@ use crate::diagnostic::{Capped, Diagnostic, Span};
 use crate::lexer::{Tok, Token};
 
 mod chains;
+mod checks;
 mod expressions;
 mod items;
 
 /// Statement keywords, for hints.
 const STATEMENTS: &str =
-    "robot, pose, param, const, let, body, chain, actuator, closure, branch, sensor";
+    "robot, pose, param, const, let, body, chain, actuator, closure, branch, sensor, check";
 
 /// Parse a token stream (ending with `Eof`).
 pub fn parse(tokens: &[Token], errors: &mut Vec<Diagnostic>) -> File {
@@ -270,6 +271,7 @@ impl Parser<'_, '_> {
             "closure" => self.closure(),
             "branch" => self.branch(),
             "sensor" => self.sensor(),
+            "check" => self.check(),
             _ => {
                 let span = self.bump().span;
                 // `parameter l = ...`: treat `l` as declared, so its uses are not reported too.
@@ -356,6 +358,7 @@ fn is_keyword(w: &str) -> bool {
             | "closure"
             | "branch"
             | "sensor"
+            | "check"
     )
 }
 
