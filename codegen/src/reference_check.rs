@@ -158,16 +158,37 @@ fn shown(value: f64, unit: &str, scale: f64, decimals: usize) -> String {
     format!("{:.decimals$} {unit}", value / scale)
 }
 
+/// A value with at most `decimals` decimals, trailing zeros dropped: `-900 mm`, `0.2 rad`.
+fn shown_short(value: f64, unit: &str, scale: f64, decimals: usize) -> String {
+    let text = format!("{:.decimals$}", value / scale);
+    let text = if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &text
+    };
+    let text = if text == "-0" { "0" } else { text };
+    format!("{text} {unit}")
+}
+
+/// A number of any size: six decimals in the usual range, else an exponent.
+fn number(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
+        format!("{v:.6}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
 /// A pose in the units its check was written in (SI for a probe pose).
 fn pose_text(model: &Model, x: &[f64], check: Option<&IkmCheck>) -> String {
     let entries: Vec<String> = x
         .iter()
         .enumerate()
         .map(|(i, v)| match check.and_then(|c| c.pose.get(i)) {
-            Some(q) => shown(*v, &q.unit, q.scale, 4),
+            Some(q) => shown_short(*v, &q.unit, q.scale, 6),
             None => match model.pose.get(i).map(|p| p.kind) {
-                Some(PoseKind::Angle) => shown(*v, "deg", 1f64.to_radians(), 3),
-                _ => shown(*v, "mm", 1e-3, 1),
+                Some(PoseKind::Angle) => shown_short(*v, "deg", 1f64.to_radians(), 3),
+                _ => shown_short(*v, "mm", 1e-3, 1),
             },
         })
         .collect();
@@ -185,7 +206,8 @@ fn ambiguity_text(model: &Model, k: usize, roots: &[(Branch, f64, f64); 2]) -> S
                 ActuatorKind::Prismatic => shown(*q, "mm", 1e-3, 3),
             };
             format!(
-                "{v:.6e} at the `{}` root ({} = {joint})",
+                "{} at the `{}` root ({} = {joint})",
+                number(*v),
                 root_name(*root),
                 chain.joint_name
             )
@@ -424,8 +446,9 @@ fn check_one(
         let qk = solve_chain(g, k, solution, p, &x).map_err(|e| {
             unreachable(match e {
                 SolveError::Unreachable { discriminant, .. } => format!(
-                    "chain {} cannot reach it (discriminant {discriminant:.3e}): give a pose of the workspace",
-                    chain.number
+                    "chain {} cannot reach it (discriminant {}): give a pose of the workspace",
+                    chain.number,
+                    number(discriminant)
                 ),
                 _ => format!("the solve of chain {} is not finite there", chain.number),
             })
