@@ -4,7 +4,8 @@
 //!
 //! - IKM: each chain's coefficients from the graph, then the closed-form solve of
 //!   [`pkm_codegen::closed_form`] (the description the generated code is emitted from), run in
-//!   `f64`;
+//!   `f64` by [`pkm_codegen::reference_check::solve_chain`] (with the run-time root selection
+//!   of a `branch where` chain);
 //! - `J = J_x^-1 J_q` by a row-equilibrated LU with the generated code's conditioning check
 //!   (refused past `1 / sqrt(eps)`);
 //! - `H = dh/dx J + dh/dq`, and `TEJ = M+ = (M^T W M)^-1 M^T W` with `M = [I; H]` and
@@ -14,10 +15,11 @@
 //! discriminants): [`EvalError`] is `pkm::Error`.
 
 use nalgebra::DMatrix;
-use pkm_codegen::closed_form::{self, F64, SolveError};
+use pkm_codegen::closed_form::SolveError;
 use pkm_codegen::differentiate::Kinematics;
 use pkm_codegen::eval::eval;
 use pkm_codegen::expr::{NodeId, Var};
+use pkm_codegen::reference_check::{self, ChainError};
 use pkm_dsl::ir::Model;
 use serde_json::{Value, json};
 
@@ -51,6 +53,7 @@ pub fn error_json(error: &EvalError) -> Value {
         EvalError::OutOfRange { variable, value } => {
             json!({"kind": "out_of_range", "variable": variable, "value": value})
         }
+        EvalError::BranchCondition { chain } => json!({"kind": "branch_condition", "chain": chain}),
         // `pkm::Error` is non-exhaustive: a kind added later still prints its message.
         _ => json!({"kind": "other"}),
     };
@@ -104,7 +107,6 @@ pub struct Evaluation {
 pub struct Evaluator {
     model: Model,
     kin: Kinematics,
-    ikm_outputs: Vec<NodeId>,
     jac_outputs: Vec<NodeId>,
     sensor_jac_outputs: Vec<NodeId>,
 }
@@ -152,13 +154,11 @@ pub(crate) fn matrix(rows: usize, cols: usize, entries: &[f64]) -> DMatrix<f64> 
 impl Evaluator {
     /// An evaluator of an already derived model.
     pub fn new(model: Model, kin: Kinematics) -> Self {
-        let ikm_outputs = pkm_codegen::ikm::coefficients(&kin.ikm);
         let jac_outputs = kin.constraint_jacobian_outputs();
         let sensor_jac_outputs = kin.sensor_jacobian_outputs();
         Self {
             model,
             kin,
-            ikm_outputs,
             jac_outputs,
             sensor_jac_outputs,
         }
@@ -225,13 +225,14 @@ impl Evaluator {
         if p.len() != self.model.param_slots || !all_finite(p) {
             return Err(EvalError::NonFinite { what: "params" });
         }
-        let coeffs = eval(&self.kin.graph, &self.ikm_outputs, &env(p, x, &[]));
-        let mut next = coeffs.into_iter();
-        let mut coefficient = || next.next().unwrap_or(f64::NAN);
+        // Each chain's solve, with the run-time root selection of a `branch where` chain.
         let mut q = Vec::with_capacity(self.n());
         for (k, s) in self.kin.ikm.iter().enumerate() {
-            let solved = closed_form::solve(&mut F64, k + 1, s, &mut coefficient, "q");
-            q.push(solved.map_err(solve_error)?.q);
+            let solved = reference_check::solve_chain(&self.kin.graph, k, s, p, x);
+            q.push(solved.map_err(|e| match e {
+                ChainError::Solve(e) => solve_error(e),
+                ChainError::BranchCondition { chain } => EvalError::BranchCondition { chain },
+            })?);
         }
         if !all_finite(&q) {
             return Err(EvalError::NonFinite { what: "result" });

@@ -328,6 +328,7 @@ mod tests {
             b: id,
             c: id,
             branch,
+            condition: None,
         }
     }
 
@@ -339,6 +340,7 @@ mod tests {
             k1: id,
             k0: id,
             branch: Branch::Max,
+            condition: None,
         };
         let linear = ChainSolution::Linear { k1: id, k0: id };
         assert_eq!(

@@ -23,8 +23,11 @@ pub enum ChainSolution {
         b: NodeId,
         /// Right-hand side.
         c: NodeId,
-        /// Plus or minus root.
+        /// Plus or minus root (the one tried first when `condition` is set).
         branch: Branch,
+        /// The value node of a `branch where` condition selected at run time (see
+        /// [`crate::reference_check`]): the IKM takes the root at which it is positive.
+        condition: Option<NodeId>,
     },
     /// k2 q^2 + k1 q + k0 = 0 with k2 not identically zero.
     Quadratic {
@@ -34,8 +37,10 @@ pub enum ChainSolution {
         k1: NodeId,
         /// Constant term.
         k0: NodeId,
-        /// Larger or smaller root.
+        /// Larger or smaller root (the one tried first when `condition` is set).
         branch: Branch,
+        /// As for [`ChainSolution::Revolute`].
+        condition: Option<NodeId>,
     },
     /// k1 q + k0 = 0.
     Linear {
@@ -47,6 +52,50 @@ pub enum ChainSolution {
 }
 
 impl ChainSolution {
+    /// The root tried first, and the value node of a condition selecting it at run time.
+    pub fn branch(&self) -> Option<(Branch, Option<NodeId>)> {
+        match *self {
+            ChainSolution::Revolute {
+                branch, condition, ..
+            }
+            | ChainSolution::Quadratic {
+                branch, condition, ..
+            } => Some((branch, condition)),
+            ChainSolution::Linear { .. } => None,
+        }
+    }
+
+    /// The same solve with `branch` as its root and `condition` as its run-time selection.
+    pub fn with_branch(self, branch: Branch, condition: Option<NodeId>) -> ChainSolution {
+        match self {
+            ChainSolution::Revolute { a, b, c, .. } => ChainSolution::Revolute {
+                a,
+                b,
+                c,
+                branch,
+                condition,
+            },
+            ChainSolution::Quadratic { k2, k1, k0, .. } => ChainSolution::Quadratic {
+                k2,
+                k1,
+                k0,
+                branch,
+                condition,
+            },
+            linear @ ChainSolution::Linear { .. } => linear,
+        }
+    }
+
+    /// The other root of the same closed form (`+` / `-`, `max` / `min`).
+    pub fn other_root(branch: Branch) -> Branch {
+        match branch {
+            Branch::Plus => Branch::Minus,
+            Branch::Minus => Branch::Plus,
+            Branch::Max => Branch::Min,
+            Branch::Min => Branch::Max,
+        }
+    }
+
     /// The coefficient nodes, in the order the closed-form solve reads them: (a, b, c),
     /// (k2, k1, k0) or (k1, k0).
     pub fn coefficients(&self) -> Vec<NodeId> {
@@ -109,6 +158,7 @@ pub fn solve(
                 b: ks,
                 c,
                 branch: chain.branch,
+                condition: None,
             })
         }
         ActuatorKind::Prismatic => {
@@ -121,6 +171,7 @@ pub fn solve(
                     k1,
                     k0,
                     branch: chain.branch,
+                    condition: None,
                 })
             }
         }

@@ -1,8 +1,8 @@
 //! `pkm-codegen`: compiles parallel-robot model files into Rust code.
 //!
 //! The driver is [`pipeline`]; its stages, one module each: [`closures`] (IR -> graph of the
-//! closure constraints), [`ikm`] (closed-form IKM by equation-shape recognition), [`reference_check`] (the
-//! `branch where` roots and the `check ikm` cases),
+//! closure constraints), [`ikm`] (closed-form IKM by equation-shape recognition), [`branch_choice`] (the
+//! `branch where` roots), [`reference_check`] (the `check ikm` cases),
 //! [`differentiate`] (Jacobians and sensor models), [`rewrite`] (the fuse stage's graph
 //! rewrite), [`plan`] (the generated functions' programs and op counts) and [`emit`] (module
 //! tokens); [`expand`](mod@expand) is the macro's entry.
@@ -46,8 +46,10 @@ pub mod ikm;
 /// The closed-form joint solves, one description for tokens, `f64` and op counts.
 pub mod closed_form;
 
-/// Stage: the `branch where` roots and the `check ikm` reference cases, decided and run at
-/// build time in `f64`.
+/// Stage: the root of each `branch where` chain, decided at build time in `f64`.
+pub mod branch_choice;
+
+/// Stage: the `check ikm` reference cases, run at build time in `f64`.
 pub mod reference_check;
 
 /// Stage: constraint and sensor Jacobians.

@@ -5,7 +5,7 @@
 //! model text --parse, lower, validate (pkm_dsl)--> ir::Model
 //!   --closures--> Graph + closure constraint f_i    (per chain, then
 //!   --ikm-------> ChainSolution                      its IKM shape)
-//!   --reference_check::resolve_branches--> the root of each `branch where`
+//!   --branch_choice----> the root of each `branch where` (fixed, or at run time)
 //!   --differentiate--> Kinematics (Jacobians, sensors, their Jacobians)
 //!   --reference_check::check_references--> the `check ikm` cases pass
 //!   --rewrite (fuse)--> Rewritten (sin q, cos q as leaves)
@@ -19,8 +19,8 @@ use crate::emit;
 use crate::expr::Graph;
 use crate::ikm::{self, ChainSolution};
 use crate::plan::Plan;
-use crate::reference_check;
 use crate::rewrite::{self, Rewritten};
+use crate::{branch_choice, reference_check};
 use pkm_dsl::Diagnostic;
 use pkm_dsl::ir::Model;
 use proc_macro2::TokenStream;
@@ -88,7 +88,7 @@ pub fn kinematics(model: &Model) -> Result<Kinematics, Vec<Diagnostic>> {
         return Err(errors);
     }
     // `branch where`: the root each condition selects, decided before anything reads it.
-    reference_check::resolve_branches(&graph, model, &mut solutions)?;
+    branch_choice::resolve_branches(&mut graph, &mut nodes, model, &mut solutions)?;
     let kin = differentiate::differentiate(graph, &mut nodes, model, constraints, solutions);
     // `check ikm`: the model's reference cases, on the IKM as it will be generated.
     reference_check::check_references(&kin.graph, model, &kin.ikm)?;

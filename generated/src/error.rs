@@ -90,6 +90,14 @@ pub enum Error {
         /// Its largest accepted value.
         bound: f64,
     },
+    /// Neither root of the closure of chain `chain` (1-based) satisfies the chain's
+    /// `branch where` condition at this pose, so the model's assembly mode cannot reach it.
+    /// Only a chain whose root is selected at run time reports it (a condition that picks
+    /// the same root at every reference and probe pose is decided at build time).
+    BranchCondition {
+        /// The kinematic chain (1-based) whose condition no root satisfies.
+        chain: usize,
+    },
     /// A slice argument `what` has `found` entries where `expected` are needed.
     Length {
         /// Which argument has the wrong length.
@@ -162,6 +170,11 @@ impl fmt::Display for Error {
                 "the readings are inconsistent with the model: {what} = {value:e} \
                  exceeds its bound {bound:e}"
             ),
+            Error::BranchCondition { chain } => write!(
+                f,
+                "no root of the closure equation of chain {chain} satisfies its branch \
+                 condition: the pose needs another assembly mode"
+            ),
             Error::Length {
                 what,
                 expected,
@@ -190,6 +203,11 @@ mod tests {
         assert!(s.contains("chain 3") && s.contains("-2.5e-1"), "{s}");
         let s = Error::Singular { condition: 1.0e9 }.to_string();
         assert!(s.contains("1e9"), "{s}");
+        let s = Error::BranchCondition { chain: 2 }.to_string();
+        assert!(
+            s.contains("chain 2") && s.contains("branch condition"),
+            "{s}"
+        );
         let s = Error::NonFinite { what: "pose" }.to_string();
         assert!(s.contains("pose"), "{s}");
         let s = Error::NotConverged {

@@ -5,8 +5,11 @@
 use super::{Context, Leaves, emit_function, joint_limits, matrix, pose_ranges};
 use crate::closed_form::{self, Backend, HalfAngle};
 use crate::differentiate::Kinematics;
-use crate::expr::Var;
+use crate::emit_program;
+use crate::expr::{NodeId, Var};
+use crate::ikm::ChainSolution;
 use crate::plan::Function;
+use crate::schedule;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 use std::convert::Infallible;
@@ -158,16 +161,13 @@ struct Solves {
     joints: Vec<syn::Ident>,
 }
 
-fn solves(kin: &Kinematics, coefficients: &[TokenStream], rt: &TokenStream) -> Solves {
+fn solves(
+    kin: &Kinematics,
+    coefficients: &[TokenStream],
+    leaves: &Leaves<'_>,
+    rt: &TokenStream,
+) -> Solves {
     let mut coefficients = coefficients.iter();
-    let mut next = || {
-        Tokens::opaque(
-            coefficients
-                .next()
-                .cloned()
-                .unwrap_or_else(|| quote!(T::zero())),
-        )
-    };
     let mut out = Solves {
         plain: TokenStream::new(),
         fused: TokenStream::new(),
@@ -176,13 +176,46 @@ fn solves(kin: &Kinematics, coefficients: &[TokenStream], rt: &TokenStream) -> S
     for (k, solution) in kin.ikm.iter().enumerate() {
         let chain = k + 1;
         let q = format_ident!("q_{}", chain);
-        let mut backend = TokenBackend::new(rt);
-        let solved = closed_form::solve(&mut backend, chain, solution, &mut next, &q.to_string());
-        let Ok(solved) = solved;
-        let statements = backend.statements;
-        out.plain.extend(statements.clone());
-        out.fused.extend(statements);
-        if let Some(HalfAngle { y, x, r }) = solved.half_angle {
+        let mine: Vec<TokenStream> = solution
+            .coefficients()
+            .iter()
+            .map(|_| {
+                coefficients
+                    .next()
+                    .cloned()
+                    .unwrap_or_else(|| quote!(T::zero()))
+            })
+            .collect();
+        let (statements, half_angle) = solve_tokens(rt, chain, solution, &mine, &q);
+        let (plain, fused) = match solution.branch() {
+            Some((first, Some(condition))) => {
+                let select = Selection {
+                    kin,
+                    leaves,
+                    rt,
+                    chain,
+                    condition,
+                    q: &q,
+                };
+                let other = solution.with_branch(ChainSolution::other_root(first), None);
+                let (second, _) = solve_tokens(rt, chain, &other, &mine, &q);
+                let bound = |with_half_angle: bool| match (&half_angle, with_half_angle) {
+                    (Some(HalfAngle { y, x, r }), true) => {
+                        let (y, x, r) = (&y.tokens, &x.tokens, &r.tokens);
+                        quote!((#r, #y, #x, #q))
+                    }
+                    _ => quote!(#q),
+                };
+                (
+                    select.tokens(&statements, &second, &bound(false)),
+                    select.tokens(&statements, &second, &bound(true)),
+                )
+            }
+            _ => (statements.clone(), statements),
+        };
+        out.plain.extend(plain);
+        out.fused.extend(fused);
+        if let Some(HalfAngle { y, x, r }) = half_angle {
             let (y, x, r) = (y.tokens, x.tokens, r.tokens);
             // x^2 + y^2 = r^2, so (sin q, cos q) = (y, x) / r needs no further call. The solve
             // refused an r below the normal range, so 1 / r is finite and |y|, |x| <= r.
@@ -199,6 +232,82 @@ fn solves(kin: &Kinematics, coefficients: &[TokenStream], rt: &TokenStream) -> S
         out.joints.push(q);
     }
     out
+}
+
+/// The statements of one chain's solve (binding `q`) from its coefficient tokens, and the
+/// names of its half-angle values (revolute).
+fn solve_tokens(
+    rt: &TokenStream,
+    chain: usize,
+    solution: &ChainSolution,
+    coefficients: &[TokenStream],
+    q: &syn::Ident,
+) -> (TokenStream, Option<HalfAngle<Tokens>>) {
+    let mut coefficients = coefficients.iter();
+    let mut next = || {
+        Tokens::opaque(
+            coefficients
+                .next()
+                .cloned()
+                .unwrap_or_else(|| quote!(T::zero())),
+        )
+    };
+    let mut backend = TokenBackend::new(rt);
+    let solved = closed_form::solve(&mut backend, chain, solution, &mut next, &q.to_string());
+    let Ok(solved) = solved;
+    (backend.statements, solved.half_angle)
+}
+
+/// A `branch where` chain whose root is selected at run time (`crate::branch_choice`).
+struct Selection<'a> {
+    kin: &'a Kinematics,
+    leaves: &'a Leaves<'a>,
+    rt: &'a TokenStream,
+    chain: usize,
+    condition: NodeId,
+    q: &'a syn::Ident,
+}
+
+impl Selection<'_> {
+    /// `{ ...; value > 0 }`: whether the condition holds at the joint bound to `q`.
+    fn holds(&self) -> TokenStream {
+        let (k, q) = (self.chain - 1, self.q);
+        let leaf = |v: Var| match v {
+            Var::Joint(j) if usize::from(j) == k => quote!(#q),
+            v => self.leaves.tokens(v),
+        };
+        let graph = &self.kin.graph;
+        let program = schedule::schedule(graph, &[self.condition]);
+        let emitted = emit_program::emit(graph, &program, &leaf, self.rt);
+        let (statements, value) = (&emitted.statements, emitted.outputs.first());
+        quote!({ #statements #value > T::zero() })
+    }
+
+    /// The first root's statements; then, unless the condition holds there, the other root's,
+    /// and the typed error when it does not hold there either. `bound` names what the rest of
+    /// the function reads of the solve (`q`, and the half-angle values of the fused function).
+    fn tokens(
+        &self,
+        first: &TokenStream,
+        second: &TokenStream,
+        bound: &TokenStream,
+    ) -> TokenStream {
+        let (rt, chain, holds) = (self.rt, self.chain, self.holds());
+        quote! {
+            #first
+            let holds: bool = #holds;
+            let #bound = if holds {
+                #bound
+            } else {
+                #second
+                let holds: bool = #holds;
+                if !holds {
+                    return Err(#rt::Error::BranchCondition { chain: #chain });
+                }
+                #bound
+            };
+        }
+    }
 }
 
 /// The parts every function that starts with the IKM shares: the input checks and the
@@ -220,7 +329,7 @@ fn ikm_parts(ctx: &Context<'_>) -> IkmParts {
     } = ctx;
     let leaf = |v: Var| leaves.tokens(v);
     let ikm = emit_function(plan, Function::Ikm, &leaf, rt);
-    let solves = solves(kin, &ikm.outputs, rt);
+    let solves = solves(kin, &ikm.outputs, leaves, rt);
     // Declared joint ranges: a pose needing a joint outside its range is unreachable.
     let limit_checks = joint_limits(model).into_iter().enumerate().map(|(k, l)| {
         let chain = k + 1;

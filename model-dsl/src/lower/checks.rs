@@ -83,7 +83,7 @@ impl Lowerer<'_> {
         else {
             return;
         };
-        if !(tol.value > 0.0) {
+        if tol.value.is_nan() || tol.value <= 0.0 {
             self.err(
                 Diagnostic::new("the tolerance of a check must be positive", tolerance.span)
                     .label("not above zero")

@@ -1,4 +1,7 @@
-robot tiny "two-dof test robot";
+// A planar 2-dof robot for tests/tests/branch_where.rs: two arms of 200 mm on motors at
+// x = -150 mm and x = 150 mm, turning in the x-z plane, and forearms of 400 mm to the point
+// (x, 0, z). This copy's branch: `branch +;`.
+robot planar_plus;
 pose { x: length; z: length; }
 param L[2] = 400 mm;
 param l = 200 mm;
@@ -9,7 +12,5 @@ chain i in 1..2 {
     let B = P + l * [cos(q), 0, -sin(q)];
     let A = [x, 0 mm, z];
     closure distance(A, B) = L[i];
-    branch where x * (q - 1 rad) > 0;
+    branch +;
 }
-check ikm at [10 mm, -300 mm] = [10 deg, 10 deg] within 0.01 deg;
-check ikm at [-10 mm, -300 mm] = [10 deg, 10 deg] within 0.01 deg;
