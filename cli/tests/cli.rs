@@ -41,7 +41,7 @@ fn check_reports_the_macro_diagnostics_and_exits_1() {
             "let P = R[i] * a + s[i] * w;",
         ),
         ("bad_unit", "param h = 60 mm;", "param h = 60 deg;"),
-        ("syntax", "branch +;", "branch +"),
+        ("syntax", "u) > 0;", "u) > 0"),
     ] {
         let (path, text) = broken(name, from, to);
         let out = pkmc(&["check", &path]);
