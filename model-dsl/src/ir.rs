@@ -263,6 +263,16 @@ pub enum PoseKind {
     Angle,
 }
 
+impl PoseKind {
+    /// The dimension of a variable of this kind.
+    pub fn dim(self) -> Dim {
+        match self {
+            PoseKind::Length => Dim::LENGTH,
+            PoseKind::Angle => Dim::ANGLE,
+        }
+    }
+}
+
 /// One pose variable.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PoseVar {
@@ -304,6 +314,16 @@ pub enum ActuatorKind {
     Revolute,
     /// A linear actuator; the joint variable is a length.
     Prismatic,
+}
+
+impl ActuatorKind {
+    /// The dimension of the joint variable.
+    pub fn dim(self) -> Dim {
+        match self {
+            ActuatorKind::Revolute => Dim::ANGLE,
+            ActuatorKind::Prismatic => Dim::LENGTH,
+        }
+    }
 }
 
 /// Which root of the closure equation the IKM returns.

@@ -14,6 +14,7 @@
 pub mod ast;
 pub mod diagnostic;
 pub mod fold;
+pub mod golden;
 pub mod heights;
 pub mod ir;
 pub mod lexer;

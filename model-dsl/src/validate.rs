@@ -2,7 +2,7 @@
 //! lowered cleanly. They read the IR alone. Each says why it exists.
 
 use crate::diagnostic::{Diagnostic, Span};
-use crate::ir::{ActuatorKind, Chain, Expr, Model, PoseKind, Quantity};
+use crate::ir::{ActuatorKind, Chain, Expr, Model, Quantity};
 use crate::units::Dim;
 
 /// Run every rule; push one diagnostic per violation.
@@ -196,22 +196,8 @@ fn check_branch_conditions(model: &Model, errors: &mut Vec<Diagnostic>) {
 /// A reference case gives one value per pose variable and per chain, in their units, so that
 /// the compiler can evaluate it (`pkm_codegen`'s reference-check stage).
 fn check_reference_cases(model: &Model, errors: &mut Vec<Diagnostic>) {
-    let pose_dims: Vec<Dim> = model
-        .pose
-        .iter()
-        .map(|v| match v.kind {
-            PoseKind::Length => Dim::LENGTH,
-            PoseKind::Angle => Dim::ANGLE,
-        })
-        .collect();
-    let joint_dims: Vec<Dim> = model
-        .chains
-        .iter()
-        .map(|c| match c.actuator {
-            ActuatorKind::Revolute => Dim::ANGLE,
-            ActuatorKind::Prismatic => Dim::LENGTH,
-        })
-        .collect();
+    let pose_dims: Vec<Dim> = model.pose.iter().map(|v| v.kind.dim()).collect();
+    let joint_dims: Vec<Dim> = model.chains.iter().map(|c| c.actuator.dim()).collect();
     for check in &model.checks {
         let before = errors.len();
         arity(

@@ -2,42 +2,11 @@
 //! with exactly the message in the `.stderr` beside it. `BLESS=1 cargo test -p pkm-dsl --test
 //! diagnostics` rewrites the `.stderr` files after a deliberate change (review the diff).
 
-use std::path::{Path, PathBuf};
+use pkm_dsl::golden::{self, display_name};
+use std::path::Path;
 
-fn cases() -> Vec<PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/diagnostics");
-    let mut out = Vec::new();
-    let mut dirs: Vec<PathBuf> = std::fs::read_dir(&root)
-        .expect("diagnostics dir")
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.is_dir())
-        .collect();
-    dirs.sort();
-    for d in dirs {
-        let mut files: Vec<PathBuf> = std::fs::read_dir(&d)
-            .expect("category dir")
-            .flatten()
-            .map(|e| e.path())
-            .filter(|p| p.extension().is_some_and(|e| e == "robot"))
-            .collect();
-        files.sort();
-        out.extend(files);
-    }
-    out
-}
-
-fn display_name(p: &Path) -> String {
-    let cat = p
-        .parent()
-        .and_then(|d| d.file_name())
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let file = p
-        .file_name()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    format!("{cat}/{file}")
+fn cases() -> Vec<std::path::PathBuf> {
+    golden::cases(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/diagnostics"))
 }
 
 #[test]
@@ -68,18 +37,8 @@ fn golden_diagnostics() {
             "{name}: no location in\n{rendered}"
         );
         assert!(rendered.contains('^'), "{name}: no caret in\n{rendered}");
-        let golden = path.with_extension("stderr");
-        if bless {
-            std::fs::write(&golden, &rendered).expect("write golden");
-            continue;
-        }
-        match std::fs::read_to_string(&golden) {
-            Ok(expected) if expected == rendered => {}
-            Ok(expected) => failures.push(format!("{name}: expected\n{expected}\ngot\n{rendered}")),
-            Err(_) => failures.push(format!(
-                "{name}: missing {} (run with BLESS=1)\ngot\n{rendered}",
-                golden.display()
-            )),
+        if let Err(f) = golden::compare(path, &rendered, bless) {
+            failures.push(f);
         }
     }
     assert!(
