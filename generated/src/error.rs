@@ -90,6 +90,14 @@ pub enum Error {
         /// Its largest accepted value.
         bound: f64,
     },
+    /// Neither root of the closure of chain `chain` (1-based) satisfies the chain's
+    /// `branch where` condition at this pose, so the model's assembly mode cannot reach it.
+    /// Only a chain whose root is selected at run time reports it (a condition that picks
+    /// the same root at every reference and probe pose is decided at build time).
+    BranchCondition {
+        /// The kinematic chain (1-based) whose condition no root satisfies.
+        chain: usize,
+    },
     /// A slice argument `what` has `found` entries where `expected` are needed.
     Length {
         /// Which argument has the wrong length.
@@ -162,6 +170,11 @@ impl fmt::Display for Error {
                 "the readings are inconsistent with the model: {what} = {value:e} \
                  exceeds its bound {bound:e}"
             ),
+            Error::BranchCondition { chain } => write!(
+                f,
+                "no root of the closure equation of chain {chain} satisfies its branch \
+                 condition: the pose needs another assembly mode"
+            ),
             Error::Length {
                 what,
                 expected,
@@ -182,7 +195,7 @@ mod tests {
 
     #[test]
     fn display_mentions_the_numbers() {
-        let cases: [(Error, &[&str]); 10] = [
+        let cases: [(Error, &[&str]); 11] = [
             (
                 Error::Unreachable {
                     chain: 3,
@@ -244,6 +257,10 @@ mod tests {
                     found: 3,
                 },
                 &["df_dp has 3 entries, expected 12"],
+            ),
+            (
+                Error::BranchCondition { chain: 2 },
+                &["chain 2", "branch condition"],
             ),
         ];
         for (error, needles) in cases {
