@@ -73,7 +73,7 @@ pub fn module(
     });
     quote! {
         #[doc = #module_doc]
-        #[allow(non_snake_case, clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines, clippy::many_single_char_names, clippy::neg_multiply, clippy::double_neg, clippy::suspicious_operation_groupings, unused_parens)]
+        #[allow(non_snake_case, clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines, clippy::many_single_char_names, clippy::neg_multiply, double_negations, clippy::suspicious_operation_groupings, unused_parens)]
         #vis mod #name {
             use #rt::{RealField, SMatrix, SVector};
             #anchor_item
