@@ -7,7 +7,9 @@ use crate::errors::ErrorDraw;
 use crate::progress::Progress;
 use crate::report::{Csv, Report, law_row};
 use crate::rng::Rng;
+use crate::scenario::Timing;
 use crate::stats::AxisStats;
+use crate::tracking;
 use nalgebra::SVector;
 use pkm::ParallelRobot;
 use pkm::fkm::RedundantFkmConfig;
@@ -183,7 +185,11 @@ where
 
 /// The accuracy experiment for a robot other than H4 (no published reference): a grid around
 /// the middle of its workspace, relative errors of 0.1 % on every parameter, each law's
-/// equilibria over `draws` error draws; writes `report.md` and a CSV into `out`.
+/// equilibria over `draws` error draws; writes `report.md` and a CSV into `out`. With
+/// `tracking` (a robot with [`RobotDynamics`](pkm::dynamics::RobotDynamics):
+/// `Some(tracking::section::<Rb, N, R>)`), also the dynamic simulation of a move
+/// ([`tracking::workspace_move`]) under the PID laws and computed torque, on the ideal robot
+/// and on the first error draw.
 ///
 /// # Errors
 /// A clear message when the model has no redundant sensor, no reachable pose is found or the
@@ -192,6 +198,7 @@ pub fn run<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     out: &std::path::Path,
     seed: u64,
     draws: usize,
+    tracking: Option<tracking::Section<Rb::Params, N, R>>,
 ) -> Result<(), String>
 where
     Rb::Params: Sync,
@@ -295,6 +302,30 @@ where
     );
     rep.write(&format!("{}_accuracy.csv", Rb::NAME), &csv.finish())
         .map_err(io)?;
+    if let Some(section) = tracking {
+        let mv = tracking::workspace_move::<Rb, N, R>(&nominal)
+            .ok_or(format!("no move found in the workspace of `{}`", Rb::NAME))?;
+        println!(
+            "dynamic simulation: {:?} -> {:?} ...",
+            mv.from.as_slice(),
+            mv.to.as_slice()
+        );
+        let body = section(
+            &mut rep,
+            "tracking",
+            &nominal,
+            &reals[0],
+            &Timing::default(),
+            &mv,
+            &est,
+        )?;
+        let _ = writeln!(
+            md,
+            "\n## Dynamic simulation: computed torque vs PID\n\nThe 0.2 s fifth-degree move from {:?} to {:?} (SI), then a 1 s hold; the plant is the robot's dynamics (RK4, 0.1 ms), exact sensors; the erroneous robot is the first error draw.\n\n{body}",
+            mv.from.as_slice(),
+            mv.to.as_slice()
+        );
+    }
     rep.md(&md);
     rep.finish_and_announce(started).map_err(io)?;
     Ok(())

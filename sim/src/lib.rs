@@ -3,10 +3,11 @@
 //! Sensors" (ICRA 2002) on the compiled H4 model, and goes beyond it (Cartesian control on the
 //! redundant FKM, Monte Carlo over error draws, a richer sensor set).
 //!
-//! Stages, one module each: [`errors`] (geometric error draws), [`plant`] (dynamics of the real
-//! robot), [`equilibrium`] (quasi-static rest poses of each law), [`scenario`] (time runs:
+//! Stages, one module each: [`errors`] (geometric error draws), [`lumped`] (the hand-written
+//! reference dynamics), [`plant`] (the real robot's dynamic simulation), [`equilibrium`] (quasi-static rest poses of each law), [`scenario`] (time runs:
 //! Figures 11-13), [`experiment`] (Tables 2-3 and Monte Carlo), [`stats`], [`svg`] (plots, through
-//! `plotters`), [`report`] (markdown, CSV, SVG), [`progress`] (stderr) and [`parallel`] (the thread pool);
+//! `plotters`), [`report`] (markdown, CSV, SVG), [`tracking`] (computed torque vs
+//! PID on one move), [`progress`] (stderr) and [`parallel`] (the thread pool);
 //! [`campaign`] simulates calibration measurements (the example data file),
 //! [`calibration_study`] and [`calibration_report`] the report's calibration section.
 
@@ -17,6 +18,7 @@ pub mod equilibrium;
 pub mod errors;
 pub mod experiment;
 pub mod generic;
+pub mod lumped;
 pub mod parallel;
 pub mod plant;
 pub mod progress;
@@ -26,3 +28,4 @@ pub use pkm::rng;
 pub mod scenario;
 pub mod stats;
 pub mod svg;
+pub mod tracking;

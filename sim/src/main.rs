@@ -17,7 +17,8 @@ use pkm_sim::experiment::{
     LawAccuracy, Measurement, MonteCarlo, accuracy, h4_estimators, monte_carlo, table2_grid,
 };
 use pkm_sim::generic::run;
-use pkm_sim::plant::{Dynamics, SensorModel};
+use pkm_sim::lumped::{Dynamics, Lumped, LumpedParams};
+use pkm_sim::plant::SensorModel;
 use pkm_sim::progress::Progress;
 use pkm_sim::report::{
     Csv, Report, error_line, law_row, run_csv, run_figure, spread, table3_csv, table3_markdown,
@@ -25,6 +26,7 @@ use pkm_sim::report::{
 use pkm_sim::rng::Rng;
 use pkm_sim::scenario::{Move, Timing, simulate};
 use pkm_sim::stats::{ROWS, Table3};
+use pkm_sim::tracking;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -141,12 +143,16 @@ fn main() -> ExitCode {
 fn reproduce_robot(opts: &Options) -> Result<(), String> {
     match opts.robot.as_str() {
         "h4" | "h4_rich" => reproduce(opts),
-        "delta" => run::<pkm::robots::delta::Robot, 3, 1>(&opts.out, opts.seed, opts.draws),
+        // The dynamic simulation needs the robot's `RobotDynamics`: once a robot has it
+        // (generated from its model file's inertial data), replace its `None` by
+        // `Some(tracking::section::<Robot, N, R>)`, e.g.
+        // `Some(tracking::section::<pkm::robots::delta::Robot, 3, 1>)`.
+        "delta" => run::<pkm::robots::delta::Robot, 3, 1>(&opts.out, opts.seed, opts.draws, None),
         "linear_delta" => {
-            run::<pkm::robots::linear_delta::Robot, 3, 1>(&opts.out, opts.seed, opts.draws)
+            run::<pkm::robots::linear_delta::Robot, 3, 1>(&opts.out, opts.seed, opts.draws, None)
         }
         "gough_stewart" => {
-            run::<pkm::robots::gough_stewart::Robot, 6, 2>(&opts.out, opts.seed, opts.draws)
+            run::<pkm::robots::gough_stewart::Robot, 6, 2>(&opts.out, opts.seed, opts.draws, None)
         }
         other => Err(format!("no experiment for `{other}`")),
     }
@@ -198,6 +204,20 @@ struct H4Setup {
     grid: Vec<SVector<f64, 4>>,
 }
 
+/// The H4 of the dynamic simulations: the lumped model of docs/h4.md section 5 until the
+/// generated dynamics land (then `h4::Robot`, and [`H4Setup::dynamic`] returns the geometry).
+type H4Dynamic = Lumped<h4::Robot>;
+
+impl H4Setup {
+    /// `geometry` with the run's dynamics, for the plant and the controllers' model.
+    fn dynamic(&self, geometry: &h4::Params<f64>) -> LumpedParams<h4::Params<f64>, 4> {
+        LumpedParams {
+            geometry: *geometry,
+            dynamics: self.dynamics,
+        }
+    }
+}
+
 impl H4Setup {
     fn new(o: &Options) -> Self {
         let nominal = h4::Params::<f64>::nominal();
@@ -236,6 +256,7 @@ fn reproduce(o: &Options) -> Result<(), String> {
     rep.md("# Redundant sensors on H4: reproduction of Marquet et al., ICRA 2002\n");
     run_parameters(&mut rep, &setup);
     scenario1(&mut rep, &setup)?;
+    computed_torque_section(&mut rep, &setup)?;
     let acc = scenario2(&mut rep, &setup)?;
     let (mc, mc_rich) = monte_carlo_section(&mut rep, &setup)?;
     sensor_sets(&mut rep, &mc, &mc_rich);
@@ -327,21 +348,10 @@ fn run_parameters(rep: &mut Report, s: &H4Setup) {
 
 /// Scenario 1: the move of Figures 11-13 under each law, exact and quantised sensors.
 fn scenario1(rep: &mut Report, s: &H4Setup) -> Result<(), String> {
-    let H4Setup {
-        nominal,
-        real,
-        dynamics,
-        timing,
-        est,
-        ..
-    } = s;
+    let H4Setup { timing, est, .. } = s;
     println!("scenario 1: the 0.2 s move of Figures 11-13 ...");
-    let mv = Move {
-        from: SVector::<f64, 4>::new(0.0, 0.0, -0.5, 0.0),
-        to: SVector::<f64, 4>::new(0.1, -0.1, -0.4, 0.2),
-        duration: 0.2,
-        hold: 1.0,
-    };
+    let mv = figure11_move();
+    let (nominal, real) = (&s.dynamic(&s.nominal), &s.dynamic(&s.real));
     let cases: [(&str, &str, Law, bool); 4] = [
         (
             "fig11_joint_ideal",
@@ -375,7 +385,7 @@ fn scenario1(rep: &mut Report, s: &H4Setup) -> Result<(), String> {
     for (file, title, law, erroneous) in cases {
         let robot = if erroneous { real } else { nominal };
         let simulate_with = |sensors| {
-            simulate::<h4::Robot, 4, 1>(law, nominal, robot, dynamics, sensors, timing, &mv, est)
+            simulate::<H4Dynamic, 4, 1>(law, nominal, robot, sensors, timing, &mv, est)
                 .map_err(|e| format!("{title}: {e}"))
         };
         let exact = simulate_with(SensorModel::IDEAL)?;
@@ -399,6 +409,35 @@ fn scenario1(rep: &mut Report, s: &H4Setup) -> Result<(), String> {
         .map_err(io)?;
     s1.push_str("\nAs in the paper: without geometric errors the joint PD has no static error (Figure 11); with them a millimetre-level static error remains while the joints are on target (Figure 12); the redundant-sensor control lowers the theta error and leaves x, y, z nearly unchanged (Figure 13). Quantised sensors leave the static errors within a few counts of the exact-sensor figures.\n");
     rep.md(&format!("\n{s1}"));
+    Ok(())
+}
+
+/// The move of Figures 11-13: 0.2 s from (0, 0, -500 mm, 0) to (100, -100, -400 mm, 0.2 rad),
+/// then a 1 s hold.
+fn figure11_move() -> Move<4> {
+    Move {
+        from: SVector::<f64, 4>::new(0.0, 0.0, -0.5, 0.0),
+        to: SVector::<f64, 4>::new(0.1, -0.1, -0.4, 0.2),
+        duration: 0.2,
+        hold: 1.0,
+    }
+}
+
+/// Beyond the paper: computed-torque control against the PID laws on the move of Figure 11.
+fn computed_torque_section(rep: &mut Report, s: &H4Setup) -> Result<(), String> {
+    println!("computed torque: the move of Figure 11 ...");
+    let body = tracking::section::<H4Dynamic, 4, 1>(
+        rep,
+        "computed_torque",
+        &s.dynamic(&s.nominal),
+        &s.dynamic(&s.real),
+        &s.timing,
+        &figure11_move(),
+        &s.est,
+    )?;
+    rep.md(&format!(
+        "\n## Beyond the paper: computed-torque control\n\nThe move of Figure 11 under each PID law alone and with the computed-torque feed-forward `tau_ff = ID(q_d, qd_d, qdd_d)` along the desired trajectory (`pkm::control::ComputedTorque`; inverse dynamics of the controller's model, here the plant's lumped model with the nominal geometry), exact sensors. Peak errors are the largest translation-error norm and the largest |theta error| during the 0.2 s move; static errors are at the end of the 1 s hold. On the erroneous robot (draw 1) the feed-forward comes from the nominal geometry.\n\n{body}"
+    ));
     Ok(())
 }
 

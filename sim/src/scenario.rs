@@ -1,11 +1,15 @@
 //! Time simulation of a controller driving the plant (scenario 1: the paper's Figures 11-13).
 
 use crate::equilibrium::{Law, equilibrium};
-use crate::plant::{Dynamics, Plant, SensorModel};
+use crate::plant::{Plant, SensorModel};
 use nalgebra::SVector;
-use pkm::control::{CartesianPd, JointPd, PidGains, RedundantPd};
+use pkm::Error;
+use pkm::control::{
+    CartesianLaw, ComputedTorque, Controller, DesiredMotion, JointLaw, PidController, PidGains,
+    RedundantLaw,
+};
+use pkm::dynamics::RobotDynamics;
 use pkm::fkm::RedundantFkmConfig;
-use pkm::{Error, ParallelRobot};
 
 /// Rates and the controller bandwidth.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,17 +50,37 @@ pub fn quintic<const N: usize>(
     (a + (b - a) * pos, (b - a) * vel)
 }
 
+/// [`quintic`] with the acceleration: the desired motion at `t`.
+pub fn quintic_motion<const N: usize>(
+    a: &SVector<f64, N>,
+    b: &SVector<f64, N>,
+    duration: f64,
+    t: f64,
+) -> DesiredMotion<f64, N> {
+    let (x, xd) = quintic(a, b, duration, t);
+    let s = (t / duration).clamp(0.0, 1.0);
+    let acc = if t < duration {
+        60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / (duration * duration)
+    } else {
+        0.0
+    };
+    DesiredMotion {
+        x,
+        xd,
+        xdd: (b - a) * acc,
+    }
+}
+
 /// PID gains placing each joint loop at `bandwidth` on the nominal joint inertia at `x`:
 /// kp = m w^2, kd = 2 m w (critically damped PD), ki = kp w / 10 (slow integral, removes the
 /// static error of gravity and of the geometric mismatch).
-pub fn gains<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+pub fn gains<Rb: RobotDynamics<f64, N, R>, const N: usize, const R: usize>(
     nominal: &Rb::Params,
-    dynamics: &Dynamics<N>,
     x: &SVector<f64, N>,
     bandwidth: f64,
 ) -> Result<PidGains<f64, N>, Error> {
     let q = Rb::ikm(nominal, x)?;
-    let m = Plant::<Rb, N, R>::mass_matrix(nominal, dynamics, x, &q)?;
+    let m = Rb::mass_matrix(nominal, x, &q)?;
     let w = bandwidth;
     let mut g = PidGains::uniform(0.0, 0.0, 0.0);
     for i in 0..N {
@@ -68,46 +92,85 @@ pub fn gains<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     Ok(g)
 }
 
-/// One of the paper's controllers.
-pub enum Controller<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize> {
-    /// Joint PID.
-    Joint(JointPd<Rb, f64, N, R>),
-    /// Redundant-sensor PID (TEJ).
-    Redundant(RedundantPd<Rb, f64, N, R>),
-    /// Cartesian PID on the redundant FKM.
-    Cartesian(CartesianPd<Rb, f64, N, R>),
+/// A controller of the comparison: one of the paper's laws, with or without the
+/// computed-torque feed-forward.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Control {
+    /// The law of the PID's error.
+    pub law: Law,
+    /// Whether the inverse-dynamics feed-forward is added ([`ComputedTorque`]).
+    pub feed_forward: bool,
 }
 
-impl<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize> Controller<Rb, N, R> {
-    /// A controller of `law` computing with `nominal`.
-    pub fn new(
-        law: Law,
-        nominal: Rb::Params,
-        gains: PidGains<f64, N>,
-        estimator: RedundantFkmConfig<f64, N, R>,
-    ) -> Self {
-        match law {
-            Law::Joint => Controller::Joint(JointPd::new(nominal, gains)),
-            Law::Redundant => Controller::Redundant(RedundantPd::new(nominal, gains)),
-            Law::Cartesian => Controller::Cartesian(CartesianPd::new(nominal, gains, estimator)),
+impl From<Law> for Control {
+    /// The PID of `law` alone.
+    fn from(law: Law) -> Self {
+        Control {
+            law,
+            feed_forward: false,
+        }
+    }
+}
+
+impl Control {
+    /// Computed torque: the feed-forward plus the PID of `law`.
+    pub fn computed_torque(law: Law) -> Self {
+        Control {
+            law,
+            feed_forward: true,
         }
     }
 
-    /// One control period; returns the torques and whether a redundant law fell back.
-    pub fn step(
-        &mut self,
-        x_d: &SVector<f64, N>,
-        xd_dot: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-        r: &SVector<f64, R>,
-        dt: f64,
-    ) -> Result<(SVector<f64, N>, bool), Error> {
-        let c = match self {
-            Controller::Joint(c) => c.step(x_d, xd_dot, q, Some(r), dt)?,
-            Controller::Redundant(c) => c.step(x_d, xd_dot, q, Some(r), dt)?,
-            Controller::Cartesian(c) => c.step(x_d, xd_dot, q, Some(r), dt)?,
-        };
-        Ok((c.torque, c.status.is_fallback()))
+    /// Display name, e.g. `joint PID` or `computed torque + redundant PID`.
+    pub fn name(self) -> String {
+        if self.feed_forward {
+            format!("computed torque + {} PID", self.law.name())
+        } else {
+            format!("{} PID", self.law.name())
+        }
+    }
+}
+
+/// The controller of `control` computing with `nominal`.
+fn controller<'a, Rb, const N: usize, const R: usize>(
+    control: Control,
+    nominal: Rb::Params,
+    gains: PidGains<f64, N>,
+    estimator: RedundantFkmConfig<f64, N, R>,
+) -> Box<dyn Controller<f64, N, R> + 'a>
+where
+    Rb: RobotDynamics<f64, N, R> + 'a,
+    Rb::Params: 'a,
+{
+    fn boxed<'a, Rb, L, const N: usize, const R: usize>(
+        pid: PidController<Rb, f64, N, R, L>,
+        feed_forward: bool,
+    ) -> Box<dyn Controller<f64, N, R> + 'a>
+    where
+        Rb: RobotDynamics<f64, N, R> + 'a,
+        Rb::Params: 'a,
+        L: pkm::control::Law<Rb, f64, N, R> + 'a,
+    {
+        if feed_forward {
+            Box::new(ComputedTorque::new(pid))
+        } else {
+            Box::new(pid)
+        }
+    }
+    let ff = control.feed_forward;
+    match control.law {
+        Law::Joint => boxed(
+            PidController::<Rb, f64, N, R, _>::with_law(nominal, gains, JointLaw),
+            ff,
+        ),
+        Law::Redundant => boxed(
+            PidController::<Rb, f64, N, R, _>::with_law(nominal, gains, RedundantLaw),
+            ff,
+        ),
+        Law::Cartesian => boxed(
+            PidController::<Rb, f64, N, R, _>::with_law(nominal, gains, CartesianLaw { estimator }),
+            ff,
+        ),
     }
 }
 
@@ -127,6 +190,16 @@ impl<const N: usize> Run<N> {
     pub fn final_error(&self) -> SVector<f64, N> {
         self.error.last().copied().unwrap_or_else(SVector::zeros)
     }
+
+    /// The largest absolute error of each pose variable over the samples with `t <= until`
+    /// (the tracking error during a move that ends at `until`).
+    pub fn peak_error(&self, until: f64) -> SVector<f64, N> {
+        self.t
+            .iter()
+            .zip(&self.error)
+            .filter(|(t, _)| **t <= until)
+            .fold(SVector::zeros(), |peak, (_, e)| peak.sup(&e.abs()))
+    }
 }
 
 /// What to simulate.
@@ -142,23 +215,22 @@ pub struct Move<const N: usize> {
     pub hold: f64,
 }
 
-/// Simulate `law` (computing with `nominal`) on the robot `real` along `mv`.
-#[allow(clippy::too_many_arguments)]
-pub fn simulate<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
-    law: Law,
+/// Simulate `control` (computing with `nominal`) on the robot `real` along `mv`.
+pub fn simulate<Rb: RobotDynamics<f64, N, R>, const N: usize, const R: usize>(
+    control: impl Into<Control>,
     nominal: &Rb::Params,
     real: &Rb::Params,
-    dynamics: &Dynamics<N>,
     sensors: SensorModel,
     timing: &Timing,
     mv: &Move<N>,
     estimator: &RedundantFkmConfig<f64, N, R>,
 ) -> Result<Run<N>, Error> {
-    let g = gains::<Rb, N, R>(nominal, dynamics, &mv.from, timing.bandwidth)?;
-    let mut ctl = Controller::<Rb, N, R>::new(law, nominal.clone(), g, *estimator);
+    let control = control.into();
+    let g = gains::<Rb, N, R>(nominal, &mv.from, timing.bandwidth)?;
+    let mut ctl = controller::<Rb, N, R>(control, nominal.clone(), g, *estimator);
     // Start at rest where this law holds the start pose (no initial transient).
-    let rest = equilibrium::<Rb, N, R>(law, nominal, real, &mv.from, estimator)?;
-    let mut plant = Plant::<Rb, N, R>::at_rest(real.clone(), *dynamics, sensors, &rest.x)?;
+    let rest = equilibrium::<Rb, N, R>(control.law, nominal, real, &mv.from, estimator)?;
+    let mut plant = Plant::<Rb, N, R>::at_rest(real.clone(), sensors, &rest.x)?;
     plant.q = rest.q;
     let substeps = (timing.control_period / timing.sim_step).round().max(1.0) as usize;
     let periods = ((mv.duration + mv.hold) / timing.control_period).round() as usize;
@@ -169,17 +241,17 @@ pub fn simulate<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     };
     for k in 0..=periods {
         let t = k as f64 * timing.control_period;
-        let (x_d, xd_dot) = quintic(&mv.from, &mv.to, mv.duration, t);
+        let motion = quintic_motion(&mv.from, &mv.to, mv.duration, t);
         run.t.push(t);
-        run.error.push(plant.x - x_d);
+        run.error.push(plant.x - motion.x);
         if k == periods {
             break;
         }
         let (q_m, r_m) = plant.readings();
-        let (tau, fell_back) = ctl.step(&x_d, &xd_dot, &q_m, &r_m, timing.control_period)?;
-        run.fallbacks += usize::from(fell_back);
+        let cmd = ctl.step_motion(&motion, &q_m, Some(&r_m), timing.control_period)?;
+        run.fallbacks += usize::from(cmd.status.is_fallback());
         for _ in 0..substeps {
-            plant.step(&tau, timing.control_period / substeps as f64)?;
+            plant.step(&cmd.torque, timing.control_period / substeps as f64)?;
         }
     }
     Ok(run)

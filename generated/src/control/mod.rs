@@ -4,6 +4,8 @@
 //!
 //! All three are one [`PidController`] with a pluggable [`Law`] ([`JointLaw`],
 //! [`RedundantLaw`], [`CartesianLaw`]), and implement the [`Controller`] trait.
+//! [`ComputedTorque`] adds the inverse-dynamics feed-forward of a
+//! [`RobotDynamics`](crate::dynamics::RobotDynamics) robot to any of them.
 //! Its [`step`](PidController::step) takes
 //! the desired pose `x_d` (`N`), the desired pose velocity `xd_dot` (`N`),
 //! the measured motor positions `q` (`N`), the redundant readings `r` (`R`,
@@ -93,6 +95,7 @@
 //! # Ok::<(), pkm::Error>(())
 //! ```
 
+mod computed_torque;
 mod law;
 mod monitor;
 mod pid;
@@ -101,6 +104,7 @@ use core::marker::PhantomData;
 
 use nalgebra::{RealField, SVector};
 
+pub use computed_torque::{ComputedTorque, DesiredMotion, feed_forward};
 pub use law::{CartesianLaw, JointLaw, Law, LawInput, Readings, RedundantLaw};
 pub use monitor::{Fault, FaultConfig, SensorMonitor};
 pub use pid::PidGains;
@@ -169,6 +173,22 @@ pub trait Controller<T, const N: usize, const R: usize> {
         r: Option<&SVector<T, R>>,
         dt: T,
     ) -> Result<Command<T, N>>;
+
+    /// [`step`](Controller::step) for a desired motion that includes the acceleration; a
+    /// controller without feed-forward ignores `motion.xdd` (the default), a
+    /// [`ComputedTorque`] uses it.
+    ///
+    /// # Errors
+    /// As [`step`](Controller::step); the state is unchanged on error.
+    fn step_motion(
+        &mut self,
+        motion: &DesiredMotion<T, N>,
+        q: &SVector<T, N>,
+        r: Option<&SVector<T, R>>,
+        dt: T,
+    ) -> Result<Command<T, N>> {
+        self.step(&motion.x, &motion.xd, q, r, dt)
+    }
 
     /// Clears every history (integral, velocity, faults, law memory).
     fn reset(&mut self);

@@ -1,0 +1,361 @@
+//! A hand-written [`RobotDynamics`]: the lumped model of docs/h4.md section 5, wrapped around any
+//! generated robot. It is the independent reference of the generated dynamics and, until those
+//! land, the dynamics of the H4 plant.
+//!
+//! Model (virtual work on the velocity model `xd = J qd`, `J` the generated Jacobian):
+//!
+//! `tau = (I_a + Jᵀ M_x J) qdd + Γ_g,arm(q) + Jᵀ (M_x b − W_g) + F qd`
+//!
+//! with `I_a` the motor + arm + elbow-mass inertias, `Γ_g,arm = −c cos q` the arms' gravity
+//! torque, `M_x` a constant diagonal platform inertia (half of each forearm's mass at each
+//! end), `W_g` the platform's weight, `F` viscous friction, and `b = J̇ qd` the acceleration bias
+//! (`xdd = J qdd + b`). Its energies are `T = ½ qdᵀ (I_a + Jᵀ M_x J) qd` and
+//! `V = −Σ c_i sin q_i − W_g · x`, whose gradients are the gravity terms above, so the model
+//! conserves `T + V` without friction and input torque.
+//!
+//! `b` is a central difference of `J` along the motion: `(J(x + h xd, q + h qd) − J(x − h xd,
+//! q − h qd)) qd / 2h` with the step `h` scaled so that `h max(|xd|, |qd|) = δ = 6e-6` (the cube
+//! root of the machine epsilon): truncation error `O(δ²)`, rounding error `O(ε / δ)`, both near
+//! 1e-10 relative on H4. The pose arguments are the consistent `(x, q)` of the plant; `J` is
+//! evaluated off the closure manifold by `O(δ²)`, which is within that error.
+
+use nalgebra::{SMatrix, SVector};
+use pkm::dynamics::RobotDynamics;
+use pkm::robot::{ControlStep, Jacobians, SensorInfo, Tej};
+use pkm::robots::h4;
+use pkm::{Error, ParallelRobot};
+use std::marker::PhantomData;
+
+/// Standard gravity (m/s^2).
+pub const G: f64 = 9.81;
+
+/// Lumped dynamic parameters (SI), per joint or per pose coordinate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dynamics<const N: usize> {
+    /// Inertia about each motor axis: motor (reflected) + arm + elbow share of the forearm (kg m^2).
+    pub arm_inertia: [f64; N],
+    /// Arm gravity coefficient c_i: Γ_g,arm,i = −c_i cos q_i (N m), for arms turning about
+    /// horizontal axes with q = 0 horizontal.
+    pub arm_gravity: [f64; N],
+    /// Diagonal of M_x: mass for translations (kg), inertia for rotations (kg m^2).
+    pub platform_inertia: [f64; N],
+    /// Gravity wrench on the pose coordinates (N, N m).
+    pub platform_weight: [f64; N],
+    /// Viscous friction at each motor (N m s / rad).
+    pub viscous: [f64; N],
+}
+
+impl Dynamics<4> {
+    /// The placeholder H4 figures of docs/h4.md section 5 (order of magnitude of a 2000-era
+    /// Delta-class prototype): forearm 0.15 kg, lateral parts 0.10 kg, bar 0.15 kg, tool inertia
+    /// 2e-5 kg m^2 (seen x16 through the x4 amplification), arm + motor 0.02 kg m^2, arm mass
+    /// 0.3 kg with its centre of mass at l/2, l = 0.3 m, h = 0.06 m.
+    pub fn h4() -> Self {
+        let (m_fa, m_lat, m_bar, i_tool, i_arm, m_arm, l, h) =
+            (0.15, 0.10, 0.15, 2e-5, 0.02, 0.3, 0.3, 0.06);
+        let m_e = m_fa / 2.0;
+        let i_a = i_arm + m_e * l * l;
+        let c = (m_arm * l / 2.0 + m_e * l) * G;
+        let m_n = m_bar + 2.0 * m_lat + 4.0 * m_fa / 2.0;
+        let i_bar = m_bar * (2.0 * h) * (2.0 * h) / 12.0;
+        let i_theta = i_bar + 16.0 * i_tool + (2.0 * m_lat + 4.0 * m_fa / 2.0) * h * h;
+        Dynamics {
+            arm_inertia: [i_a; 4],
+            arm_gravity: [c; 4],
+            platform_inertia: [m_n, m_n, m_n, i_theta],
+            platform_weight: [0.0, 0.0, -m_n * G, 0.0],
+            viscous: [0.01; 4],
+        }
+    }
+}
+
+impl<const N: usize> Dynamics<N> {
+    /// The same bodies without gravity and friction (the energy check's conservative system).
+    pub fn conservative_without_gravity(self) -> Self {
+        Dynamics {
+            arm_gravity: [0.0; N],
+            platform_weight: [0.0; N],
+            viscous: [0.0; N],
+            ..self
+        }
+    }
+}
+
+/// The lumped figures a robot's [`Lumped`] wrapper starts from ([`ParallelRobot::nominal`]).
+pub trait LumpedFigures<const N: usize> {
+    /// The nominal lumped dynamics.
+    fn lumped() -> Dynamics<N>;
+}
+
+impl LumpedFigures<4> for h4::Robot {
+    fn lumped() -> Dynamics<4> {
+        Dynamics::h4()
+    }
+}
+
+/// Parameters of a [`Lumped`] robot: the generated robot's geometry and the lumped dynamics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LumpedParams<P, const N: usize> {
+    /// Geometry (the generated robot's parameters; error draws and calibration address these).
+    pub geometry: P,
+    /// Lumped dynamic parameters.
+    pub dynamics: Dynamics<N>,
+}
+
+/// The robot `Rb` with the lumped dynamics: every kinematic call goes to `Rb` (same values to
+/// the bit), [`RobotDynamics`] is the model of the [module documentation](self).
+#[derive(Clone, Copy, Debug)]
+pub struct Lumped<Rb>(PhantomData<fn() -> Rb>);
+
+/// The relative step δ of the central difference of `J` (see the module documentation).
+const BIAS_STEP: f64 = 6e-6;
+
+impl<Rb, const N: usize, const R: usize> ParallelRobot<f64, N, R> for Lumped<Rb>
+where
+    Rb: ParallelRobot<f64, N, R> + LumpedFigures<N>,
+{
+    type Params = LumpedParams<Rb::Params, N>;
+    const NAME: &'static str = Rb::NAME;
+    const POSE_NAMES: [&'static str; N] = Rb::POSE_NAMES;
+    const JOINT_NAMES: [&'static str; N] = Rb::JOINT_NAMES;
+    const POSE_IS_ANGLE: [bool; N] = Rb::POSE_IS_ANGLE;
+    const POSE_RANGES: [Option<(f64, f64)>; N] = Rb::POSE_RANGES;
+    const SENSORS: [SensorInfo; R] = Rb::SENSORS;
+    const PARAM_NAMES: &'static [&'static str] = Rb::PARAM_NAMES;
+
+    fn nominal() -> Self::Params {
+        LumpedParams {
+            geometry: Rb::nominal(),
+            dynamics: Rb::lumped(),
+        }
+    }
+    fn param(p: &Self::Params, slot: usize) -> Option<f64> {
+        Rb::param(&p.geometry, slot)
+    }
+    fn set_param(p: &mut Self::Params, slot: usize, value: f64) -> bool {
+        Rb::set_param(&mut p.geometry, slot, value)
+    }
+    fn ikm(p: &Self::Params, x: &SVector<f64, N>) -> Result<SVector<f64, N>, Error> {
+        Rb::ikm(&p.geometry, x)
+    }
+    fn constraints(p: &Self::Params, x: &SVector<f64, N>, q: &SVector<f64, N>) -> SVector<f64, N> {
+        Rb::constraints(&p.geometry, x, q)
+    }
+    fn constraint_jacobians(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+    ) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>) {
+        Rb::constraint_jacobians(&p.geometry, x, q)
+    }
+    fn rkm(p: &Self::Params, x: &SVector<f64, N>, q: &SVector<f64, N>) -> SVector<f64, R> {
+        Rb::rkm(&p.geometry, x, q)
+    }
+    fn sensor_jacobians(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+    ) -> (SMatrix<f64, R, N>, SMatrix<f64, R, N>) {
+        Rb::sensor_jacobians(&p.geometry, x, q)
+    }
+    fn param_jacobians_into(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+        df_dp: &mut [f64],
+        dh_dp: &mut [f64],
+    ) -> Result<(), Error> {
+        Rb::param_jacobians_into(&p.geometry, x, q, df_dp, dh_dp)
+    }
+    fn param_sensitivities_into(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+        dx_dp: &mut [f64],
+        dh_dp: &mut [f64],
+    ) -> Result<(), Error> {
+        Rb::param_sensitivities_into(&p.geometry, x, q, dx_dp, dh_dp)
+    }
+    fn jacobians(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+    ) -> Result<Jacobians<f64, N>, Error> {
+        Rb::jacobians(&p.geometry, x, q)
+    }
+    fn sensor_jacobian(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+    ) -> Result<SMatrix<f64, R, N>, Error> {
+        Rb::sensor_jacobian(&p.geometry, x, q)
+    }
+    fn tej(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+    ) -> Result<Tej<f64, N, R>, Error> {
+        Rb::tej(&p.geometry, x, q)
+    }
+    fn kinematics(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+    ) -> Result<(Jacobians<f64, N>, Tej<f64, N, R>), Error> {
+        Rb::kinematics(&p.geometry, x, q)
+    }
+    fn ikm_with_constraint_jacobians(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+    ) -> Result<(SVector<f64, N>, SMatrix<f64, N, N>, SMatrix<f64, N, N>), Error> {
+        Rb::ikm_with_constraint_jacobians(&p.geometry, x)
+    }
+    fn ikm_kinematics(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+    ) -> Result<(SVector<f64, N>, Jacobians<f64, N>, Tej<f64, N, R>), Error> {
+        Rb::ikm_kinematics(&p.geometry, x)
+    }
+    fn tej_error(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+        eq: &SVector<f64, N>,
+        er: &SVector<f64, R>,
+    ) -> Result<SVector<f64, N>, Error> {
+        Rb::tej_error(&p.geometry, x, q, eq, er)
+    }
+    fn control_step(
+        p: &Self::Params,
+        x_d: &SVector<f64, N>,
+        q_meas: &SVector<f64, N>,
+        r_meas: &SVector<f64, R>,
+    ) -> Result<ControlStep<f64, N, R>, Error> {
+        Rb::control_step(&p.geometry, x_d, q_meas, r_meas)
+    }
+}
+
+/// The lumped terms at one state, from one Jacobian.
+struct Terms<const N: usize> {
+    mass: SMatrix<f64, N, N>,
+    /// `Γ_g,arm + Jᵀ (M_x b − W_g) + F qd`: everything but `M qdd`.
+    bias_torque: SVector<f64, N>,
+}
+
+/// `I_a + Jᵀ M_x J`.
+fn mass_from<const N: usize>(d: &Dynamics<N>, j: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+    let mx = SMatrix::<f64, N, N>::from_diagonal(&SVector::from(d.platform_inertia));
+    SMatrix::from_diagonal(&SVector::from(d.arm_inertia)) + j.transpose() * mx * j
+}
+
+/// The terms at the consistent state `(x, q)` moving with `qd` (so `xd = J qd`).
+fn terms<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    p: &LumpedParams<Rb::Params, N>,
+    x: &SVector<f64, N>,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> Result<Terms<N>, Error> {
+    let d = &p.dynamics;
+    let j = Rb::jacobians(&p.geometry, x, q)?.j;
+    let b = bias::<Rb, N, R>(&p.geometry, x, q, &(j * qd), qd)?;
+    let mx = SVector::<f64, N>::from(d.platform_inertia);
+    let gravity_arm = SVector::<f64, N>::from_fn(|i, _| -d.arm_gravity[i] * q[i].cos());
+    let weight = SVector::<f64, N>::from(d.platform_weight);
+    let friction = SVector::<f64, N>::from_fn(|i, _| d.viscous[i] * qd[i]);
+    Ok(Terms {
+        mass: mass_from(d, &j),
+        bias_torque: gravity_arm + j.transpose() * (mx.component_mul(&b) - weight) + friction,
+    })
+}
+
+/// `b = J̇ qd` by the central difference of the module documentation (zero at rest).
+fn bias<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    x: &SVector<f64, N>,
+    q: &SVector<f64, N>,
+    xd: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> Result<SVector<f64, N>, Error> {
+    if !(pkm::linalg::all_finite(xd) && pkm::linalg::all_finite(qd)) {
+        return Err(Error::NonFinite { what: "velocity" });
+    }
+    let speed = xd.amax().max(qd.amax());
+    if speed == 0.0 {
+        return Ok(SVector::zeros());
+    }
+    let h = BIAS_STEP / speed;
+    let ahead = Rb::jacobians(p, &(x + xd * h), &(q + qd * h))?.j;
+    let behind = Rb::jacobians(p, &(x - xd * h), &(q - qd * h))?.j;
+    Ok((ahead - behind) * qd / (2.0 * h))
+}
+
+impl<Rb, const N: usize, const R: usize> RobotDynamics<f64, N, R> for Lumped<Rb>
+where
+    Rb: ParallelRobot<f64, N, R> + LumpedFigures<N>,
+{
+    fn acceleration_bias(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+        xd: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, Error> {
+        bias::<Rb, N, R>(&p.geometry, x, q, xd, qd)
+    }
+
+    fn mass_matrix(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+    ) -> Result<SMatrix<f64, N, N>, Error> {
+        let j = Rb::jacobians(&p.geometry, x, q)?.j;
+        Ok(mass_from(&p.dynamics, &j))
+    }
+
+    fn inverse_dynamics(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        qdd: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, Error> {
+        let t = terms::<Rb, N, R>(p, x, q, qd)?;
+        Ok(t.mass * qdd + t.bias_torque)
+    }
+
+    fn kinetic_energy(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<f64, Error> {
+        let m = Self::mass_matrix(p, x, q)?;
+        Ok(0.5 * qd.dot(&(m * qd)))
+    }
+
+    fn potential_energy(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+    ) -> Result<f64, Error> {
+        if !(pkm::linalg::all_finite(x) && pkm::linalg::all_finite(q)) {
+            return Err(Error::NonFinite { what: "pose" });
+        }
+        let d = &p.dynamics;
+        let arms: f64 = (0..N).map(|i| -d.arm_gravity[i] * q[i].sin()).sum();
+        Ok(arms - SVector::<f64, N>::from(d.platform_weight).dot(x))
+    }
+
+    /// One Jacobian for the mass matrix and the bias torque, solved by `solve_checked` (the
+    /// conditioning check of the other solves) rather than the default's Cholesky.
+    fn forward_dynamics(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        tau: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, Error> {
+        let t = terms::<Rb, N, R>(p, x, q, qd)?;
+        pkm::linalg::solve_checked(&t.mass, &(tau - t.bias_torque))
+    }
+}

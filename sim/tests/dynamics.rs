@@ -1,0 +1,186 @@
+//! The dynamic plant and computed-torque control (issue 14, items 4-5), written once over
+//! [`RobotDynamics`] and run for each robot of `robots!`: today the lumped H4
+//! (`Lumped<h4::Robot>`, the reference of `pkm_sim::lumped`); a robot with generated dynamics
+//! is one more line there (its module name, type, `N`, `R` and its [`Entry`]).
+
+use nalgebra::SVector;
+use pkm::dynamics::RobotDynamics;
+use pkm::fkm::RedundantFkmConfig;
+use pkm::robots::h4;
+use pkm_sim::equilibrium::Law;
+use pkm_sim::lumped::{Dynamics, Lumped, LumpedParams};
+use pkm_sim::plant::{Plant, SensorModel};
+use pkm_sim::scenario::{Control, Move, Timing, simulate};
+use pkm_sim::tracking::split_norms;
+
+/// What the tests need of one robot.
+struct Entry<P, const N: usize> {
+    /// The model of the controllers and of the ideal plant.
+    nominal: P,
+    /// The same robot without gravity and friction (a conservative system: without gravity
+    /// it can coast for 1 s inside the workspace; under gravity H4 would fall out of it).
+    conservative: P,
+    /// The energy check's initial pose and pose velocity: a 1 s coast from there stays
+    /// inside the workspace, away from singularities.
+    start: SVector<f64, N>,
+    start_velocity: SVector<f64, N>,
+    /// The move of the tracking comparison.
+    mv: Move<N>,
+}
+
+fn lumped_h4() -> Entry<LumpedParams<h4::Params<f64>, 4>, 4> {
+    let geometry = h4::Params::nominal();
+    let lumped = |dynamics| LumpedParams { geometry, dynamics };
+    Entry {
+        nominal: lumped(Dynamics::h4()),
+        conservative: lumped(Dynamics::h4().conservative_without_gravity()),
+        start: SVector::<f64, 4>::new(0.0, 0.0, -0.45, 0.0),
+        // 5 cm, 3 cm, 4 cm and 0.2 rad in the 1 s.
+        start_velocity: SVector::<f64, 4>::new(0.05, -0.03, 0.04, 0.2),
+        // The move of Figure 11 with a short hold (the comparison is during the move).
+        mv: Move {
+            from: SVector::<f64, 4>::new(0.0, 0.0, -0.5, 0.0),
+            to: SVector::<f64, 4>::new(0.1, -0.1, -0.4, 0.2),
+            duration: 0.2,
+            hold: 0.05,
+        },
+    }
+}
+
+/// No friction, no input torque: RK4 at 0.1 ms for 1 s, the largest relative drift of the
+/// total energy below 1e-6.
+fn energy_is_conserved<Rb: RobotDynamics<f64, N, R>, const N: usize, const R: usize>(
+    e: &Entry<Rb::Params, N>,
+) {
+    let mut plant =
+        Plant::<Rb, N, R>::at_rest(e.conservative.clone(), SensorModel::IDEAL, &e.start)
+            .expect("start pose");
+    let j = Rb::jacobians(&plant.real, &plant.x, &plant.q)
+        .expect("regular start")
+        .j;
+    plant.qd = j.try_inverse().expect("regular start") * e.start_velocity;
+    let e0 = plant.energy().expect("energy");
+    assert!(e0 > 0.0, "no kinetic energy to conserve: {e0}");
+    let (mut drift, tau) = (0.0f64, SVector::<f64, N>::zeros());
+    for _ in 0..10_000 {
+        plant
+            .step(&tau, 1e-4)
+            .expect("the coast stays in the workspace");
+        drift = drift.max((plant.energy().expect("energy") - e0).abs() / e0);
+    }
+    println!(
+        "{}: energy {e0:.6e} J, largest relative drift over 1 s {drift:.3e}, pose after 1 s {:?}",
+        Rb::NAME,
+        plant.x.as_slice()
+    );
+    assert!(drift < 1e-6, "relative energy drift {drift:e}");
+}
+
+/// The gravity torques `ID(x, q, 0, 0)` are the gradient of the potential energy along the
+/// closure (central differences along `(J v, v)`), at poses along the move.
+fn gravity_is_the_gradient_of_the_potential<
+    Rb: RobotDynamics<f64, N, R>,
+    const N: usize,
+    const R: usize,
+>(
+    e: &Entry<Rb::Params, N>,
+) {
+    let p = &e.nominal;
+    let mut worst = 0.0f64;
+    for k in 0..=10 {
+        let x = e.mv.from + (e.mv.to - e.mv.from) * (f64::from(k) / 10.0);
+        let q = Rb::ikm(p, &x).expect("reachable");
+        let j = Rb::jacobians(p, &x, &q).expect("regular").j;
+        let still = SVector::<f64, N>::zeros();
+        let g = Rb::inverse_dynamics(p, &x, &q, &still, &still).expect("gravity");
+        for i in 0..N {
+            let v = SVector::<f64, N>::from_fn(|r, _| if r == i { 1.0 } else { 0.0 });
+            let h = 1e-6;
+            let up = Rb::potential_energy(p, &(x + j * v * h), &(q + v * h)).expect("V");
+            let down = Rb::potential_energy(p, &(x - j * v * h), &(q - v * h)).expect("V");
+            let dv = (up - down) / (2.0 * h);
+            worst = worst.max((dv - g[i]).abs() / g.amax().max(1e-12));
+        }
+    }
+    println!(
+        "{}: gravity torques vs dV/dq, worst relative {worst:.2e}",
+        Rb::NAME
+    );
+    assert!(worst < 1e-6, "gravity vs potential: {worst:e}");
+}
+
+/// Computed torque on the ideal robot (plant = controller model): the peak tracking error
+/// during the move at least 10 times below the PID's, for the joint and the redundant law.
+fn computed_torque_tracks_ten_times_better<
+    Rb: RobotDynamics<f64, N, R>,
+    const N: usize,
+    const R: usize,
+>(
+    e: &Entry<Rb::Params, N>,
+) {
+    let est = RedundantFkmConfig::quantisation::<Rb>(1e-4).without_chi2_gate();
+    let peak = |control: Control| {
+        let run = simulate::<Rb, N, R>(
+            control,
+            &e.nominal,
+            &e.nominal,
+            SensorModel::IDEAL,
+            &Timing::default(),
+            &e.mv,
+            &est,
+        )
+        .expect("runs");
+        run.t
+            .iter()
+            .zip(&run.error)
+            .filter(|(t, _)| **t <= e.mv.duration)
+            .map(|(_, err)| split_norms(err, &Rb::POSE_IS_ANGLE))
+            .fold((0.0f64, 0.0f64), |(a, b), (t, r)| (a.max(t), b.max(r)))
+    };
+    for law in [Law::Joint, Law::Redundant] {
+        let (pid, ct) = (peak(law.into()), peak(Control::computed_torque(law)));
+        let ratio = (pid.0 / ct.0, pid.1 / ct.1.max(1e-300));
+        println!(
+            "{}: {} law, peak tracking error during the move: PID {:.4} mm / {:.5} deg, computed torque {:.4} mm / {:.5} deg: {:.1}x / {:.1}x smaller",
+            Rb::NAME,
+            law.name(),
+            pid.0 * 1e3,
+            pid.1.to_degrees(),
+            ct.0 * 1e3,
+            ct.1.to_degrees(),
+            ratio.0,
+            ratio.1
+        );
+        assert!(ratio.0 >= 10.0, "translation: PID {} vs CT {}", pid.0, ct.0);
+        if Rb::POSE_IS_ANGLE.iter().any(|a| *a) {
+            assert!(ratio.1 >= 10.0, "rotation: PID {} vs CT {}", pid.1, ct.1);
+        }
+    }
+}
+
+macro_rules! robots {
+    ($($name:ident: $rb:ty, $n:literal, $r:literal, $entry:expr;)*) => {$(
+        mod $name {
+            use super::*;
+
+            #[test]
+            fn energy_drift_below_1e_6_over_1_s() {
+                energy_is_conserved::<$rb, $n, $r>(&$entry);
+            }
+
+            #[test]
+            fn gravity_torques_are_the_potential_gradient() {
+                gravity_is_the_gradient_of_the_potential::<$rb, $n, $r>(&$entry);
+            }
+
+            #[test]
+            fn computed_torque_tracking_error_ten_times_smaller() {
+                computed_torque_tracks_ten_times_better::<$rb, $n, $r>(&$entry);
+            }
+        }
+    )*};
+}
+
+robots! {
+    h4_lumped: Lumped<h4::Robot>, 4, 1, lumped_h4();
+}
