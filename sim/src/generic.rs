@@ -295,38 +295,48 @@ where
         .iter()
         .flat_map(|d| d.iter().map(|a| a.failures))
         .sum();
-    let _ = writeln!(
-        md,
-        "\nEquilibria that failed: {failures}. Run time {:.1} s.",
-        started.elapsed().as_secs_f64()
-    );
+    let _ = writeln!(md, "\nEquilibria that failed: {failures}.");
     rep.write(&format!("{}_accuracy.csv", Rb::NAME), &csv.finish())
         .map_err(io)?;
     if let Some(section) = tracking {
-        let mv = tracking::workspace_move::<Rb, N, R>(&nominal)
-            .ok_or(format!("no move found in the workspace of `{}`", Rb::NAME))?;
-        println!(
-            "dynamic simulation: {:?} -> {:?} ...",
-            mv.from.as_slice(),
-            mv.to.as_slice()
-        );
-        let body = section(
-            &mut rep,
-            "tracking",
-            &nominal,
-            &reals[0],
-            &Timing::default(),
-            &mv,
-            &est,
-        )?;
-        let _ = writeln!(
-            md,
-            "\n## Dynamic simulation: computed torque vs PID\n\nThe 0.2 s fifth-degree move from {:?} to {:?} (SI), then a 1 s hold; the plant is the robot's dynamics (RK4, 0.1 ms), exact sensors; the erroneous robot is the first error draw.\n\n{body}",
-            mv.from.as_slice(),
-            mv.to.as_slice()
-        );
+        md.push_str(&dynamic_section::<Rb, N, R>(
+            &mut rep, section, &reals[0], &est,
+        )?);
     }
+    let _ = writeln!(md, "\nRun time {:.1} s.", started.elapsed().as_secs_f64());
     rep.md(&md);
     rep.finish_and_announce(started).map_err(io)?;
     Ok(())
+}
+
+/// The dynamic simulation of `--robot NAME`: `section` on a move inside the workspace
+/// ([`tracking::workspace_move`]), the ideal robot and `real`.
+fn dynamic_section<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    rep: &mut Report,
+    section: tracking::Section<Rb::Params, N, R>,
+    real: &Rb::Params,
+    est: &RedundantFkmConfig<f64, N, R>,
+) -> Result<String, String> {
+    let nominal = Rb::nominal();
+    let mv = tracking::workspace_move::<Rb, N, R>(&nominal)
+        .ok_or(format!("no move found in the workspace of `{}`", Rb::NAME))?;
+    println!(
+        "dynamic simulation: {:?} -> {:?} ...",
+        mv.from.as_slice(),
+        mv.to.as_slice()
+    );
+    let body = section(
+        rep,
+        "tracking",
+        &nominal,
+        real,
+        &Timing::default(),
+        &mv,
+        est,
+    )?;
+    Ok(format!(
+        "\n## Dynamic simulation: computed torque vs PID\n\nThe 0.2 s fifth-degree move from {:?} to {:?} (SI), then a 1 s hold; the plant is the robot's dynamics (RK4, 0.1 ms), exact sensors; the erroneous robot is the first error draw.\n\n{body}",
+        mv.from.as_slice(),
+        mv.to.as_slice()
+    ))
 }

@@ -184,3 +184,74 @@ macro_rules! robots {
 robots! {
     h4_lumped: Lumped<h4::Robot>, 4, 1, lumped_h4();
 }
+
+/// A failing computed-torque step (non-finite desired acceleration, unreachable pose) is a
+/// typed error and leaves the controller as it was: the next step equals a fresh controller's.
+#[test]
+fn computed_torque_errors_leave_the_state_unchanged() {
+    use pkm::control::{ComputedTorque, DesiredMotion, JointPd, PidGains};
+    let e = lumped_h4();
+    let gains = PidGains::uniform(100.0, 10.0, 1.0);
+    let new = || {
+        ComputedTorque::new(JointPd::<Lumped<h4::Robot>, f64, 4, 1>::new(
+            e.nominal, gains,
+        ))
+    };
+    let (mut used, mut fresh) = (new(), new());
+    let x = e.mv.from;
+    let q = <Lumped<h4::Robot> as pkm::ParallelRobot<f64, 4, 1>>::ikm(&e.nominal, &x).expect("ikm");
+    let r = SVector::<f64, 1>::zeros();
+    let mut bad = DesiredMotion::hold(x);
+    bad.xdd[0] = f64::NAN;
+    assert!(matches!(
+        used.step_motion(&bad, &q, Some(&r), 1e-3),
+        Err(pkm::Error::NonFinite { .. })
+    ));
+    let far = DesiredMotion::hold(SVector::<f64, 4>::new(0.0, 0.0, -5.0, 0.0));
+    assert!(used.step_motion(&far, &q, Some(&r), 1e-3).is_err());
+    let mut moving = DesiredMotion::hold(x);
+    moving.xd[0] = 0.1;
+    moving.xdd[2] = 2.0;
+    let a = used.step_motion(&moving, &q, Some(&r), 1e-3).expect("step");
+    let b = fresh
+        .step_motion(&moving, &q, Some(&r), 1e-3)
+        .expect("step");
+    assert_eq!(a, b);
+    // The feed-forward is there: at rest on target the command is the gravity torque.
+    let still = SVector::<f64, 4>::zeros();
+    let gravity = <Lumped<h4::Robot> as RobotDynamics<f64, 4, 1>>::inverse_dynamics(
+        &e.nominal, &x, &q, &still, &still,
+    )
+    .expect("gravity");
+    let held = new()
+        .step_motion(&DesiredMotion::hold(x), &q, Some(&r), 1e-3)
+        .expect("step");
+    assert!(
+        (held.torque - gravity).amax() < 1e-9 * gravity.amax(),
+        "{held:?} vs {gravity:?}"
+    );
+}
+
+/// The `--robot` path with dynamics (`generic::run` with `Some(tracking::section)`), as the
+/// generated robots will run it: the report has the computed-torque section.
+#[test]
+fn generic_run_writes_the_tracking_section() {
+    let out = std::env::temp_dir().join(format!("pkm-sim-dynamics-{}", std::process::id()));
+    pkm_sim::generic::run::<Lumped<h4::Robot>, 4, 1>(
+        &out,
+        1,
+        1,
+        Some(pkm_sim::tracking::section::<Lumped<h4::Robot>, 4, 1>),
+    )
+    .expect("runs");
+    let md = std::fs::read_to_string(out.join("report.md")).expect("report");
+    let _ = std::fs::remove_dir_all(&out);
+    assert!(
+        md.contains("## Dynamic simulation: computed torque vs PID"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| ideal robot | computed torque + joint PID |"),
+        "{md}"
+    );
+}

@@ -8,7 +8,8 @@ use pkm::robots::{h4, h4_rich};
 use pkm_sim::equilibrium::{Law, equilibrium};
 use pkm_sim::errors::{ErrorDraw, PAPER_RANGES};
 use pkm_sim::experiment::{Measurement, accuracy, table2_grid};
-use pkm_sim::plant::{Dynamics, SensorModel};
+use pkm_sim::lumped::{Dynamics, Lumped, LumpedParams};
+use pkm_sim::plant::SensorModel;
 use pkm_sim::rng::Rng;
 use pkm_sim::scenario::{Move, Timing, simulate};
 
@@ -32,11 +33,14 @@ fn run_h4(
     sensors: SensorModel,
     mv: &Move<4>,
 ) -> Result<pkm_sim::scenario::Run<4>, pkm::Error> {
-    simulate::<h4::Robot, 4, 1>(
+    let lumped = |geometry: &h4::Params<f64>| LumpedParams {
+        geometry: *geometry,
+        dynamics: Dynamics::h4(),
+    };
+    simulate::<Lumped<h4::Robot>, 4, 1>(
         law,
-        nominal,
-        real,
-        &Dynamics::h4(),
+        &lumped(nominal),
+        &lumped(real),
         sensors,
         &Timing::default(),
         mv,
