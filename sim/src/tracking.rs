@@ -18,29 +18,17 @@ use std::fmt::Write as _;
 /// The runs of the comparison: each law with and without the feed-forward on the ideal robot
 /// (plant geometry = controller geometry), and the redundant law on the erroneous robot.
 pub const CASES: [(Control, bool); 6] = [
-    (PID_JOINT, false),
-    (CT_JOINT, false),
-    (PID_REDUNDANT, false),
-    (CT_REDUNDANT, false),
-    (PID_REDUNDANT, true),
-    (CT_REDUNDANT, true),
+    (control(Law::Joint, false), false),
+    (control(Law::Joint, true), false),
+    (control(Law::Redundant, false), false),
+    (control(Law::Redundant, true), false),
+    (control(Law::Redundant, false), true),
+    (control(Law::Redundant, true), true),
 ];
-const PID_JOINT: Control = Control {
-    law: Law::Joint,
-    feed_forward: false,
-};
-const CT_JOINT: Control = Control {
-    law: Law::Joint,
-    feed_forward: true,
-};
-const PID_REDUNDANT: Control = Control {
-    law: Law::Redundant,
-    feed_forward: false,
-};
-const CT_REDUNDANT: Control = Control {
-    law: Law::Redundant,
-    feed_forward: true,
-};
+
+const fn control(law: Law, feed_forward: bool) -> Control {
+    Control { law, feed_forward }
+}
 
 /// One run of the comparison and its figures.
 #[derive(Clone, Debug)]
@@ -68,17 +56,22 @@ pub fn split_norms<const N: usize>(e: &SVector<f64, N>, is_angle: &[bool; N]) ->
     (t.sqrt(), r)
 }
 
+/// The largest translation-error norm (m) and rotation error (rad) of `run` over the samples
+/// with `t <= until` (the largest norm over the samples, not the norm of per-axis peaks).
+pub fn peak_norms<const N: usize>(run: &Run<N>, is_angle: &[bool; N], until: f64) -> (f64, f64) {
+    run.t
+        .iter()
+        .zip(&run.error)
+        .filter(|(t, _)| **t <= until)
+        .map(|(_, e)| split_norms(e, is_angle))
+        .fold((0.0, 0.0), |(a, b), (t, r)| (a.max(t), b.max(r)))
+}
+
 impl<const N: usize> Tracked<N> {
     /// Peak translation-error norm (m) and rotation error (rad) during the move: the largest
     /// norm over the samples (not the norm of the per-axis peaks).
     pub fn peak_norms(&self, is_angle: &[bool; N], duration: f64) -> (f64, f64) {
-        self.run
-            .t
-            .iter()
-            .zip(&self.run.error)
-            .filter(|(t, _)| **t <= duration)
-            .map(|(_, e)| split_norms(e, is_angle))
-            .fold((0.0, 0.0), |(a, b), (t, r)| (a.max(t), b.max(r)))
+        peak_norms(&self.run, is_angle, duration)
     }
 
     /// Static translation-error norm (m) and rotation error (rad) at the end of the hold.

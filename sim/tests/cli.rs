@@ -48,7 +48,7 @@ chain 1 {
 #[test]
 fn a_model_without_redundant_sensors_is_refused_clearly() {
     let dir = std::env::temp_dir().join("pkm-sim-no-sensor");
-    let err = pkm_sim::generic::run::<lift::Robot, 1, 0>(&dir, 1, 1).expect_err("no sensor");
+    let err = pkm_sim::generic::run::<lift::Robot, 1, 0>(&dir, 1, 1, None).expect_err("no sensor");
     assert!(err.contains("declares no redundant sensors"), "{err}");
 }
 

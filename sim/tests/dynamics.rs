@@ -11,7 +11,7 @@ use pkm_sim::equilibrium::Law;
 use pkm_sim::lumped::{Dynamics, Lumped, LumpedParams};
 use pkm_sim::plant::{Plant, SensorModel};
 use pkm_sim::scenario::{Control, Move, Timing, simulate};
-use pkm_sim::tracking::split_norms;
+use pkm_sim::tracking::peak_norms;
 
 /// What the tests need of one robot.
 struct Entry<P, const N: usize> {
@@ -130,12 +130,7 @@ fn computed_torque_tracks_ten_times_better<
             &est,
         )
         .expect("runs");
-        run.t
-            .iter()
-            .zip(&run.error)
-            .filter(|(t, _)| **t <= e.mv.duration)
-            .map(|(_, err)| split_norms(err, &Rb::POSE_IS_ANGLE))
-            .fold((0.0f64, 0.0f64), |(a, b), (t, r)| (a.max(t), b.max(r)))
+        peak_norms(&run, &Rb::POSE_IS_ANGLE, e.mv.duration)
     };
     for law in [Law::Joint, Law::Redundant] {
         let (pid, ct) = (peak(law.into()), peak(Control::computed_torque(law)));
@@ -189,7 +184,7 @@ robots! {
 /// typed error and leaves the controller as it was: the next step equals a fresh controller's.
 #[test]
 fn computed_torque_errors_leave_the_state_unchanged() {
-    use pkm::control::{ComputedTorque, DesiredMotion, JointPd, PidGains};
+    use pkm::control::{ComputedTorque, Controller, DesiredMotion, JointPd, PidGains};
     let e = lumped_h4();
     let gains = PidGains::uniform(100.0, 10.0, 1.0);
     let new = || {

@@ -1,15 +1,5 @@
-//! Computed-torque control: the feed-forward of the robot's inverse dynamics along the desired
-//! trajectory plus the existing PID of any [`Law`] (so also the redundant sensors' TEJ error):
-//!
-//! `tau = ID(x_d, q_d, qd_d, qdd_d) + PID(e)`, with `q_d = IKM(x_d)`, `qd_d = J^-1 xd_d` and
-//! `qdd_d = J^-1 (xdd_d - b(x_d, q_d, xd_d, qd_d))` (from `xdd = J qdd + b`), `J^-1 = J_q^-1 J_x`
-//! at `(x_d, q_d)`, `b` the [acceleration bias](RobotDynamics::acceleration_bias) and `ID`
-//! [`RobotDynamics::inverse_dynamics`], all on the controller's (nominal) model. On the ideal
-//! robot the feed-forward alone produces the motion; the PID only corrects what the model and
-//! the sampling miss.
-//!
-//! The desired acceleration enters through [`DesiredMotion`] and
-//! [`Controller::step_motion`]; [`Controller::step`] on a [`ComputedTorque`] uses `xdd_d = 0`.
+//! Computed-torque control: the inverse-dynamics feed-forward in front of the PID
+//! ([`ComputedTorque`]).
 
 use nalgebra::{RealField, SVector};
 
@@ -41,7 +31,7 @@ impl<T: RealField + Copy, const N: usize> DesiredMotion<T, N> {
 }
 
 /// The feed-forward torques `ID(x_d, q_d, qd_d, qdd_d)` (`N`) of `motion` on the model `p`
-/// (see the [module documentation](self)).
+/// (see [`ComputedTorque`]).
 ///
 /// # Errors
 /// [`Error::NonFinite`] for a non-finite acceleration (`"desired acceleration"`) or result
@@ -87,7 +77,22 @@ where
     Ok((tau, driven))
 }
 
-/// Computed-torque control: [`feed_forward`] on the PID controller's model plus its command.
+/// Computed-torque control: the feed-forward of the robot's inverse dynamics along the desired
+/// trajectory plus the PID of any [`Law`] (so also the redundant sensors' TEJ error):
+///
+/// `tau = ID(x_d, q_d, qd_d, qdd_d) + PID(e)`, with `q_d = IKM(x_d)`, `qd_d = J^-1 xd_d` and
+/// `qdd_d = J^-1 (xdd_d - b(x_d, q_d, xd_d, qd_d))` (from `xdd = J qdd + b`), `J^-1 = J_q^-1 J_x`
+/// at `(x_d, q_d)`, `b` the [acceleration bias](RobotDynamics::acceleration_bias) and `ID`
+/// [`RobotDynamics::inverse_dynamics`], all on the PID's (nominal) model. On the ideal robot
+/// the feed-forward alone produces the motion; the PID corrects what the model and the
+/// sampling miss.
+///
+/// The PID's velocity is a backward difference, half a period old, so its reference is the
+/// desired velocity of half a period earlier, `J^-1 (xd_d - (xdd_d - b) dt / 2)` (to first
+/// order); without it the derivative term pushes by `Kd qdd_d dt / 2` during a move.
+///
+/// The desired acceleration enters through [`DesiredMotion`] and
+/// [`Controller::step_motion`]; [`Controller::step`] on a `ComputedTorque` uses `xdd_d = 0`.
 pub struct ComputedTorque<Rb, T, const N: usize, const R: usize, L>
 where
     Rb: RobotDynamics<T, N, R>,
@@ -108,36 +113,6 @@ where
     pub fn new(pid: PidController<Rb, T, N, R, L>) -> Self {
         Self { pid }
     }
-
-    /// One control period: `feed_forward(motion) + PID` for the measured motors `q` (`N`) and
-    /// readings `r` (`R`; `None` if lost); the status is the PID's.
-    ///
-    /// # Errors
-    /// Those of [`PidController::step`] and [`feed_forward`], and [`Error::NonFinite`]
-    /// (`"command"`) for a non-finite sum. The state is unchanged on error.
-    pub fn step_motion(
-        &mut self,
-        motion: &DesiredMotion<T, N>,
-        q: &SVector<T, N>,
-        r: Option<&SVector<T, R>>,
-        dt: T,
-    ) -> Result<Command<T, N>> {
-        check_step_inputs(&motion.x, &motion.xd, q, dt)?;
-        let (tau_ff, driven) = feed_forward_terms::<Rb, T, N, R>(&self.pid.params, motion)?;
-        // The PID's velocity is a backward difference, half a period old: its reference is the
-        // desired velocity half a period earlier, `J^-1 (xd_d - (xdd_d - b) dt / 2)` to first
-        // order. (Without it the derivative term pushes by `Kd qdd_d dt / 2` during the move.)
-        let half: T = nalgebra::convert(0.5);
-        let xd_then = motion.xd - driven * (dt * half);
-        let before = (self.pid.pid, self.pid.monitor, self.pid.memory);
-        let mut cmd = self.pid.step(&motion.x, &xd_then, q, r, dt)?;
-        cmd.torque += tau_ff;
-        if !linalg::all_finite(&cmd.torque) {
-            (self.pid.pid, self.pid.monitor, self.pid.memory) = before;
-            return Err(Error::NonFinite { what: "command" });
-        }
-        Ok(cmd)
-    }
 }
 
 impl<Rb, T, const N: usize, const R: usize, L> Controller<T, N, R>
@@ -147,7 +122,7 @@ where
     T: RealField + Copy,
     L: Law<Rb, T, N, R>,
 {
-    /// [`step_motion`](ComputedTorque::step_motion) with zero desired acceleration.
+    /// [`step_motion`](Controller::step_motion) with zero desired acceleration.
     fn step(
         &mut self,
         x_d: &SVector<T, N>,
@@ -164,6 +139,12 @@ where
         self.step_motion(&motion, q, r, dt)
     }
 
+    /// One control period: `feed_forward(motion) + PID` for the measured motors `q` (`N`) and
+    /// readings `r` (`R`; `None` if lost); the status is the PID's.
+    ///
+    /// # Errors
+    /// Those of [`PidController::step`] and [`feed_forward`], and [`Error::NonFinite`]
+    /// (`"command"`) for a non-finite sum. The state is unchanged on error.
     fn step_motion(
         &mut self,
         motion: &DesiredMotion<T, N>,
@@ -171,7 +152,19 @@ where
         r: Option<&SVector<T, R>>,
         dt: T,
     ) -> Result<Command<T, N>> {
-        ComputedTorque::step_motion(self, motion, q, r, dt)
+        check_step_inputs(&motion.x, &motion.xd, q, dt)?;
+        let (tau_ff, driven) = feed_forward_terms::<Rb, T, N, R>(&self.pid.params, motion)?;
+        // The PID's reference velocity half a period earlier (see the type's documentation).
+        let half: T = nalgebra::convert(0.5);
+        let xd_then = motion.xd - driven * (dt * half);
+        let before = (self.pid.pid, self.pid.monitor, self.pid.memory);
+        let mut cmd = self.pid.step(&motion.x, &xd_then, q, r, dt)?;
+        cmd.torque += tau_ff;
+        if !linalg::all_finite(&cmd.torque) {
+            (self.pid.pid, self.pid.monitor, self.pid.memory) = before;
+            return Err(Error::NonFinite { what: "command" });
+        }
+        Ok(cmd)
     }
 
     fn reset(&mut self) {
