@@ -15,9 +15,11 @@
 //!
 //! `b` is a central difference of `J` along the motion: `(J(x + h xd, q + h qd) − J(x − h xd,
 //! q − h qd)) qd / 2h` with the step `h` scaled so that `h max(|xd|, |qd|) = δ = 6e-6` (the cube
-//! root of the machine epsilon): truncation error `O(δ²)`, rounding error `O(ε / δ)`, both near
-//! 1e-10 relative on H4. The pose arguments are the consistent `(x, q)` of the plant; `J` is
-//! evaluated off the closure manifold by `O(δ²)`, which is within that error.
+//! root of the machine epsilon): truncation error `O(δ²)`, rounding error `O(ε / δ)`, of order
+//! 1e-10 relative by that estimate (`sim/tests/dynamics.rs` checks `b` against second
+//! differences of a trajectory: 2.7e-7 relative on H4, the resolution of that check). The pose
+//! arguments are the consistent `(x, q)` of the plant; `J` is evaluated off the closure
+//! manifold by `O(δ²)`, which is within that error.
 
 use nalgebra::{SMatrix, SVector};
 use pkm::dynamics::RobotDynamics;

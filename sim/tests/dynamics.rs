@@ -109,6 +109,34 @@ fn gravity_is_the_gradient_of_the_potential<
     assert!(worst < 1e-6, "gravity vs potential: {worst:e}");
 }
 
+/// The acceleration bias against second differences of a trajectory: along
+/// `x(t) = x0 + v t + a t^2 / 2` through the middle of the move, `q(t) = IKM(x(t))`, `qd` and
+/// `qdd` by central differences (step 1e-4 s), `b = a - J qdd` must match
+/// `acceleration_bias(x, q, v, qd)` to 1e-6 relative.
+fn bias_matches_second_differences<Rb: RobotDynamics<f64, N, R>, const N: usize, const R: usize>(
+    e: &Entry<Rb::Params, N>,
+) {
+    let p = &e.nominal;
+    let x0 = (e.mv.from + e.mv.to) * 0.5;
+    let v = (e.mv.to - e.mv.from) * 2.0;
+    let a = SVector::<f64, N>::from_fn(|i, _| if i % 2 == 0 { 1.0 } else { -0.5 }) * v.amax();
+    let ikm = |t: f64| Rb::ikm(p, &(x0 + v * t + a * (t * t / 2.0))).expect("reachable");
+    let h = 1e-4;
+    let (q, up, down) = (ikm(0.0), ikm(h), ikm(-h));
+    let qd = (up - down) / (2.0 * h);
+    let qdd = (up - q * 2.0 + down) / (h * h);
+    let j = Rb::jacobians(p, &x0, &q).expect("regular").j;
+    let expected = a - j * qdd;
+    let b = Rb::acceleration_bias(p, &x0, &q, &v, &qd).expect("bias");
+    let rel = (b - expected).amax() / expected.amax();
+    println!(
+        "{}: acceleration bias {:?} vs second differences: relative {rel:.2e}",
+        Rb::NAME,
+        b.as_slice()
+    );
+    assert!(rel < 1e-6, "bias {b:?} vs {expected:?}");
+}
+
 /// Computed torque on the ideal robot (plant = controller model): the peak tracking error
 /// during the move at least 10 times below the PID's, for the joint and the redundant law.
 fn computed_torque_tracks_ten_times_better<
@@ -166,6 +194,11 @@ macro_rules! robots {
             #[test]
             fn gravity_torques_are_the_potential_gradient() {
                 gravity_is_the_gradient_of_the_potential::<$rb, $n, $r>(&$entry);
+            }
+
+            #[test]
+            fn acceleration_bias_matches_second_differences() {
+                bias_matches_second_differences::<$rb, $n, $r>(&$entry);
             }
 
             #[test]
