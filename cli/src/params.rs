@@ -2,17 +2,14 @@
 
 use pkm_dsl::ir::Model;
 
-/// The names of the parameter slots, as the generated `PARAM_NAMES` (arrays 1-based: `l[1]`).
+/// The names of the parameter slots, as the generated `PARAM_NAMES` (arrays 1-based: `l[1]`,
+/// point coordinates `b[1].x`).
 pub fn slot_names(model: &Model) -> Vec<String> {
     let mut names = vec![String::new(); model.param_slots];
     for p in &model.params {
         for k in 0..p.nominal.len() {
-            let name = match p.len {
-                Some(_) => format!("{}[{}]", p.name, k + 1),
-                None => p.name.clone(),
-            };
             if let Some(slot) = names.get_mut(p.first_slot + k) {
-                *slot = name;
+                *slot = p.slot_name(k);
             }
         }
     }

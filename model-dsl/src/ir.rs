@@ -266,23 +266,73 @@ pub struct PoseVar {
     pub span: Span,
 }
 
-/// A calibratable parameter (scalar or one value per chain).
+/// A calibratable parameter: a scalar or a point, or an array of either (one per chain).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Param {
     /// Name.
     pub name: String,
     /// Doc lines.
     pub doc: Vec<String>,
-    /// Dimension.
+    /// Dimension, shared by every slot (every coordinate of a point).
     pub dim: Dim,
-    /// `Some(n)` for an array of n values.
+    /// `Some(n)` for an array of n elements.
     pub len: Option<usize>,
-    /// Nominal values in SI (one, or n for an array).
+    /// What one element is: a scalar (one slot) or a point (three slots).
+    pub element: ParamElement,
+    /// Nominal values in SI, one per slot: elements in order, a point's x, y, z together.
     pub nominal: Vec<f64>,
     /// First slot in the flat parameter vector.
     pub first_slot: usize,
     /// Declaration.
     pub span: Span,
+}
+
+/// What one element of a parameter is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParamElement {
+    /// A scalar: one slot.
+    Scalar,
+    /// A point or vector (x, y, z): three slots, one per coordinate.
+    Point,
+}
+
+impl ParamElement {
+    /// Slots per element: 1 or 3.
+    pub fn slots(self) -> usize {
+        match self {
+            ParamElement::Scalar => 1,
+            ParamElement::Point => 3,
+        }
+    }
+}
+
+/// Coordinate names of a point's slots, in slot order.
+pub const POINT_COORDINATES: [&str; 3] = ["x", "y", "z"];
+
+impl Param {
+    /// Where slot `k` (0-based, counted from [`Param::first_slot`]) lies: the 0-based array
+    /// element (`None` without `[n]`) and the 0-based coordinate (`None` for a scalar).
+    pub fn slot_position(&self, k: usize) -> (Option<usize>, Option<usize>) {
+        let per = self.element.slots();
+        let element = self.len.map(|_| k / per);
+        let coordinate = (self.element == ParamElement::Point).then_some(k % per);
+        (element, coordinate)
+    }
+
+    /// The name of slot `k` as in the generated `PARAM_NAMES`: `h`, `l[2]`, `c.x`, `b[1].y`
+    /// (array elements 1-based).
+    pub fn slot_name(&self, k: usize) -> String {
+        let (element, coordinate) = self.slot_position(k);
+        let mut name = self.name.clone();
+        if let Some(e) = element {
+            name.push_str(&format!("[{}]", e + 1));
+        }
+        if let Some(c) = coordinate.and_then(|c| POINT_COORDINATES.get(c)) {
+            name.push('.');
+            name.push_str(c);
+        }
+        name
+    }
 }
 
 /// Actuator kinds.

@@ -129,12 +129,11 @@ impl Leaves<'_> {
         for p in &self.model.params {
             if slot >= p.first_slot && slot < p.first_slot + p.nominal.len() {
                 let f = format_ident!("{}", p.name);
-                return match p.len {
-                    Some(_) => {
-                        let k = slot - p.first_slot;
-                        quote!(p.#f[#k])
-                    }
-                    None => quote!(p.#f),
+                return match p.slot_position(slot - p.first_slot) {
+                    (Some(e), Some(c)) => quote!(p.#f[#e][#c]),
+                    (Some(e), None) => quote!(p.#f[#e]),
+                    (None, Some(c)) => quote!(p.#f[#c]),
+                    (None, None) => quote!(p.#f),
                 };
             }
         }

@@ -2,7 +2,7 @@
 //! `OP_COUNTS`, then `Params`, `Pose`, `Joints` and `Readings`.
 
 use super::{Context, joint_limits, pose_ranges, positive_or_negative};
-use pkm_dsl::ir::{ActuatorKind, Model, PoseKind};
+use pkm_dsl::ir::{ActuatorKind, Model, Param, ParamElement, PoseKind};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
@@ -209,18 +209,6 @@ fn params_struct(model: &Model, rt: &TokenStream) -> TokenStream {
     let mut names = Vec::new();
     for p in &model.params {
         let f = format_ident!("{}", p.name);
-        let unit = p.dim.si_unit();
-        let mut doc = p.doc.join(" ");
-        if doc.is_empty() {
-            doc = format!("Parameter `{}`.", p.name);
-        }
-        let doc = match p.len {
-            Some(k) => format!(
-                "{doc} One value per chain ({k}), in {}.",
-                if unit.is_empty() { "-" } else { &unit }
-            ),
-            None => format!("{doc} In {}.", if unit.is_empty() { "-" } else { &unit }),
-        };
         let lits: Vec<TokenStream> = p
             .nominal
             .iter()
@@ -233,33 +221,41 @@ fn params_struct(model: &Model, rt: &TokenStream) -> TokenStream {
                 }
             })
             .collect();
-        match p.len {
-            Some(k) => {
-                fields.push(quote!(#[doc = #doc] pub #f: [T; #k],));
-                nominal.push(quote!(#f: [#(#lits),*],));
-                for e in 0..k {
-                    to_slots.push(quote!(self.#f[#e]));
-                    let s = p.first_slot + e;
-                    from_slots.push((f.clone(), Some(e), s));
-                    names.push(format!("{}[{}]", p.name, e + 1));
-                }
-            }
-            None => {
-                fields.push(quote!(#[doc = #doc] pub #f: T,));
-                nominal.push(quote!(#f: #(#lits)*,));
-                to_slots.push(quote!(self.#f));
-                from_slots.push((f.clone(), None, p.first_slot));
-                names.push(p.name.clone());
-            }
+        let doc = param_doc(p);
+        let (ty, value) = param_field(p, &lits);
+        fields.push(quote!(#[doc = #doc] pub #f: #ty,));
+        nominal.push(quote!(#f: #value,));
+        for k in 0..p.nominal.len() {
+            let index = match p.slot_position(k) {
+                (Some(e), Some(c)) => quote!([#e][#c]),
+                (Some(e), None) | (None, Some(e)) => quote!([#e]),
+                (None, None) => quote!(),
+            };
+            to_slots.push(quote!(self.#f #index));
+            from_slots.push((f.clone(), index, p.first_slot + k));
+            names.push(p.slot_name(k));
         }
     }
     let slots = model.param_slots;
+    // The point wording only where there are points: the other robots' docs stay as they were.
+    let has_points = model
+        .params
+        .iter()
+        .any(|p| p.element == ParamElement::Point);
+    let (slots_doc, names_doc) = if has_points {
+        (
+            " Number of scalar parameter slots (arrays count one per element, points one per coordinate).",
+            " Names of the parameter slots, in [`Params::to_array`] order (arrays 1-based, point coordinates `.x`, `.y`, `.z`).",
+        )
+    } else {
+        (
+            " Number of scalar parameter slots (arrays count one per element).",
+            " Names of the parameter slots, in [`Params::to_array`] order (arrays 1-based).",
+        )
+    };
     let mut assign = Vec::new();
-    for (f, e, s) in from_slots {
-        assign.push(match e {
-            Some(e) => quote!(p.#f[#e] = v[#s];),
-            None => quote!(p.#f = v[#s];),
-        });
+    for (f, index, s) in from_slots {
+        assign.push(quote!(p.#f #index = v[#s];));
     }
     // A model without parameters still has a `Params<T>`: the scalar type is then only marked.
     if model.params.is_empty() {
@@ -276,9 +272,9 @@ fn params_struct(model: &Model, rt: &TokenStream) -> TokenStream {
             #(#fields)*
         }
 
-        /// Number of scalar parameter slots (arrays count one per element).
+        #[doc = #slots_doc]
         pub const PARAM_SLOTS: usize = #slots;
-        /// Names of the parameter slots, in [`Params::to_array`] order (arrays 1-based).
+        #[doc = #names_doc]
         pub const PARAM_NAMES: [&str; PARAM_SLOTS] = [#(#names),*];
 
         impl<T: RealField + Copy> Params<T> {
@@ -306,5 +302,41 @@ fn params_struct(model: &Model, rt: &TokenStream) -> TokenStream {
         impl<T: RealField + Copy> Default for Params<T> {
             fn default() -> Self { Self::nominal() }
         }
+    }
+}
+
+/// The rustdoc of a parameter's field: its doc lines, its shape and its unit.
+fn param_doc(p: &Param) -> String {
+    let unit = p.dim.si_unit();
+    let unit = if unit.is_empty() { "-" } else { &unit };
+    let mut doc = p.doc.join(" ");
+    if doc.is_empty() {
+        doc = format!("Parameter `{}`.", p.name);
+    }
+    match (p.len, p.element) {
+        (Some(k), ParamElement::Scalar) => format!("{doc} One value per chain ({k}), in {unit}."),
+        (None, ParamElement::Scalar) => format!("{doc} In {unit}."),
+        (Some(k), ParamElement::Point) => {
+            format!(
+                "{doc} {k} points, each `[x, y, z]` in {unit} (`p.{}[0]` is point 1).",
+                p.name
+            )
+        }
+        (None, ParamElement::Point) => format!("{doc} A point `[x, y, z]`, in {unit}."),
+    }
+}
+
+/// A parameter's field type (`T`, `[T; n]`, `[T; 3]` for a point, `[[T; 3]; n]` for `n`
+/// points) and its nominal value from the slots' literals.
+fn param_field(p: &Param, lits: &[TokenStream]) -> (TokenStream, TokenStream) {
+    let points = || lits.chunks(3).map(|c| quote!([#(#c),*]));
+    match (p.len, p.element) {
+        (Some(k), ParamElement::Scalar) => (quote!([T; #k]), quote!([#(#lits),*])),
+        (None, ParamElement::Scalar) => (quote!(T), quote!(#(#lits)*)),
+        (Some(k), ParamElement::Point) => {
+            let each = points();
+            (quote!([[T; 3]; #k]), quote!([#(#each),*]))
+        }
+        (None, ParamElement::Point) => (quote!([T; 3]), quote!([#(#lits),*])),
     }
 }

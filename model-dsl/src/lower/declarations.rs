@@ -7,7 +7,7 @@ use super::values::{Value, is_constant};
 use crate::ast;
 use crate::diagnostic::{Diagnostic, Span};
 use crate::fold;
-use crate::ir::{self, ExprRef, Param, PoseKind, PoseVar};
+use crate::ir::{self, ExprRef, Param, ParamElement, PoseKind, PoseVar};
 use crate::units::Dim;
 use std::rc::Rc;
 
@@ -193,21 +193,14 @@ impl Lowerer<'_> {
             self.bind(name, Value::Error, Origin::Param);
             return;
         };
-        let Some(scalars) = self.param_scalars(name, &v, len, value.span) else {
+        let Some((element, scalars)) = self.param_slots(name, &v, len, value.span) else {
             return;
         };
         let Some((dim, nominal)) = self.param_nominals(name, &scalars, value.span) else {
             return;
         };
         let first_slot = self.model.param_slots;
-        let slots: Vec<Value> = (0..nominal.len())
-            .map(|k| Value::Scalar(Rc::new(ir::Expr::Param(first_slot + k)), dim))
-            .collect();
-        let bound = if len.is_some() {
-            Value::Array(slots)
-        } else {
-            slots.into_iter().next().unwrap_or(Value::Error)
-        };
+        let bound = param_value(element, len, first_slot, dim);
         let before = self.errors.len();
         self.bind(name, bound, Origin::Param);
         if self.errors.len() == before {
@@ -217,6 +210,7 @@ impl Lowerer<'_> {
                 doc: stmt.doc.clone(),
                 dim,
                 len,
+                element,
                 nominal,
                 first_slot,
                 span: name.span,
@@ -244,51 +238,128 @@ impl Lowerer<'_> {
         Some(Some(n as usize))
     }
 
-    /// The scalar values of a parameter: one, one repeated for every element of an array, or
-    /// exactly `len` given.
-    fn param_scalars(
+    /// What a parameter's elements are and the value of each slot: one scalar, one repeated
+    /// for every element of an array, exactly `len` scalars, one point, or exactly `len`
+    /// points (a point's coordinates are consecutive slots).
+    fn param_slots(
         &mut self,
         name: &ast::Ident,
         v: &Value,
         len: Option<usize>,
         span: Span,
-    ) -> Option<Vec<(ExprRef, Dim)>> {
+    ) -> Option<(ParamElement, Vec<(ExprRef, Dim)>)> {
         let problem = match (v, len) {
-            (Value::Scalar(e, d), None) => return Some(vec![(e.clone(), *d)]),
-            (Value::Scalar(e, d), Some(n)) => return Some(vec![(e.clone(), *d); n]),
-            (Value::Array(items), Some(n)) if items.len() == n => {
-                let mut out = Vec::new();
-                for it in items {
-                    let Value::Scalar(e, d) = it else {
-                        let t = it.type_name();
-                        self.err(
-                            Diagnostic::new(format!("parameter `{}` holds {t}", name.name), span)
-                                .label("expected scalars")
-                                .hint("parameters are scalars or arrays of scalars"),
-                        );
-                        return None;
-                    };
-                    out.push((e.clone(), *d));
-                }
-                return Some(out);
+            (Value::Scalar(e, d), None) => {
+                return Some((ParamElement::Scalar, vec![(e.clone(), *d)]));
             }
+            (Value::Scalar(e, d), Some(n)) => {
+                return Some((ParamElement::Scalar, vec![(e.clone(), *d); n]));
+            }
+            (Value::Vector(c, d), None) => return Some((ParamElement::Point, coordinates(c, *d))),
+            // Three scalars in a list read as a vector: with `[3]` they are three values.
             (Value::Vector(c, d), Some(3)) => {
-                return Some(c.iter().map(|e| (e.clone(), *d)).collect());
+                return Some((ParamElement::Scalar, coordinates(c, *d)));
             }
-            (Value::Array(items), Some(n)) => wrong_value_count(name, items.len(), n, span),
-            (Value::Vector(..), Some(n)) => wrong_value_count(name, 3, n, span),
+            (Value::Array(items), Some(n)) if items.len() == n => {
+                return self.param_elements(name, items, span);
+            }
+            (Value::Array(items), Some(n)) => wrong_value_count(name, items, n, span),
+            (Value::Vector(..), Some(n)) => wrong_value_count(name, &[], n, span).hint(format!(
+                "give one value (used for all) or exactly {n}; an array of points is written \
+                     point by point, `[[x1, y1, z1], [x2, y2, z2], ...]`"
+            )),
+            (Value::Array(items), None)
+                if items.iter().all(|it| matches!(it, Value::Vector(..))) =>
+            {
+                let k = items.len();
+                Diagnostic::new(
+                    format!(
+                        "parameter `{}` is a list of {k} points but has no length",
+                        name.name
+                    ),
+                    span,
+                )
+                .label("an array of points")
+                .hint(format!(
+                    "declare its length: `param {}[{k}] = [..];`",
+                    name.name
+                ))
+            }
             (other, _) => {
                 let t = other.type_name();
                 Diagnostic::new(
-                    format!("parameter `{}` must be a scalar, found {t}", name.name),
+                    format!(
+                        "parameter `{}` must be a scalar or a point, found {t}",
+                        name.name
+                    ),
                     span,
                 )
-                .label("not a scalar")
-                .hint("declare per-chain values as `param l[4] = [..];`")
+                .label("not a scalar or a point")
+                .hint("a point is `[x, y, z]`; declare per-chain values as `param l[4] = [..];`")
             }
         };
         self.err(problem);
         None
+    }
+
+    /// The slots of an array parameter given element by element: all scalars or all points.
+    fn param_elements(
+        &mut self,
+        name: &ast::Ident,
+        items: &[Value],
+        span: Span,
+    ) -> Option<(ParamElement, Vec<(ExprRef, Dim)>)> {
+        // A list among the items makes it an array of points (a short list: a ragged point).
+        let element = if items
+            .iter()
+            .any(|it| matches!(it, Value::Vector(..) | Value::Array(_)))
+        {
+            ParamElement::Point
+        } else {
+            ParamElement::Scalar
+        };
+        let mut out = Vec::new();
+        for (k, it) in items.iter().enumerate() {
+            match (element, it) {
+                (ParamElement::Scalar, Value::Scalar(e, d)) => out.push((e.clone(), *d)),
+                (ParamElement::Point, Value::Vector(c, d)) => out.extend(coordinates(c, *d)),
+                (ParamElement::Point, Value::Array(coords)) => {
+                    let m = coords.len();
+                    self.err(
+                        Diagnostic::new(
+                            format!(
+                                "point {} of parameter `{}` has {m} coordinates, expected 3",
+                                k + 1,
+                                name.name
+                            ),
+                            span,
+                        )
+                        .label("every point has x, y and z")
+                        .hint("write each point as `[x, y, z]`, three values of one unit kind"),
+                    );
+                    return None;
+                }
+                _ => {
+                    let t = it.type_name();
+                    let want = match element {
+                        ParamElement::Scalar => "scalars",
+                        ParamElement::Point => "points",
+                    };
+                    self.err(
+                        Diagnostic::new(
+                            format!("parameter `{}` holds {t} at item {}", name.name, k + 1),
+                            span,
+                        )
+                        .label(format!(
+                            "expected {want}: an array holds scalars or points, not both"
+                        ))
+                        .hint("parameters are scalars or points, or arrays of one of them"),
+                    );
+                    return None;
+                }
+            }
+        }
+        Some((element, out))
     }
 
     /// The common dimension and the nominal values of a parameter's scalars, which must be
@@ -354,15 +425,43 @@ fn mentions_a_variable(e: &ir::Expr) -> bool {
     found
 }
 
-/// `param l[n] = [...]` with `given` values.
-fn wrong_value_count(name: &ast::Ident, given: usize, n: usize, span: Span) -> Diagnostic {
+/// `param l[n] = [...]` with a wrong number of `items` (a three-scalar list: `[]`).
+fn wrong_value_count(name: &ast::Ident, items: &[Value], n: usize, span: Span) -> Diagnostic {
+    let (given, what) = match items.first() {
+        None => (3, "values"),
+        Some(Value::Vector(..)) => (items.len(), "points"),
+        Some(_) => (items.len(), "values"),
+    };
     Diagnostic::new(
         format!(
-            "parameter `{}` has {given} values but is declared with {n}",
+            "parameter `{}` has {given} {what} but is declared with {n}",
             name.name
         ),
         span,
     )
-    .label("wrong number of values")
-    .hint(format!("give one value (used for all) or exactly {n}"))
+    .label(format!("wrong number of {what}"))
+    .hint(if what == "points" {
+        format!("give exactly {n} points, `[[x1, y1, z1], [x2, y2, z2], ...]`")
+    } else {
+        format!("give one value (used for all) or exactly {n}")
+    })
+}
+
+/// The scalars of a vector of dimension `d`, in x, y, z order.
+fn coordinates(c: &[ExprRef; 3], d: Dim) -> Vec<(ExprRef, Dim)> {
+    c.iter().map(|e| (e.clone(), d)).collect()
+}
+
+/// What a parameter's name is bound to: its slots from `first_slot` on, as a scalar, a point
+/// (vector) or an array of either.
+fn param_value(element: ParamElement, len: Option<usize>, first_slot: usize, dim: Dim) -> Value {
+    let slot = |k: usize| Rc::new(ir::Expr::Param(first_slot + k));
+    let one = |e: usize| match element {
+        ParamElement::Scalar => Value::Scalar(slot(e), dim),
+        ParamElement::Point => Value::Vector([0, 1, 2].map(|c| slot(3 * e + c)), dim),
+    };
+    match len {
+        Some(n) => Value::Array((0..n).map(one).collect()),
+        None => one(0),
+    }
 }
