@@ -27,21 +27,40 @@ pose {
     yaw: angle in -45 deg .. 45 deg;
 }
 
-/// Radius of the base joint circle.
-param rb = 500 mm;
-/// Radius of the platform joint circle.
-param rp = 300 mm;
+// The joint coordinates are parameters, so that a calibration reaches each of them. Their
+// nominal values are the symmetric geometry above, written out: b_i = 500 mm (cos a_i,
+// sin a_i, 0) with a_i = 350, 10, 110, 130, 230, 250 deg, and p_i = 300 mm (cos c_i, sin c_i, 0)
+// with c_i = 310, 50, 70, 170, 190, 290 deg, each coordinate the f64 that the model computed
+// before (0.5 and 0.3 times the f64 cosine and sine of the angle in rad, deg = pi / 180),
+// printed with the shortest representation that reads back as the same f64.
 
-const base_angle = [350 deg, 10 deg, 110 deg, 130 deg, 230 deg, 250 deg];
-const platform_angle = [310 deg, 50 deg, 70 deg, 170 deg, 190 deg, 290 deg];
+/// Base joint b_i, in the base frame.
+param b[6] = [
+    [0.492403876506104 m,    -0.0868240888334652 m,  0 m],   // 350 deg
+    [0.492403876506104 m,    0.08682408883346517 m,  0 m],   // 10 deg
+    [-0.17101007166283436 m, 0.4698463103929542 m,   0 m],   // 110 deg
+    [-0.3213938048432697 m,  0.383022221559489 m,    0 m],   // 130 deg
+    [-0.32139380484326974 m, -0.38302222155948895 m, 0 m],   // 230 deg
+    [-0.17101007166283427 m, -0.4698463103929542 m,  0 m]    // 250 deg
+];
+/// Platform joint p_i, in the platform frame.
+param p[6] = [
+    [0.19283628290596178 m, -0.22981333293569342 m, 0 m],   // 310 deg
+    [0.1928362829059618 m,  0.2298133329356934 m,   0 m],   // 50 deg
+    [0.10260604299770064 m, 0.2819077862357725 m,   0 m],   // 70 deg
+    [-0.2954423259036624 m, 0.05209445330007908 m,  0 m],   // 170 deg
+    [-0.2954423259036624 m, -0.05209445330007914 m, 0 m],   // 190 deg
+    [0.1026060429977007 m,  -0.2819077862357725 m,  0 m]    // 290 deg
+];
+/// Leg length offset: the leg's length between its joints is its joint value plus this
+/// (the encoder's zero).
+param l0[6] = 0 mm;
 
 body platform = frame([x, y, z], rot_z(yaw) * rot_y(pitch) * rot_x(roll));
 
 chain i in 1..6 {
-    let b = rb * [cos(base_angle[i]), sin(base_angle[i]), 0];                 // base joint
-    let p = platform * (rp * [cos(platform_angle[i]), sin(platform_angle[i]), 0]);   // platform joint
     actuator leg prismatic in 550 mm .. 1050 mm;                             // leg length, 500 mm stroke
-    closure distance(p, b) = leg;
+    closure distance(platform * p[i], b[i]) = leg + l0[i];
     branch max;                                                              // the positive length
 }
 
@@ -53,8 +72,8 @@ sensor leg7 {
 }
 
 /// Eighth instrumented leg, from a base point outside the joint circle to the platform
-/// rim: with two sensors the TEJ takes its general (non rank-one) form.
+/// rim (300 mm from its centre, on x): with two sensors the TEJ takes its general (non rank-one) form.
 sensor leg8 {
-    measures distance(platform * [rp, 0 mm, 0 mm], [700 mm, 200 mm, 0 mm]);
+    measures distance(platform * [300 mm, 0 mm, 0 mm], [700 mm, 200 mm, 0 mm]);
     resolution 1 um;
 }
