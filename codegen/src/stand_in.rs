@@ -5,7 +5,7 @@
 //! impl for its `N` and `R`, every constant and function) type-checks and the model mistake is
 //! the only error reported.
 
-use pkm_dsl::ast::{File, Stmt, StmtKind};
+use pkm_dsl::ast::{Expr, ExprKind, File, Stmt, StmtKind};
 use std::fmt::Write as _;
 
 /// The public shape of a model, read from its syntax tree.
@@ -21,6 +21,8 @@ pub struct Shape {
     pub sensors: Vec<String>,
     /// Parameters and their array lengths.
     pub params: Vec<(String, Option<usize>)>,
+    /// The parameters whose elements are points (written as lists of three, or of lists).
+    pub points: Vec<String>,
 }
 
 /// The shape of `source` as far as it parses (statements that fail to parse are skipped).
@@ -38,8 +40,11 @@ pub fn shape_of(source: &str) -> Shape {
                         .map(|v| (v.name.name.clone(), v.kind.name == "angle")),
                 );
             }
-            StmtKind::Param { name, len, .. } => {
+            StmtKind::Param { name, len, value } => {
                 let len = len.and_then(|(n, _)| whole(n));
+                if written_as_points(value, len) {
+                    shape.points.push(name.name.clone());
+                }
                 shape.params.push((name.name.clone(), len));
             }
             StmtKind::Chain { range, body, .. } => chain_shape(&mut shape, *range, body),
@@ -48,6 +53,18 @@ pub fn shape_of(source: &str) -> Shape {
         }
     }
     shape
+}
+
+/// Whether a parameter's value reads as a point (`[x, y, z]` without a length) or as a list
+/// of points (a list of lists with one).
+fn written_as_points(value: &Expr, len: Option<usize>) -> bool {
+    let ExprKind::List(items) = &value.kind else {
+        return false;
+    };
+    match len {
+        None => items.len() == 3 && !items.iter().any(|it| matches!(it.kind, ExprKind::List(_))),
+        Some(_) => items.iter().any(|it| matches!(it.kind, ExprKind::List(_))),
+    }
 }
 
 /// A whole number up to a size any real model stays below, or `None`.
@@ -93,9 +110,15 @@ pub fn stand_in_source(shape: &Shape) -> Option<String> {
         .collect();
     let _ = writeln!(s, "pose {{ {} }}", vars.join(" "));
     for (name, len) in &shape.params {
-        match len {
-            Some(n) => _ = writeln!(s, "param {name}[{n}] = 1;"),
-            None => _ = writeln!(s, "param {name} = 1;"),
+        let point = shape.points.contains(name);
+        match (len, point) {
+            (Some(n), true) => {
+                let points = vec!["[1, 1, 1]"; *n].join(", ");
+                _ = writeln!(s, "param {name}[{n}] = [{points}];");
+            }
+            (None, true) => _ = writeln!(s, "param {name} = [1, 1, 1];"),
+            (Some(n), false) => _ = writeln!(s, "param {name}[{n}] = 1;"),
+            (None, false) => _ = writeln!(s, "param {name} = 1;"),
         }
     }
     for (k, (v, angle)) in shape.pose.iter().enumerate() {

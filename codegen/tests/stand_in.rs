@@ -17,6 +17,12 @@ fn public_shape(m: &Model) -> Shape {
         joints: m.chains.iter().map(|c| c.joint_name.clone()).collect(),
         sensors: m.sensors.iter().map(|s| s.name.clone()).collect(),
         params: m.params.iter().map(|p| (p.name.clone(), p.len)).collect(),
+        points: m
+            .params
+            .iter()
+            .filter(|p| p.element == pkm_dsl::ir::ParamElement::Point)
+            .map(|p| p.name.clone())
+            .collect(),
     }
 }
 
