@@ -16,8 +16,9 @@
 //! - `robot` (optional when reading) is the model's robot name; a file of another robot is
 //!   refused.
 //! - `[params]` holds one entry per parameter slot, keyed by its name in `PARAM_NAMES`
-//!   (arrays 1-based). A name with brackets is not a bare TOML key, so it is quoted; plain
-//!   names may be bare or quoted. Values are SI numbers (m, rad); integers are accepted.
+//!   (arrays 1-based, one entry per coordinate of a point parameter: `"b[1].x"`). A name with
+//!   brackets or a dot is not a bare TOML key, so it is quoted; plain names may be bare or
+//!   quoted. Values are SI numbers (m, rad); integers are accepted.
 //! - Every slot must be present exactly once; unknown, missing, duplicate, non-numeric and
 //!   non-finite entries are errors that name the key and, except for a missing one, its line.
 //! - [`format_slots`] writes each value with Rust's shortest round-trip representation, so
@@ -464,6 +465,17 @@ mod tests {
         );
         assert!(text.contains("\"l[1]\" = 0.3001\n") && text.contains("\nh = 60.0\n"));
         assert_eq!(parse(&text), Ok(vec![0.3001, -2.5e-7, 60.0]));
+    }
+
+    #[test]
+    fn point_coordinates_are_quoted_keys() {
+        let names = ["c.x", "b[1].z", "h"];
+        let text = format_slots("toy", &names, &[1.0, -0.5, 2.0], "").expect("finite values");
+        assert!(
+            text.contains("\n\"c.x\" = 1.0\n\"b[1].z\" = -0.5\nh = 2.0\n"),
+            "{text}"
+        );
+        assert_eq!(parse_slots(&text, "toy", &names), Ok(vec![1.0, -0.5, 2.0]));
     }
 
     #[test]

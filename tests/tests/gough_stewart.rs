@@ -374,12 +374,11 @@ fn calibration_reaches_the_joint_coordinates() {
         }
         let before = pose_error(&nominal, &truth, &check);
         let after = pose_error(&cal.params, &truth, &check);
-        let worst_slot = cal
-            .params
-            .iter()
-            .zip(&truth)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
+        let slot_errors = nalgebra::DVector::from_iterator(
+            truth.len(),
+            cal.params.iter().zip(&truth).map(|(a, b)| a - b),
+        );
+        let worst_slot = slot_errors.amax();
         println!(
             "seed {seed}, tracker noise {sigma:e}: rank {}, condition {:.3e}, {} iterations; mean translation error {:.3e} m -> {:.3e} m, rotation rms {:.3e} -> {:.3e} rad; largest slot error {worst_slot:.3e} m",
             report.rank, report.condition, cal.iterations, before.0, after.0, before.1, after.1
