@@ -5,7 +5,9 @@
 //! `pkm::params_file` TOML file.
 //!
 //! `pkm-sim campaign [--seed N] [--poses K] [--out FILE.csv]` makes
-//! `examples/calibration/h4_tracker.csv` and `h4_tracker_true.toml` for H4.
+//! `examples/calibration/h4_tracker.csv` and `h4_tracker_true.toml` for H4;
+//! `--robot gough_stewart` makes the same for the Gough-Stewart platform, its 36 joint
+//! coordinates and 6 leg offsets off by up to 1 mm ([`JOINT_RANGES`]).
 
 use nalgebra::SVector;
 use pkm::ParallelRobot;
@@ -13,7 +15,7 @@ use pkm::calibration::data::{Columns, write_observations};
 use pkm::calibration::{Measured, Observation, RobotModel};
 use pkm::params_file::format_slots;
 
-use crate::errors::{ErrorDraw, PAPER_RANGES};
+use crate::errors::{ErrorDraw, ErrorRange, JOINT_RANGES, PAPER_RANGES};
 use crate::plant::quantise;
 use crate::rng::Rng;
 
@@ -71,6 +73,21 @@ pub fn run<Rb, const N: usize, const R: usize>(
 where
     Rb: ParallelRobot<f64, N, R>,
 {
+    run_with_errors::<Rb, N, R>(config, &PAPER_RANGES, candidates)
+}
+
+/// [`run`] with the geometric errors drawn in `ranges`.
+///
+/// # Errors
+/// As [`run`].
+pub fn run_with_errors<Rb, const N: usize, const R: usize>(
+    config: &CampaignConfig,
+    ranges: &[ErrorRange],
+    candidates: &[SVector<f64, N>],
+) -> Result<Campaign, String>
+where
+    Rb: ParallelRobot<f64, N, R>,
+{
     if config.poses > candidates.len() {
         return Err(format!(
             "{} poses asked, only {} candidate poses",
@@ -79,7 +96,7 @@ where
         ));
     }
     let mut rng = Rng::new(config.seed);
-    let draw = ErrorDraw::sample::<Rb, N, R>(&PAPER_RANGES, &mut rng);
+    let draw = ErrorDraw::sample::<Rb, N, R>(ranges, &mut rng);
     let real = draw.apply::<Rb, N, R>(&Rb::nominal());
     // Partial Fisher-Yates: the first `poses` entries of a random permutation.
     let mut order: Vec<usize> = (0..candidates.len()).collect();
@@ -124,11 +141,27 @@ impl Campaign {
     where
         Rb: ParallelRobot<f64, N, R>,
     {
+        let setup = "Geometric errors drawn in the paper's ranges (sim/src/errors.rs PAPER_RANGES), true parameters in the _true.toml file beside this one.\n\
+                     Poses from the Table 2 grid; motors q = ikm(true, x) quantised to";
+        self.csv_described::<Rb, N, R>(config, "", setup, "rad")
+    }
+
+    /// The CSV text, its header saying how it was made: `options` (after `--seed`, `--poses`),
+    /// `setup` (the errors and the poses) and the unit of the motors' quantisation.
+    pub fn csv_described<Rb, const N: usize, const R: usize>(
+        &self,
+        config: &CampaignConfig,
+        options: &str,
+        setup: &str,
+        motor_unit: &str,
+    ) -> String
+    where
+        Rb: ParallelRobot<f64, N, R>,
+    {
         let model = RobotModel::<Rb, N, R>::new();
         let comment = format!(
-            "Simulated calibration campaign of robot `{}`: pkm-sim campaign --seed {} --poses {}\n\
-             Geometric errors drawn in the paper's ranges (sim/src/errors.rs PAPER_RANGES), true parameters in the _true.toml file beside this one.\n\
-             Poses from the Table 2 grid; motors q = ikm(true, x) quantised to {:e} rad;\n\
+            "Simulated calibration campaign of robot `{}`: pkm-sim campaign{options} --seed {} --poses {}\n\
+             {setup} {:e} {motor_unit};\n\
              pose measured by a tracker with noise {} mm on x, y, z and {} deg on rotations. SI units (m, rad).",
             Rb::NAME,
             config.seed,
@@ -169,7 +202,8 @@ impl Campaign {
 /// A message for a bad argument, a failed campaign or an unwritable file.
 pub fn main(args: &[String]) -> Result<(), String> {
     let mut config = CampaignConfig::tracker(7, 50);
-    let mut out = std::path::PathBuf::from("examples/calibration/h4_tracker.csv");
+    let mut out = None;
+    let mut robot = "h4".to_owned();
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut value = |name: &str| it.next().cloned().ok_or(format!("{name} needs a value"));
@@ -184,14 +218,26 @@ pub fn main(args: &[String]) -> Result<(), String> {
                     .parse()
                     .map_err(|e| format!("--poses: {e}"))?;
             }
-            "--out" => out = value("--out")?.into(),
+            "--out" => out = Some(std::path::PathBuf::from(value("--out")?)),
+            "--robot" => robot = value("--robot")?,
             other => return Err(format!("unknown option `{other}`")),
         }
     }
-    type H4 = pkm::robots::h4::Robot;
-    let campaign = run::<H4, 4, 1>(&config, &crate::experiment::table2_grid())?;
-    let csv = campaign.csv::<H4, 4, 1>(&config);
-    let truth = campaign.true_params_toml::<H4, 4, 1>(&config)?;
+    let out = out.unwrap_or_else(|| format!("examples/calibration/{robot}_tracker.csv").into());
+    let (csv, truth) = match robot.as_str() {
+        "h4" => {
+            type H4 = pkm::robots::h4::Robot;
+            let campaign = run::<H4, 4, 1>(&config, &crate::experiment::table2_grid())?;
+            let csv = campaign.csv::<H4, 4, 1>(&config);
+            (csv, campaign.true_params_toml::<H4, 4, 1>(&config)?)
+        }
+        "gough_stewart" => gough_stewart_campaign(&mut config)?,
+        other => {
+            return Err(format!(
+                "no campaign for robot `{other}` (h4, gough_stewart)"
+            ));
+        }
+    };
     let stem = out
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -203,6 +249,22 @@ pub fn main(args: &[String]) -> Result<(), String> {
         println!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// The Gough-Stewart campaign: joint errors of up to 1 mm ([`JOINT_RANGES`]), poses from the
+/// 729-pose grid around its home pose (3 values per pose variable: +-50 mm, +-10 deg), linear
+/// encoders of 1 um. The CSV and the true parameters' TOML text.
+fn gough_stewart_campaign(config: &mut CampaignConfig) -> Result<(String, String), String> {
+    type Gs = pkm::robots::gough_stewart::Robot;
+    config.motor_resolution = 1e-6;
+    let nominal = Gs::nominal();
+    let home = crate::generic::home::<Gs, 6, 2>(&nominal).ok_or("no home pose")?;
+    let grid = crate::generic::grid::<Gs, 6, 2>(&nominal, &home, 3, 729);
+    let campaign = run_with_errors::<Gs, 6, 2>(config, &JOINT_RANGES, &grid)?;
+    let setup = "Joint coordinates and leg offsets off by up to 1 mm (sim/src/errors.rs JOINT_RANGES), true parameters in the _true.toml file beside this one.\n\
+                 Poses from the 729-pose grid around the home pose (+-50 mm, +-10 deg); motors q = ikm(true, x) quantised to";
+    let csv = campaign.csv_described::<Gs, 6, 2>(config, " --robot gough_stewart", setup, "m");
+    Ok((csv, campaign.true_params_toml::<Gs, 6, 2>(config)?))
 }
 
 #[cfg(test)]
@@ -244,5 +306,25 @@ mod tests {
             }
         }
         assert!(run::<h4::Robot, 4, 1>(&CampaignConfig::tracker(7, 626), &grid).is_err());
+    }
+
+    #[test]
+    fn gough_stewart_campaign_moves_the_joint_coordinates_and_reads_back() {
+        use pkm::robots::gough_stewart as gs;
+        let mut config = CampaignConfig::tracker(7, 20);
+        let (csv, truth) = gough_stewart_campaign(&mut config).expect("reachable grid");
+        assert!(
+            csv.contains("\nleg1,leg2,leg3,leg4,leg5,leg6,x,y,z,roll,pitch,yaw\n"),
+            "{csv}"
+        );
+        let model = RobotModel::<gs::Robot, 6, 2>::new();
+        assert_eq!(read_for_model(&model, &csv).map(|o| o.len()), Ok(20));
+        let p = pkm::params_file::from_toml::<gs::Robot, 6, 2>(&truth).expect("its own file");
+        let moved =
+            (0..6).all(|i| (0..3).all(|c| p.b[i][c] != gs::Params::<f64>::nominal().b[i][c]));
+        assert!(
+            moved && p.l0.iter().all(|e| e.abs() <= 1e-3 && *e != 0.0),
+            "{truth}"
+        );
     }
 }

@@ -4,7 +4,8 @@
 use crate::rng::Rng;
 use pkm::ParallelRobot;
 
-/// A uniform error range for every parameter slot whose name starts with `prefix` + `[`.
+/// A uniform error range for every parameter slot whose name starts with `name` + `[` (the
+/// elements of an array, and every coordinate of an array of points: `b[1].x`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ErrorRange {
     /// Parameter name (the slots `name[1]`, `name[2]`, ... are drawn independently).
@@ -45,6 +46,30 @@ pub const PAPER_RANGES: [ErrorRange; 4] = [
         lo: -0.1e-3,
         hi: 0.1e-3,
         paper_name: "nacelle sizes d_i",
+    },
+];
+
+/// Joint errors of a Gough-Stewart platform (robots/gough_stewart.robot): every coordinate of
+/// its base joints `b[i]` and platform joints `p[i]`, and every leg offset `l0[i]`, off by up
+/// to 1 mm.
+pub const JOINT_RANGES: [ErrorRange; 3] = [
+    ErrorRange {
+        name: "b",
+        lo: -1e-3,
+        hi: 1e-3,
+        paper_name: "base joint coordinates b[i].x, .y, .z",
+    },
+    ErrorRange {
+        name: "p",
+        lo: -1e-3,
+        hi: 1e-3,
+        paper_name: "platform joint coordinates p[i].x, .y, .z",
+    },
+    ErrorRange {
+        name: "l0",
+        lo: -1e-3,
+        hi: 1e-3,
+        paper_name: "leg offsets l0[i]",
     },
 ];
 

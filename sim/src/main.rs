@@ -39,7 +39,7 @@ struct Options {
     threads: Option<usize>,
 }
 
-const USAGE: &str = "usage: pkm-sim reproduce [--robot NAME|robots/NAME.robot] [--out DIR] [--seed N] [--draws N] [--quick] [--threads N]\n       pkm-sim summary\n       pkm-sim campaign [--seed N] [--poses K] [--out FILE.csv]\n\nrobots: h4 (default: the paper's experiment), h4_rich, delta, linear_delta, gough_stewart";
+const USAGE: &str = "usage: pkm-sim reproduce [--robot NAME|robots/NAME.robot] [--out DIR] [--seed N] [--draws N] [--quick] [--threads N]\n       pkm-sim summary\n       pkm-sim campaign [--robot h4|gough_stewart] [--seed N] [--poses K] [--out FILE.csv]\n\nrobots: h4 (default: the paper's experiment), h4_rich, delta, linear_delta, gough_stewart";
 
 /// The robots compiled into `pkm::robots`, by the stem of their model file.
 const ROBOTS: [&str; 5] = ["h4", "h4_rich", "delta", "linear_delta", "gough_stewart"];
