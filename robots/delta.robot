@@ -42,6 +42,13 @@ let wB = sB / (2 * sqrt(3));     // base joint B_i at wB a_i
 let uP = sP / sqrt(3);           // platform point P_i at uP a_i from the platform centre
 let D = [x, y, z];               // platform centre
 
+// Inertial data (docs/dynamics.md), orders of magnitude of an IRB 360-class robot: the
+// forearms' mass lumped half at each end (elbow E_i and platform P_i), the arms as link
+// inertias about the motor axes with their weight at mid-length.
+gravity [0 m/s^2, 0 m/s^2, -9.81 m/s^2];
+const m_forearm = 0.4 kg;
+mass at D: 1.0 kg;                // travelling plate and tool
+
 chain i in 1..3 {
     let a = [cos(alpha[i]), sin(alpha[i]), 0];   // arm direction at theta = 0
     let u = cross(ez, a);                        // motor (and elbow) axis
@@ -52,6 +59,10 @@ chain i in 1..3 {
     let P = D + uP * a;                          // platform attachment P_i
     closure distance(E, P) = l[i];
     branch +;                                    // knee out: Williams' published solutions
+    mass at E: m_forearm / 2;                    // lumped forearm: half at each end
+    mass at P: m_forearm / 2;
+    link inertia: 0.12 kg m^2 mass 1.2 kg at B + arm / 2;   // arm + motor rotor (reflected)
+    friction viscous 0.05 N m s/rad coulomb 0.2 N m;
 
     /// Elbow encoder on arm 1 only: the angle of the parallelogram about the elbow axis u,
     /// from the upper arm to the forearm (0 when the forearm prolongs the arm).

@@ -37,12 +37,21 @@ const platform_angle = [310 deg, 50 deg, 70 deg, 170 deg, 190 deg, 290 deg];
 
 body platform = frame([x, y, z], rot_z(yaw) * rot_y(pitch) * rot_x(roll));
 
+// Inertial data (docs/dynamics.md): the platform a rigid body (centre of mass above its joint
+// plane), each leg's moving tube lumped at its platform joint, the screws as the actuators'
+// moving mass.
+gravity [0 m/s^2, 0 m/s^2, -9.81 m/s^2];
+mass platform: 12 kg at [0 mm, 0 mm, 40 mm] inertia [0.35 kg m^2, 0.35 kg m^2, 0.6 kg m^2, 0.01 kg m^2, 0 kg m^2, 0 kg m^2];
+
 chain i in 1..6 {
     let b = rb * [cos(base_angle[i]), sin(base_angle[i]), 0];                 // base joint
     let p = platform * (rp * [cos(platform_angle[i]), sin(platform_angle[i]), 0]);   // platform joint
     actuator leg prismatic in 550 mm .. 1050 mm;                             // leg length, 500 mm stroke
     closure distance(p, b) = leg;
     branch max;                                                              // the positive length
+    mass at p: 1.5 kg;                                                       // moving leg tube
+    link inertia: 2 kg;                                                      // screw + rotor, reflected
+    friction viscous 40 N s/m coulomb 5 N;
 }
 
 /// Seventh, unactuated leg with a linear encoder (a telemeter), from the base centre to a

@@ -38,6 +38,20 @@ body side2 = pivot(bar, [-h, 0 mm, 0 mm], ez, -theta);
 // Chains {1, 3} are carried by the part at C1, chains {2, 4} by the part at C2.
 let carrier = [side1, side2, side1, side2];
 
+// Inertial data (docs/dynamics.md), the placeholder figures of docs/h4.md section 5: each
+// forearm's mass is lumped half at each end (A_i and B_i), its rotation neglected; the lateral
+// parts are point masses at their pivots (they do not turn: the parallelograms keep them level);
+// the bar is a rod of length 2h; the tool turns 4 theta through the amplification.
+gravity [0 m/s^2, 0 m/s^2, -9.81 m/s^2];
+const m_forearm = 0.15 kg;
+const m_side = 0.10 kg;
+const m_bar = 0.15 kg;
+body tool = frame([x, y, z], rot_z(4 * theta));
+mass bar: m_bar at [0 mm, 0 mm, 0 mm] inertia [0 kg m^2, m_bar * (2 * h)^2 / 12, m_bar * (2 * h)^2 / 12];
+mass side1: m_side at [0 mm, 0 mm, 0 mm];
+mass side2: m_side at [0 mm, 0 mm, 0 mm];
+mass tool: 0 kg at [0 mm, 0 mm, 0 mm] inertia [0 kg m^2, 0 kg m^2, 2e-5 kg m^2];
+
 chain i in 1..4 {
     let a = [cos(alpha[i]), sin(alpha[i]), 0];   // arm direction at q = 0
     let u = cross(ez, a);                        // motor axis u_i (a_i = u_i x ez)
@@ -47,6 +61,11 @@ chain i in 1..4 {
     let A = carrier[i] * (d[i] * a);             // attachment A_i = C_k + d_i a_i
     closure distance(A, B) = L[i];
     branch +;                                    // knee out: (p_i x w_i) . u_i > 0
+    mass at A: m_forearm / 2;                    // lumped forearm: half at each end
+    mass at B: m_forearm / 2;
+    // Arm + motor about the motor axis; the arm's 0.3 kg weighs at its middle.
+    link inertia: 0.02 kg m^2 mass 0.3 kg at P + l[i] / 2 * (cos(q) * a - sin(q) * ez);
+    friction viscous 0.01 N m s/rad;
 }
 
 /// Gripper encoder: 14 400 counts per revolution on the tool axis, which turns 4 theta

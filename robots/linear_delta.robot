@@ -28,12 +28,23 @@ param rod[3] = 215 mm;
 
 let N = [x, y, z];   // nozzle (effector rod joints, offsets folded into the radius)
 
+// Inertial data (docs/dynamics.md), a desktop printer's orders of magnitude: the rods' mass
+// lumped half at each end, the carriages as the actuators' moving mass (with the belt's and
+// the motor's reflected inertia).
+gravity [0 m/s^2, 0 m/s^2, -9.81 m/s^2];
+const m_rod = 0.02 kg;
+mass at N: 0.15 kg;               // effector and hot end
+
 chain i in 1..3 {
     let t = radius[i] * [cos(angle[i]), sin(angle[i]), 0];   // rail i at height 0
     actuator q prismatic;                                     // carriage height (m)
     let C = t + q * ez;                                       // carriage rod joint
     closure distance(C, N) = rod[i];
     branch max;                                               // carriage above the nozzle
+    mass at C: m_rod / 2;                                     // lumped rods: half at each end
+    mass at N: m_rod / 2;
+    link inertia: 0.25 kg mass 0.2 kg at C;                    // carriage + reflected motor
+    friction viscous 2 N s/m coulomb 0.5 N;
 }
 
 /// Draw-wire encoder anchored 40 mm under the bed and 150 mm from the axis on the side opposite

@@ -125,6 +125,41 @@ pub enum StmtKind {
         /// Fields in order.
         fields: Vec<(Ident, Expr)>,
     },
+    /// `gravity G;`: the gravitational acceleration, a vector (m/s^2) in the base frame.
+    Gravity {
+        /// The acceleration vector.
+        value: Expr,
+    },
+    /// `mass at P: M;` (a point mass at the point `P`), or `mass BODY: M at C;` and
+    /// `mass BODY: M at C inertia I;` (a rigid body fixed to the frame `BODY`, centre of mass
+    /// `C` and inertia `I` in that frame).
+    Mass {
+        /// The body frame it is fixed to; `None` for a point mass at a point.
+        body: Option<Ident>,
+        /// The mass (kg).
+        mass: Expr,
+        /// The centre of mass: a point, or (with a body) its coordinates in the body's frame.
+        at: Expr,
+        /// `[Ixx, Iyy, Izz]` or `[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]` about the centre of mass, in
+        /// the body's axes (kg m^2).
+        inertia: Option<Expr>,
+    },
+    /// `link inertia: I;` or `link inertia: I mass M at C;` (in a chain): the actuated link's
+    /// inertia about the motor axis (kg m^2; the carriage mass in kg for a prismatic actuator),
+    /// and optionally its mass and centre of mass `C`, which only weigh.
+    Link {
+        /// Inertia about the actuator axis (or the carriage mass).
+        inertia: Expr,
+        /// The link's mass and centre of mass, for its weight.
+        weight: Option<(Expr, Expr)>,
+    },
+    /// `friction viscous V coulomb C;` (in a chain; either part may be left out).
+    Friction {
+        /// Viscous coefficient (N m s/rad, or N s/m for a prismatic actuator).
+        viscous: Option<Expr>,
+        /// Coulomb friction (N m, or N).
+        coulomb: Option<Expr>,
+    },
     /// A statement that failed to parse (already reported).
     Error,
 }

@@ -224,6 +224,8 @@ pub struct Model {
     pub chains: Vec<Chain>,
     /// Redundant sensors, in declaration order.
     pub sensors: Vec<Sensor>,
+    /// Inertial data, for the generated dynamics.
+    pub inertia: Inertia,
 }
 
 impl Model {
@@ -353,6 +355,84 @@ pub struct Sensor {
     pub resolution: f64,
     /// Weight of the sensor's row in the error mapping.
     pub weight: f64,
+    /// Declaration.
+    pub span: Span,
+}
+
+/// The inertial data of a model (`gravity`, `mass`, `link`, `friction`; docs/dynamics.md),
+/// all in SI. Empty when the model declares none: the robot then has kinematics only.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Inertia {
+    /// Gravitational acceleration in the base frame (m/s^2), and where it is declared.
+    pub gravity: Option<(Point, Span)>,
+    /// Masses that move and weigh: point masses, and the centres of mass of rigid bodies.
+    pub points: Vec<PointMass>,
+    /// Masses that only weigh: the links' own mass, whose motion is in their link inertia.
+    pub weights: Vec<PointMass>,
+    /// The rotational inertia of rigid bodies (their translation is in `points`).
+    pub rotations: Vec<RotationalInertia>,
+    /// Actuated links' inertia about their axis, per chain that declares one.
+    pub links: Vec<LinkInertia>,
+    /// Motor friction, per chain that declares it.
+    pub friction: Vec<Friction>,
+}
+
+impl Inertia {
+    /// Whether the model declares any inertial data (then it gets generated dynamics).
+    pub fn is_declared(&self) -> bool {
+        self.gravity.is_some()
+            || !self.points.is_empty()
+            || !self.weights.is_empty()
+            || !self.rotations.is_empty()
+            || !self.links.is_empty()
+            || !self.friction.is_empty()
+    }
+}
+
+/// A mass at a point that may move with the pose and the joints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointMass {
+    /// Mass (kg): a constant or an expression of parameters.
+    pub mass: ExprRef,
+    /// Position in the base frame (m).
+    pub at: Point,
+    /// Declaration.
+    pub span: Span,
+}
+
+/// The rotational part of a rigid body: its orientation and its inertia about its centre of
+/// mass, in its own axes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RotationalInertia {
+    /// Rotation matrix of the body's frame in the base frame, row-major.
+    pub rotation: [ExprRef; 9],
+    /// `Ixx, Iyy, Izz, Ixy, Ixz, Iyz` (kg m^2), in the body's axes.
+    pub inertia: [ExprRef; 6],
+    /// Declaration.
+    pub span: Span,
+}
+
+/// An actuated link's inertia about its axis: kg m^2 for a revolute actuator, the moving mass
+/// (kg) for a prismatic one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkInertia {
+    /// 0-based chain index.
+    pub chain: usize,
+    /// The inertia.
+    pub inertia: ExprRef,
+    /// Declaration.
+    pub span: Span,
+}
+
+/// A motor's friction: `viscous * qdot + coulomb * sign(qdot)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Friction {
+    /// 0-based chain index.
+    pub chain: usize,
+    /// Viscous coefficient (N m s/rad or N s/m).
+    pub viscous: ExprRef,
+    /// Coulomb friction (N m or N).
+    pub coulomb: ExprRef,
     /// Declaration.
     pub span: Span,
 }

@@ -255,7 +255,7 @@ fn lex_number(source: &str, start: usize, errors: &mut Capped<'_>) -> (Token, us
 }
 
 fn is_glued_unit(text: &str) -> bool {
-    crate::units::lookup(text).is_some()
+    crate::units::lookup_simple(text).is_some()
 }
 
 #[cfg(test)]

@@ -129,12 +129,19 @@ impl Lowerer<'_> {
                 chains,
                 fields,
             } => self.chain_sensor(s, name, chains, fields, number),
+            StmtKind::Gravity { .. }
+            | StmtKind::Mass { .. }
+            | StmtKind::Link { .. }
+            | StmtKind::Friction { .. } => {
+                let kind = parts.actuator.as_ref().map(|(_, kind, _)| *kind);
+                self.inertia_statement(s, Some((index, kind)));
+            }
             StmtKind::Error => parts.failed = true,
             _ => {
                 self.err(
                     Diagnostic::new("statement not allowed inside a chain", s.span)
                         .label("top-level only")
-                        .hint("chains hold let, body, const, actuator, closure, branch and sensor statements"),
+                        .hint("chains hold let, body, const, actuator, closure, branch, sensor, mass, link and friction statements"),
                 );
             }
         }

@@ -14,6 +14,7 @@ mod builtins;
 mod chains;
 mod declarations;
 mod expressions;
+mod inertia;
 mod once;
 mod scope;
 mod sensors;
@@ -62,6 +63,7 @@ fn empty_model() -> Model {
         param_slots: 0,
         chains: Vec::new(),
         sensors: Vec::new(),
+        inertia: Default::default(),
     }
 }
 
@@ -130,11 +132,16 @@ impl Lowerer<'_> {
                         .hint("move it into the chain it belongs to"),
                 );
             }
+            StmtKind::Gravity { .. }
+            | StmtKind::Mass { .. }
+            | StmtKind::Link { .. }
+            | StmtKind::Friction { .. } => self.inertia_statement(stmt, None),
             StmtKind::Error => {}
         }
     }
 
     fn finish(&mut self) {
+        self.finish_inertia();
         if self.robot_span.is_none() {
             self.err(
                 Diagnostic::new("the model does not name its robot", Span::new(0, 0))

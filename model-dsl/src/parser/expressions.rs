@@ -179,11 +179,7 @@ impl Parser<'_, '_> {
                 if let Tok::Ident(u) = &self.peek().tok {
                     let u = u.clone();
                     let us = self.bump().span;
-                    let unit = Ident {
-                        name: u.clone(),
-                        span: us,
-                    };
-                    if crate::units::lookup(&u).is_none() {
+                    if crate::units::lookup_simple(&u).is_none() {
                         self.errors.push(
                             Diagnostic::new(format!("unknown unit `{u}`"), us)
                                 .label("not a unit")
@@ -194,6 +190,8 @@ impl Parser<'_, '_> {
                         );
                         return (self.err_expr(t.span.to(us)), 1);
                     }
+                    let (name, us) = self.unit_product(u, us);
+                    let unit = Ident { name, span: us };
                     let e = Expr {
                         kind: ExprKind::Quantity(n, unit),
                         span: t.span.to(us),

@@ -7,11 +7,11 @@ use crate::lexer::{Tok, Token};
 
 mod chains;
 mod expressions;
+mod inertia;
 mod items;
 
 /// Statement keywords, for hints.
-const STATEMENTS: &str =
-    "robot, pose, param, const, let, body, chain, actuator, closure, branch, sensor";
+const STATEMENTS: &str = "robot, pose, param, const, let, body, chain, actuator, closure, branch, sensor, gravity, mass, link, friction";
 
 /// Parse a token stream (ending with `Eof`).
 pub fn parse(tokens: &[Token], errors: &mut Vec<Diagnostic>) -> File {
@@ -270,6 +270,10 @@ impl Parser<'_, '_> {
             "closure" => self.closure(),
             "branch" => self.branch(),
             "sensor" => self.sensor(),
+            "gravity" => self.gravity(),
+            "mass" => self.mass(),
+            "link" => self.link(),
+            "friction" => self.friction(),
             _ => {
                 let span = self.bump().span;
                 // `parameter l = ...`: treat `l` as declared, so its uses are not reported too.
@@ -356,6 +360,10 @@ fn is_keyword(w: &str) -> bool {
             | "closure"
             | "branch"
             | "sensor"
+            | "gravity"
+            | "mass"
+            | "link"
+            | "friction"
     )
 }
 

@@ -1,0 +1,221 @@
+//! Inertial data: `gravity`, `mass`, `link` and `friction` statements, and the products of
+//! units a quantity may carry (`kg m^2`, `m/s^2`, `N m s/rad`).
+
+use super::Parser;
+use crate::ast::*;
+use crate::diagnostic::Span;
+use crate::lexer::Tok;
+use crate::units;
+
+/// The hint of a malformed `mass` statement.
+const MASS_FORMS: &str = "write `mass at P: 0.1 kg;` (a point mass) or `mass BODY: 0.1 kg at [0 mm, 0 mm, 0 mm] inertia [Ixx, Iyy, Izz];` (a rigid body)";
+
+impl Parser<'_, '_> {
+    /// Whether the word is the identifier `w`.
+    fn is_word(&self, w: &str) -> bool {
+        matches!(&self.peek().tok, Tok::Ident(x) if x == w)
+    }
+
+    /// The token `k` places ahead.
+    fn ahead(&self, k: usize) -> &Tok {
+        let last = self.tokens.len().saturating_sub(1);
+        &self.tokens[(self.pos + k).min(last)].tok
+    }
+
+    /// After a quantity's first unit, the rest of a product of units: further unit names
+    /// (`kg m`), divisions by one unit (`m/s`) and integer powers (`m^2`, `s^-2`). A name is
+    /// taken only if it is a unit and is not called, indexed or a field base, so `100 mm / s[i]`
+    /// still divides by `s[i]`. Returns the unit's text and its span.
+    pub(super) fn unit_product(&mut self, first: String, mut span: Span) -> (String, Span) {
+        let mut text = first;
+        loop {
+            let (word, divide) = match (self.ahead(0), self.ahead(1)) {
+                (Tok::Punct("^"), _) => {
+                    let Some(power) = self.unit_power() else {
+                        break;
+                    };
+                    text.push_str(&format!("^{power}"));
+                    span = span.to(Span::new(self.prev_end(), self.prev_end()));
+                    continue;
+                }
+                (Tok::Punct("/"), Tok::Ident(w)) => (w.clone(), true),
+                (Tok::Ident(w), _) => (w.clone(), false),
+                _ => break,
+            };
+            let after = self.ahead(if divide { 2 } else { 1 });
+            if units::lookup_simple(&word).is_none() || matches!(after, Tok::Punct("(" | "[" | "."))
+            {
+                break;
+            }
+            if divide {
+                self.bump();
+            }
+            let s = self.bump().span;
+            span = span.to(s);
+            text.push_str(if divide { "/" } else { " " });
+            text.push_str(&word);
+        }
+        (text, span)
+    }
+
+    /// `^2` or `^-2` after a unit; `None` (nothing consumed) if no integer follows.
+    fn unit_power(&mut self) -> Option<i32> {
+        let (negative, at) = match self.ahead(1) {
+            Tok::Punct("-") => (true, 2),
+            _ => (false, 1),
+        };
+        let Tok::Number(n) = *self.ahead(at) else {
+            return None;
+        };
+        if n.fract() != 0.0 || n > 99.0 {
+            return None;
+        }
+        for _ in 0..=at {
+            self.bump();
+        }
+        // A whole number below 100, so the conversion is exact.
+        let n = n as i32;
+        Some(if negative { -n } else { n })
+    }
+
+    pub(super) fn gravity(&mut self) -> StmtKind {
+        self.bump();
+        let value = self.expr(0);
+        if self.end_stmt(value.kind != ExprKind::Error) {
+            StmtKind::Gravity { value }
+        } else {
+            StmtKind::Error
+        }
+    }
+
+    pub(super) fn mass(&mut self) -> StmtKind {
+        self.bump();
+        let body = if self.is_word("at") {
+            self.bump();
+            None
+        } else {
+            match self.ident("`at` or a body name") {
+                Some(b) => Some(b),
+                None => {
+                    self.recover();
+                    return StmtKind::Error;
+                }
+            }
+        };
+        let point = if body.is_none() {
+            let p = self.expr(0);
+            if p.kind == ExprKind::Error {
+                self.recover();
+                return StmtKind::Error;
+            }
+            Some(p)
+        } else {
+            None
+        };
+        if !self.expect_punct(":", MASS_FORMS) {
+            self.recover();
+            return StmtKind::Error;
+        }
+        let mass = self.expr(0);
+        let at = match point {
+            Some(p) => p,
+            None => {
+                if !self.is_word("at") {
+                    self.error_here("`at`", MASS_FORMS);
+                    self.recover();
+                    return StmtKind::Error;
+                }
+                self.bump();
+                self.expr(0)
+            }
+        };
+        let inertia = if body.is_some() && self.is_word("inertia") {
+            self.bump();
+            Some(self.expr(0))
+        } else {
+            None
+        };
+        let ok = [Some(&mass), Some(&at), inertia.as_ref()]
+            .into_iter()
+            .flatten()
+            .all(|e| e.kind != ExprKind::Error);
+        if self.end_stmt(ok) {
+            StmtKind::Mass {
+                body,
+                mass,
+                at,
+                inertia,
+            }
+        } else {
+            StmtKind::Error
+        }
+    }
+
+    pub(super) fn link(&mut self) -> StmtKind {
+        self.bump();
+        let hint =
+            "write `link inertia: 0.02 kg m^2;` or `link inertia: 0.02 kg m^2 mass 0.3 kg at C;`";
+        if !self.is_word("inertia") {
+            self.error_here("`inertia`", hint);
+            self.recover();
+            return StmtKind::Error;
+        }
+        self.bump();
+        if !self.expect_punct(":", hint) {
+            self.recover();
+            return StmtKind::Error;
+        }
+        let inertia = self.expr(0);
+        let mut weight = None;
+        if self.is_word("mass") {
+            self.bump();
+            let m = self.expr(0);
+            if !self.is_word("at") {
+                self.error_here("`at`", hint);
+                self.recover();
+                return StmtKind::Error;
+            }
+            self.bump();
+            weight = Some((m, self.expr(0)));
+        }
+        let ok = std::iter::once(&inertia)
+            .chain(weight.iter().flat_map(|(m, c)| [m, c]))
+            .all(|e| e.kind != ExprKind::Error);
+        if self.end_stmt(ok) {
+            StmtKind::Link { inertia, weight }
+        } else {
+            StmtKind::Error
+        }
+    }
+
+    pub(super) fn friction(&mut self) -> StmtKind {
+        self.bump();
+        let (mut viscous, mut coulomb) = (None, None);
+        while let Tok::Ident(w) = self.peek().tok.clone() {
+            let slot = match w.as_str() {
+                "viscous" if viscous.is_none() => &mut viscous,
+                "coulomb" if coulomb.is_none() => &mut coulomb,
+                _ => break,
+            };
+            self.bump();
+            *slot = Some(self.expr(0));
+        }
+        if viscous.is_none() && coulomb.is_none() {
+            self.error_here(
+                "`viscous` or `coulomb`",
+                "write `friction viscous 0.01 N m s/rad coulomb 0.1 N m;`",
+            );
+            self.recover();
+            return StmtKind::Error;
+        }
+        let ok = [viscous.as_ref(), coulomb.as_ref()]
+            .into_iter()
+            .flatten()
+            .all(|e| e.kind != ExprKind::Error);
+        if self.end_stmt(ok) {
+            StmtKind::Friction { viscous, coulomb }
+        } else {
+            StmtKind::Error
+        }
+    }
+}
