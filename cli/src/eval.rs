@@ -116,6 +116,8 @@ pub(crate) fn env<'a>(p: &'a [f64], x: &'a [f64], q: &'a [f64]) -> impl Fn(Var) 
             Var::Pose(i) => (x, i),
             Var::Joint(i) => (q, i),
             Var::Param(i) => (p, i),
+            // `pkmc eval` evaluates no function of the rates.
+            Var::Rate(_) => return f64::NAN,
         };
         vals.get(i as usize).copied().unwrap_or(f64::NAN)
     }

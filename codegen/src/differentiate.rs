@@ -4,6 +4,7 @@
 
 use crate::closures::IrNodes;
 use crate::diff;
+use crate::dynamics::DynamicsNodes;
 use crate::expr::{Graph, NodeId, Var};
 use crate::ikm::ChainSolution;
 use pkm_dsl::ir::Model;
@@ -37,6 +38,9 @@ pub struct Kinematics {
     pub fp: Vec<NodeId>,
     /// dh/dp, row-major r x p.
     pub hp: Vec<NodeId>,
+    /// The dynamics' terms, when the model declares inertial data (on their own copy of the
+    /// graph, by [`crate::dynamics::derive`]).
+    pub dynamics: Option<DynamicsNodes>,
 }
 
 impl Kinematics {
@@ -112,5 +116,6 @@ pub fn differentiate(
         p,
         fp,
         hp,
+        dynamics: None,
     }
 }

@@ -36,6 +36,9 @@ pub enum Var {
     Joint(u16),
     /// Slot of the geometric parameter vector.
     Param(u16),
+    /// Slot of the velocity vector `(xdot, qdot)` (`2 N`: the pose rates, then the joint
+    /// rates); only the dynamics' functions use it.
+    Rate(u16),
 }
 
 /// One node of the expression graph.

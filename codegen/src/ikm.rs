@@ -428,7 +428,7 @@ fn identity_holds(g: &Graph, model: &Model, c: &Trig) -> bool {
         let env = |v: Var| match v {
             Var::Pose(i) => pose.get(i as usize).copied().unwrap_or(0.0),
             Var::Param(i) => params.get(i as usize).copied().unwrap_or(0.0),
-            Var::Joint(_) => 0.0,
+            Var::Joint(_) | Var::Rate(_) => 0.0,
         };
         let vals = eval::eval(g, c, &env);
         let scale = vals

@@ -48,6 +48,9 @@ pub mod closed_form;
 /// Stage: constraint and sensor Jacobians.
 pub mod differentiate;
 
+/// Stage: the rigid-body dynamics' model-specific terms, from the inertial data.
+pub mod dynamics;
+
 /// Stage "fuse": the graph rewrite of the fused IKM + Jacobians function.
 pub mod rewrite;
 

@@ -6,6 +6,7 @@
 //!   --closures--> Graph + closure constraint f_i    (per chain, then
 //!   --ikm-------> ChainSolution                      its IKM shape)
 //!   --differentiate--> Kinematics (Jacobians, sensors, their Jacobians)
+//!   --dynamics--> the dynamics' terms in Kinematics (if the model has inertial data)
 //!   --rewrite (fuse)--> Rewritten (sin q, cos q as leaves)
 //!   --plan------> Plan (each function: outputs, program, op counts)
 //!   --emit------> TokenStream (the robot's module)
@@ -13,6 +14,7 @@
 
 use crate::closures::{self, IrNodes};
 use crate::differentiate::{self, Kinematics};
+use crate::dynamics;
 use crate::emit;
 use crate::expr::Graph;
 use crate::ikm::{self, ChainSolution};
@@ -82,13 +84,10 @@ pub fn kinematics(model: &Model) -> Result<Kinematics, Vec<Diagnostic>> {
     if !errors.is_empty() {
         return Err(errors);
     }
-    Ok(differentiate::differentiate(
-        graph,
-        &mut nodes,
-        model,
-        constraints,
-        solutions,
-    ))
+    let mut kin = differentiate::differentiate(graph, &mut nodes, model, constraints, solutions);
+    // On a copy of the graph, so that the kinematic functions keep their node numbers.
+    kin.dynamics = dynamics::derive(kin.graph.clone(), &mut nodes, model, &kin.constraints);
+    Ok(kin)
 }
 
 /// The fuse stage: the constraint Jacobians with sin q / cos q of each revolute chain as leaves.

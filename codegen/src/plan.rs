@@ -7,6 +7,7 @@
 
 use crate::closed_form;
 use crate::differentiate::Kinematics;
+use crate::dynamics::DynamicsNodes;
 use crate::expr::Node;
 use crate::expr::{Graph, NodeId};
 use crate::ikm;
@@ -40,11 +41,21 @@ pub enum Function {
     /// `J_x`, the diagonal of `J_q`, the readings, `dh/dx` and `dh/dq` at q = IKM(x), on the
     /// step graph (sin q, cos q as leaves), after the IKM's steps (the fused `control_step`).
     ControlStep,
+    /// `D2f[v, v]`, the closure's second derivative along the rates (dynamics).
+    ClosureAcceleration,
+    /// `M_xx`, `M_xq`, `M_qq`: the mass matrix of the cut chains (dynamics).
+    InertiaBlocks,
+    /// `h_x`, `h_q`: the velocity and gravity forces of the cut chains (dynamics).
+    InertialForces,
+    /// The gravitational potential energy (dynamics).
+    PotentialEnergy,
+    /// Each motor's viscous and Coulomb coefficients (dynamics).
+    Friction,
 }
 
 impl Function {
     /// Every function, in `OP_COUNTS` order (the fused ones last).
-    pub const ALL: [Function; 9] = [
+    pub const ALL: [Function; 14] = [
         Function::Ikm,
         Function::Constraints,
         Function::ConstraintJacobians,
@@ -54,6 +65,11 @@ impl Function {
         Function::IkmConstraintJacobians,
         Function::TejJacobians,
         Function::ControlStep,
+        Function::ClosureAcceleration,
+        Function::InertiaBlocks,
+        Function::InertialForces,
+        Function::PotentialEnergy,
+        Function::Friction,
     ];
 
     /// The name, as in `OP_COUNTS`.
@@ -68,6 +84,11 @@ impl Function {
             Function::IkmConstraintJacobians => "ikm_constraint_jacobians",
             Function::TejJacobians => "tej_error",
             Function::ControlStep => "control_step",
+            Function::ClosureAcceleration => "closure_acceleration",
+            Function::InertiaBlocks => "inertia_blocks",
+            Function::InertialForces => "inertial_forces",
+            Function::PotentialEnergy => "potential_energy",
+            Function::Friction => "friction",
         }
     }
 
@@ -78,6 +99,19 @@ impl Function {
         !matches!(
             self,
             Function::IkmConstraintJacobians | Function::TejJacobians
+        )
+    }
+
+    /// Whether it is one of the dynamics' functions (planned only for a model with inertial
+    /// data).
+    pub fn is_dynamics(self) -> bool {
+        matches!(
+            self,
+            Function::ClosureAcceleration
+                | Function::InertiaBlocks
+                | Function::InertialForces
+                | Function::PotentialEnergy
+                | Function::Friction
         )
     }
 
@@ -121,8 +155,12 @@ pub struct Plan {
     /// Whether `J_q` is diagonal (literal zeros off the diagonal): the fused step functions
     /// take only its diagonal, and are emitted only then.
     pub jq_diagonal: bool,
+    /// Whether the model has inertial data (the dynamics' functions are planned and emitted).
+    pub has_dynamics: bool,
+    /// The graph of the dynamics' functions (empty without inertial data).
+    pub dynamics_graph: Graph,
     /// Indexed by `Function as usize` (built from [`Function::ALL`], in that order).
-    functions: [PlannedFunction; 9],
+    functions: [PlannedFunction; 14],
 }
 
 impl Plan {
@@ -154,8 +192,19 @@ impl Plan {
         let step =
             rewrite::substitute_joint_trig(&graph, &step_jacobians, &revolute_chains(&kin.ikm));
         let tej_jacobians = [kin.jx.as_slice(), &jq_diag, &kin.hx, &kin.hq].concat();
+        let dynamics = kin.dynamics.as_ref();
+        let dynamics_graph = dynamics.map(|d| d.graph.clone()).unwrap_or_default();
+        let dynamic =
+            |f: fn(&DynamicsNodes) -> &Vec<NodeId>| dynamics.map(f).cloned().unwrap_or_default();
         let functions = Function::ALL.map(|function| {
             let (outputs, g) = match function {
+                Function::ClosureAcceleration => {
+                    (dynamic(|d| &d.closure_acceleration), &dynamics_graph)
+                }
+                Function::InertiaBlocks => (dynamic(|d| &d.inertia_blocks), &dynamics_graph),
+                Function::InertialForces => (dynamic(|d| &d.inertial_forces), &dynamics_graph),
+                Function::PotentialEnergy => (dynamic(|d| &d.potential_energy), &dynamics_graph),
+                Function::Friction => (dynamic(|d| &d.friction), &dynamics_graph),
                 Function::Ikm => (ikm_outputs.clone(), &graph),
                 Function::Constraints => (kin.constraints.clone(), &graph),
                 Function::ConstraintJacobians => (kin.constraint_jacobian_outputs(), &graph),
@@ -192,6 +241,8 @@ impl Plan {
             fused_graph: fused.graph,
             step_graph: step.graph,
             jq_diagonal,
+            has_dynamics: dynamics.is_some(),
+            dynamics_graph,
             functions,
         }
     }
@@ -207,6 +258,7 @@ impl Plan {
         match function {
             Function::IkmConstraintJacobians => &self.fused_graph,
             Function::ControlStep => &self.step_graph,
+            f if f.is_dynamics() => &self.dynamics_graph,
             _ => &self.graph,
         }
     }
@@ -215,7 +267,9 @@ impl Plan {
     pub fn op_counts(&self) -> Vec<FunctionOps> {
         self.functions
             .iter()
-            .filter(|f| f.function.in_op_counts())
+            .filter(|f| {
+                f.function.in_op_counts() && (self.has_dynamics || !f.function.is_dynamics())
+            })
             .map(|f| f.ops)
             .collect()
     }

@@ -2,6 +2,16 @@
 //! file declares inertial data implement (generated), so that plants, feed-forward and
 //! computed-torque control are written once for every robot.
 //!
+//! The generated part is [`DynamicsTerms`], the model-specific derivatives of the chains cut at
+//! their closures (coordinates `z = (x, q)`); the functions of this module close the chains and
+//! assemble what [`RobotDynamics`] returns (docs/dynamics.md):
+//!
+//! - `b = -J_x^-1 D2f[v, v]` with `v = (xd, qd)`, so `xdd = J qdd + b`;
+//! - `M = J^T M_xx J + J^T M_xq + M_xq^T J + M_qq`;
+//! - `tau = J^T F_x + F_q + viscous qd + coulomb sign(qd)`, with `(F_x, F_q) = M_z (xdd, qdd) + h`,
+//!   by virtual work (`delta x = J delta q`); `sign(0) = 0` (exact, not smoothed);
+//! - `T = (xd, qd)^T M_z (xd, qd) / 2`, `V` generated.
+//!
 //! Conventions: `x` is the pose and `q` the motors of one consistent configuration (the caller
 //! holds both, e.g. a plant tracking `x = FKM(q)`); `xd`, `qd`, `qdd` are their first and second
 //! time derivatives; SI units throughout (torques in N m for revolute motors, forces in N for
@@ -10,7 +20,193 @@
 use nalgebra::{RealField, SMatrix, SVector};
 
 use crate::error::{Error, Result};
+use crate::linalg;
 use crate::robot::ParallelRobot;
+
+/// The model-specific terms of a robot's dynamics, generated from its model file's inertial
+/// data, on the chains cut at their closures (coordinates `z = (x, q)`, rates `v = (xd, qd)`).
+/// The free functions of this module assemble [`RobotDynamics`] from them.
+pub trait DynamicsTerms<T: RealField + Copy, const N: usize, const R: usize>:
+    ParallelRobot<T, N, R>
+{
+    /// `D2f[v, v]`: the closures' second directional derivative along `v` (`N`), so that
+    /// `J_x xdd = J_q qdd - D2f[v, v]`.
+    fn closure_acceleration(
+        p: &Self::Params,
+        x: &SVector<T, N>,
+        q: &SVector<T, N>,
+        xd: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> SVector<T, N>;
+
+    /// The blocks `[M_xx, M_xq, M_qq]` of the mass matrix in `z` (`M_qx = M_xq^T`).
+    fn inertia_blocks(
+        p: &Self::Params,
+        x: &SVector<T, N>,
+        q: &SVector<T, N>,
+    ) -> [SMatrix<T, N, N>; 3];
+
+    /// `(h_x, h_q)`: the forces in `z` at zero acceleration (velocity terms and weight).
+    fn inertial_forces(
+        p: &Self::Params,
+        x: &SVector<T, N>,
+        q: &SVector<T, N>,
+        xd: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> (SVector<T, N>, SVector<T, N>);
+
+    /// The gravitational potential energy (J), zero at the base origin.
+    fn gravity_potential(p: &Self::Params, x: &SVector<T, N>, q: &SVector<T, N>) -> T;
+
+    /// `(viscous, coulomb)` per motor.
+    fn friction_coefficients(p: &Self::Params) -> (SVector<T, N>, SVector<T, N>);
+}
+
+/// `NonFinite { what }` unless every entry of `v` is finite.
+fn finite<T: RealField + Copy, const N: usize>(
+    what: &'static str,
+    v: &SVector<T, N>,
+) -> Result<()> {
+    if linalg::all_finite(v) {
+        Ok(())
+    } else {
+        Err(Error::NonFinite { what })
+    }
+}
+
+/// The result, unless it has a non-finite entry.
+fn finite_result<T: RealField + Copy, const A: usize, const B: usize>(
+    m: SMatrix<T, A, B>,
+) -> Result<SMatrix<T, A, B>> {
+    if linalg::all_finite(&m) {
+        Ok(m)
+    } else {
+        Err(Error::NonFinite { what: "result" })
+    }
+}
+
+/// `b = -J_x^-1 D2f[v, v]` ([`RobotDynamics::acceleration_bias`]).
+///
+/// # Errors
+/// [`Error::NonFinite`] for non-finite input, [`Error::Singular`] at a parallel singularity.
+pub fn acceleration_bias<Rb, T, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    x: &SVector<T, N>,
+    q: &SVector<T, N>,
+    xd: &SVector<T, N>,
+    qd: &SVector<T, N>,
+) -> Result<SVector<T, N>>
+where
+    Rb: DynamicsTerms<T, N, R> + ?Sized,
+    T: RealField + Copy,
+{
+    finite("pose", x)?;
+    finite("joints", q)?;
+    finite("pose rate", xd)?;
+    finite("joint rate", qd)?;
+    let (jx, _) = Rb::constraint_jacobians(p, x, q);
+    let d2 = Rb::closure_acceleration(p, x, q, xd, qd);
+    linalg::solve_checked(&jx, &(-d2))
+}
+
+/// `M = J^T M_xx J + J^T M_xq + M_xq^T J + M_qq` ([`RobotDynamics::mass_matrix`]).
+///
+/// # Errors
+/// As [`acceleration_bias`].
+pub fn mass_matrix<Rb, T, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    x: &SVector<T, N>,
+    q: &SVector<T, N>,
+) -> Result<SMatrix<T, N, N>>
+where
+    Rb: DynamicsTerms<T, N, R> + ?Sized,
+    T: RealField + Copy,
+{
+    let j = Rb::jacobians(p, x, q)?.j;
+    let [mxx, mxq, mqq] = Rb::inertia_blocks(p, x, q);
+    let cross = j.transpose() * mxq;
+    finite_result(j.transpose() * mxx * j + cross + cross.transpose() + mqq)
+}
+
+/// `tau = J^T F_x + F_q + friction` ([`RobotDynamics::inverse_dynamics`]).
+///
+/// # Errors
+/// As [`acceleration_bias`].
+pub fn inverse_dynamics<Rb, T, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    x: &SVector<T, N>,
+    q: &SVector<T, N>,
+    qd: &SVector<T, N>,
+    qdd: &SVector<T, N>,
+) -> Result<SVector<T, N>>
+where
+    Rb: DynamicsTerms<T, N, R> + ?Sized,
+    T: RealField + Copy,
+{
+    finite("joint rate", qd)?;
+    finite("joint acceleration", qdd)?;
+    let jac = Rb::jacobians(p, x, q)?;
+    let xd = jac.j * qd;
+    let b = linalg::solve_checked(&jac.jx, &(-Rb::closure_acceleration(p, x, q, &xd, qd)))?;
+    let xdd = jac.j * qdd + b;
+    let [mxx, mxq, mqq] = Rb::inertia_blocks(p, x, q);
+    let (hx, hq) = Rb::inertial_forces(p, x, q, &xd, qd);
+    let fx = mxx * xdd + mxq * qdd + hx;
+    let fq = mxq.transpose() * xdd + mqq * qdd + hq;
+    let (viscous, coulomb) = Rb::friction_coefficients(p);
+    let sign = qd.map(|v| {
+        if v > T::zero() {
+            T::one()
+        } else if v < T::zero() {
+            -T::one()
+        } else {
+            T::zero()
+        }
+    });
+    finite_result(
+        jac.j.transpose() * fx + fq + viscous.component_mul(qd) + coulomb.component_mul(&sign),
+    )
+}
+
+/// `T = (xd, qd)^T M_z (xd, qd) / 2` with `xd = J qd` ([`RobotDynamics::kinetic_energy`]).
+///
+/// # Errors
+/// As [`acceleration_bias`].
+pub fn kinetic_energy<Rb, T, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    x: &SVector<T, N>,
+    q: &SVector<T, N>,
+    qd: &SVector<T, N>,
+) -> Result<T>
+where
+    Rb: DynamicsTerms<T, N, R> + ?Sized,
+    T: RealField + Copy,
+{
+    finite("joint rate", qd)?;
+    let xd = Rb::jacobians(p, x, q)?.j * qd;
+    let [mxx, mxq, mqq] = Rb::inertia_blocks(p, x, q);
+    let two: T = nalgebra::convert(2.0);
+    let energy = (xd.dot(&(mxx * xd)) + two * xd.dot(&(mxq * qd)) + qd.dot(&(mqq * qd))) / two;
+    finite_result(SMatrix::<T, 1, 1>::new(energy)).map(|e| e[0])
+}
+
+/// `V(x, q)` ([`RobotDynamics::potential_energy`]).
+///
+/// # Errors
+/// [`Error::NonFinite`] for non-finite input or result.
+pub fn potential_energy<Rb, T, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    x: &SVector<T, N>,
+    q: &SVector<T, N>,
+) -> Result<T>
+where
+    Rb: DynamicsTerms<T, N, R> + ?Sized,
+    T: RealField + Copy,
+{
+    finite("pose", x)?;
+    finite("joints", q)?;
+    finite_result(SMatrix::<T, 1, 1>::new(Rb::gravity_potential(p, x, q))).map(|e| e[0])
+}
 
 /// Dynamics of a parallel robot with `N` motors and `R` redundant sensors.
 pub trait RobotDynamics<T: RealField + Copy, const N: usize, const R: usize>:

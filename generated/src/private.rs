@@ -3,6 +3,7 @@
 
 pub use nalgebra::{self, ComplexField, RealField, SMatrix, SVector};
 
+pub use crate::dynamics::{self, DynamicsTerms, RobotDynamics};
 pub use crate::error::{Error, Result};
 pub use crate::linalg;
 use crate::linalg::to_f64;

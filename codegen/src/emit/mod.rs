@@ -5,10 +5,12 @@
 //! One file per part of the module, in module order: [`types`](crate::emit::types) (constants and data types),
 //! [`ikm`](crate::emit::ikm) (the closed-form IKM and the fused IKM + Jacobians), [`vector_fns`](crate::emit::vector_fns) (the other
 //! generated functions), [`trait_impl`](crate::emit::trait_impl) (`Robot`, its `ParallelRobot` impl and the public
-//! functions), [`control_step`](crate::emit::control_step) (the fused redundant-sensor step);
+//! functions), [`control_step`](crate::emit::control_step) (the fused redundant-sensor step),
+//! [`dynamics`](crate::emit::dynamics) (the dynamics' terms, for a model with inertial data);
 //! [`stub`](crate::emit::stub) is the module emitted instead after an error.
 
 pub mod control_step;
+pub mod dynamics;
 pub mod ikm;
 pub mod stub;
 pub mod trait_impl;
@@ -54,6 +56,7 @@ pub fn module(
     let vector_fns = vector_fns::items(&ctx);
     let trait_impl = trait_impl::items(&ctx);
     let control_step = control_step::items(&ctx);
+    let dynamics = dynamics::items(&ctx);
     let pose_names: Vec<&str> = model.pose.iter().map(|v| v.name.as_str()).collect();
     let r = kin.r;
     let module_doc = format!(
@@ -83,6 +86,7 @@ pub fn module(
             #vector_fns
             #trait_impl
             #control_step
+            #dynamics
         }
     }
 }
@@ -110,7 +114,7 @@ pub struct Leaves<'a> {
 }
 
 impl Leaves<'_> {
-    /// `x[i]`, `q[i]`, `p.name` or `p.name[k]`.
+    /// `x[i]`, `q[i]`, `p.name` or `p.name[k]`, and the rates `xd[i]`, `qd[i]`.
     pub fn tokens(&self, v: Var) -> TokenStream {
         match v {
             Var::Pose(i) => {
@@ -122,6 +126,15 @@ impl Leaves<'_> {
                 quote!(q[#i])
             }
             Var::Param(i) => self.param(i as usize),
+            Var::Rate(i) => {
+                let (i, n) = (usize::from(i), self.model.pose.len());
+                if i < n {
+                    quote!(xd[#i])
+                } else {
+                    let i = i - n;
+                    quote!(qd[#i])
+                }
+            }
         }
     }
 
@@ -214,7 +227,7 @@ impl Docs {
     }
 }
 
-fn ops_doc(f: &FunctionOps) -> String {
+pub(crate) fn ops_doc(f: &FunctionOps) -> String {
     format!(
         "Op count: {} (before common-subexpression elimination: {}).",
         f.after, f.before
