@@ -8,8 +8,8 @@
 //!   load torque) settle at the equilibria of the static check.
 //! - Sensor faults (drop, NaN, freeze, spike): fallback status, resumption, finite commands.
 //! - NaN / bad inputs: typed errors, never a NaN command, state untouched.
-//! - No allocation in any `step` (counting global allocator), nor in any generated function,
-//!   FKM or redundant FKM of every robot of the test registry (`every_robot::*`).
+//! - No allocation in any `step` (counting global allocator), nor in any generated function
+//!   (kinematics and dynamics), FKM or redundant FKM of every robot of the test registry (`every_robot::*`).
 //!
 //! `cargo test -p pkm-tests --test control -- --nocapture` prints the figures.
 
@@ -699,7 +699,7 @@ fn no_allocation_in_steps_and_generated_functions() {
 }
 
 /// Every generated function of every robot, and the solvers built on them, allocate nothing.
-fn exercise<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(sink: &mut f64) {
+fn exercise<Rb: pkm::RobotDynamics<f64, N, R>, const N: usize, const R: usize>(sink: &mut f64) {
     let p = Rb::nominal();
     let x0 = pkm_tests::home::<Rb, N, R>();
     let cfg = RedundantFkmConfig::quantisation::<Rb>(1e-4);
@@ -738,8 +738,19 @@ fn exercise<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(sink: 
             let r = Rb::rkm(&p, &x, &q);
             *sink +=
                 fkm_redundant::<Rb, f64, N, R>(&p, &q, &r, &x0, &cfg).map_or(0.0, |s| s.pose[0]);
+            // The dynamics (docs/dynamics.md).
+            let (qd, qdd) = (SVector::repeat(0.1), SVector::repeat(1.0));
+            let xd = Rb::jacobians(&p, &x, &q).map_or(SVector::zeros(), |j| j.j * qd);
+            *sink += Rb::acceleration_bias(&p, &x, &q, &xd, &qd).map_or(0.0, |b| b[0]);
+            *sink += Rb::mass_matrix(&p, &x, &q).map_or(0.0, |m| m[(0, 0)]);
+            *sink += Rb::inverse_dynamics(&p, &x, &q, &qd, &qdd).map_or(0.0, |t| t[0]);
+            *sink += Rb::forward_dynamics(&p, &x, &q, &qd, &qdd).map_or(0.0, |a| a[0]);
+            *sink += Rb::kinetic_energy(&p, &x, &q, &qd).unwrap_or(0.0);
+            *sink += Rb::potential_energy(&p, &x, &q).unwrap_or(0.0);
             // Errors allocate nothing either.
             *sink += Rb::ikm(&p, &SVector::repeat(f64::NAN)).map_or(1.0, |q| q[0]);
+            *sink += Rb::inverse_dynamics(&p, &x, &q, &SVector::repeat(f64::NAN), &qdd)
+                .map_or(1.0, |t| t[0]);
         }
     });
     assert_eq!(count, 0, "{}: {count} allocations", Rb::NAME);
