@@ -104,22 +104,20 @@ impl Sums {
         inertia: &[[NodeId; 3]; 3],
         force: &[NodeId; 3],
     ) {
-        // I J, column by column of z.
-        let ij: Vec<[NodeId; 3]> = (0..self.m)
-            .map(|b| {
-                [0, 1, 2].map(|r| {
-                    let col = [rows[0][b], rows[1][b], rows[2][b]];
-                    dot(g, &inertia[r], &col)
-                })
-            })
+        // The feature's Jacobian column by column of z, and I J.
+        let columns: Vec<[NodeId; 3]> = (0..self.m)
+            .map(|b| [rows[0][b], rows[1][b], rows[2][b]])
             .collect();
-        for a in 0..self.m {
-            let col_a = [rows[0][a], rows[1][a], rows[2][a]];
+        let ij: Vec<[NodeId; 3]> = columns
+            .iter()
+            .map(|col| [0, 1, 2].map(|r| dot(g, &inertia[r], col)))
+            .collect();
+        for (a, col_a) in columns.iter().enumerate() {
             for (b, ij_b) in ij.iter().enumerate().skip(a) {
-                let term = dot(g, &col_a, ij_b);
+                let term = dot(g, col_a, ij_b);
                 accumulate(g, &mut self.mass[a * self.m + b], term);
             }
-            let term = dot(g, &col_a, force);
+            let term = dot(g, col_a, force);
             accumulate(g, &mut self.forces[a], term);
         }
     }

@@ -404,6 +404,10 @@ fn emit_small() -> (String, Vec<String>) {
                 let i = usize::from(i);
                 quote!(p.l[#i])
             }
+            Var::Rate(i) => {
+                let i = usize::from(i);
+                quote!(v[#i])
+            }
         }
     };
     let e = emit(&g, &p, &leaf, &quote!(::pkm::__private));

@@ -43,10 +43,10 @@ where
         let x = (entry.sample)(&mut rng);
         let qd = SVector::<f64, N>::from_fn(|_, _| scale * rng.normal());
         let qdd = SVector::<f64, N>::from_fn(|_, _| 10.0 * scale * rng.normal());
-        if let Ok(q) = Rb::ikm(&p, &x) {
-            if Rb::jacobians(&p, &x, &q).is_ok() {
-                out.push(State { x, q, qd, qdd });
-            }
+        if let Ok(q) = Rb::ikm(&p, &x)
+            && Rb::jacobians(&p, &x, &q).is_ok()
+        {
+            out.push(State { x, q, qd, qdd });
         }
     }
     out
