@@ -329,3 +329,68 @@ impl Lowerer<'_> {
         );
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::ir::{Expr, Model};
+
+    fn compile(extra_top: &str, extra_chain: &str) -> Model {
+        let src = format!(
+            "robot tiny;\npose {{ x: length; z: length; }}\nparam l = 200 mm;\nparam m = 150 g;\n\
+             param I = 200 g mm^2;\n{extra_top}\n\
+             chain i in 1..2 {{\n let P = [(2 * i - 3) * 150 mm, 0 mm, 0 mm];\n actuator q revolute;\n\
+             let B = P + l * [cos(q), 0, -sin(q)];\n closure distance([x, 0 mm, z], B) = 400 mm;\n branch +;\n\
+             {extra_chain}\n}}\n"
+        );
+        crate::compile(&src).unwrap_or_else(|d| panic!("{}", d.render("tiny", &src)))
+    }
+
+    #[test]
+    fn params_reach_the_inertial_data() {
+        let model = compile(
+            "gravity [0 m/s^2, 0 m/s^2, -9.81 m/s^2];",
+            "mass at B: m / 2;\nlink inertia: I mass 2 * m at P;\nfriction viscous 0.01 N m s/rad;",
+        );
+        let inertia = &model.inertia;
+        assert_eq!((inertia.points.len(), inertia.weights.len()), (2, 2));
+        assert_eq!((inertia.links.len(), inertia.friction.len()), (2, 2));
+        // The masses and the link inertia stay expressions of the params `m` (slot 1) and `I`.
+        let nominal = |e: &Expr| model.nominal_value(e);
+        assert_eq!(nominal(&inertia.points[0].mass), Some(0.075));
+        assert!(!matches!(*inertia.points[0].mass, Expr::Num(_)));
+        let i = nominal(&inertia.links[1].inertia).unwrap_or(f64::NAN);
+        assert!((i - 2e-7).abs() < 1e-20, "{i}");
+        assert_eq!(nominal(&inertia.friction[0].viscous), Some(0.01));
+        assert_eq!(nominal(&inertia.friction[0].coulomb), Some(0.0));
+        let g = inertia.gravity.as_ref().map(|(g, _)| nominal(&g[2]));
+        assert_eq!(g, Some(Some(-9.81)));
+    }
+
+    #[test]
+    fn a_rigid_body_turns_with_its_frame() {
+        let model = compile(
+            "gravity [0 m/s^2, 0 m/s^2, 0 m/s^2];\nbody top = frame([x, 0 mm, z], rot_z(30 deg));\n\
+             mass top: 1 kg at [100 mm, 0 mm, 0 mm] inertia [1 kg m^2, 2 kg m^2, 3 kg m^2];",
+            "",
+        );
+        let inertia = &model.inertia;
+        assert_eq!((inertia.points.len(), inertia.rotations.len()), (1, 1));
+        let r = &inertia.rotations[0].rotation;
+        let c = 30f64.to_radians().cos();
+        let s = 30f64.to_radians().sin();
+        // Row-major rot_z(30 deg).
+        let expected = [c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0];
+        for (e, want) in r.iter().zip(expected) {
+            let got = model.nominal_value(e).unwrap_or(f64::NAN);
+            assert!((got - want).abs() < 1e-15, "{got} vs {want}");
+        }
+        // The centre of mass is the frame's origin plus R (100 mm, 0, 0): y = 0.1 sin 30 deg.
+        let y = model.nominal_value(&inertia.points[0].at[1]).unwrap_or(f64::NAN);
+        assert!((y - 0.1 * s).abs() < 1e-15, "{y}");
+    }
+
+    #[test]
+    fn a_model_without_inertial_data_has_none() {
+        assert!(!compile("", "").inertia.is_declared());
+    }
+}
