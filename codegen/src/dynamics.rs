@@ -1,6 +1,6 @@
 //! Stage "dynamics": from the model's inertial data, the model-specific terms of the rigid-body
 //! dynamics as nodes of the kinematics graph (docs/dynamics.md). The configuration is
-//! `z = (x, q)` (`2 N`) and its rate `v = (xdot, qdot)` ([`Var::Rate`]), as if every chain were
+//! `z = (x, q)` (`2 N`) and its rate `v = (xdot, qdot)` ([`Var::Rate`](crate::expr::Var::Rate)), as if every chain were
 //! cut at its closure; the runtime (`pkm::dynamics`) then closes the chains with `J` and the
 //! acceleration bias.
 //!

@@ -3,8 +3,8 @@
 //! computed-torque control are written once for every robot.
 //!
 //! The generated part is [`DynamicsTerms`], the model-specific derivatives of the chains cut at
-//! their closures (coordinates `z = (x, q)`); the functions of this module close the chains and
-//! assemble what [`RobotDynamics`] returns (docs/dynamics.md):
+//! their closures (coordinates `z = (x, q)`); a [`Configuration`] closes the chains and
+//! assembles what [`RobotDynamics`] returns (docs/dynamics.md):
 //!
 //! - `b = -J_x^-1 D2f[v, v]` with `v = (xd, qd)`, so `xdd = J qdd + b`;
 //! - `M = J^T M_xx J + J^T M_xq + M_xq^T J + M_qq`;
@@ -21,7 +21,7 @@ use nalgebra::{RealField, SMatrix, SVector};
 
 use crate::error::{Error, Result};
 use crate::linalg;
-use crate::robot::ParallelRobot;
+use crate::robot::{Jacobians, ParallelRobot};
 
 /// The model-specific terms of a robot's dynamics, generated from its model file's inertial
 /// data, on the chains cut at their closures (coordinates `z = (x, q)`, rates `v = (xd, qd)`).
@@ -85,112 +85,114 @@ fn finite_result<T: RealField + Copy, const A: usize, const B: usize>(
     }
 }
 
-/// `b = -J_x^-1 D2f[v, v]` ([`RobotDynamics::acceleration_bias`]).
-///
-/// # Errors
-/// [`Error::NonFinite`] for non-finite input, [`Error::Singular`] at a parallel singularity.
-pub fn acceleration_bias<Rb, T, const N: usize, const R: usize>(
-    p: &Rb::Params,
-    x: &SVector<T, N>,
-    q: &SVector<T, N>,
-    xd: &SVector<T, N>,
-    qd: &SVector<T, N>,
-) -> Result<SVector<T, N>>
+/// A configuration `(x, q)` with its velocity Jacobians, where the generated terms are
+/// closed into the motor-space dynamics of [`RobotDynamics`].
+pub struct Configuration<'a, Rb, T, const N: usize, const R: usize>
 where
     Rb: DynamicsTerms<T, N, R> + ?Sized,
     T: RealField + Copy,
 {
-    finite("pose", x)?;
-    finite("joints", q)?;
-    finite("pose rate", xd)?;
-    finite("joint rate", qd)?;
-    let (jx, _) = Rb::constraint_jacobians(p, x, q);
-    let d2 = Rb::closure_acceleration(p, x, q, xd, qd);
-    linalg::solve_checked(&jx, &(-d2))
+    p: &'a Rb::Params,
+    x: SVector<T, N>,
+    q: SVector<T, N>,
+    jac: Jacobians<T, N>,
 }
 
-/// `M = J^T M_xx J + J^T M_xq + M_xq^T J + M_qq` ([`RobotDynamics::mass_matrix`]).
-///
-/// # Errors
-/// As [`acceleration_bias`].
-pub fn mass_matrix<Rb, T, const N: usize, const R: usize>(
-    p: &Rb::Params,
-    x: &SVector<T, N>,
-    q: &SVector<T, N>,
-) -> Result<SMatrix<T, N, N>>
+impl<'a, Rb, T, const N: usize, const R: usize> Configuration<'a, Rb, T, N, R>
 where
     Rb: DynamicsTerms<T, N, R> + ?Sized,
     T: RealField + Copy,
 {
-    let j = Rb::jacobians(p, x, q)?.j;
-    let [mxx, mxq, mqq] = Rb::inertia_blocks(p, x, q);
-    let cross = j.transpose() * mxq;
-    finite_result(j.transpose() * mxx * j + cross + cross.transpose() + mqq)
+    /// The configuration `(x, q)` of geometry `p`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a non-finite `x` or `q`, [`Error::Singular`] at a parallel
+    /// singularity (from [`ParallelRobot::jacobians`]).
+    pub fn new(p: &'a Rb::Params, x: &SVector<T, N>, q: &SVector<T, N>) -> Result<Self> {
+        let jac = Rb::jacobians(p, x, q)?;
+        Ok(Configuration {
+            p,
+            x: *x,
+            q: *q,
+            jac,
+        })
+    }
+
+    /// `b = -J_x^-1 D2f[v, v]` with `v = (xd, qd)` ([`RobotDynamics::acceleration_bias`]).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for non-finite rates, [`Error::Singular`] at a parallel singularity.
+    pub fn acceleration_bias(
+        &self,
+        xd: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> Result<SVector<T, N>> {
+        finite("pose rate", xd)?;
+        finite("joint rate", qd)?;
+        let d2 = Rb::closure_acceleration(self.p, &self.x, &self.q, xd, qd);
+        linalg::solve_checked(&self.jac.jx, &(-d2))
+    }
+
+    /// `M = J^T M_xx J + J^T M_xq + M_xq^T J + M_qq` ([`RobotDynamics::mass_matrix`]).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a non-finite result.
+    pub fn mass_matrix(&self) -> Result<SMatrix<T, N, N>> {
+        let j = &self.jac.j;
+        let [mxx, mxq, mqq] = Rb::inertia_blocks(self.p, &self.x, &self.q);
+        let cross = j.transpose() * mxq;
+        finite_result(j.transpose() * mxx * j + cross + cross.transpose() + mqq)
+    }
+
+    /// `tau = J^T F_x + F_q + friction`, `(F_x, F_q) = M_z (J qdd + b, qdd) + h`
+    /// ([`RobotDynamics::inverse_dynamics`]).
+    ///
+    /// # Errors
+    /// As [`acceleration_bias`](Self::acceleration_bias), and [`Error::NonFinite`] for a
+    /// non-finite `qdd` or result.
+    pub fn inverse_dynamics(
+        &self,
+        qd: &SVector<T, N>,
+        qdd: &SVector<T, N>,
+    ) -> Result<SVector<T, N>> {
+        finite("joint acceleration", qdd)?;
+        let (p, x, q, j) = (self.p, &self.x, &self.q, &self.jac.j);
+        let xd = j * qd;
+        let xdd = j * qdd + self.acceleration_bias(&xd, qd)?;
+        let [mxx, mxq, mqq] = Rb::inertia_blocks(p, x, q);
+        let (hx, hq) = Rb::inertial_forces(p, x, q, &xd, qd);
+        let fx = mxx * xdd + mxq * qdd + hx;
+        let fq = mxq.transpose() * xdd + mqq * qdd + hq;
+        let (viscous, coulomb) = Rb::friction_coefficients(p);
+        let sign = qd.map(|v| {
+            if v > T::zero() {
+                T::one()
+            } else if v < T::zero() {
+                -T::one()
+            } else {
+                T::zero()
+            }
+        });
+        finite_result(
+            j.transpose() * fx + fq + viscous.component_mul(qd) + coulomb.component_mul(&sign),
+        )
+    }
+
+    /// `T = (xd, qd)^T M_z (xd, qd) / 2` with `xd = J qd` ([`RobotDynamics::kinetic_energy`]).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a non-finite `qd` or result.
+    pub fn kinetic_energy(&self, qd: &SVector<T, N>) -> Result<T> {
+        finite("joint rate", qd)?;
+        let xd = self.jac.j * qd;
+        let [mxx, mxq, mqq] = Rb::inertia_blocks(self.p, &self.x, &self.q);
+        let two: T = nalgebra::convert(2.0);
+        let energy = (xd.dot(&(mxx * xd)) + two * xd.dot(&(mxq * qd)) + qd.dot(&(mqq * qd))) / two;
+        finite_result(SMatrix::<T, 1, 1>::new(energy)).map(|e| e[0])
+    }
 }
 
-/// `tau = J^T F_x + F_q + friction` ([`RobotDynamics::inverse_dynamics`]).
-///
-/// # Errors
-/// As [`acceleration_bias`].
-pub fn inverse_dynamics<Rb, T, const N: usize, const R: usize>(
-    p: &Rb::Params,
-    x: &SVector<T, N>,
-    q: &SVector<T, N>,
-    qd: &SVector<T, N>,
-    qdd: &SVector<T, N>,
-) -> Result<SVector<T, N>>
-where
-    Rb: DynamicsTerms<T, N, R> + ?Sized,
-    T: RealField + Copy,
-{
-    finite("joint rate", qd)?;
-    finite("joint acceleration", qdd)?;
-    let jac = Rb::jacobians(p, x, q)?;
-    let xd = jac.j * qd;
-    let b = linalg::solve_checked(&jac.jx, &(-Rb::closure_acceleration(p, x, q, &xd, qd)))?;
-    let xdd = jac.j * qdd + b;
-    let [mxx, mxq, mqq] = Rb::inertia_blocks(p, x, q);
-    let (hx, hq) = Rb::inertial_forces(p, x, q, &xd, qd);
-    let fx = mxx * xdd + mxq * qdd + hx;
-    let fq = mxq.transpose() * xdd + mqq * qdd + hq;
-    let (viscous, coulomb) = Rb::friction_coefficients(p);
-    let sign = qd.map(|v| {
-        if v > T::zero() {
-            T::one()
-        } else if v < T::zero() {
-            -T::one()
-        } else {
-            T::zero()
-        }
-    });
-    finite_result(
-        jac.j.transpose() * fx + fq + viscous.component_mul(qd) + coulomb.component_mul(&sign),
-    )
-}
-
-/// `T = (xd, qd)^T M_z (xd, qd) / 2` with `xd = J qd` ([`RobotDynamics::kinetic_energy`]).
-///
-/// # Errors
-/// As [`acceleration_bias`].
-pub fn kinetic_energy<Rb, T, const N: usize, const R: usize>(
-    p: &Rb::Params,
-    x: &SVector<T, N>,
-    q: &SVector<T, N>,
-    qd: &SVector<T, N>,
-) -> Result<T>
-where
-    Rb: DynamicsTerms<T, N, R> + ?Sized,
-    T: RealField + Copy,
-{
-    finite("joint rate", qd)?;
-    let xd = Rb::jacobians(p, x, q)?.j * qd;
-    let [mxx, mxq, mqq] = Rb::inertia_blocks(p, x, q);
-    let two: T = nalgebra::convert(2.0);
-    let energy = (xd.dot(&(mxx * xd)) + two * xd.dot(&(mxq * qd)) + qd.dot(&(mqq * qd))) / two;
-    finite_result(SMatrix::<T, 1, 1>::new(energy)).map(|e| e[0])
-}
-
-/// `V(x, q)` ([`RobotDynamics::potential_energy`]).
+/// `V(x, q)` ([`RobotDynamics::potential_energy`]), defined at singularities too.
 ///
 /// # Errors
 /// [`Error::NonFinite`] for non-finite input or result.

@@ -269,50 +269,36 @@ macro_rules! dynamics_tests {
 pkm_tests::for_every_robot!(dynamics_tests);
 
 /// H4: the generated dynamics with the lumped data of robots/h4.robot against the hand model
-/// of docs/h4.md section 5, `tau = I_a qdd + G_arm + J^T (M_x (J qdd + b) - W_g) + c qd`.
+/// of docs/h4.md section 5 with the figures of `pkm_sim::plant::Dynamics::h4()`,
+/// `tau = I_a qdd + G_arm + J^T (M_x (J qdd + b) - W_g) + c qd`, `G_arm = -c_arm cos q`.
 mod h4_hand_model {
     use nalgebra::{Matrix4, Vector4};
-    use pkm::robots::h4::{Params, Robot};
+    use pkm::robots::h4::Robot;
     use pkm::{ParallelRobot, RobotDynamics};
-
-    const G: f64 = 9.81;
-
-    /// `(I_a, c, M_x, m_n)`: the figures of `Dynamics::h4()` (sim/src/plant.rs).
-    fn hand(p: &Params<f64>) -> (f64, f64, Matrix4<f64>, f64) {
-        let (m_fa, m_lat, m_bar, i_tool, i_arm, m_arm) = (0.15, 0.10, 0.15, 2e-5, 0.02, 0.3);
-        let (l, h) = (p.l[0], p.h);
-        let m_e = m_fa / 2.0;
-        let i_a = i_arm + m_e * l * l;
-        let c = (m_arm * l / 2.0 + m_e * l) * G;
-        let m_n = m_bar + 2.0 * m_lat + 4.0 * m_fa / 2.0;
-        let i_bar = m_bar * (2.0 * h) * (2.0 * h) / 12.0;
-        let i_theta = i_bar + 16.0 * i_tool + (2.0 * m_lat + 4.0 * m_fa / 2.0) * h * h;
-        (
-            i_a,
-            c,
-            Matrix4::from_diagonal(&Vector4::new(m_n, m_n, m_n, i_theta)),
-            m_n,
-        )
-    }
+    use pkm_sim::plant::Dynamics;
 
     #[test]
     fn mass_matrix_and_torques_match_the_hand_model() {
         let p = Robot::nominal();
-        let (i_a, c, mx, m_n) = hand(&p);
-        let weight = Vector4::new(0.0, 0.0, -m_n * G, 0.0);
+        let hand = Dynamics::h4();
+        let i_a = Matrix4::from_diagonal(&Vector4::from(hand.arm_inertia));
+        let mx = Matrix4::from_diagonal(&Vector4::from(hand.platform_inertia));
+        let (c_arm, weight) = (
+            Vector4::from(hand.arm_gravity),
+            Vector4::from(hand.platform_weight),
+        );
+        let viscous = Vector4::from(hand.viscous);
         let (mut worst_m, mut worst_tau) = (0.0f64, 0.0f64);
         for s in super::states::<Robot, 4, 1>(&pkm_tests::registry::H4, 7) {
             let jac = Robot::jacobians(&p, &s.x, &s.q).expect("J");
-            let hand_m = Matrix4::identity() * i_a + jac.j.transpose() * mx * jac.j;
+            let hand_m = i_a + jac.j.transpose() * mx * jac.j;
             let m = Robot::mass_matrix(&p, &s.x, &s.q).expect("M");
             worst_m = worst_m.max(super::relative(&m, &hand_m));
             let xd = jac.j * s.qd;
             let b = Robot::acceleration_bias(&p, &s.x, &s.q, &xd, &s.qd).expect("b");
-            let arm_gravity = s.q.map(|q| -c * q.cos());
-            let hand_tau = s.qdd * i_a
-                + arm_gravity
-                + jac.j.transpose() * (mx * (jac.j * s.qdd + b) - weight)
-                + s.qd * 0.01;
+            let arm_gravity = -c_arm.component_mul(&s.q.map(f64::cos));
+            let platform = jac.j.transpose() * (mx * (jac.j * s.qdd + b) - weight);
+            let hand_tau = i_a * s.qdd + arm_gravity + platform + viscous.component_mul(&s.qd);
             let tau = Robot::inverse_dynamics(&p, &s.x, &s.q, &s.qd, &s.qdd).expect("tau");
             worst_tau = worst_tau.max(super::relative(&tau, &hand_tau));
         }

@@ -86,7 +86,7 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
         vector(friction.outputs.get(..n).unwrap_or_default()),
         vector(friction.outputs.get(n..).unwrap_or_default()),
     );
-    let helpers = quote!(#rt::dynamics);
+    let at = quote!(#rt::dynamics::Configuration::<Self, T, N, R>::new);
     quote! {
         #[doc = #acc_doc]
         #[allow(unused_variables)]
@@ -134,19 +134,19 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
         /// The rigid-body dynamics from the model file's inertial data (docs/dynamics.md).
         impl<T: RealField + Copy> #rt::RobotDynamics<T, N, R> for Robot {
             fn acceleration_bias(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>, xd: &SVector<T, N>, qd: &SVector<T, N>) -> #rt::Result<SVector<T, N>> {
-                #helpers::acceleration_bias::<Self, T, N, R>(p, x, q, xd, qd)
+                #at(p, x, q)?.acceleration_bias(xd, qd)
             }
             fn mass_matrix(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> #rt::Result<SMatrix<T, N, N>> {
-                #helpers::mass_matrix::<Self, T, N, R>(p, x, q)
+                #at(p, x, q)?.mass_matrix()
             }
             fn inverse_dynamics(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>, qd: &SVector<T, N>, qdd: &SVector<T, N>) -> #rt::Result<SVector<T, N>> {
-                #helpers::inverse_dynamics::<Self, T, N, R>(p, x, q, qd, qdd)
+                #at(p, x, q)?.inverse_dynamics(qd, qdd)
             }
             fn kinetic_energy(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>, qd: &SVector<T, N>) -> #rt::Result<T> {
-                #helpers::kinetic_energy::<Self, T, N, R>(p, x, q, qd)
+                #at(p, x, q)?.kinetic_energy(qd)
             }
             fn potential_energy(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> #rt::Result<T> {
-                #helpers::potential_energy::<Self, T, N, R>(p, x, q)
+                #rt::dynamics::potential_energy::<Self, T, N, R>(p, x, q)
             }
         }
     }
