@@ -385,7 +385,9 @@ mod tests {
             assert!((got - want).abs() < 1e-15, "{got} vs {want}");
         }
         // The centre of mass is the frame's origin plus R (100 mm, 0, 0): y = 0.1 sin 30 deg.
-        let y = model.nominal_value(&inertia.points[0].at[1]).unwrap_or(f64::NAN);
+        let y = model
+            .nominal_value(&inertia.points[0].at[1])
+            .unwrap_or(f64::NAN);
         assert!((y - 0.1 * s).abs() < 1e-15, "{y}");
     }
 
