@@ -55,6 +55,9 @@ pub mod reference_check;
 /// Stage: constraint and sensor Jacobians.
 pub mod differentiate;
 
+/// Stage: the rigid-body dynamics' model-specific terms, from the inertial data.
+pub mod dynamics;
+
 /// Stage "fuse": the graph rewrite of the fused IKM + Jacobians function.
 pub mod rewrite;
 

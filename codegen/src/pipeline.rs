@@ -8,6 +8,7 @@
 //!   --branch_choice----> the root of each `branch where` (fixed, or at run time)
 //!   --differentiate--> Kinematics (Jacobians, sensors, their Jacobians)
 //!   --reference_check::check_references--> the `check ikm` cases pass
+//!   --dynamics--> the dynamics' terms in Kinematics (if the model has inertial data)
 //!   --rewrite (fuse)--> Rewritten (sin q, cos q as leaves)
 //!   --plan------> Plan (each function: outputs, program, op counts)
 //!   --emit------> TokenStream (the robot's module)
@@ -15,6 +16,7 @@
 
 use crate::closures::{self, IrNodes};
 use crate::differentiate::{self, Kinematics};
+use crate::dynamics;
 use crate::emit;
 use crate::expr::Graph;
 use crate::ikm::{self, ChainSolution};
@@ -89,9 +91,11 @@ pub fn kinematics(model: &Model) -> Result<Kinematics, Vec<Diagnostic>> {
     }
     // `branch where`: the root each condition selects, decided before anything reads it.
     branch_choice::resolve_branches(&mut graph, &mut nodes, model, &mut solutions)?;
-    let kin = differentiate::differentiate(graph, &mut nodes, model, constraints, solutions);
+    let mut kin = differentiate::differentiate(graph, &mut nodes, model, constraints, solutions);
     // `check ikm`: the model's reference cases, on the IKM as it will be generated.
     reference_check::check_references(&kin.graph, model, &kin.ikm)?;
+    // On a copy of the graph, so that the kinematic functions keep their node numbers.
+    kin.dynamics = dynamics::derive(kin.graph.clone(), &mut nodes, model, &kin.constraints);
     Ok(kin)
 }
 

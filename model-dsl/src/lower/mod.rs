@@ -15,6 +15,7 @@ mod chains;
 mod checks;
 mod declarations;
 mod expressions;
+mod inertia;
 mod once;
 mod scope;
 mod sensors;
@@ -64,6 +65,7 @@ fn empty_model() -> Model {
         chains: Vec::new(),
         sensors: Vec::new(),
         checks: Vec::new(),
+        inertia: Default::default(),
     }
 }
 
@@ -140,11 +142,16 @@ impl Lowerer<'_> {
                         .hint("move it into the chain it belongs to"),
                 );
             }
+            StmtKind::Gravity { .. }
+            | StmtKind::Mass { .. }
+            | StmtKind::Link { .. }
+            | StmtKind::Friction { .. } => self.inertia_statement(stmt, None),
             StmtKind::Error => {}
         }
     }
 
     fn finish(&mut self) {
+        self.finish_inertia();
         if self.robot_span.is_none() {
             self.err(
                 Diagnostic::new("the model does not name its robot", Span::new(0, 0))

@@ -8,11 +8,11 @@ use crate::lexer::{Tok, Token};
 mod chains;
 mod checks;
 mod expressions;
+mod inertia;
 mod items;
 
 /// Statement keywords, for hints.
-const STATEMENTS: &str =
-    "robot, pose, param, const, let, body, chain, actuator, closure, branch, sensor, check";
+const STATEMENTS: &str = "robot, pose, param, const, let, body, chain, actuator, closure, branch, sensor, check, gravity, mass, link, friction";
 
 /// Parse a token stream (ending with `Eof`).
 pub fn parse(tokens: &[Token], errors: &mut Vec<Diagnostic>) -> File {
@@ -272,6 +272,10 @@ impl Parser<'_, '_> {
             "branch" => self.branch(),
             "sensor" => self.sensor(),
             "check" => self.check(),
+            "gravity" => self.gravity(),
+            "mass" => self.mass(),
+            "link" => self.link(),
+            "friction" => self.friction(),
             _ => {
                 let span = self.bump().span;
                 // `parameter l = ...`: treat `l` as declared, so its uses are not reported too.
@@ -359,6 +363,10 @@ fn is_keyword(w: &str) -> bool {
             | "branch"
             | "sensor"
             | "check"
+            | "gravity"
+            | "mass"
+            | "link"
+            | "friction"
     )
 }
 
