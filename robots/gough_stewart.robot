@@ -66,9 +66,10 @@ mass platform: 12 kg at [0 mm, 0 mm, 40 mm] inertia [0.35 kg m^2, 0.35 kg m^2, 0
 
 chain i in 1..6 {
     actuator leg prismatic in 550 mm .. 1050 mm;                             // leg length, 500 mm stroke
-    closure distance(platform * p[i], b[i]) = leg + l0[i];
+    let top = platform * p[i];                                               // platform joint
+    closure distance(top, b[i]) = leg + l0[i];
     branch max;                                                              // the positive length
-    mass at p: 1.5 kg;                                                       // moving leg tube
+    mass at top: 1.5 kg;                                                     // moving leg tube
     link inertia: 2 kg;                                                      // screw + rotor, reflected
     friction viscous 40 N s/m coulomb 5 N;
 }

@@ -46,6 +46,8 @@ fn env<'a>(p: &'a [f64], x: &'a [f64], joint: Option<(usize, f64)>) -> impl Fn(V
             Some((k, q)) if usize::from(i) == k => q,
             _ => f64::NAN,
         },
+        // The IKM reads no velocity.
+        Var::Rate(_) => f64::NAN,
     }
 }
 
