@@ -6,6 +6,7 @@ use crate::closures::IrNodes;
 use crate::diff;
 use crate::expr::{Graph, NodeId, Var};
 use crate::ikm::ChainSolution;
+use crate::rotation::{self, FrameNodes};
 use pkm_dsl::ir::Model;
 
 /// The derived kinematics of a model, as nodes of one graph.
@@ -37,6 +38,9 @@ pub struct Kinematics {
     pub fp: Vec<NodeId>,
     /// dh/dp, row-major r x p.
     pub hp: Vec<NodeId>,
+    /// The pose body's frame (R, E, origin and its rates), when the model has one
+    /// ([`pkm_dsl::ir::Model::orientation`]).
+    pub frame: Option<FrameNodes>,
 }
 
 impl Kinematics {
@@ -98,6 +102,7 @@ pub fn differentiate(
     for &h in &sensors {
         hp.extend(diff::gradient(&mut g, h, &param_vars));
     }
+    let frame = rotation::derive(&g, model);
     Kinematics {
         graph: g,
         n,
@@ -112,5 +117,6 @@ pub fn differentiate(
         p,
         fp,
         hp,
+        frame,
     }
 }

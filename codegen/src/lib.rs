@@ -48,6 +48,9 @@ pub mod closed_form;
 /// Stage: constraint and sensor Jacobians.
 pub mod differentiate;
 
+/// Stage "differentiate", orientation part: the pose body's R(x), E(x), origin and its rates.
+pub mod rotation;
+
 /// Stage "fuse": the graph rewrite of the fused IKM + Jacobians function.
 pub mod rewrite;
 

@@ -13,6 +13,7 @@ use crate::ikm;
 use crate::ikm::ChainSolution;
 use crate::op_count::FunctionOps;
 use crate::rewrite::{self, Rewritten};
+use crate::rotation::FrameNodes;
 use crate::schedule::{Program, count_scheduled, count_tree, schedule};
 use pkm_dsl::ir::Model;
 use std::collections::HashSet;
@@ -40,11 +41,17 @@ pub enum Function {
     /// `J_x`, the diagonal of `J_q`, the readings, `dh/dx` and `dh/dq` at q = IKM(x), on the
     /// step graph (sin q, cos q as leaves), after the IKM's steps (the fused `control_step`).
     ControlStep,
+    /// The pose body's rotation `R(x)`, row-major 3 x 3 (models with an orientation only).
+    Rotation,
+    /// The Euler-rate map `E(x)`, row-major 3 x N: `omega = E(x) xdot`.
+    EulerRates,
+    /// The pose body's origin `t(x)` then `dt/dx` (row-major 3 x N).
+    FrameOrigin,
 }
 
 impl Function {
     /// Every function, in `OP_COUNTS` order (the fused ones last).
-    pub const ALL: [Function; 9] = [
+    pub const ALL: [Function; 12] = [
         Function::Ikm,
         Function::Constraints,
         Function::ConstraintJacobians,
@@ -54,6 +61,9 @@ impl Function {
         Function::IkmConstraintJacobians,
         Function::TejJacobians,
         Function::ControlStep,
+        Function::Rotation,
+        Function::EulerRates,
+        Function::FrameOrigin,
     ];
 
     /// The name, as in `OP_COUNTS`.
@@ -68,6 +78,9 @@ impl Function {
             Function::IkmConstraintJacobians => "ikm_constraint_jacobians",
             Function::TejJacobians => "tej_error",
             Function::ControlStep => "control_step",
+            Function::Rotation => "rotation",
+            Function::EulerRates => "euler_rates",
+            Function::FrameOrigin => "frame_origin",
         }
     }
 
@@ -78,6 +91,15 @@ impl Function {
         !matches!(
             self,
             Function::IkmConstraintJacobians | Function::TejJacobians
+        )
+    }
+
+    /// Whether it describes the pose body's frame (planned, emitted and counted only for a
+    /// model with an orientation).
+    pub fn is_frame(self) -> bool {
+        matches!(
+            self,
+            Function::Rotation | Function::EulerRates | Function::FrameOrigin
         )
     }
 
@@ -121,8 +143,12 @@ pub struct Plan {
     /// Whether `J_q` is diagonal (literal zeros off the diagonal): the fused step functions
     /// take only its diagonal, and are emitted only then.
     pub jq_diagonal: bool,
+    /// Whether the model has an orientation ([`Function::is_frame`]).
+    pub has_frame: bool,
+    /// The graph of the frame functions (empty without an orientation).
+    pub frame_graph: Graph,
     /// Indexed by `Function as usize` (built from [`Function::ALL`], in that order).
-    functions: [PlannedFunction; 9],
+    functions: [PlannedFunction; 12],
 }
 
 impl Plan {
@@ -154,6 +180,7 @@ impl Plan {
         let step =
             rewrite::substitute_joint_trig(&graph, &step_jacobians, &revolute_chains(&kin.ikm));
         let tej_jacobians = [kin.jx.as_slice(), &jq_diag, &kin.hx, &kin.hq].concat();
+        let frame_graph = kin.frame.as_ref().map(|f| f.graph.clone()).unwrap_or_default();
         let functions = Function::ALL.map(|function| {
             let (outputs, g) = match function {
                 Function::Ikm => (ikm_outputs.clone(), &graph),
@@ -165,6 +192,9 @@ impl Plan {
                 Function::IkmConstraintJacobians => (fused.outputs.clone(), &fused.graph),
                 Function::TejJacobians => (tej_jacobians.clone(), &graph),
                 Function::ControlStep => (step.outputs.clone(), &step.graph),
+                Function::Rotation => (frame_outputs(kin, |f| f.rotation.clone()), &frame_graph),
+                Function::EulerRates => (frame_outputs(kin, |f| f.euler_rates.clone()), &frame_graph),
+                Function::FrameOrigin => (frame_outputs(kin, FrameNodes::origin_outputs), &frame_graph),
             };
             let mut program = schedule(g, &outputs);
             if function.after_ikm() {
@@ -192,6 +222,8 @@ impl Plan {
             fused_graph: fused.graph,
             step_graph: step.graph,
             jq_diagonal,
+            has_frame: kin.frame.is_some(),
+            frame_graph,
             functions,
         }
     }
@@ -207,6 +239,7 @@ impl Plan {
         match function {
             Function::IkmConstraintJacobians => &self.fused_graph,
             Function::ControlStep => &self.step_graph,
+            f if f.is_frame() => &self.frame_graph,
             _ => &self.graph,
         }
     }
@@ -215,10 +248,15 @@ impl Plan {
     pub fn op_counts(&self) -> Vec<FunctionOps> {
         self.functions
             .iter()
-            .filter(|f| f.function.in_op_counts())
+            .filter(|f| f.function.in_op_counts() && (self.has_frame || !f.function.is_frame()))
             .map(|f| f.ops)
             .collect()
     }
+}
+
+/// The outputs `of` the pose body's frame, none without one.
+fn frame_outputs(kin: &Kinematics, of: impl Fn(&FrameNodes) -> Vec<NodeId>) -> Vec<NodeId> {
+    kin.frame.as_ref().map(of).unwrap_or_default()
 }
 
 /// Whether every off-diagonal entry of the row-major `n x n` matrix `m` is a literal zero.

@@ -90,6 +90,14 @@ pub enum Error {
         /// Its largest accepted value.
         bound: f64,
     },
+    /// A rotation (or position) that the model's pose cannot make
+    /// ([`RobotFrame::pose_from_rotation`](crate::rotation::RobotFrame::pose_from_rotation)):
+    /// the closest pose misses it by `residual` (rad for the rotation's angle, m for the
+    /// position), e.g. a tilt given to a robot that only turns about `z`.
+    Unrepresentable {
+        /// Largest component of the residual `(position - t(x), log(rotation R(x)^T))`.
+        residual: f64,
+    },
     /// A slice argument `what` has `found` entries where `expected` are needed.
     Length {
         /// Which argument has the wrong length.
@@ -167,6 +175,11 @@ impl fmt::Display for Error {
                 expected,
                 found,
             } => write!(f, "{what} has {found} entries, expected {expected}"),
+            Error::Unrepresentable { residual } => write!(
+                f,
+                "the model's pose cannot make this rotation or position: the closest pose \
+                 misses it by {residual:e} (rad or m)"
+            ),
         }
     }
 }
@@ -237,6 +250,8 @@ mod tests {
         }
         .to_string();
         assert!(s.contains("chi2 = 1.5e6") && s.contains("3.73e1"), "{s}");
+        let s = Error::Unrepresentable { residual: 0.25 }.to_string();
+        assert!(s.contains("cannot make") && s.contains("2.5e-1"), "{s}");
     }
 
     #[test]

@@ -43,6 +43,7 @@ pub mod linalg;
 #[cfg(feature = "params-file")]
 pub mod params_file;
 pub mod robot;
+pub mod rotation;
 
 pub mod robots;
 pub mod step;
@@ -65,3 +66,4 @@ pub use error::{Error, Result};
 pub use fkm::{FkmConfig, FkmSolution, RedundantFkmConfig, fkm, fkm_redundant};
 pub use nalgebra;
 pub use robot::{ControlStep, Jacobians, ParallelRobot, SensorInfo, Tej};
+pub use rotation::RobotFrame;

@@ -216,6 +216,9 @@ pub struct Model {
     pub pose: Vec<PoseVar>,
     /// The `pose { }` statement.
     pub pose_span: Span,
+    /// Every top-level `body NAME = frame(origin, rotation)` whose rotation mentions an angle
+    /// pose variable, in declaration order; [`Model::orientation`] picks the pose's body.
+    pub pose_frames: Vec<PoseFrame>,
     /// Calibratable parameters.
     pub params: Vec<Param>,
     /// Number of parameter slots (arrays count one slot per element).
@@ -227,6 +230,17 @@ pub struct Model {
 }
 
 impl Model {
+    /// The body the pose describes: the one entry of [`Model::pose_frames`], `None` when the
+    /// model has none (no rotational pose variable, or a rotation not written as a
+    /// `frame(...)` body) or several (ambiguous), so no orientation is derived rather than a
+    /// wrong one.
+    pub fn orientation(&self) -> Option<&PoseFrame> {
+        match self.pose_frames.as_slice() {
+            [only] => Some(only),
+            _ => None,
+        }
+    }
+
     /// Value of an expression of parameters at their nominal values; `None` if it mentions
     /// the pose or a joint.
     pub fn nominal_value(&self, e: &Expr) -> Option<f64> {
@@ -240,6 +254,22 @@ impl Model {
                 .map(|p| p.nominal[slot - p.first_slot])
         })
     }
+}
+
+/// A body frame built by `frame(origin, rotation)` from the pose: its origin and its rotation
+/// as the product of elementary rotations it was written as.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PoseFrame {
+    /// The body's name.
+    pub body: String,
+    /// Its origin in the fixed frame.
+    pub origin: Point,
+    /// `R = R_1 R_2 ... R_k`, outermost first: each factor a rotation by an angle expression
+    /// about a constant unit axis (`rot_z(yaw) * rot_y(pitch) * rot_x(roll)` is
+    /// `[(ez, yaw), (ey, pitch), (ex, roll)]`), neighbours about one axis merged.
+    pub factors: Vec<([f64; 3], ExprRef)>,
+    /// The `body` statement.
+    pub span: Span,
 }
 
 /// Translation or rotation.

@@ -5,11 +5,13 @@
 //! One file per part of the module, in module order: [`types`](crate::emit::types) (constants and data types),
 //! [`ikm`](crate::emit::ikm) (the closed-form IKM and the fused IKM + Jacobians), [`vector_fns`](crate::emit::vector_fns) (the other
 //! generated functions), [`trait_impl`](crate::emit::trait_impl) (`Robot`, its `ParallelRobot` impl and the public
-//! functions), [`control_step`](crate::emit::control_step) (the fused redundant-sensor step);
+//! functions), [`control_step`](crate::emit::control_step) (the fused redundant-sensor step),
+//! [`rotation`](crate::emit::rotation) (the pose body's frame and the twist Jacobian);
 //! [`stub`](crate::emit::stub) is the module emitted instead after an error.
 
 pub mod control_step;
 pub mod ikm;
+pub mod rotation;
 pub mod stub;
 pub mod trait_impl;
 pub mod types;
@@ -54,6 +56,7 @@ pub fn module(
     let vector_fns = vector_fns::items(&ctx);
     let trait_impl = trait_impl::items(&ctx);
     let control_step = control_step::items(&ctx);
+    let rotation = rotation::items(&ctx);
     let pose_names: Vec<&str> = model.pose.iter().map(|v| v.name.as_str()).collect();
     let r = kin.r;
     let module_doc = format!(
@@ -83,6 +86,7 @@ pub fn module(
             #vector_fns
             #trait_impl
             #control_step
+            #rotation
         }
     }
 }

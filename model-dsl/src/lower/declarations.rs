@@ -343,6 +343,9 @@ impl Lowerer<'_> {
             self.bind(name, Value::Error, Origin::Let);
             return;
         }
+        if is_body {
+            self.record_pose_frame(name, value, &v);
+        }
         self.bind(name, v, Origin::Let);
     }
 }

@@ -15,6 +15,7 @@ mod chains;
 mod declarations;
 mod expressions;
 mod once;
+mod pose_frames;
 mod scope;
 mod sensors;
 mod suggest;
@@ -58,6 +59,7 @@ fn empty_model() -> Model {
         description: None,
         pose: Vec::new(),
         pose_span: Span::default(),
+        pose_frames: Vec::new(),
         params: Vec::new(),
         param_slots: 0,
         chains: Vec::new(),

@@ -1,0 +1,43 @@
+//! The bodies the pose describes: each top-level `body NAME = frame(origin, rotation)` whose
+//! rotation mentions an angle pose variable is kept in the IR (`Model::pose_frames`) with its
+//! rotation still factored, so code generation derives the orientation R(x) and the
+//! Euler-rate map E(x) from the rotation exactly as written.
+
+use super::Lowerer;
+use super::values::Value;
+use crate::ast;
+use crate::ir::{self, PoseFrame, PoseKind};
+
+impl Lowerer<'_> {
+    /// Records `body name = value` (evaluated to `v`) if it is a pose frame.
+    pub(super) fn record_pose_frame(&mut self, name: &ast::Ident, value: &ast::Expr, v: &Value) {
+        let is_frame_call =
+            matches!(&value.kind, ast::ExprKind::Call(f, _) if f.name == "frame");
+        let Value::Frame { origin, rot, .. } = v else {
+            return;
+        };
+        if self.locals.is_some() || !is_frame_call {
+            return;
+        }
+        let angles: Vec<usize> = (self.model.pose.iter().enumerate())
+            .filter(|(_, p)| p.kind == PoseKind::Angle)
+            .map(|(k, _)| k)
+            .collect();
+        let mentions_angle = |e: &ir::Expr| {
+            let mut found = false;
+            e.for_each_leaf(&mut |leaf| {
+                found |= matches!(leaf, ir::Expr::Pose(k) if angles.contains(k));
+            });
+            found
+        };
+        if !rot.0.iter().any(|(_, angle)| mentions_angle(angle)) {
+            return;
+        }
+        self.model.pose_frames.push(PoseFrame {
+            body: name.name.clone(),
+            origin: origin.clone(),
+            factors: rot.0.clone(),
+            span: value.span,
+        });
+    }
+}
