@@ -95,7 +95,7 @@ pub enum Error {
     /// the closest pose misses it by `residual` (rad for the rotation's angle, m for the
     /// position), e.g. a tilt given to a robot that only turns about `z`.
     Unrepresentable {
-        /// Largest component of the residual `(position - t(x), log(rotation R(x)^T))`.
+        /// Norm of the residual `(position - t(x), log(rotation R(x)^T))` at the closest pose.
         residual: f64,
     },
     /// A slice argument `what` has `found` entries where `expected` are needed.

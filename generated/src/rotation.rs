@@ -166,9 +166,9 @@ pub trait RobotFrame<T: RealField + Copy, const N: usize, const R: usize>:
         Self::pose_from_rotation(p, position, &quaternion.to_rotation_matrix())
     }
 
-    /// The pose `x` with `t(x) = position` and `R(x) = rotation`, the rotation matched to
-    /// within `tolerance` (rad, the angle of `rotation R(x)^T`; the position to within
-    /// `tolerance` m).
+    /// The pose `x` with `t(x) = position` and `R(x) = rotation`, matched to within
+    /// `tolerance`: the norm of the residual `(position - t(x), log(rotation R(x)^T))` (m and
+    /// rad; for the rotation alone, the angle between `rotation` and `R(x)`).
     ///
     /// Gauss-Newton on the rotation group: the residual is `(position - t(x),
     /// log(rotation R(x)^T))` and the step solves `P(x) dx = residual` in least squares,
@@ -212,6 +212,28 @@ pub fn rotation_tolerance<T: RealField + Copy>() -> T {
     T::default_epsilon().sqrt()
 }
 
+/// The rotation vector (axis times angle, rad) of the rotation matrix `m`: the log map of the
+/// rotation group, `exp([w]x) = m`.
+///
+/// Up to a quarter turn it is `atan2(|s|, c) s / |s|` with `s = vee(m - m^T) / 2`
+/// (`sin(angle)` times the axis) and `c = (trace m - 1) / 2`, accurate to rounding at small
+/// angles, where `acos(c)` (nalgebra's `scaled_axis`) loses half the digits: the finite
+/// differences of angular velocities need it. Past a quarter turn `s` loses the axis, and it
+/// is nalgebra's.
+pub fn rotation_vector<T: RealField + Copy>(m: &Matrix3<T>) -> Vector3<T> {
+    let half: T = nalgebra::convert(0.5);
+    let s = Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]) * half;
+    let c = (m.trace() - T::one()) * half;
+    if c <= T::zero() {
+        return Rotation3::from_matrix_unchecked(*m).scaled_axis();
+    }
+    let sin = s.norm();
+    if sin == T::zero() {
+        return s;
+    }
+    s * (sin.atan2(c) / sin)
+}
+
 fn check(finite: bool, what: &'static str) -> Result<()> {
     if finite {
         Ok(())
@@ -241,7 +263,7 @@ where
 {
     let (t, _) = Rb::frame_origin(p, x);
     let r = Rb::rotation_matrix(p, x);
-    let w = Rotation3::from_matrix_unchecked(rotation.matrix() * r.transpose()).scaled_axis();
+    let w = rotation_vector(&(rotation.matrix() * r.transpose()));
     let d = position - t;
     SVector::from([d[0], d[1], d[2], w[0], w[1], w[2]])
 }
@@ -273,7 +295,7 @@ where
     for _ in 0..POSE_SOLVE_ITERATIONS {
         let pm = Rb::pose_map(p, &x);
         let r = residual::<Rb, T, N, R>(p, &x, position, rotation);
-        let close = r.amax() <= tolerance;
+        let close = r.norm() <= tolerance;
         // The rotation is matched: its angles are unique only where E has full rank.
         let condition = linalg::equilibrated_condition(&(pm.transpose() * pm));
         if close && (condition.is_nan() || condition > linalg::singularity_limit::<T>()) {
@@ -284,9 +306,9 @@ where
         check(all_finite(&x), "result")?;
         if dx.amax() <= step_tolerance * (T::one() + x.amax()) {
             let r = residual::<Rb, T, N, R>(p, &x, position, rotation);
-            if r.amax() > tolerance {
+            if r.norm() > tolerance {
                 return Err(Error::Unrepresentable {
-                    residual: to_f64(r.amax()),
+                    residual: to_f64(r.norm()),
                 });
             }
             return Ok(x);
@@ -327,7 +349,7 @@ where
         }
         let mut moved = x;
         moved[k] -= turns * turn;
-        if residual::<Rb, T, N, R>(p, &moved, position, rotation).amax() <= tolerance {
+        if residual::<Rb, T, N, R>(p, &moved, position, rotation).norm() <= tolerance {
             x = moved;
         }
     }

@@ -94,9 +94,17 @@ fn trait_impl(ctx: &Context<'_>, frame: &FrameNodes) -> TokenStream {
     let body = &frame.body;
     let rows = twist_rows(ctx, frame);
     quote! {
+        /// The frame constants without the trait's generic parameters.
+        impl Robot {
+            /// The model's body whose frame the pose describes.
+            pub const BODY: &'static str = #body;
+            /// Which twist components (vx, vy, vz, omega_x, omega_y, omega_z) the pose moves.
+            pub const TWIST_ROWS: [bool; 6] = [#(#rows),*];
+        }
+
         impl<T: RealField + Copy> #rt::RobotFrame<T, N, R> for Robot {
-            const BODY: &'static str = #body;
-            const TWIST_ROWS: [bool; 6] = [#(#rows),*];
+            const BODY: &'static str = Robot::BODY;
+            const TWIST_ROWS: [bool; 6] = Robot::TWIST_ROWS;
             fn rotation_matrix(p: &Params<T>, x: &SVector<T, N>) -> SMatrix<T, 3, 3> { rotation_vector(p, x) }
             fn euler_rates(p: &Params<T>, x: &SVector<T, N>) -> SMatrix<T, 3, N> { euler_rates_vector(p, x) }
             fn frame_origin(p: &Params<T>, x: &SVector<T, N>) -> (SVector<T, 3>, SMatrix<T, 3, N>) { frame_origin_vector(p, x) }
