@@ -543,4 +543,5 @@ pub fn home<Rb: pkm::ParallelRobot<f64, N, R>, const N: usize, const R: usize>()
 // ---------------------------------------------------------------------------------------------
 // The test registry: every robot once, with its workspace and settings (`for_every_robot!`).
 
+pub mod alloc_counter;
 pub mod registry;

@@ -13,12 +13,6 @@
 //!
 //! `cargo test -p pkm-tests --test control -- --nocapture` prints the figures.
 
-#![allow(unsafe_code)] // the counting global allocator
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use nalgebra::{SVector, Vector4};
 use pkm::control::{
     CartesianPd, Command, Fault, FaultConfig, JointPd, Mode, PidGains, RedundantPd,
@@ -28,6 +22,7 @@ use pkm::robots::h4;
 use pkm::{Error, ParallelRobot};
 use pkm_sim::scenario::quintic;
 use pkm_tests::Rng;
+use pkm_tests::alloc_counter::{Counting, allocations_in};
 
 type H4 = h4::Robot;
 type V4 = Vector4<f64>;
@@ -46,53 +41,10 @@ fn fkm_p(p: &P, q: &V4, start: &V4) -> pkm::Result<V4> {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Counting allocator: counts the allocations of the threads that opted in, so the other tests
-// of this binary (running in parallel) do not disturb the count.
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-
-fn note_allocation() {
-    if COUNTING.try_with(Cell::get).unwrap_or(false) {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note_allocation();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note_allocation();
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note_allocation();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+// Counting allocator (`pkm_tests::alloc_counter`).
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-/// Allocations made by `f` on this thread.
-fn allocations_in(f: impl FnOnce()) -> usize {
-    COUNTING.with(|c| c.set(true));
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    f();
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
-    COUNTING.with(|c| c.set(false));
-    after - before
-}
 
 // ---------------------------------------------------------------------------------------------
 // Geometric errors of the paper's simulation (docs/h4.md §3.1 and §2.7 item 7): forearms

@@ -10,8 +10,7 @@
 //!   rotations in the declared ranges) and their typed errors;
 //! - which models get an orientation at all.
 //!
-//! The allocation test of the frame functions is in tests/tests/control.rs (its counting
-//! allocator).
+//! - no allocation in any of them (the counting allocator of `pkm_tests::alloc_counter`).
 
 use nalgebra::{Rotation3, SMatrix, SVector, UnitQuaternion, Vector3};
 use pkm::fkm::{FkmConfig, fkm};
@@ -19,6 +18,10 @@ use pkm::robots::{gough_stewart, h4};
 use pkm::rotation::rotation_vector;
 use pkm::{Error, ParallelRobot, RobotFrame};
 use pkm_tests::Rng;
+use pkm_tests::alloc_counter::{Counting, allocations_in};
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
 
 type Gs = gough_stewart::Robot;
 type H4 = h4::Robot;
@@ -364,4 +367,45 @@ fn pose_helpers_in_f32() {
     let error = (back - x).amax();
     println!("f32 round trip: {error:.2e}");
     assert!(error < 1e-5, "{error:e}");
+}
+
+/// Every frame function and helper of `Rb`, on poses near `x0`, errors included.
+fn exercise_frame<Rb: RobotFrame<f64, N, R>, const N: usize, const R: usize>(
+    x0: SVector<f64, N>,
+    sink: &mut f64,
+) {
+    let p = Rb::nominal();
+    for k in 0..50 {
+        let mut x = x0;
+        x[N - 1] += 1e-3 * k as f64;
+        let Ok(q) = Rb::ikm(&p, &x) else { continue };
+        let (t, dt) = Rb::frame_origin(&p, &x);
+        *sink += t[0] + dt[(0, 0)] + Rb::rotation_matrix(&p, &x)[(0, 0)];
+        *sink += Rb::euler_rates(&p, &x).sum() + Rb::pose_map(&p, &x).sum();
+        let rotation = Rb::rotation(&p, &x).unwrap();
+        *sink += Rb::quaternion(&p, &x).map_or(0.0, |u| u.w);
+        let twist = Rb::twist_jacobian(&p, &x, &q).map_or(SVector::zeros(), |j| j.column(0).into());
+        *sink += Rb::pose_rates_from_twist(&p, &x, &twist).map_or(0.0, |v| v[0]);
+        *sink += Rb::joint_rates_from_twist(&p, &x, &q, &twist).map_or(0.0, |v| v[0]);
+        *sink += Rb::pose_from_rotation(&p, &t, &rotation).map_or(0.0, |v| v[0]);
+        let u = UnitQuaternion::from_rotation_matrix(&rotation);
+        *sink += Rb::pose_from_quaternion(&p, &t, &u).map_or(0.0, |v| v[0]);
+        // Errors allocate nothing either.
+        let tilt = Rotation3::from_euler_angles(0.3, 1.4, 0.0);
+        *sink += Rb::pose_from_rotation(&p, &t, &tilt).map_or(1.0, |v| v[0]);
+        *sink += Rb::pose_rates_from_twist(&p, &x, &SVector::repeat(f64::NAN)).map_or(1.0, |v| v[0]);
+    }
+}
+
+#[test]
+fn frame_functions_allocate_nothing() {
+    let mut sink = 0.0;
+    let count = allocations_in(|| {
+        exercise_frame::<Gs, 6, 2>(SVector::from([0.0, 0.0, 0.7, 0.1, -0.1, 0.0]), &mut sink);
+        exercise_frame::<H4, 4, 1>(SVector::from([0.0, 0.0, -0.4, 0.0]), &mut sink);
+    });
+    println!("allocations in the frame functions: {count} ({sink:.3})");
+    assert_eq!(count, 0);
+    // The counter works: a Vec allocates.
+    assert_eq!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))), 1);
 }
