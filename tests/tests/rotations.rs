@@ -409,3 +409,24 @@ fn frame_functions_allocate_nothing() {
     // The counter works: a Vec allocates.
     assert_eq!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))), 1);
 }
+
+/// The README's example ("Rotations and twists"), as written there.
+#[test]
+fn readme_example() -> pkm::Result<()> {
+    use pkm::nalgebra::{UnitQuaternion, Vector3};
+    use pkm::robots::gough_stewart::Robot as Gs;
+    use pkm::{ParallelRobot, RobotFrame};
+
+    let p = Gs::nominal();
+    let u = UnitQuaternion::from_euler_angles(0.1, -0.05, 0.2); // from a tracker
+    let x = Gs::pose_from_quaternion(&p, &Vector3::new(0.0, 0.0, 0.7), &u)?; // [x, y, z, roll, pitch, yaw]
+    let q = Gs::ikm(&p, &x)?;
+    let jt = Gs::twist_jacobian(&p, &x, &q)?; // (tdot, omega) = jt qdot, 6 x 6
+    let twist = jt * pkm::nalgebra::Vector6::repeat(0.01); // legs at 10 mm/s
+    let qdot = Gs::joint_rates_from_twist(&p, &x, &q, &twist)?; // and back: 0.01 each
+    let x_back = Gs::pose_from_rotation(&p, &Vector3::new(0.0, 0.0, 0.7), &Gs::rotation(&p, &x)?)?;
+    assert!((x.fixed_rows::<3>(3) - SVector::<f64, 3>::new(0.1, -0.05, 0.2)).amax() < 1e-12);
+    assert!((qdot - SVector::<f64, 6>::repeat(0.01)).amax() < 1e-12);
+    assert!((x_back - x).amax() < 1e-12);
+    Ok(())
+}

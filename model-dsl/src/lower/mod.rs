@@ -5,8 +5,8 @@
 //!
 //! One file per noun: `scope` (names and bindings), `values` (what an expression
 //! evaluates to), `builtins` (the built-in function table), `expressions`, `declarations`
-//! (robot, pose, param, const, let), `chains`, `sensors` and `once` (statements allowed
-//! once). Whole-model rules are not run here but by the driver ([`crate::compile`]), on the IR
+//! (robot, pose, param, const, let), `chains`, `sensors`, `once` (statements allowed
+//! once) and `pose_frames` (the bodies the pose describes, for the orientation). Whole-model rules are not run here but by the driver ([`crate::compile`]), on the IR
 //! alone.
 
 mod budget;
