@@ -180,7 +180,11 @@ impl Plan {
         let step =
             rewrite::substitute_joint_trig(&graph, &step_jacobians, &revolute_chains(&kin.ikm));
         let tej_jacobians = [kin.jx.as_slice(), &jq_diag, &kin.hx, &kin.hq].concat();
-        let frame_graph = kin.frame.as_ref().map(|f| f.graph.clone()).unwrap_or_default();
+        let frame_graph = kin
+            .frame
+            .as_ref()
+            .map(|f| f.graph.clone())
+            .unwrap_or_default();
         let functions = Function::ALL.map(|function| {
             let (outputs, g) = match function {
                 Function::Ikm => (ikm_outputs.clone(), &graph),
@@ -193,8 +197,12 @@ impl Plan {
                 Function::TejJacobians => (tej_jacobians.clone(), &graph),
                 Function::ControlStep => (step.outputs.clone(), &step.graph),
                 Function::Rotation => (frame_outputs(kin, |f| f.rotation.clone()), &frame_graph),
-                Function::EulerRates => (frame_outputs(kin, |f| f.euler_rates.clone()), &frame_graph),
-                Function::FrameOrigin => (frame_outputs(kin, FrameNodes::origin_outputs), &frame_graph),
+                Function::EulerRates => {
+                    (frame_outputs(kin, |f| f.euler_rates.clone()), &frame_graph)
+                }
+                Function::FrameOrigin => {
+                    (frame_outputs(kin, FrameNodes::origin_outputs), &frame_graph)
+                }
             };
             let mut program = schedule(g, &outputs);
             if function.after_ikm() {

@@ -114,11 +114,7 @@ fn axis_rotation(g: &mut Graph, u: [f64; 3], angle: NodeId) -> Matrix3 {
     let s = g.sin(angle);
     let one = g.one();
     let one_minus_c = g.sub(one, c);
-    let cross = [
-        [0.0, -u[2], u[1]],
-        [u[2], 0.0, -u[0]],
-        [-u[1], u[0], 0.0],
-    ];
+    let cross = [[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]];
     [0, 1, 2].map(|r| {
         [0, 1, 2].map(|k| {
             if r == k && u[r].abs() == 1.0 {

@@ -222,7 +222,11 @@ pub fn rotation_tolerance<T: RealField + Copy>() -> T {
 /// is nalgebra's.
 pub fn rotation_vector<T: RealField + Copy>(m: &Matrix3<T>) -> Vector3<T> {
     let half: T = nalgebra::convert(0.5);
-    let s = Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]) * half;
+    let s = Vector3::new(
+        m[(2, 1)] - m[(1, 2)],
+        m[(0, 2)] - m[(2, 0)],
+        m[(1, 0)] - m[(0, 1)],
+    ) * half;
     let c = (m.trace() - T::one()) * half;
     if c <= T::zero() {
         return Rotation3::from_matrix_unchecked(*m).scaled_axis();
@@ -340,9 +344,8 @@ where
         if !Rb::POSE_IS_ANGLE[k] {
             continue;
         }
-        let middle: T = Rb::POSE_RANGES[k].map_or_else(T::zero, |(lo, hi)| {
-            nalgebra::convert(0.5 * (lo + hi))
-        });
+        let middle: T =
+            Rb::POSE_RANGES[k].map_or_else(T::zero, |(lo, hi)| nalgebra::convert(0.5 * (lo + hi)));
         let turns = ((x[k] - middle) / turn).round();
         if turns == T::zero() {
             continue;

@@ -57,7 +57,11 @@ fn rotation_vector_is_the_log_map() {
     let (mut small, mut large) = (0.0f64, 0.0f64);
     for k in 0..200 {
         let axis = Vector3::from_fn(|_, _| rng.uniform(-1.0, 1.0)).normalize();
-        let angle = if k % 2 == 0 { rng.uniform(1e-9, 1e-4) } else { rng.uniform(0.1, 3.1) };
+        let angle = if k % 2 == 0 {
+            rng.uniform(1e-9, 1e-4)
+        } else {
+            rng.uniform(0.1, 3.1)
+        };
         let w = axis * angle;
         let error = (rotation_vector(Rotation3::new(w).matrix()) - w).amax() / angle;
         if k % 2 == 0 {
@@ -129,7 +133,9 @@ fn twist_errors<Rb: RobotFrame<f64, N, R>, const N: usize, const R: usize>(
     let p = Rb::nominal();
     let cfg = FkmConfig::default();
     let solve = |q: &SVector<f64, N>, x0: &SVector<f64, N>| {
-        fkm::<Rb, f64, N, R>(&p, q, x0, &cfg).map(|s| s.pose).unwrap()
+        fkm::<Rb, f64, N, R>(&p, q, x0, &cfg)
+            .map(|s| s.pose)
+            .unwrap()
     };
     let rot = |x: &SVector<f64, N>| Rb::rotation(&p, x).unwrap();
     let (mut worst, mut omega_vs_rates, mut count) = (0.0f64, 0.0f64, 0);
@@ -285,7 +291,10 @@ fn pose_helpers_refuse_what_the_model_cannot_represent() {
     let turned = Rotation3::from_axis_angle(&Vector3::z_axis(), 1.0);
     assert!(matches!(
         H4::pose_from_rotation(&p, &t, &turned),
-        Err(Error::OutOfRange { variable: "theta", .. })
+        Err(Error::OutOfRange {
+            variable: "theta",
+            ..
+        })
     ));
     let nan = Rotation3::from_matrix_unchecked(SMatrix::<f64, 3, 3>::repeat(f64::NAN));
     assert!(matches!(
@@ -320,7 +329,10 @@ fn euler_singularity_refuses_the_twist_inverse() {
     let x = SVector::<f64, 6>::from([0.0, 0.0, 0.7, 0.1, core::f64::consts::FRAC_PI_2, 0.2]);
     let twist = SVector::<f64, 6>::from([0.0, 0.0, 0.0, 0.1, 0.0, 0.0]);
     let e = Gs::euler_rates(&p, &x);
-    println!("det E at pitch = 90 deg: {:.2e}", e.fixed_columns::<3>(3).determinant());
+    println!(
+        "det E at pitch = 90 deg: {:.2e}",
+        e.fixed_columns::<3>(3).determinant()
+    );
     assert!(matches!(
         Gs::pose_rates_from_twist(&p, &x, &twist),
         Err(Error::Singular { .. })
@@ -339,7 +351,9 @@ fn which_models_have_an_orientation() {
     };
     let body = |source: &str| {
         let model = pkm_dsl::compile(source).unwrap();
-        model.orientation().map(|f| (f.body.clone(), f.factors.len()))
+        model
+            .orientation()
+            .map(|f| (f.body.clone(), f.factors.len()))
     };
     assert_eq!(body(&load("gough_stewart")), Some(("platform".into(), 3)));
     assert_eq!(body(&load("h4")), Some(("bar".into(), 1)));
@@ -393,7 +407,8 @@ fn exercise_frame<Rb: RobotFrame<f64, N, R>, const N: usize, const R: usize>(
         // Errors allocate nothing either.
         let tilt = Rotation3::from_euler_angles(0.3, 1.4, 0.0);
         *sink += Rb::pose_from_rotation(&p, &t, &tilt).map_or(1.0, |v| v[0]);
-        *sink += Rb::pose_rates_from_twist(&p, &x, &SVector::repeat(f64::NAN)).map_or(1.0, |v| v[0]);
+        *sink +=
+            Rb::pose_rates_from_twist(&p, &x, &SVector::repeat(f64::NAN)).map_or(1.0, |v| v[0]);
     }
 }
 
@@ -407,7 +422,10 @@ fn frame_functions_allocate_nothing() {
     println!("allocations in the frame functions: {count} ({sink:.3})");
     assert_eq!(count, 0);
     // The counter works: a Vec allocates.
-    assert_eq!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))), 1);
+    assert_eq!(
+        allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))),
+        1
+    );
 }
 
 /// The README's example ("Rotations and twists"), as written there.

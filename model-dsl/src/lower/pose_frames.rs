@@ -11,8 +11,7 @@ use crate::ir::{self, PoseFrame, PoseKind};
 impl Lowerer<'_> {
     /// Records `body name = value` (evaluated to `v`) if it is a pose frame.
     pub(super) fn record_pose_frame(&mut self, name: &ast::Ident, value: &ast::Expr, v: &Value) {
-        let is_frame_call =
-            matches!(&value.kind, ast::ExprKind::Call(f, _) if f.name == "frame");
+        let is_frame_call = matches!(&value.kind, ast::ExprKind::Call(f, _) if f.name == "frame");
         let Value::Frame { origin, rot, .. } = v else {
             return;
         };
