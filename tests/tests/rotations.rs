@@ -74,23 +74,36 @@ fn rotation_vector_is_the_log_map() {
     assert!(small < 1e-12 && large < 1e-12, "{small:e} {large:e}");
 }
 
+/// The largest `error` over `poses`.
+fn worst<const N: usize>(
+    poses: impl Iterator<Item = SVector<f64, N>>,
+    mut error: impl FnMut(&SVector<f64, N>) -> f64,
+) -> f64 {
+    poses.map(|x| error(&x)).fold(0.0, f64::max)
+}
+
+/// Prints the Gough-Stewart and H4 figures of `what` and checks both below `bound`.
+fn both_below(what: &str, [gs, h4]: [f64; 2], bound: f64) {
+    println!("{what}: gough_stewart {gs:.2e}, h4 {h4:.2e}");
+    assert!(gs < bound && h4 < bound, "{what}: {gs:e} {h4:e}");
+}
+
 /// Largest `|R(x) - reference(x)|` over `poses`.
 fn rotation_error<Rb: RobotFrame<f64, N, R>, const N: usize, const R: usize>(
     poses: impl Iterator<Item = SVector<f64, N>>,
     reference: fn(&SVector<f64, N>) -> Rotation3<f64>,
 ) -> f64 {
     let p = Rb::nominal();
-    poses
-        .map(|x| (Rb::rotation_matrix(&p, &x) - reference(&x).matrix()).amax())
-        .fold(0.0, f64::max)
+    worst(poses, |x| {
+        (Rb::rotation_matrix(&p, x) - reference(x).matrix()).amax()
+    })
 }
 
 #[test]
 fn rotation_matches_the_models_convention() {
     let gs = rotation_error::<Gs, 6, 2>(gs_poses(1), gs_reference);
     let h4 = rotation_error::<H4, 4, 1>(h4_poses(1), h4_reference);
-    println!("R(x) against nalgebra: gough_stewart {gs:.2e}, h4 {h4:.2e}");
-    assert!(gs < 1e-15 && h4 < 1e-15, "{gs:e} {h4:e}");
+    both_below("R(x) against nalgebra", [gs, h4], 1e-15);
 }
 
 /// Largest `|E(x) - vee(dR/dx_k R^T)|` over `poses`, the derivative by central differences
@@ -101,25 +114,26 @@ fn euler_rate_error<Rb: RobotFrame<f64, N, R>, const N: usize, const R: usize>(
 ) -> f64 {
     let (p, h) = (Rb::nominal(), 1e-6);
     let rot = |x: &SVector<f64, N>| Rotation3::from_matrix_unchecked(Rb::rotation_matrix(&p, x));
-    let mut worst = 0.0f64;
-    for x in poses {
-        let e = Rb::euler_rates(&p, &x);
-        for k in 0..N {
-            let mut dx = SVector::<f64, N>::zeros();
-            dx[k] = h;
+    worst(poses, |x| {
+        let e = Rb::euler_rates(&p, x);
+        let column_error = |k: usize| {
+            let dx = SVector::<f64, N>::from_fn(|i, _| if i == k { h } else { 0.0 });
             let fd = log_of(&rot(&(x + dx)), &rot(&(x - dx))) / (2.0 * h);
-            worst = worst.max((e.column(k) - fd).amax());
-        }
-    }
-    worst
+            (e.column(k) - fd).amax()
+        };
+        (0..N).map(column_error).fold(0.0, f64::max)
+    })
 }
 
 #[test]
 fn euler_rates_are_the_angular_velocity_of_the_rotation() {
     let gs = euler_rate_error::<Gs, 6, 2>(gs_poses(2));
     let h4 = euler_rate_error::<H4, 4, 1>(h4_poses(2));
-    println!("E(x) against vee(dR/dx_k R^T) by differences: gough_stewart {gs:.2e}, h4 {h4:.2e}");
-    assert!(gs < 1e-8 && h4 < 1e-8, "{gs:e} {h4:e}");
+    both_below(
+        "E(x) against vee(dR/dx_k R^T) by differences",
+        [gs, h4],
+        1e-8,
+    );
 }
 
 /// Over `poses`: the largest `|J_twist column k - (tdot, omega)|`, the twist by central
@@ -204,23 +218,20 @@ fn twist_inverse_error<Rb: RobotFrame<f64, N, R>, const N: usize, const R: usize
 ) -> f64 {
     let p = Rb::nominal();
     let mut rng = Rng::new(7);
-    let mut worst = 0.0f64;
-    for x in poses {
-        let q = Rb::ikm(&p, &x).unwrap();
+    worst(poses, |x| {
+        let q = Rb::ikm(&p, x).unwrap();
         let qdot = SVector::<f64, N>::from_fn(|_, _| rng.uniform(-1.0, 1.0));
-        let twist = Rb::twist_jacobian(&p, &x, &q).unwrap() * qdot;
-        let back = Rb::joint_rates_from_twist(&p, &x, &q, &twist).unwrap();
-        worst = worst.max((back - qdot).amax());
-    }
-    worst
+        let twist = Rb::twist_jacobian(&p, x, &q).unwrap() * qdot;
+        let back = Rb::joint_rates_from_twist(&p, x, &q, &twist).unwrap();
+        (back - qdot).amax()
+    })
 }
 
 #[test]
 fn joint_rates_from_twist_inverts_the_twist_jacobian() {
     let gs = twist_inverse_error::<Gs, 6, 2>(gs_poses(5));
     let h4 = twist_inverse_error::<H4, 4, 1>(h4_poses(5));
-    println!("qdot -> twist -> qdot: gough_stewart {gs:.2e}, h4 {h4:.2e}");
-    assert!(gs < 1e-10 && h4 < 1e-10, "{gs:e} {h4:e}");
+    both_below("qdot -> twist -> qdot", [gs, h4], 1e-10);
 }
 
 /// A pose uniform in the declared ranges of the angles (none is wider than a turn here),
