@@ -1,7 +1,7 @@
 //! Stage "differentiate", orientation part: the frame of the body the pose describes
-//! ([`Model::orientation`]): its origin `t(x)`, its rotation `R(x)` (3 x 3) and their rate
-//! maps `dt/dx` and `E(x)` (3 x N each), with `omega = E(x) xdot` the body's angular velocity
-//! in the fixed frame.
+//! ([`pkm_dsl::ir::Model::orientation`]): its origin `t(x)`, its rotation `R(x)` (3 x 3) and
+//! their rate maps `dt/dx` and `E(x)` (3 x N each), with `omega = E(x) xdot` the body's angular
+//! velocity in the fixed frame.
 //!
 //! `R` is built from the factors it was written as, `R = R_1(a_1) R_2(a_2) ... R_k(a_k)`
 //! (each a rotation about a constant unit axis `u_i`). Then
