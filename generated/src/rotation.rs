@@ -180,7 +180,9 @@ pub trait RobotFrame<T: RealField + Copy, const N: usize, const R: usize>:
     /// # Errors
     /// - [`Error::NonFinite`] for a non-finite position or rotation;
     /// - [`Error::Unrepresentable`] when the closest pose is further than `tolerance` (a
-    ///   rotation the pose cannot make, e.g. H4 given a tilt);
+    ///   rotation the pose cannot make, e.g. H4 given a tilt), or when `rotation` is not a
+    ///   rotation (`|R^T R - I|` above `tolerance`, or a reflection: `Rotation3` built
+    ///   unchecked);
     /// - [`Error::Singular`] at a rotation where `E` loses rank (the Euler singularity,
     ///   whose angles are not unique);
     /// - [`Error::OutOfRange`] when the angles lie outside a declared range;
@@ -193,6 +195,7 @@ pub trait RobotFrame<T: RealField + Copy, const N: usize, const R: usize>:
     ) -> Result<SVector<T, N>> {
         check(all_finite(position), "position")?;
         check(all_finite(rotation.matrix()), "rotation")?;
+        not_a_rotation(rotation.matrix(), tolerance)?;
         let x = solve_pose::<Self, T, N, R>(p, position, rotation, tolerance)?;
         let x = into_ranges::<Self, T, N, R>(p, x, position, rotation, tolerance);
         for (k, range) in Self::POSE_RANGES.iter().enumerate() {
@@ -236,6 +239,24 @@ pub fn rotation_vector<T: RealField + Copy>(m: &Matrix3<T>) -> Vector3<T> {
         return s;
     }
     s * (sin.atan2(c) / sin)
+}
+
+/// `Unrepresentable` for a matrix that is not a rotation within `tolerance`
+/// (`|m^T m - I|_max`, infinite for a reflection): `Rotation3::from_matrix_unchecked` admits
+/// any matrix, whose log map would be meaningless.
+fn not_a_rotation<T: RealField + Copy>(m: &Matrix3<T>, tolerance: T) -> Result<()> {
+    let orthogonality = (m.transpose() * m - Matrix3::identity()).amax();
+    if m.determinant() <= T::zero() {
+        return Err(Error::Unrepresentable {
+            residual: f64::INFINITY,
+        });
+    }
+    if orthogonality > tolerance {
+        return Err(Error::Unrepresentable {
+            residual: to_f64(orthogonality),
+        });
+    }
+    Ok(())
 }
 
 fn check(finite: bool, what: &'static str) -> Result<()> {

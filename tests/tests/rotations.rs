@@ -459,3 +459,30 @@ fn readme_example() -> pkm::Result<()> {
     assert!((x_back - x).amax() < 1e-12);
     Ok(())
 }
+
+/// Arbitrary finite matrices (not rotations, some tiny or huge) with far positions: refused
+/// as not rotations, never a panic nor a pose.
+#[test]
+fn pose_helpers_on_arbitrary_input() {
+    let (p, mut rng) = (Gs::nominal(), Rng::new(17));
+    let mut outcomes = std::collections::BTreeMap::<String, usize>::new();
+    for k in 0..400 {
+        let scale = [1.0, 1e-300, 1e300, 0.0][k % 4];
+        let m = SMatrix::<f64, 3, 3>::from_fn(|_, _| rng.uniform(-1.0, 1.0) * scale);
+        let t = Vector3::from_fn(|_, _| rng.uniform(-1e3, 1e3));
+        let result = Gs::pose_from_rotation(&p, &t, &Rotation3::from_matrix_unchecked(m));
+        if let Ok(x) = result {
+            assert!(x.iter().all(|v| v.is_finite()), "{x}");
+        }
+        let name = result.map_or_else(|e| format!("{e:?}"), |_| "Ok".into());
+        let name = name
+            .split([' ', '{'])
+            .next()
+            .unwrap_or_default()
+            .to_string();
+        *outcomes.entry(name).or_default() += 1;
+    }
+    println!("arbitrary matrices: {outcomes:?}");
+    // None of them is a rotation, and that is what each one is refused for.
+    assert_eq!(outcomes.get("Unrepresentable"), Some(&400), "{outcomes:?}");
+}
