@@ -13,7 +13,7 @@
 use crate::closures::IrNodes;
 use crate::diff;
 use crate::expr::{Graph, NodeId, Var};
-use pkm_dsl::ir::{Model, PoseFrame};
+use pkm_dsl::ir::{Expr, ExprRef, Model, PoseFrame};
 
 /// The nodes of the pose's frame, in their own copy of the kinematics graph (so the nodes
 /// of the other functions, and of the graphs copied from it, keep their numbers).
@@ -31,6 +31,10 @@ pub struct FrameNodes {
     pub origin: Vec<NodeId>,
     /// `dt/dx`, row-major 3 x N.
     pub origin_rates: Vec<NodeId>,
+    /// Each factor of the rotation as (coordinate axis 0, 1, 2 for x, y, z; pose index) when
+    /// every factor turns about a positive coordinate axis by a bare pose variable (how the
+    /// emitter recognises the conventions with closed-form angles); `None` otherwise.
+    pub elementary: Option<Vec<(usize, usize)>>,
 }
 
 impl FrameNodes {
@@ -85,7 +89,22 @@ fn frame_nodes(g: &mut Graph, nodes: &mut IrNodes, frame: &PoseFrame, n: usize) 
         euler_rates,
         origin,
         origin_rates,
+        elementary: elementary(frame),
     }
+}
+
+/// [`FrameNodes::elementary`] of `frame`.
+fn elementary(frame: &PoseFrame) -> Option<Vec<(usize, usize)>> {
+    let factor = |(axis, angle): &([f64; 3], ExprRef)| {
+        let axis = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+            .iter()
+            .position(|e| e == axis)?;
+        match **angle {
+            Expr::Pose(k) => Some((axis, k)),
+            _ => None,
+        }
+    };
+    frame.factors.iter().map(factor).collect()
 }
 
 fn identity(g: &mut Graph) -> Matrix3 {

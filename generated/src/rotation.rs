@@ -25,7 +25,11 @@
 //! about `z` only); [`RobotFrame::TWIST_ROWS`] says which rows exist, and the rows that do
 //! not are zero in `J_twist`.
 
+mod convention;
+
 use nalgebra::{Matrix3, RealField, Rotation3, SMatrix, SVector, UnitQuaternion, Vector3};
+
+pub use convention::Convention;
 
 use crate::error::{Error, Result};
 use crate::linalg::{self, all_finite, to_f64};
@@ -49,6 +53,9 @@ pub trait RobotFrame<T: RealField + Copy, const N: usize, const R: usize>:
     /// moves: `false` for a row of [`pose_map`](Self::pose_map) that is identically zero
     /// (H4: `[true, true, true, false, false, true]`).
     const TWIST_ROWS: [bool; 6];
+    /// How the model writes the rotation, when the compiler recognises it: the closed-form
+    /// angles the pose solve starts from.
+    const CONVENTION: Convention = Convention::General;
 
     /// The body's rotation `R(x)` (3 x 3), body to fixed frame.
     fn rotation_matrix(p: &Self::Params, x: &SVector<T, N>) -> Matrix3<T>;
@@ -171,9 +178,11 @@ pub trait RobotFrame<T: RealField + Copy, const N: usize, const R: usize>:
     /// rad; for the rotation alone, the angle between `rotation` and `R(x)`).
     ///
     /// Gauss-Newton on the rotation group: the residual is `(position - t(x),
-    /// log(rotation R(x)^T))` and the step solves `P(x) dx = residual` in least squares,
-    /// from the middle of the declared pose ranges (zero where none), so that of the several
-    /// angle sets of one rotation it finds the one in range. Each angle is then moved by
+    /// log(rotation R(x)^T))` and the step solves `P(x) dx = residual` in least squares. It
+    /// starts from the middle of the declared pose ranges (zero where none), with the angles
+    /// in closed form for a recognised [`Convention`] (one axis, Z-Y-X; then it only polishes
+    /// them and solves the position), so that of the several angle sets of one rotation it
+    /// finds the one in range (for Z-Y-X, `|pitch| <= 90 deg`). Each angle is then moved by
     /// whole turns into its declared range (or into `(-pi, pi]` without one) when that keeps
     /// the rotation.
     ///
@@ -315,7 +324,7 @@ where
     Rb: RobotFrame<T, N, R> + ?Sized,
     T: RealField + Copy,
 {
-    let mut x = range_middles::<Rb, T, N, R>();
+    let mut x = Rb::CONVENTION.start(rotation.matrix(), range_middles::<Rb, T, N, R>());
     let step_tolerance = T::default_epsilon() * nalgebra::convert(64.0);
     for _ in 0..POSE_SOLVE_ITERATIONS {
         let pm = Rb::pose_map(p, &x);

@@ -486,3 +486,34 @@ fn pose_helpers_on_arbitrary_input() {
     // None of them is a rotation, and that is what each one is refused for.
     assert_eq!(outcomes.get("Unrepresentable"), Some(&400), "{outcomes:?}");
 }
+
+/// The compiler recognises the two conventions, and their closed forms give the angles back
+/// (200 random Z-Y-X rotations with |pitch| < 90 deg, 200 about z), before any Newton step.
+#[test]
+fn conventions_are_recognised_and_solved_in_closed_form() {
+    use pkm::rotation::Convention;
+    let zyx = Convention::ZyxFixed {
+        roll: 3,
+        pitch: 4,
+        yaw: 5,
+    };
+    assert_eq!(<Gs as RobotFrame<f64, 6, 2>>::CONVENTION, zyx);
+    let about_z = Convention::Axis { axis: 2, angle: 3 };
+    assert_eq!(<H4 as RobotFrame<f64, 4, 1>>::CONVENTION, about_z);
+    let mut rng = Rng::new(19);
+    let (mut gs, mut h4) = (0.0f64, 0.0f64);
+    for _ in 0..200 {
+        let half_turn = core::f64::consts::PI;
+        let x = SVector::<f64, 6>::from_fn(|k, _| match k {
+            4 => rng.uniform(-0.49 * half_turn, 0.49 * half_turn),
+            3 | 5 => rng.uniform(-half_turn, half_turn),
+            _ => 0.0,
+        });
+        let start = zyx.start(gs_reference(&x).matrix(), SVector::<f64, 6>::zeros());
+        gs = gs.max((start - x).amax());
+        let y = SVector::<f64, 4>::from([0.0, 0.0, 0.0, rng.uniform(-half_turn, half_turn)]);
+        let start = about_z.start(h4_reference(&y).matrix(), SVector::<f64, 4>::zeros());
+        h4 = h4.max((start - y).amax());
+    }
+    both_below("closed-form angles", [gs, h4], 1e-12);
+}

@@ -93,6 +93,13 @@ fn trait_impl(ctx: &Context<'_>, frame: &FrameNodes) -> TokenStream {
     let rt = &ctx.rt;
     let body = &frame.body;
     let rows = twist_rows(ctx, frame);
+    let convention = match frame.elementary.as_deref() {
+        Some(&[(axis, angle)]) => quote!(#rt::Convention::Axis { axis: #axis, angle: #angle }),
+        Some(&[(2, yaw), (1, pitch), (0, roll)]) => {
+            quote!(#rt::Convention::ZyxFixed { roll: #roll, pitch: #pitch, yaw: #yaw })
+        }
+        _ => quote!(#rt::Convention::General),
+    };
     quote! {
         /// The frame constants without the trait's generic parameters.
         impl Robot {
@@ -105,6 +112,7 @@ fn trait_impl(ctx: &Context<'_>, frame: &FrameNodes) -> TokenStream {
         impl<T: RealField + Copy> #rt::RobotFrame<T, N, R> for Robot {
             const BODY: &'static str = Robot::BODY;
             const TWIST_ROWS: [bool; 6] = Robot::TWIST_ROWS;
+            const CONVENTION: #rt::Convention = #convention;
             fn rotation_matrix(p: &Params<T>, x: &SVector<T, N>) -> SMatrix<T, 3, 3> { rotation_vector(p, x) }
             fn euler_rates(p: &Params<T>, x: &SVector<T, N>) -> SMatrix<T, 3, N> { euler_rates_vector(p, x) }
             fn frame_origin(p: &Params<T>, x: &SVector<T, N>) -> (SVector<T, 3>, SMatrix<T, 3, N>) { frame_origin_vector(p, x) }
