@@ -7,6 +7,7 @@ use crate::diff;
 use crate::dynamics::DynamicsNodes;
 use crate::expr::{Graph, NodeId, Var};
 use crate::ikm::ChainSolution;
+use crate::rotation::{self, FrameNodes};
 use pkm_dsl::ir::Model;
 
 /// The derived kinematics of a model, as nodes of one graph.
@@ -41,6 +42,9 @@ pub struct Kinematics {
     /// The dynamics' terms, when the model declares inertial data (on their own copy of the
     /// graph, by [`crate::dynamics::derive`]).
     pub dynamics: Option<DynamicsNodes>,
+    /// The pose body's frame (R, E, origin and its rates), when the model has one
+    /// ([`pkm_dsl::ir::Model::orientation`]).
+    pub frame: Option<FrameNodes>,
 }
 
 impl Kinematics {
@@ -102,6 +106,7 @@ pub fn differentiate(
     for &h in &sensors {
         hp.extend(diff::gradient(&mut g, h, &param_vars));
     }
+    let frame = rotation::derive(&g, model);
     Kinematics {
         graph: g,
         n,
@@ -117,5 +122,6 @@ pub fn differentiate(
         fp,
         hp,
         dynamics: None,
+        frame,
     }
 }

@@ -57,6 +57,8 @@ pub mod differentiate;
 
 /// Stage: the rigid-body dynamics' model-specific terms, from the inertial data.
 pub mod dynamics;
+/// Stage "differentiate", orientation part: the pose body's R(x), E(x), origin and its rates.
+pub mod rotation;
 
 /// Stage "fuse": the graph rewrite of the fused IKM + Jacobians function.
 pub mod rewrite;

@@ -14,6 +14,7 @@ use crate::ikm;
 use crate::ikm::ChainSolution;
 use crate::op_count::FunctionOps;
 use crate::rewrite::{self, Rewritten};
+use crate::rotation::FrameNodes;
 use crate::schedule::{Program, count_scheduled, count_tree, schedule};
 use pkm_dsl::ir::Model;
 use std::collections::HashSet;
@@ -51,11 +52,17 @@ pub enum Function {
     PotentialEnergy,
     /// Each motor's viscous and Coulomb coefficients (dynamics).
     Friction,
+    /// The pose body's rotation `R(x)`, row-major 3 x 3 (models with an orientation only).
+    Rotation,
+    /// The Euler-rate map `E(x)`, row-major 3 x N: `omega = E(x) xdot`.
+    EulerRates,
+    /// The pose body's origin `t(x)` then `dt/dx` (row-major 3 x N).
+    FrameOrigin,
 }
 
 impl Function {
     /// Every function, in `OP_COUNTS` order (the fused ones last).
-    pub const ALL: [Function; 14] = [
+    pub const ALL: [Function; 17] = [
         Function::Ikm,
         Function::Constraints,
         Function::ConstraintJacobians,
@@ -70,6 +77,9 @@ impl Function {
         Function::InertialForces,
         Function::PotentialEnergy,
         Function::Friction,
+        Function::Rotation,
+        Function::EulerRates,
+        Function::FrameOrigin,
     ];
 
     /// The name, as in `OP_COUNTS`.
@@ -89,6 +99,9 @@ impl Function {
             Function::InertialForces => "inertial_forces",
             Function::PotentialEnergy => "potential_energy",
             Function::Friction => "friction",
+            Function::Rotation => "rotation",
+            Function::EulerRates => "euler_rates",
+            Function::FrameOrigin => "frame_origin",
         }
     }
 
@@ -112,6 +125,15 @@ impl Function {
                 | Function::InertialForces
                 | Function::PotentialEnergy
                 | Function::Friction
+        )
+    }
+
+    /// Whether it describes the pose body's frame (planned, emitted and counted only for a
+    /// model with an orientation).
+    pub fn is_frame(self) -> bool {
+        matches!(
+            self,
+            Function::Rotation | Function::EulerRates | Function::FrameOrigin
         )
     }
 
@@ -160,7 +182,11 @@ pub struct Plan {
     /// The graph of the dynamics' functions (empty without inertial data).
     pub dynamics_graph: Graph,
     /// Indexed by `Function as usize` (built from [`Function::ALL`], in that order).
-    functions: [PlannedFunction; 14],
+    functions: [PlannedFunction; 17],
+    /// Whether the model has an orientation ([`Function::is_frame`]).
+    pub has_frame: bool,
+    /// The graph of the frame functions (empty without an orientation).
+    pub frame_graph: Graph,
 }
 
 impl Plan {
@@ -196,6 +222,11 @@ impl Plan {
         let dynamics_graph = dynamics.map(|d| d.graph.clone()).unwrap_or_default();
         let dynamic =
             |f: fn(&DynamicsNodes) -> &Vec<NodeId>| dynamics.map(f).cloned().unwrap_or_default();
+        let frame_graph = kin
+            .frame
+            .as_ref()
+            .map(|f| f.graph.clone())
+            .unwrap_or_default();
         let functions = Function::ALL.map(|function| {
             let (outputs, g) = match function {
                 Function::ClosureAcceleration => {
@@ -214,6 +245,13 @@ impl Plan {
                 Function::IkmConstraintJacobians => (fused.outputs.clone(), &fused.graph),
                 Function::TejJacobians => (tej_jacobians.clone(), &graph),
                 Function::ControlStep => (step.outputs.clone(), &step.graph),
+                Function::Rotation => (frame_outputs(kin, |f| f.rotation.clone()), &frame_graph),
+                Function::EulerRates => {
+                    (frame_outputs(kin, |f| f.euler_rates.clone()), &frame_graph)
+                }
+                Function::FrameOrigin => {
+                    (frame_outputs(kin, FrameNodes::origin_outputs), &frame_graph)
+                }
             };
             let mut program = schedule(g, &outputs);
             if function.after_ikm() {
@@ -243,6 +281,8 @@ impl Plan {
             jq_diagonal,
             has_dynamics: dynamics.is_some(),
             dynamics_graph,
+            has_frame: kin.frame.is_some(),
+            frame_graph,
             functions,
         }
     }
@@ -259,6 +299,7 @@ impl Plan {
             Function::IkmConstraintJacobians => &self.fused_graph,
             Function::ControlStep => &self.step_graph,
             f if f.is_dynamics() => &self.dynamics_graph,
+            f if f.is_frame() => &self.frame_graph,
             _ => &self.graph,
         }
     }
@@ -268,11 +309,18 @@ impl Plan {
         self.functions
             .iter()
             .filter(|f| {
-                f.function.in_op_counts() && (self.has_dynamics || !f.function.is_dynamics())
+                f.function.in_op_counts()
+                    && (self.has_dynamics || !f.function.is_dynamics())
+                    && (self.has_frame || !f.function.is_frame())
             })
             .map(|f| f.ops)
             .collect()
     }
+}
+
+/// The outputs `of` the pose body's frame, none without one.
+fn frame_outputs(kin: &Kinematics, of: impl Fn(&FrameNodes) -> Vec<NodeId>) -> Vec<NodeId> {
+    kin.frame.as_ref().map(of).unwrap_or_default()
 }
 
 /// Whether every off-diagonal entry of the row-major `n x n` matrix `m` is a literal zero.

@@ -98,6 +98,14 @@ pub enum Error {
         /// The kinematic chain (1-based) whose condition no root satisfies.
         chain: usize,
     },
+    /// A rotation (or position) that the model's pose cannot make
+    /// ([`RobotFrame::pose_from_rotation`](crate::rotation::RobotFrame::pose_from_rotation)):
+    /// the closest pose misses it by `residual` (rad for the rotation's angle, m for the
+    /// position), e.g. a tilt given to a robot that only turns about `z`.
+    Unrepresentable {
+        /// Norm of the residual `(position - t(x), log(rotation R(x)^T))` at the closest pose.
+        residual: f64,
+    },
     /// A slice argument `what` has `found` entries where `expected` are needed.
     Length {
         /// Which argument has the wrong length.
@@ -180,6 +188,11 @@ impl fmt::Display for Error {
                 expected,
                 found,
             } => write!(f, "{what} has {found} entries, expected {expected}"),
+            Error::Unrepresentable { residual } => write!(
+                f,
+                "the model's pose cannot make this rotation or position: the closest pose \
+                 misses it by {residual:e} (rad or m)"
+            ),
         }
     }
 }
@@ -195,7 +208,7 @@ mod tests {
 
     #[test]
     fn display_mentions_the_numbers() {
-        let cases: [(Error, &[&str]); 11] = [
+        let cases: [(Error, &[&str]); 12] = [
             (
                 Error::Unreachable {
                     chain: 3,
@@ -261,6 +274,10 @@ mod tests {
             (
                 Error::BranchCondition { chain: 2 },
                 &["chain 2", "branch condition"],
+            ),
+            (
+                Error::Unrepresentable { residual: 0.25 },
+                &["cannot make", "2.5e-1"],
             ),
         ];
         for (error, needles) in cases {

@@ -7,11 +7,13 @@
 //! generated functions), [`trait_impl`](crate::emit::trait_impl) (`Robot`, its `ParallelRobot` impl and the public
 //! functions), [`control_step`](crate::emit::control_step) (the fused redundant-sensor step),
 //! [`dynamics`](crate::emit::dynamics) (the dynamics' terms, for a model with inertial data);
+//! [`rotation`](crate::emit::rotation) (the pose body's frame and the twist Jacobian);
 //! [`stub`](crate::emit::stub) is the module emitted instead after an error.
 
 pub mod control_step;
 pub mod dynamics;
 pub mod ikm;
+pub mod rotation;
 pub mod stub;
 pub mod trait_impl;
 pub mod types;
@@ -57,6 +59,7 @@ pub fn module(
     let trait_impl = trait_impl::items(&ctx);
     let control_step = control_step::items(&ctx);
     let dynamics = dynamics::items(&ctx);
+    let rotation = rotation::items(&ctx);
     let pose_names: Vec<&str> = model.pose.iter().map(|v| v.name.as_str()).collect();
     let r = kin.r;
     let module_doc = format!(
@@ -87,6 +90,7 @@ pub fn module(
             #trait_impl
             #control_step
             #dynamics
+            #rotation
         }
     }
 }
