@@ -14,6 +14,8 @@
 pub mod calibration_report;
 pub mod calibration_study;
 pub mod campaign;
+pub mod conservative;
+pub mod delegate;
 pub mod equilibrium;
 pub mod errors;
 pub mod experiment;

@@ -23,7 +23,6 @@
 
 use nalgebra::{SMatrix, SVector};
 use pkm::dynamics::RobotDynamics;
-use pkm::robot::{ControlStep, Jacobians, SensorInfo, Tej};
 use pkm::robots::h4;
 use pkm::{Error, ParallelRobot};
 use std::marker::PhantomData;
@@ -112,130 +111,16 @@ pub struct Lumped<Rb>(PhantomData<fn() -> Rb>);
 /// The relative step δ of the central difference of `J` (see the module documentation).
 const BIAS_STEP: f64 = 6e-6;
 
-impl<Rb, const N: usize, const R: usize> ParallelRobot<f64, N, R> for Lumped<Rb>
-where
-    Rb: ParallelRobot<f64, N, R> + LumpedFigures<N>,
-{
-    type Params = LumpedParams<Rb::Params, N>;
-    const NAME: &'static str = Rb::NAME;
-    const POSE_NAMES: [&'static str; N] = Rb::POSE_NAMES;
-    const JOINT_NAMES: [&'static str; N] = Rb::JOINT_NAMES;
-    const POSE_IS_ANGLE: [bool; N] = Rb::POSE_IS_ANGLE;
-    const POSE_RANGES: [Option<(f64, f64)>; N] = Rb::POSE_RANGES;
-    const SENSORS: [SensorInfo; R] = Rb::SENSORS;
-    const PARAM_NAMES: &'static [&'static str] = Rb::PARAM_NAMES;
-
-    fn nominal() -> Self::Params {
-        LumpedParams {
-            geometry: Rb::nominal(),
-            dynamics: Rb::lumped(),
-        }
-    }
-    fn param(p: &Self::Params, slot: usize) -> Option<f64> {
-        Rb::param(&p.geometry, slot)
-    }
-    fn set_param(p: &mut Self::Params, slot: usize, value: f64) -> bool {
-        Rb::set_param(&mut p.geometry, slot, value)
-    }
-    fn ikm(p: &Self::Params, x: &SVector<f64, N>) -> Result<SVector<f64, N>, Error> {
-        Rb::ikm(&p.geometry, x)
-    }
-    fn constraints(p: &Self::Params, x: &SVector<f64, N>, q: &SVector<f64, N>) -> SVector<f64, N> {
-        Rb::constraints(&p.geometry, x, q)
-    }
-    fn constraint_jacobians(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-    ) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>) {
-        Rb::constraint_jacobians(&p.geometry, x, q)
-    }
-    fn rkm(p: &Self::Params, x: &SVector<f64, N>, q: &SVector<f64, N>) -> SVector<f64, R> {
-        Rb::rkm(&p.geometry, x, q)
-    }
-    fn sensor_jacobians(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-    ) -> (SMatrix<f64, R, N>, SMatrix<f64, R, N>) {
-        Rb::sensor_jacobians(&p.geometry, x, q)
-    }
-    fn param_jacobians_into(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-        df_dp: &mut [f64],
-        dh_dp: &mut [f64],
-    ) -> Result<(), Error> {
-        Rb::param_jacobians_into(&p.geometry, x, q, df_dp, dh_dp)
-    }
-    fn param_sensitivities_into(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-        dx_dp: &mut [f64],
-        dh_dp: &mut [f64],
-    ) -> Result<(), Error> {
-        Rb::param_sensitivities_into(&p.geometry, x, q, dx_dp, dh_dp)
-    }
-    fn jacobians(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-    ) -> Result<Jacobians<f64, N>, Error> {
-        Rb::jacobians(&p.geometry, x, q)
-    }
-    fn sensor_jacobian(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-    ) -> Result<SMatrix<f64, R, N>, Error> {
-        Rb::sensor_jacobian(&p.geometry, x, q)
-    }
-    fn tej(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-    ) -> Result<Tej<f64, N, R>, Error> {
-        Rb::tej(&p.geometry, x, q)
-    }
-    fn kinematics(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-    ) -> Result<(Jacobians<f64, N>, Tej<f64, N, R>), Error> {
-        Rb::kinematics(&p.geometry, x, q)
-    }
-    fn ikm_with_constraint_jacobians(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-    ) -> Result<(SVector<f64, N>, SMatrix<f64, N, N>, SMatrix<f64, N, N>), Error> {
-        Rb::ikm_with_constraint_jacobians(&p.geometry, x)
-    }
-    fn ikm_kinematics(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-    ) -> Result<(SVector<f64, N>, Jacobians<f64, N>, Tej<f64, N, R>), Error> {
-        Rb::ikm_kinematics(&p.geometry, x)
-    }
-    fn tej_error(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-        eq: &SVector<f64, N>,
-        er: &SVector<f64, R>,
-    ) -> Result<SVector<f64, N>, Error> {
-        Rb::tej_error(&p.geometry, x, q, eq, er)
-    }
-    fn control_step(
-        p: &Self::Params,
-        x_d: &SVector<f64, N>,
-        q_meas: &SVector<f64, N>,
-        r_meas: &SVector<f64, R>,
-    ) -> Result<ControlStep<f64, N, R>, Error> {
-        Rb::control_step(&p.geometry, x_d, q_meas, r_meas)
-    }
-}
+crate::delegate_kinematics!(
+    Lumped,
+    LumpedFigures<N>,
+    params = LumpedParams<Rb::Params, N>,
+    nominal = LumpedParams {
+        geometry: Rb::nominal(),
+        dynamics: Rb::lumped(),
+    },
+    |p| p.geometry
+);
 
 /// The lumped terms at one state, from one Jacobian.
 struct Terms<const N: usize> {

@@ -17,7 +17,6 @@ use pkm_sim::experiment::{
     LawAccuracy, Measurement, MonteCarlo, accuracy, h4_estimators, monte_carlo, table2_grid,
 };
 use pkm_sim::generic::run;
-use pkm_sim::lumped::{Dynamics, Lumped, LumpedParams};
 use pkm_sim::plant::SensorModel;
 use pkm_sim::progress::Progress;
 use pkm_sim::report::{
@@ -143,17 +142,26 @@ fn main() -> ExitCode {
 fn reproduce_robot(opts: &Options) -> Result<(), String> {
     match opts.robot.as_str() {
         "h4" | "h4_rich" => reproduce(opts),
-        // The dynamic simulation needs the robot's `RobotDynamics`: once a robot has it
-        // (generated from its model file's inertial data), replace its `None` by
-        // `Some(tracking::section::<Robot, N, R>)`, e.g.
-        // `Some(tracking::section::<pkm::robots::delta::Robot, 3, 1>)`.
-        "delta" => run::<pkm::robots::delta::Robot, 3, 1>(&opts.out, opts.seed, opts.draws, None),
-        "linear_delta" => {
-            run::<pkm::robots::linear_delta::Robot, 3, 1>(&opts.out, opts.seed, opts.draws, None)
-        }
-        "gough_stewart" => {
-            run::<pkm::robots::gough_stewart::Robot, 6, 2>(&opts.out, opts.seed, opts.draws, None)
-        }
+        // The dynamic simulation (Figure 11's move, computed torque against the PID laws) on
+        // each robot's generated dynamics.
+        "delta" => run::<pkm::robots::delta::Robot, 3, 1>(
+            &opts.out,
+            opts.seed,
+            opts.draws,
+            Some(tracking::section::<pkm::robots::delta::Robot, 3, 1>),
+        ),
+        "linear_delta" => run::<pkm::robots::linear_delta::Robot, 3, 1>(
+            &opts.out,
+            opts.seed,
+            opts.draws,
+            Some(tracking::section::<pkm::robots::linear_delta::Robot, 3, 1>),
+        ),
+        "gough_stewart" => run::<pkm::robots::gough_stewart::Robot, 6, 2>(
+            &opts.out,
+            opts.seed,
+            opts.draws,
+            Some(tracking::section::<pkm::robots::gough_stewart::Robot, 6, 2>),
+        ),
         other => Err(format!("no experiment for `{other}`")),
     }
 }
@@ -195,7 +203,6 @@ struct H4Setup {
     nominal: h4::Params<f64>,
     /// The erroneous robot of scenarios 1 and 2 (draw 1).
     real: h4::Params<f64>,
-    dynamics: Dynamics<4>,
     timing: Timing,
     measurement: Measurement,
     est: RedundantFkmConfig<f64, 4, 1>,
@@ -204,17 +211,16 @@ struct H4Setup {
     grid: Vec<SVector<f64, 4>>,
 }
 
-/// The H4 of the dynamic simulations: the lumped model of docs/h4.md section 5 until the
-/// generated dynamics land (then `h4::Robot`, and [`H4Setup::dynamic`] returns the geometry).
-type H4Dynamic = Lumped<h4::Robot>;
+/// The H4 of the dynamic simulations: the generated dynamics from robots/h4.robot's inertial
+/// data (the figures of docs/h4.md section 5; `pkm_sim::lumped` is their hand-written
+/// reference).
+type H4Dynamic = h4::Robot;
 
 impl H4Setup {
-    /// `geometry` with the run's dynamics, for the plant and the controllers' model.
-    fn dynamic(&self, geometry: &h4::Params<f64>) -> LumpedParams<h4::Params<f64>, 4> {
-        LumpedParams {
-            geometry: *geometry,
-            dynamics: self.dynamics,
-        }
+    /// The parameters of the plant and of the controllers' model for `geometry` (the inertial
+    /// data are the model file's constants).
+    fn dynamic(&self, geometry: &h4::Params<f64>) -> h4::Params<f64> {
+        *geometry
     }
 }
 
@@ -231,7 +237,6 @@ impl H4Setup {
             seed: o.seed,
             nominal,
             real,
-            dynamics: Dynamics::h4(),
             timing: Timing::default(),
             measurement: Measurement::default(),
             est,
@@ -277,12 +282,14 @@ fn reproduce(o: &Options) -> Result<(), String> {
 fn run_parameters(rep: &mut Report, s: &H4Setup) {
     let H4Setup {
         seed,
-        dynamics,
         timing,
         measurement,
         draws,
         ..
     } = s;
+    // The model file's inertial data in the lumped form of docs/h4.md section 5 (the generated
+    // mass matrix and torques equal that form's: tests/tests/dynamics.rs).
+    let dynamics = &pkm_sim::lumped::Dynamics::h4();
     let mut params = String::new();
     let _ = writeln!(
         params,
@@ -325,7 +332,7 @@ fn run_parameters(rep: &mut Report, s: &H4Setup) {
     );
     let _ = writeln!(
         params,
-        "- dynamics (docs/h4.md section 5 placeholders): arm inertia {:.4} kg m^2, arm gravity {:.3} N m, nacelle mass {:.2} kg, nacelle rotational inertia {:.2e} kg m^2, viscous friction {} N m s/rad",
+        "- dynamics (robots/h4.robot inertial data, the placeholders of docs/h4.md section 5, in its lumped form): arm inertia {:.4} kg m^2, arm gravity {:.3} N m, nacelle mass {:.2} kg, nacelle rotational inertia {:.2e} kg m^2, viscous friction {} N m s/rad",
         dynamics.arm_inertia[0],
         dynamics.arm_gravity[0],
         dynamics.platform_inertia[0],

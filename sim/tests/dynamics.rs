@@ -1,12 +1,15 @@
 //! The dynamic plant and computed-torque control (issue 14, items 4-5), written once over
-//! [`RobotDynamics`] and run for each robot of `robots!`: today the lumped H4
-//! (`Lumped<h4::Robot>`, the reference of `pkm_sim::lumped`); a robot with generated dynamics
-//! is one more line there (its module name, type, `N`, `R` and its [`Entry`]).
+//! [`RobotDynamics`] and run for each robot of `robots!`: every robot with its generated
+//! dynamics, and the lumped H4 (`Lumped<h4::Robot>`, the hand-written reference of
+//! `pkm_sim::lumped`). The energy check runs each robot without gravity and friction
+//! (`Conservative<Rb>` for the generated ones).
 
 use nalgebra::SVector;
 use pkm::dynamics::RobotDynamics;
 use pkm::fkm::RedundantFkmConfig;
 use pkm::robots::h4;
+use pkm::robots::{delta, gough_stewart, linear_delta};
+use pkm_sim::conservative::Conservative;
 use pkm_sim::equilibrium::Law;
 use pkm_sim::lumped::{Dynamics, Lumped, LumpedParams};
 use pkm_sim::plant::{Plant, SensorModel};
@@ -45,6 +48,67 @@ fn lumped_h4() -> Entry<LumpedParams<h4::Params<f64>, 4>, 4> {
             hold: 0.05,
         },
     }
+}
+
+/// A generated robot's entry: its nominal parameters (gravity and friction are removed by
+/// [`Conservative`] for the energy check), a start and a move around `centre`.
+fn generated<P: Clone, const N: usize>(
+    nominal: P,
+    centre: [f64; N],
+    velocity: [f64; N],
+    offset: [f64; N],
+) -> Entry<P, N> {
+    let centre = SVector::from(centre);
+    Entry {
+        conservative: nominal.clone(),
+        nominal,
+        start: centre,
+        start_velocity: SVector::from(velocity),
+        mv: Move {
+            from: centre,
+            to: centre + SVector::from(offset),
+            duration: 0.2,
+            hold: 0.05,
+        },
+    }
+}
+
+fn h4_generated() -> Entry<h4::Params<f64>, 4> {
+    let mut e = generated(
+        h4::Params::nominal(),
+        [0.0, 0.0, -0.45, 0.0],
+        [0.05, -0.03, 0.04, 0.2],
+        [0.1, -0.1, 0.1, 0.2],
+    );
+    e.mv = lumped_h4().mv;
+    e
+}
+
+fn delta_generated() -> Entry<delta::Params<f64>, 3> {
+    generated(
+        delta::Params::nominal(),
+        [0.0, 0.0, -0.95],
+        [0.03, -0.02, 0.02],
+        [0.05, -0.05, 0.05],
+    )
+}
+
+fn linear_delta_generated() -> Entry<linear_delta::Params<f64>, 3> {
+    generated(
+        linear_delta::Params::nominal(),
+        [0.0, 0.0, 0.1],
+        [0.01, -0.01, 0.01],
+        [0.02, -0.02, 0.02],
+    )
+}
+
+fn gough_stewart_generated() -> Entry<gough_stewart::Params<f64>, 6> {
+    generated(
+        gough_stewart::Params::nominal(),
+        [0.0, 0.0, 0.7, 0.0, 0.0, 0.0],
+        [0.02, -0.01, 0.02, 0.05, -0.03, 0.04],
+        [0.03, -0.03, 0.03, 0.05, -0.05, 0.08],
+    )
 }
 
 /// No friction, no input torque: RK4 at 0.1 ms for 1 s, the largest relative drift of the
@@ -111,7 +175,7 @@ fn gravity_is_the_gradient_of_the_potential<
 
 /// The acceleration bias against second differences of a trajectory: along
 /// `x(t) = x0 + v t + a t^2 / 2` through the middle of the move, `q(t) = IKM(x(t))`, `qd` and
-/// `qdd` by central differences (step 1e-4 s), `b = a - J qdd` must match
+/// `qdd` by central differences (steps 1 and 2 ms, extrapolated), `b = a - J qdd` must match
 /// `acceleration_bias(x, q, v, qd)` to 1e-6 relative.
 fn bias_matches_second_differences<Rb: RobotDynamics<f64, N, R>, const N: usize, const R: usize>(
     e: &Entry<Rb::Params, N>,
@@ -121,10 +185,19 @@ fn bias_matches_second_differences<Rb: RobotDynamics<f64, N, R>, const N: usize,
     let v = (e.mv.to - e.mv.from) * 2.0;
     let a = SVector::<f64, N>::from_fn(|i, _| if i % 2 == 0 { 1.0 } else { -0.5 }) * v.amax();
     let ikm = |t: f64| Rb::ikm(p, &(x0 + v * t + a * (t * t / 2.0))).expect("reachable");
-    let h = 1e-4;
-    let (q, up, down) = (ikm(0.0), ikm(h), ikm(-h));
-    let qd = (up - down) / (2.0 * h);
-    let qdd = (up - q * 2.0 + down) / (h * h);
+    // Central differences at steps h and 2h, extrapolated (Richardson): truncation O(h^4),
+    // rounding about eps |q| / h^2. At h = 1 ms both stay far below 1e-6 relative; a plain
+    // second difference needs a step between its rounding (1.3e-6 on Gough-Stewart's 0.77 m
+    // legs at 0.1 ms) and its truncation (2.1e-6 on H4 at 1 ms), and no one step fits all.
+    let h = 1e-3;
+    let q = ikm(0.0);
+    let diffs = |h: f64| {
+        let (up, down) = (ikm(h), ikm(-h));
+        ((up - down) / (2.0 * h), (up - q * 2.0 + down) / (h * h))
+    };
+    let ((qd1, qdd1), (qd2, qdd2)) = (diffs(h), diffs(2.0 * h));
+    let qd = (qd1 * 4.0 - qd2) / 3.0;
+    let qdd = (qdd1 * 4.0 - qdd2) / 3.0;
     let j = Rb::jacobians(p, &x0, &q).expect("regular").j;
     let expected = a - j * qdd;
     let b = Rb::acceleration_bias(p, &x0, &q, &v, &qd).expect("bias");
@@ -182,13 +255,13 @@ fn computed_torque_tracks_ten_times_better<
 }
 
 macro_rules! robots {
-    ($($name:ident: $rb:ty, $n:literal, $r:literal, $entry:expr;)*) => {$(
+    ($($name:ident: $rb:ty, conservative $rc:ty, $n:literal, $r:literal, $entry:expr;)*) => {$(
         mod $name {
             use super::*;
 
             #[test]
             fn energy_drift_below_1e_6_over_1_s() {
-                energy_is_conserved::<$rb, $n, $r>(&$entry);
+                energy_is_conserved::<$rc, $n, $r>(&$entry);
             }
 
             #[test]
@@ -210,7 +283,13 @@ macro_rules! robots {
 }
 
 robots! {
-    h4_lumped: Lumped<h4::Robot>, 4, 1, lumped_h4();
+    h4_lumped: Lumped<h4::Robot>, conservative Lumped<h4::Robot>, 4, 1, lumped_h4();
+    h4_model: h4::Robot, conservative Conservative<h4::Robot>, 4, 1, h4_generated();
+    delta_model: delta::Robot, conservative Conservative<delta::Robot>, 3, 1, delta_generated();
+    linear_delta_model: linear_delta::Robot, conservative Conservative<linear_delta::Robot>, 3, 1,
+        linear_delta_generated();
+    gough_stewart_model: gough_stewart::Robot, conservative Conservative<gough_stewart::Robot>, 6, 2,
+        gough_stewart_generated();
 }
 
 /// A failing computed-torque step (non-finite desired acceleration, unreachable pose) is a

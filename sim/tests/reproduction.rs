@@ -8,7 +8,6 @@ use pkm::robots::{h4, h4_rich};
 use pkm_sim::equilibrium::{Law, equilibrium};
 use pkm_sim::errors::{ErrorDraw, PAPER_RANGES};
 use pkm_sim::experiment::{Measurement, accuracy, table2_grid};
-use pkm_sim::lumped::{Dynamics, Lumped, LumpedParams};
 use pkm_sim::plant::SensorModel;
 use pkm_sim::rng::Rng;
 use pkm_sim::scenario::{Move, Timing, simulate};
@@ -25,7 +24,7 @@ fn erroneous(seed: u64) -> h4::Params<f64> {
         .apply::<h4::Robot, 4, 1>(&h4::Params::nominal())
 }
 
-/// Scenario-1 simulation of H4 with the plant's dynamics, default timing and estimator.
+/// Scenario-1 simulation of H4 with its generated dynamics, default timing and estimator.
 fn run_h4(
     law: Law,
     nominal: &h4::Params<f64>,
@@ -33,14 +32,10 @@ fn run_h4(
     sensors: SensorModel,
     mv: &Move<4>,
 ) -> Result<pkm_sim::scenario::Run<4>, pkm::Error> {
-    let lumped = |geometry: &h4::Params<f64>| LumpedParams {
-        geometry: *geometry,
-        dynamics: Dynamics::h4(),
-    };
-    simulate::<Lumped<h4::Robot>, 4, 1>(
+    simulate::<h4::Robot, 4, 1>(
         law,
-        &lumped(nominal),
-        &lumped(real),
+        nominal,
+        real,
         sensors,
         &Timing::default(),
         mv,

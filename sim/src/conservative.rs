@@ -1,0 +1,147 @@
+//! [`Conservative`]: a robot with generated dynamics, without gravity and friction, for the
+//! energy check (a conservative system coasts with `T` constant; under gravity a robot without
+//! torque falls out of its workspace within the 1 s of the check).
+//!
+//! Its kinematics are `Rb`'s to the bit; its dynamics are `Rb`'s generated terms with the
+//! weight removed (the forces at zero velocity, which are the weight alone: the velocity
+//! terms are quadratic in the rates) and zero potential and friction, closed by the same
+//! [`pkm::dynamics::Configuration`] as the generated robots.
+
+use nalgebra::{SMatrix, SVector};
+use pkm::Error;
+use pkm::dynamics::{Configuration, DynamicsTerms, RobotDynamics};
+use std::marker::PhantomData;
+
+/// The robot `Rb` with its gravity and friction removed.
+#[derive(Clone, Copy, Debug)]
+pub struct Conservative<Rb>(PhantomData<fn() -> Rb>);
+
+crate::delegate_kinematics!(
+    Conservative,
+    DynamicsTerms<f64, N, R>,
+    params = Rb::Params,
+    nominal = Rb::nominal(),
+    |p| *p
+);
+
+impl<Rb, const N: usize, const R: usize> DynamicsTerms<f64, N, R> for Conservative<Rb>
+where
+    Rb: DynamicsTerms<f64, N, R>,
+{
+    fn closure_acceleration(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+        xd: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        Rb::closure_acceleration(p, x, q, xd, qd)
+    }
+
+    fn inertia_blocks(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+    ) -> [SMatrix<f64, N, N>; 3] {
+        Rb::inertia_blocks(p, x, q)
+    }
+
+    fn inertial_forces(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+        xd: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> (SVector<f64, N>, SVector<f64, N>) {
+        let rest = SVector::zeros();
+        let (hx, hq) = Rb::inertial_forces(p, x, q, xd, qd);
+        let (wx, wq) = Rb::inertial_forces(p, x, q, &rest, &rest);
+        (hx - wx, hq - wq)
+    }
+
+    fn gravity_potential(_: &Self::Params, _: &SVector<f64, N>, _: &SVector<f64, N>) -> f64 {
+        0.0
+    }
+
+    fn friction_coefficients(_: &Self::Params) -> (SVector<f64, N>, SVector<f64, N>) {
+        (SVector::zeros(), SVector::zeros())
+    }
+}
+
+impl<Rb, const N: usize, const R: usize> RobotDynamics<f64, N, R> for Conservative<Rb>
+where
+    Rb: DynamicsTerms<f64, N, R>,
+{
+    fn acceleration_bias(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+        xd: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, Error> {
+        Configuration::<Self, f64, N, R>::new(p, x, q)?.acceleration_bias(xd, qd)
+    }
+
+    fn mass_matrix(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+    ) -> Result<SMatrix<f64, N, N>, Error> {
+        Configuration::<Self, f64, N, R>::new(p, x, q)?.mass_matrix()
+    }
+
+    fn inverse_dynamics(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        qdd: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, Error> {
+        Configuration::<Self, f64, N, R>::new(p, x, q)?.inverse_dynamics(qd, qdd)
+    }
+
+    fn kinetic_energy(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<f64, Error> {
+        Configuration::<Self, f64, N, R>::new(p, x, q)?.kinetic_energy(qd)
+    }
+
+    fn potential_energy(
+        _: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+    ) -> Result<f64, Error> {
+        if pkm::linalg::all_finite(x) && pkm::linalg::all_finite(q) {
+            Ok(0.0)
+        } else {
+            Err(Error::NonFinite { what: "pose" })
+        }
+    }
+}
+
+/// The check that the weight is all of the forces at rest: `Rb`'s `ParallelRobot` is used
+/// only through [`Conservative`]'s delegation.
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pkm::ParallelRobot;
+    use pkm::robots::h4;
+
+    #[test]
+    fn at_rest_a_conservative_robot_needs_no_torque() {
+        let p = h4::Params::<f64>::nominal();
+        let x = SVector::<f64, 4>::new(0.05, -0.02, -0.45, 0.1);
+        let q = <Conservative<h4::Robot> as ParallelRobot<f64, 4, 1>>::ikm(&p, &x).unwrap();
+        let rest = SVector::zeros();
+        let tau = Conservative::<h4::Robot>::inverse_dynamics(&p, &x, &q, &rest, &rest).unwrap();
+        assert!(tau.amax() < 1e-12, "{tau}");
+        let weight = h4::Robot::inverse_dynamics(&p, &x, &q, &rest, &rest).unwrap();
+        assert!(
+            weight.amax() > 0.1,
+            "the real robot needs torque against gravity: {weight}"
+        );
+    }
+}
