@@ -23,6 +23,7 @@
 use nalgebra::{Cholesky, RealField, SMatrix, SVector};
 
 use crate::error::Result;
+use crate::linalg::cofactor::{self, CofactorInverse};
 use crate::linalg::{self, all_finite, unrolled};
 use crate::robot::{ParallelRobot, exact_tej_error, sensor_weights};
 
@@ -96,12 +97,72 @@ fn fast_tej_error<T: RealField + Copy, const N: usize, const R: usize>(
     if !(finite & all_finite(&jac.hq)) {
         return None;
     }
-    let lu = BoundedLu::new(&jac.jx)?;
-    let limit: T = nalgebra::convert(linalg::singularity_limit::<T>());
-    if lu.condition_bound > limit || !lu.condition_bound.is_finite() {
+    // g = den H^T: column k is J_q^T y + den dh/dq^T with J_x^T y = dh/dx^T (row k), y a
+    // numerator over den.
+    let (g, den) = if cofactor::supported(N) {
+        scaled_sensitivity(&CofactorInverse::new(&jac.jx)?, jac)?
+    } else {
+        lu_sensitivity(jac)?
+    };
+    let e = if R == 1 {
+        // The rank-one closed form with j = g / den: e = eq + j w (er - j . eq) / (1 + w |j|^2),
+        // multiplied through by den^2 (one division).
+        let (g, w0) = (g.column(0), w[0]);
+        let d = den * den + w0 * g.norm_squared();
+        if d <= T::zero() || !d.is_finite() {
+            return None;
+        }
+        eq + g * (w0 * (er[0] * den - g.dot(eq)) / d)
+    } else {
+        weighted_solve(&(g / den), w, eq, er)?
+    };
+    all_finite(&e).then_some(e)
+}
+
+/// What the fast path's bound must not exceed: 63/64 of the singularity limit (the margin
+/// keeps the poses whose exact figure the separate calls could round across the limit on the
+/// exact path).
+#[inline(always)]
+fn guard_limit<T: RealField + Copy>() -> T {
+    nalgebra::convert(linalg::singularity_limit::<T>() * (63.0 / 64.0))
+}
+
+/// Whether `bound` passes the guard: finite and at most [`guard_limit`].
+#[inline(always)]
+fn within_limit<T: RealField + Copy>(bound: T) -> bool {
+    bound <= guard_limit() && bound.is_finite()
+}
+
+/// `(den H^T, den)` from the cofactors of `A_s = D^-1 J_x`: `J_x^-T = D^-1 C / det`, so
+/// `y = D^-1 C b` over `den = det`.
+#[inline(always)]
+fn scaled_sensitivity<T: RealField + Copy, const N: usize, const R: usize>(
+    inv: &CofactorInverse<T, N>,
+    jac: &StepJacobians<T, N, R>,
+) -> Option<(SMatrix<T, N, R>, T)> {
+    if !inv.certifies(guard_limit()) {
         return None;
     }
-    // H^T, column k: J_q^T y + dh/dq^T with J_x^T y = dh/dx^T (row k).
+    let den = inv.det;
+    let g = SMatrix::<T, N, R>::from_fn(|i, k| {
+        let mut s = T::zero();
+        for (j, c) in inv.cofactors[i].iter().enumerate() {
+            s += *c * jac.hx[(k, j)];
+        }
+        jac.jq[i] * inv.scale[i] * s + den * jac.hq[(k, i)]
+    });
+    Some((g, den))
+}
+
+/// `(H^T, 1)` by the pivoted LU of `A_s` (any `N`).
+#[inline(always)]
+fn lu_sensitivity<T: RealField + Copy, const N: usize, const R: usize>(
+    jac: &StepJacobians<T, N, R>,
+) -> Option<(SMatrix<T, N, R>, T)> {
+    let lu = BoundedLu::new(&jac.jx)?;
+    if !within_limit(lu.condition_bound) {
+        return None;
+    }
     let mut ht = SMatrix::<T, N, R>::zeros();
     for k in 0..R {
         let y = lu.solve_transposed(&SVector::<T, N>::from_fn(|i, _| jac.hx[(k, i)]));
@@ -109,19 +170,7 @@ fn fast_tej_error<T: RealField + Copy, const N: usize, const R: usize>(
             ht[(i, k)] = jac.jq[i] * y[i] + jac.hq[(k, i)];
         }
     }
-    let e = if R == 1 {
-        let j = ht.column(0);
-        let w0 = w[0];
-        let d = T::one() + w0 * j.norm_squared();
-        if d <= T::zero() || !d.is_finite() {
-            return None;
-        }
-        let s = w0 * (er[0] - j.dot(eq)) / d;
-        eq + j * s
-    } else {
-        weighted_solve(&ht, w, eq, er)?
-    };
-    all_finite(&e).then_some(e)
+    Some((ht, T::one()))
 }
 
 /// `A^-1 b` for `R != 1` by the push-through identity: `G = W^1/2 H`,
@@ -140,6 +189,19 @@ fn weighted_solve<T: RealField + Copy, const N: usize, const R: usize>(
     let mut gt = *ht;
     for (mut col, &rk) in gt.column_iter_mut().zip(root.iter()) {
         col *= rk;
+    }
+    // The separate calls factor A = I_N + G^T G (Cholesky), which succeeds when
+    // 20 N^(3/2) κ_2(A) u <= 1 (Higham, Thm 10.7), and κ_2(A) <= 1 + ||G||_F^2 since
+    // λ_min(A) >= 1. Past 1/64 of that the exact path decides, as it may fail there.
+    let n: T = nalgebra::convert(N as f64);
+    let u = T::default_epsilon() / (T::one() + T::one());
+    let spread = T::one() + gt.norm_squared();
+    let sixty_four: T = nalgebra::convert(64.0);
+    let twenty: T = nalgebra::convert(20.0);
+    // NaN-safe: a NaN spread fails the test.
+    let within = sixty_four * twenty * n * n.sqrt() * spread * u <= T::one();
+    if !within {
+        return None;
     }
     let b = eq + gt * er.component_mul(&root);
     let s = SMatrix::<T, R, R>::identity() + gt.transpose() * gt;
@@ -168,31 +230,9 @@ impl<T: RealField + Copy, const N: usize> BoundedLu<T, N> {
     #[allow(clippy::needless_range_loop, clippy::manual_swap)]
     #[inline(always)]
     fn new(a: &SMatrix<T, N, N>) -> Option<Self> {
-        let mut m = [[T::zero(); N]; N];
-        let mut scale = [T::zero(); N];
-        let mut perm = [0usize; N];
-        for i in 0..N {
-            let mut d = T::zero();
-            for j in 0..N {
-                d = d.max(a[(i, j)].abs());
-            }
-            if d == T::zero() {
-                return None;
-            }
-            scale[i] = T::one() / d;
-            for j in 0..N {
-                m[i][j] = a[(i, j)] * scale[i];
-            }
-            perm[i] = i;
-        }
-        let mut norm = T::zero();
-        for j in 0..N {
-            let mut s = T::zero();
-            for i in 0..N {
-                s += m[i][j].abs();
-            }
-            norm = norm.max(s);
-        }
+        let (mut m, scale) = cofactor::equilibrated_rows(a)?;
+        let mut perm: [usize; N] = core::array::from_fn(|i| i);
+        let norm = cofactor::one_norm(&m);
         let mut inv_pivot = [T::zero(); N];
         // Row exchanges by comparing each candidate with the pivot row and moving elements,
         // so that every index is a constant once `unrolled!` writes the loop out.
