@@ -93,15 +93,19 @@ fn fast_tej_error<T: RealField + Copy, const N: usize, const R: usize>(
     eq: &SVector<T, N>,
     er: &SVector<T, R>,
 ) -> Option<SVector<T, N>> {
-    let finite = all_finite(&jac.jx) & all_finite(&jac.jq) & all_finite(&jac.hx);
-    if !(finite & all_finite(&jac.hq)) {
-        return None;
-    }
     // g = den H^T: column k is J_q^T y + den dh/dq^T with J_x^T y = dh/dx^T (row k), y a
     // numerator over den.
     let (g, den) = if cofactor::supported(N) {
+        // No finiteness test of the Jacobians here: a NaN or an infinity in J_x reaches every
+        // cofactor (through the products or a zero row scale times infinity) and fails the
+        // bound, and one in J_q, dh/dx or dh/dq makes g, the rank-one denominator or the
+        // Cholesky spread non-finite; either way the exact path decides.
         scaled_sensitivity(&CofactorInverse::new(&jac.jx)?, jac)?
     } else {
+        let finite = all_finite(&jac.jx) & all_finite(&jac.jq) & all_finite(&jac.hx);
+        if !(finite & all_finite(&jac.hq)) {
+            return None;
+        }
         lu_sensitivity(jac)?
     };
     let e = if R == 1 {
@@ -427,6 +431,49 @@ mod tests {
     fn guard_decides_as_the_exact_condition_two_sensors() {
         let (accepted, refused) = guard_agrees::<2>();
         assert!(accepted > 1000 && refused > 500, "{accepted} / {refused}");
+    }
+
+    /// A NaN or an infinity in any entry of any Jacobian, or in the errors, gives what the
+    /// separate calls give (the fast path has no finiteness test of its own for N = 3, 4).
+    #[test]
+    fn non_finite_inputs_take_the_exact_path() {
+        let mut rng = Rng::new(0x7a11);
+        let (jac, w, eq, er) = near_singular_case::<1>(&mut rng, 0.3);
+        let run = |jac: &StepJacobians<f64, 4, 1>, eq: &Vector4<f64>, er: &SVector<f64, 1>| {
+            let jq = SMatrix::<f64, 4, 4>::from_diagonal(&jac.jq);
+            let want = exact_tej_error(&jac.jx, &jq, (&jac.hx, &jac.hq), &w, eq, er);
+            let got = weighted_tej_error(jac, &w, eq, er);
+            match (&got, &want) {
+                (Ok(a), Ok(b)) => assert!(
+                    a.iter()
+                        .zip(b.iter())
+                        .all(|(x, y)| x == y || (x.is_nan() && y.is_nan()))
+                ),
+                _ => assert_eq!(got, want),
+            }
+        };
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for k in 0..16 {
+                let mut j = jac;
+                j.jx[k] = bad;
+                run(&j, &eq, &er);
+            }
+            for k in 0..4 {
+                let mut j = jac;
+                j.jq[k] = bad;
+                run(&j, &eq, &er);
+                let mut j = jac;
+                j.hx[k] = bad;
+                run(&j, &eq, &er);
+                let mut j = jac;
+                j.hq[k] = bad;
+                run(&j, &eq, &er);
+                let mut e = eq;
+                e[k] = bad;
+                run(&jac, &e, &er);
+            }
+            run(&jac, &eq, &SVector::<f64, 1>::new(bad));
+        }
     }
 
     /// The bound is above the exact condition of `solve_jacobian`'s factorisation, and the
