@@ -11,6 +11,7 @@
 use nalgebra::SVector;
 use pkm::__private::{StepJacobians, tej_error};
 use pkm::ParallelRobot;
+use pkm_bench::opaque_pose_call;
 use std::hint::black_box;
 
 /// Poses per trajectory.
@@ -41,22 +42,30 @@ fn robot<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
         .collect();
     let eq: Vec<SVector<f64, N>> = (0..K).map(|k| qs[k] - q_meas[k]).collect();
     let er = SVector::<f64, R>::repeat(1e-4);
+    // One opaque call of each part on pose k.
+    let step = |k: usize| {
+        let (x, qm, rm) = (
+            black_box(&xs[k]),
+            black_box(&q_meas[k]),
+            black_box(&r_meas[k]),
+        );
+        black_box(Rb::control_step(black_box(&p), x, qm, rm).ok());
+    };
+    let tail = |k: usize| {
+        let (j, e) = (black_box(&jac[k]), black_box(&eq[k]));
+        black_box(tej_error::<Rb, f64, N, R>(j, e, black_box(&er)).ok());
+    };
+    let at_q = |k: usize| {
+        let (x, q, e) = (black_box(&xs[k]), black_box(&qs[k]), black_box(&eq[k]));
+        black_box(Rb::tej_error(black_box(&p), x, q, e, black_box(&er)).ok());
+    };
     if loop_secs > 0.0 {
         let t = std::time::Instant::now();
         let mut i = 0usize;
         while t.elapsed().as_secs_f64() < loop_secs {
             for _ in 0..1000 {
-                let k = i % K;
+                step(i % K);
                 i += 1;
-                black_box(
-                    Rb::control_step(
-                        black_box(&p),
-                        black_box(&xs[k]),
-                        black_box(&q_meas[k]),
-                        black_box(&r_meas[k]),
-                    )
-                    .ok(),
-                );
             }
         }
         return;
@@ -64,63 +73,15 @@ fn robot<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     let mut variants: Vec<Variant<'_>> = vec![
         (
             "ikm",
-            Box::new(|i| {
-                let k = i % K;
-                black_box(Rb::ikm(black_box(&p), black_box(&xs[k])).ok());
-            }),
+            Box::new(|i| opaque_pose_call(Rb::ikm, &p, &xs, i % K)),
         ),
         (
             "ikm+cj",
-            Box::new(|i| {
-                let k = i % K;
-                black_box(Rb::ikm_with_constraint_jacobians(black_box(&p), black_box(&xs[k])).ok());
-            }),
+            Box::new(|i| opaque_pose_call(Rb::ikm_with_constraint_jacobians, &p, &xs, i % K)),
         ),
-        (
-            "tail",
-            Box::new(|i| {
-                let k = i % K;
-                black_box(
-                    tej_error::<Rb, f64, N, R>(
-                        black_box(&jac[k]),
-                        black_box(&eq[k]),
-                        black_box(&er),
-                    )
-                    .ok(),
-                );
-            }),
-        ),
-        (
-            "tej_error",
-            Box::new(|i| {
-                let k = i % K;
-                black_box(
-                    Rb::tej_error(
-                        black_box(&p),
-                        black_box(&xs[k]),
-                        black_box(&qs[k]),
-                        black_box(&eq[k]),
-                        black_box(&er),
-                    )
-                    .ok(),
-                );
-            }),
-        ),
-        (
-            "control_step",
-            Box::new(|i| {
-                let k = i % K;
-                black_box(
-                    Rb::control_step(
-                        black_box(&p),
-                        black_box(&xs[k]),
-                        black_box(&q_meas[k]),
-                        black_box(&r_meas[k]),
-                    )
-                    .ok(),
-                );
-            }),
-        ),
+        ("tail", Box::new(|i| tail(i % K))),
+        ("tej_error", Box::new(|i| at_q(i % K))),
+        ("control_step", Box::new(|i| step(i % K))),
     ];
     let rounds = 7;
     let mut med = vec![Vec::new(); variants.len()];
