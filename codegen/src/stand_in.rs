@@ -1,6 +1,7 @@
 //! The stand-in for a model that failed to compile: a trivial model with the failed one's
 //! public shape (robot name, pose variables, joints, sensors and parameters, as far as they
-//! parsed), compiled by the normal pipeline. The macro emits it after the `compile_error!`, so
+//! parsed, and the pose body's frame and the dynamics when the model has them), compiled by
+//! the normal pipeline. The macro emits it after the `compile_error!`, so
 //! user code written for the real model (`Pose::new` with its arity, the `ParallelRobot`
 //! impl for its `N` and `R`, every constant and function) type-checks and the model mistake is
 //! the only error reported.
@@ -23,6 +24,11 @@ pub struct Shape {
     pub params: Vec<(String, Option<usize>)>,
     /// The parameters whose elements are points (written as lists of three, or of lists).
     pub points: Vec<String>,
+    /// The first top-level `body NAME = frame(...)`: with angle pose variables, the model's
+    /// orientation (`RobotFrame`, `rotation`, `twist_jacobian`, ...).
+    pub frame: Option<String>,
+    /// Whether the model declares inertial data (a `gravity` statement: `RobotDynamics`).
+    pub dynamics: bool,
 }
 
 /// The shape of `source` as far as it parses (statements that fail to parse are skipped).
@@ -49,6 +55,16 @@ pub fn shape_of(source: &str) -> Shape {
             }
             StmtKind::Chain { range, body, .. } => chain_shape(&mut shape, *range, body),
             StmtKind::Sensor { name, .. } => shape.sensors.push(name.name.clone()),
+            StmtKind::Let {
+                name,
+                value,
+                is_body: true,
+            } if shape.frame.is_none()
+                && matches!(&value.kind, ExprKind::Call(f, _) if f.name == "frame") =>
+            {
+                shape.frame = Some(name.name.clone());
+            }
+            StmtKind::Gravity { .. } => shape.dynamics = true,
             _ => {}
         }
     }
@@ -121,6 +137,36 @@ pub fn stand_in_source(shape: &Shape) -> Option<String> {
             (None, false) => _ = writeln!(s, "param {name} = 1;"),
         }
     }
+    let angles: Vec<&String> = shape
+        .pose
+        .iter()
+        .filter(|(_, a)| *a)
+        .map(|(v, _)| v)
+        .collect();
+    if let Some(body) = &shape.frame
+        && !angles.is_empty()
+    {
+        // Elementary rotations about z, y, x in turn, one per angle (no two neighbours share
+        // an axis, so none merge): the pose body, with the model's body name.
+        let factors: Vec<String> = angles
+            .iter()
+            .enumerate()
+            .map(|(k, v)| format!("rot_{}({v})", ["z", "y", "x"][k % 3]))
+            .collect();
+        _ = writeln!(
+            s,
+            "body {body} = frame([0 m, 0 m, 0 m], {});",
+            factors.join(" * ")
+        );
+    }
+    if shape.dynamics {
+        _ = writeln!(s, "gravity [0 m/s^2, 0 m/s^2, -9.81 m/s^2];");
+    }
+    let link = if shape.dynamics {
+        " link inertia: 1 kg;"
+    } else {
+        ""
+    };
     for (k, (v, angle)) in shape.pose.iter().enumerate() {
         let number = k + 1;
         let joint = shape.joints.get(k).cloned().unwrap_or(format!("q{number}"));
@@ -133,7 +179,7 @@ pub fn stand_in_source(shape: &Shape) -> Option<String> {
         };
         let _ = writeln!(
             s,
-            "chain {number} {{ actuator {base} prismatic; closure distance([0 m, 0 m, 0 m], [{along}, 1 m, {base}]) = 3 m; branch max; }}"
+            "chain {number} {{ actuator {base} prismatic; closure distance([0 m, 0 m, 0 m], [{along}, 1 m, {base}]) = 3 m; branch max;{link} }}"
         );
     }
     let (first, angle) = &shape.pose[0];

@@ -23,6 +23,8 @@ fn public_shape(m: &Model) -> Shape {
             .filter(|p| p.element == pkm_dsl::ir::ParamElement::Point)
             .map(|p| p.name.clone())
             .collect(),
+        frame: m.orientation().map(|f| f.body.clone()),
+        dynamics: m.inertia.gravity.is_some(),
     }
 }
 

@@ -1,6 +1,6 @@
 //! A hand-written [`RobotDynamics`]: the lumped model of docs/h4.md section 5, wrapped around any
-//! generated robot. It is the independent reference of the generated dynamics and, until those
-//! land, the dynamics of the H4 plant.
+//! generated robot: the independent reference of the generated dynamics (`sim/tests/dynamics.rs`
+//! runs the same checks on both; `tests/tests/dynamics.rs` compares H4's mass matrix and torques).
 //!
 //! Model (virtual work on the velocity model `xd = J qd`, `J` the generated Jacobian):
 //!

@@ -2,8 +2,8 @@
 //! geometry, integrated with a fixed-step RK4, with quantised sensors.
 //!
 //! Each stage of the integrator takes the pose as the real robot's FKM of q (warm-started from
-//! the last pose) and q̈ from [`RobotDynamics::forward_dynamics`]. The H4 plant is the lumped
-//! model of [`crate::lumped`] until the generated dynamics land.
+//! the last pose) and q̈ from [`RobotDynamics::forward_dynamics`]: every robot's generated
+//! dynamics (from its model file's inertial data), or the hand-written [`crate::lumped`] model.
 
 use nalgebra::SVector;
 use pkm::Error;

@@ -8,7 +8,7 @@ use nalgebra::SVector;
 use pkm::dynamics::RobotDynamics;
 use pkm::fkm::RedundantFkmConfig;
 use pkm::robots::h4;
-use pkm::robots::{delta, gough_stewart, linear_delta};
+use pkm::robots::{delta, gough_stewart, h4_rich, linear_delta};
 use pkm_sim::conservative::Conservative;
 use pkm_sim::equilibrium::Law;
 use pkm_sim::lumped::{Dynamics, Lumped, LumpedParams};
@@ -76,6 +76,17 @@ fn generated<P: Clone, const N: usize>(
 fn h4_generated() -> Entry<h4::Params<f64>, 4> {
     let mut e = generated(
         h4::Params::nominal(),
+        [0.0, 0.0, -0.45, 0.0],
+        [0.05, -0.03, 0.04, 0.2],
+        [0.1, -0.1, 0.1, 0.2],
+    );
+    e.mv = lumped_h4().mv;
+    e
+}
+
+fn h4_rich_generated() -> Entry<h4_rich::Params<f64>, 4> {
+    let mut e = generated(
+        h4_rich::Params::nominal(),
         [0.0, 0.0, -0.45, 0.0],
         [0.05, -0.03, 0.04, 0.2],
         [0.1, -0.1, 0.1, 0.2],
@@ -285,6 +296,8 @@ macro_rules! robots {
 robots! {
     h4_lumped: Lumped<h4::Robot>, conservative Lumped<h4::Robot>, 4, 1, lumped_h4();
     h4_model: h4::Robot, conservative Conservative<h4::Robot>, 4, 1, h4_generated();
+    h4_rich_model: h4_rich::Robot, conservative Conservative<h4_rich::Robot>, 4, 4,
+        h4_rich_generated();
     delta_model: delta::Robot, conservative Conservative<delta::Robot>, 3, 1, delta_generated();
     linear_delta_model: linear_delta::Robot, conservative Conservative<linear_delta::Robot>, 3, 1,
         linear_delta_generated();

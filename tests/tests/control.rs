@@ -15,7 +15,8 @@
 
 use nalgebra::{SVector, Vector4};
 use pkm::control::{
-    CartesianPd, Command, Fault, FaultConfig, JointPd, Mode, PidGains, RedundantPd,
+    CartesianPd, Command, ComputedTorque, Controller as _, DesiredMotion, Fault, FaultConfig,
+    JointPd, Mode, PidGains, RedundantPd,
 };
 use pkm::fkm::{FkmConfig, RedundantFkmConfig, fkm, fkm_redundant};
 use pkm::robots::h4;
@@ -588,7 +589,9 @@ fn no_allocation_in_steps_and_generated_functions() {
     let mut joint = joint_pd();
     let mut red = redundant_pd();
     let mut cart = cartesian_pd();
+    let mut torque = ComputedTorque::new(redundant_pd());
     let mut plants = [
+        Plant::at(real, &a),
         Plant::at(real, &a),
         Plant::at(real, &a),
         Plant::at(real, &a),
@@ -609,7 +612,16 @@ fn no_allocation_in_steps_and_generated_functions() {
                 let cmd = match c {
                     0 => joint.step(&x_d, &xd, &plant.q, r.as_ref(), DT),
                     1 => red.step(&x_d, &xd, &plant.q, r.as_ref(), DT),
-                    _ => cart.step(&x_d, &xd, &plant.q, r.as_ref(), DT),
+                    2 => cart.step(&x_d, &xd, &plant.q, r.as_ref(), DT),
+                    // Computed torque (the feed-forward of the generated inverse dynamics).
+                    _ => {
+                        let motion = DesiredMotion {
+                            x: x_d,
+                            xd,
+                            xdd: V4::repeat(0.1),
+                        };
+                        torque.step_motion(&motion, &plant.q, r.as_ref(), DT)
+                    }
                 };
                 if let Ok(cmd) = cmd {
                     plant.advance(&cmd.torque);
@@ -640,7 +652,7 @@ fn no_allocation_in_steps_and_generated_functions() {
             }
         }
     });
-    println!("allocations in 600 x 3 controller steps + generated functions: {count} ({sink:.3})");
+    println!("allocations in 600 x 4 controller steps + generated functions: {count} ({sink:.3})");
     assert_eq!(count, 0);
     // The counter works: a Vec allocates.
     let control = allocations_in(|| {
