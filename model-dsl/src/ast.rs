@@ -166,6 +166,9 @@ pub enum StmtKind {
         inertia: Expr,
         /// The link's mass and centre of mass, for its weight.
         weight: Option<(Expr, Expr)>,
+        /// The motor's rotor inertia and the gear ratio between rotor and joint
+        /// (`rotor J gear n`): the rotor adds `n^2 J` to the link inertia.
+        rotor: Option<(Expr, Expr)>,
     },
     /// `friction viscous V coulomb C;` (in a chain; either part may be left out).
     Friction {

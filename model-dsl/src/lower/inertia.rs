@@ -14,6 +14,14 @@ const ROTARY_VISCOUS: Dim = Dim::of(2, -1, 1, -1);
 /// Viscous friction of a prismatic actuator, N s/m.
 const LINEAR_VISCOUS: Dim = Dim::of(0, 0, 1, -1);
 
+/// A `link` statement's parts: the inertia, the weight (`mass M at C`) and the rotor (`rotor J
+/// gear n`).
+struct Link<'a> {
+    inertia: &'a ast::Expr,
+    weight: Option<&'a (ast::Expr, ast::Expr)>,
+    rotor: Option<&'a (ast::Expr, ast::Expr)>,
+}
+
 /// The chain a statement is in: its 0-based index and its actuator kind, once declared.
 type InChain = Option<(usize, Option<ActuatorKind>)>;
 
@@ -35,9 +43,18 @@ impl Lowerer<'_> {
                 at,
                 inertia,
             } => self.mass(s.span, body.as_ref(), mass, at, inertia.as_ref()),
-            StmtKind::Link { inertia, weight } => {
+            StmtKind::Link {
+                inertia,
+                weight,
+                rotor,
+            } => {
                 if let Some((index, kind)) = self.chain_with_actuator(s, chain) {
-                    self.link(s.span, index, kind, inertia, weight.as_ref());
+                    let link = Link {
+                        inertia,
+                        weight: weight.as_ref(),
+                        rotor: rotor.as_ref(),
+                    };
+                    self.link(s.span, index, kind, &link);
                 }
             }
             StmtKind::Friction { viscous, coulomb } => {
@@ -221,26 +238,26 @@ impl Lowerer<'_> {
         }))
     }
 
-    fn link(
-        &mut self,
-        span: Span,
-        chain: usize,
-        kind: ActuatorKind,
-        inertia: &ast::Expr,
-        weight: Option<&(ast::Expr, ast::Expr)>,
-    ) {
+    fn link(&mut self, span: Span, chain: usize, kind: ActuatorKind, link: &Link<'_>) {
         let (dim, what) = match kind {
             ActuatorKind::Revolute => (Dim::INERTIA, "e.g. `0.02 kg m^2` about the motor axis"),
             ActuatorKind::Prismatic => (Dim::MASS, "the carriage's mass, e.g. `0.5 kg`"),
         };
-        if let Some(inertia) = self.inertial_scalar(inertia, &[dim], "a link inertia", what) {
+        let inertia = self.inertial_scalar(link.inertia, &[dim], "a link inertia", what);
+        let reflected = link.rotor.map(|(j, n)| self.rotor(kind, j, n));
+        let inertia = match (inertia, reflected) {
+            (Some(link), None) => Some(link),
+            (Some(link), Some(Some(rotor))) => Some(fold::add(&link, &rotor)),
+            _ => None,
+        };
+        if let Some(inertia) = inertia {
             self.model.inertia.links.push(LinkInertia {
                 chain,
                 inertia,
                 span,
             });
         }
-        if let Some((mass, at)) = weight {
+        if let Some((mass, at)) = link.weight {
             let m = self.inertial_scalar(mass, &[Dim::MASS], "a mass", "e.g. `0.3 kg`");
             if let (Some(mass), Some(at)) = (m, self.point(at)) {
                 self.model
@@ -249,6 +266,22 @@ impl Lowerer<'_> {
                     .push(PointMass { mass, at, span });
             }
         }
+    }
+
+    /// `n^2 J`, the rotor inertia `J` (kg m^2) seen at the joint through the gear ratio `n`
+    /// (rotor turns per joint turn, a number; or per metre of a prismatic joint, in rad/m or
+    /// 1/m), as a joint inertia (kg m^2) or a carriage mass (kg).
+    fn rotor(&mut self, kind: ActuatorKind, j: &ast::Expr, n: &ast::Expr) -> Option<ExprRef> {
+        let j = self.inertial_scalar(j, &[Dim::INERTIA], "a rotor inertia", "e.g. `1e-5 kg m^2`");
+        let (dims, hint): (&[Dim], &str) = match kind {
+            ActuatorKind::Revolute => (&[Dim::NONE], "rotor turns per joint turn, e.g. `20`"),
+            ActuatorKind::Prismatic => (
+                &[Dim::of(-1, 1, 0, 0), Dim::of(-1, 0, 0, 0)],
+                "rotor angle per joint travel, e.g. `2 * 3.14159 / 5 mm` for a 5 mm lead (1/m)",
+            ),
+        };
+        let n = self.inertial_scalar(n, dims, "a gear ratio", hint)?;
+        Some(fold::mul(&fold::mul(&n, &n), &j?))
     }
 
     fn friction(
@@ -364,6 +397,19 @@ mod tests {
         assert_eq!(nominal(&inertia.friction[0].coulomb), Some(0.0));
         let g = inertia.gravity.as_ref().map(|(g, _)| nominal(&g[2]));
         assert_eq!(g, Some(Some(-9.81)));
+    }
+
+    #[test]
+    fn a_rotor_adds_its_inertia_through_the_gear_squared() {
+        let model = compile(
+            "gravity [0 m/s^2, 0 m/s^2, -9.81 m/s^2];\nparam J = 2e-5 kg m^2;",
+            "link inertia: 0.01 kg m^2 rotor J gear 20;",
+        );
+        let link = &model.inertia.links[0].inertia;
+        let i = model.nominal_value(link).unwrap_or(f64::NAN);
+        // 0.01 + 20^2 * 2e-5 = 0.018 kg m^2, and the rotor's `J` stays a parameter.
+        assert!((i - 0.018).abs() < 1e-15, "{i}");
+        assert!(!matches!(**link, Expr::Num(_)));
     }
 
     #[test]

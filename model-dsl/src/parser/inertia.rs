@@ -153,8 +153,7 @@ impl Parser<'_, '_> {
 
     pub(super) fn link(&mut self) -> StmtKind {
         self.bump();
-        let hint =
-            "write `link inertia: 0.02 kg m^2;` or `link inertia: 0.02 kg m^2 mass 0.3 kg at C;`";
+        let hint = "write `link inertia: 0.02 kg m^2;`, with `mass 0.3 kg at C` and `rotor 1e-5 kg m^2 gear 20` if any";
         if !self.is_word("inertia") {
             self.error_here("`inertia`", hint);
             self.recover();
@@ -178,11 +177,28 @@ impl Parser<'_, '_> {
             self.bump();
             weight = Some((m, self.expr(0)));
         }
+        let mut rotor = None;
+        if self.is_word("rotor") {
+            self.bump();
+            let j = self.expr(0);
+            if !self.is_word("gear") {
+                self.error_here("`gear`", hint);
+                self.recover();
+                return StmtKind::Error;
+            }
+            self.bump();
+            rotor = Some((j, self.expr(0)));
+        }
         let ok = std::iter::once(&inertia)
             .chain(weight.iter().flat_map(|(m, c)| [m, c]))
+            .chain(rotor.iter().flat_map(|(j, n)| [j, n]))
             .all(|e| e.kind != ExprKind::Error);
         if self.end_stmt(ok) {
-            StmtKind::Link { inertia, weight }
+            StmtKind::Link {
+                inertia,
+                weight,
+                rotor,
+            }
         } else {
             StmtKind::Error
         }
