@@ -371,12 +371,15 @@ fn which_models_have_an_orientation() {
     assert_eq!(body(&load("h4_rich")), Some(("bar".into(), 1)));
     assert_eq!(body(&load("delta")), None);
     assert_eq!(body(&load("linear_delta")), None);
-    // Two bodies built from the pose: ambiguous, so none rather than a guess.
+    // H4 builds two bodies from the pose (`bar`, and `tool` turning by 4 theta for its
+    // inertia): the one whose angles are the pose variables themselves is the pose body.
+    assert_eq!(pkm_dsl::compile(&load("h4")).unwrap().pose_frames.len(), 2);
+    // Two such bodies: ambiguous, so none rather than a guess.
     let two = load("h4").replace(
         "body side1",
-        "body tool = frame([x, y, z], rot_z(2 * theta));\nbody side1",
+        "body twin = frame([x, y, z], rot_z(theta));\nbody side1",
     );
-    assert_eq!(pkm_dsl::compile(&two).unwrap().pose_frames.len(), 2);
+    assert_eq!(pkm_dsl::compile(&two).unwrap().pose_frames.len(), 3);
     assert_eq!(body(&two), None);
 }
 
