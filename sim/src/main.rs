@@ -445,7 +445,7 @@ fn computed_torque_section(rep: &mut Report, s: &H4Setup) -> Result<(), String> 
     )?;
     println!("  (6 runs in {:.1} s)", started.elapsed().as_secs_f64());
     rep.md(&format!(
-        "\n## Beyond the paper: computed-torque control\n\nThe move of Figure 11 under each PID law alone and with the computed-torque feed-forward `tau_ff = ID(q_d, qd_d, qdd_d)` along the desired trajectory (`pkm::control::ComputedTorque`; inverse dynamics of the controller's model, here the plant's lumped model with the nominal geometry), exact sensors. Peak errors are the largest translation-error norm and the largest |theta error| during the 0.2 s move; static errors are at the end of the 1 s hold. On the erroneous robot (draw 1) the feed-forward comes from the nominal geometry.\n\n{body}"
+        "\n## Beyond the paper: computed-torque control\n\nThe move of Figure 11 under each PID law alone and with the computed-torque feed-forward `tau_ff = ID(q_d, qd_d, qdd_d)` along the desired trajectory (`pkm::control::ComputedTorque`; inverse dynamics of the controller's model, the dynamics generated from robots/h4.robot's inertial data, with the nominal geometry), exact sensors. Peak errors are the largest translation-error norm and the largest |theta error| during the 0.2 s move; static errors are at the end of the 1 s hold. On the erroneous robot (draw 1) the feed-forward comes from the nominal geometry.\n\n{body}"
     ));
     Ok(())
 }
