@@ -1,6 +1,6 @@
-//! [`delegate_kinematics!`]: a robot type whose kinematics are another robot's, to the bit,
-//! with parameters that hold the other robot's (the wrappers of [`crate::lumped`] and
-//! [`crate::conservative`], which change only the dynamics).
+//! [`delegate_kinematics!`](crate::delegate_kinematics): a robot type whose kinematics are
+//! another robot's, to the bit, with parameters that hold the other robot's (the wrappers of
+//! [`crate::lumped`] and [`crate::conservative`], which change only the dynamics).
 
 /// `impl ParallelRobot<f64, N, R> for $wrapper<Rb>` (with `Rb: ParallelRobot<f64, N, R> +
 /// $bound`), every function and constant `Rb`'s, on the place `$inner` of the wrapper's
