@@ -178,6 +178,21 @@ where
         )
     }
 
+    /// `qdd = M^-1 (tau - inverse_dynamics(qd, 0))` ([`RobotDynamics::forward_dynamics`]),
+    /// with this configuration's one Jacobian solve for both terms.
+    ///
+    /// # Errors
+    /// As [`inverse_dynamics`](Self::inverse_dynamics), and [`Error::Singular`] when the
+    /// mass matrix is not positive definite.
+    pub fn forward_dynamics(
+        &self,
+        qd: &SVector<T, N>,
+        tau: &SVector<T, N>,
+    ) -> Result<SVector<T, N>> {
+        let bias = self.inverse_dynamics(qd, &SVector::zeros())?;
+        solve_mass(self.mass_matrix()?, &(tau - bias))
+    }
+
     /// `T = (xd, qd)^T M_z (xd, qd) / 2` with `xd = J qd` ([`RobotDynamics::kinetic_energy`]).
     ///
     /// # Errors
@@ -281,10 +296,18 @@ pub trait RobotDynamics<T: RealField + Copy, const N: usize, const R: usize>:
         tau: &SVector<T, N>,
     ) -> Result<SVector<T, N>> {
         let bias = Self::inverse_dynamics(p, x, q, qd, &SVector::zeros())?;
-        let mass = Self::mass_matrix(p, x, q)?;
-        let cholesky = mass.cholesky().ok_or(Error::Singular {
-            condition: f64::INFINITY,
-        })?;
-        Ok(cholesky.solve(&(tau - bias)))
+        solve_mass(Self::mass_matrix(p, x, q)?, &(tau - bias))
     }
+}
+
+/// `mass^-1 rhs` by Cholesky; [`Error::Singular`] (`condition` infinite) when `mass` is not
+/// positive definite.
+fn solve_mass<T: RealField + Copy, const N: usize>(
+    mass: SMatrix<T, N, N>,
+    rhs: &SVector<T, N>,
+) -> Result<SVector<T, N>> {
+    let cholesky = mass.cholesky().ok_or(Error::Singular {
+        condition: f64::INFINITY,
+    })?;
+    Ok(cholesky.solve(rhs))
 }

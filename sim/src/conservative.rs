@@ -109,6 +109,16 @@ where
         Configuration::<Self, f64, N, R>::new(p, x, q)?.kinetic_energy(qd)
     }
 
+    fn forward_dynamics(
+        p: &Self::Params,
+        x: &SVector<f64, N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        tau: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, Error> {
+        Configuration::<Self, f64, N, R>::new(p, x, q)?.forward_dynamics(qd, tau)
+    }
+
     fn potential_energy(
         _: &Self::Params,
         x: &SVector<f64, N>,

@@ -148,6 +148,9 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
             fn potential_energy(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> #rt::Result<T> {
                 #rt::dynamics::potential_energy::<Self, T, N, R>(p, x, q)
             }
+            fn forward_dynamics(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>, qd: &SVector<T, N>, tau: &SVector<T, N>) -> #rt::Result<SVector<T, N>> {
+                #at(p, x, q)?.forward_dynamics(qd, tau)
+            }
         }
     }
 }
