@@ -208,16 +208,7 @@ impl Parser<'_, '_> {
                 let id = Ident { name, span: t.span };
                 if self.is_punct("(") {
                     self.bump();
-                    let (args, end, ok, h) = self.list(")", depth);
-                    let span = t.span.to(end);
-                    if !ok {
-                        return (self.err_expr(span), 1);
-                    }
-                    let call = Expr {
-                        kind: ExprKind::Call(id, args),
-                        span,
-                    };
-                    return self.checked(call, h + 1);
+                    return self.list_expr(t.span, ")", depth, |args| ExprKind::Call(id, args));
                 }
                 Expr {
                     kind: ExprKind::Name(id),
@@ -242,16 +233,7 @@ impl Parser<'_, '_> {
             }
             Tok::Punct("[") => {
                 self.bump();
-                let (items, end, ok, h) = self.list("]", depth);
-                let span = t.span.to(end);
-                if !ok {
-                    return (self.err_expr(span), 1);
-                }
-                let list = Expr {
-                    kind: ExprKind::List(items),
-                    span,
-                };
-                return self.checked(list, h + 1);
+                return self.list_expr(t.span, "]", depth, ExprKind::List);
             }
             _ => {
                 self.error_here("an expression", "");
@@ -259,6 +241,28 @@ impl Parser<'_, '_> {
             }
         };
         (e, 1)
+    }
+
+    /// A call's arguments or a list literal's items, from the open bracket at `open` to
+    /// `close`, as the expression `kind` makes of them (checked); an error over what was
+    /// read if the items are malformed.
+    fn list_expr(
+        &mut self,
+        open: Span,
+        close: &str,
+        depth: usize,
+        kind: impl FnOnce(Vec<Expr>) -> ExprKind,
+    ) -> Parsed {
+        let (items, end, ok, h) = self.list(close, depth);
+        let span = open.to(end);
+        if !ok {
+            return (self.err_expr(span), 1);
+        }
+        let e = Expr {
+            kind: kind(items),
+            span,
+        };
+        self.checked(e, h + 1)
     }
 
     /// Comma-separated expressions up to `close` (consumed). Returns (items, close span, ok,
