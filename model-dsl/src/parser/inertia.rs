@@ -16,6 +16,37 @@ impl Parser<'_, '_> {
         matches!(&self.peek().tok, Tok::Ident(x) if x == w)
     }
 
+    /// Consume the word `w`, or report it missing (with `hint`) and return `false`.
+    fn expect_word(&mut self, w: &str, hint: &str) -> bool {
+        if !self.is_word(w) {
+            self.error_here(&format!("`{w}`"), hint);
+            return false;
+        }
+        self.bump();
+        true
+    }
+
+    /// An optional clause `FIRST a SECOND b` of a `link` statement (`mass m at C`, `rotor J
+    /// gear n`): `Ok(None)` without `FIRST`; `Err(())` once a missing `SECOND` is reported and
+    /// the statement skipped.
+    fn optional_pair(
+        &mut self,
+        first: &str,
+        second: &str,
+        hint: &str,
+    ) -> Result<Option<(Expr, Expr)>, ()> {
+        if !self.is_word(first) {
+            return Ok(None);
+        }
+        self.bump();
+        let a = self.expr(0);
+        if !self.expect_word(second, hint) {
+            self.recover();
+            return Err(());
+        }
+        Ok(Some((a, self.expr(0))))
+    }
+
     /// The token `k` places ahead.
     fn ahead(&self, k: usize) -> &Tok {
         let last = self.tokens.len().saturating_sub(1);
@@ -120,12 +151,10 @@ impl Parser<'_, '_> {
         let at = match point {
             Some(p) => p,
             None => {
-                if !self.is_word("at") {
-                    self.error_here("`at`", MASS_FORMS);
+                if !self.expect_word("at", MASS_FORMS) {
                     self.recover();
                     return StmtKind::Error;
                 }
-                self.bump();
                 self.expr(0)
             }
         };
@@ -135,73 +164,41 @@ impl Parser<'_, '_> {
         } else {
             None
         };
-        let ok = [Some(&mass), Some(&at), inertia.as_ref()]
-            .into_iter()
-            .flatten()
-            .all(|e| e.kind != ExprKind::Error);
-        if self.end_stmt(ok) {
-            StmtKind::Mass {
-                body,
-                mass,
-                at,
-                inertia,
-            }
-        } else {
-            StmtKind::Error
-        }
+        let ok = all_parsed([&mass, &at].into_iter().chain(&inertia));
+        let kind = StmtKind::Mass {
+            body,
+            mass,
+            at,
+            inertia,
+        };
+        self.end_with(ok, kind)
     }
 
     pub(super) fn link(&mut self) -> StmtKind {
         self.bump();
         let hint = "write `link inertia: 0.02 kg m^2;`, with `mass 0.3 kg at C` and `rotor 1e-5 kg m^2 gear 20` if any";
-        if !self.is_word("inertia") {
-            self.error_here("`inertia`", hint);
-            self.recover();
-            return StmtKind::Error;
-        }
-        self.bump();
-        if !self.expect_punct(":", hint) {
+        if !(self.expect_word("inertia", hint) && self.expect_punct(":", hint)) {
             self.recover();
             return StmtKind::Error;
         }
         let inertia = self.expr(0);
-        let mut weight = None;
-        if self.is_word("mass") {
-            self.bump();
-            let m = self.expr(0);
-            if !self.is_word("at") {
-                self.error_here("`at`", hint);
-                self.recover();
-                return StmtKind::Error;
-            }
-            self.bump();
-            weight = Some((m, self.expr(0)));
-        }
-        let mut rotor = None;
-        if self.is_word("rotor") {
-            self.bump();
-            let j = self.expr(0);
-            if !self.is_word("gear") {
-                self.error_here("`gear`", hint);
-                self.recover();
-                return StmtKind::Error;
-            }
-            self.bump();
-            rotor = Some((j, self.expr(0)));
-        }
-        let ok = std::iter::once(&inertia)
-            .chain(weight.iter().flat_map(|(m, c)| [m, c]))
-            .chain(rotor.iter().flat_map(|(j, n)| [j, n]))
-            .all(|e| e.kind != ExprKind::Error);
-        if self.end_stmt(ok) {
-            StmtKind::Link {
-                inertia,
-                weight,
-                rotor,
-            }
-        } else {
-            StmtKind::Error
-        }
+        let Ok(weight) = self.optional_pair("mass", "at", hint) else {
+            return StmtKind::Error;
+        };
+        let Ok(rotor) = self.optional_pair("rotor", "gear", hint) else {
+            return StmtKind::Error;
+        };
+        let ok = all_parsed(
+            std::iter::once(&inertia)
+                .chain(weight.iter().flat_map(|(m, c)| [m, c]))
+                .chain(rotor.iter().flat_map(|(j, n)| [j, n])),
+        );
+        let kind = StmtKind::Link {
+            inertia,
+            weight,
+            rotor,
+        };
+        self.end_with(ok, kind)
     }
 
     pub(super) fn friction(&mut self) -> StmtKind {
@@ -224,14 +221,22 @@ impl Parser<'_, '_> {
             self.recover();
             return StmtKind::Error;
         }
-        let ok = [viscous.as_ref(), coulomb.as_ref()]
-            .into_iter()
-            .flatten()
-            .all(|e| e.kind != ExprKind::Error);
+        let ok = all_parsed(viscous.iter().chain(&coulomb));
+        self.end_with(ok, StmtKind::Friction { viscous, coulomb })
+    }
+
+    /// At a statement's end: `kind` if it ends with `;` and its expressions parsed (`ok`),
+    /// otherwise an error statement.
+    fn end_with(&mut self, ok: bool, kind: StmtKind) -> StmtKind {
         if self.end_stmt(ok) {
-            StmtKind::Friction { viscous, coulomb }
+            kind
         } else {
             StmtKind::Error
         }
     }
+}
+
+/// Whether none of `exprs` failed to parse.
+fn all_parsed<'e>(exprs: impl IntoIterator<Item = &'e Expr>) -> bool {
+    exprs.into_iter().all(|e| e.kind != ExprKind::Error)
 }
