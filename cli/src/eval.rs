@@ -54,6 +54,25 @@ pub fn error_json(error: &EvalError) -> Value {
             json!({"kind": "out_of_range", "variable": variable, "value": value})
         }
         EvalError::BranchCondition { chain } => json!({"kind": "branch_condition", "chain": chain}),
+        EvalError::Underflow { chain, scale } => {
+            json!({"kind": "underflow", "chain": chain, "scale": scale})
+        }
+        EvalError::Inconsistent { what, value, bound } => {
+            json!({"kind": "inconsistent", "what": what, "value": value, "bound": bound})
+        }
+        EvalError::OtherAssemblyMode {
+            iterations,
+            outside,
+            joint_mismatch,
+        } => json!({
+            "kind": "other_assembly_mode",
+            "iterations": iterations,
+            "outside": outside.map(|(variable, value)| json!({"variable": variable, "value": value})),
+            "joint_mismatch": if joint_mismatch.is_finite() { json!(joint_mismatch) } else { json!("inf") },
+        }),
+        EvalError::Unrepresentable { residual } => {
+            json!({"kind": "unrepresentable", "residual": residual})
+        }
         // `pkm::Error` is non-exhaustive: a kind added later still prints its message.
         _ => json!({"kind": "other"}),
     };

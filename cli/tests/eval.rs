@@ -170,3 +170,99 @@ fn other_robots_agree_with_generated_code() {
         )
     });
 }
+
+/// Every error kind the runtime has is printed with its own `kind` and fields (none falls
+/// through to `"other"`).
+#[test]
+fn every_error_kind_has_its_own_json() {
+    use pkmc::eval::error_json;
+    let cases = [
+        (
+            EvalError::Unreachable {
+                chain: 2,
+                discriminant: -0.5,
+            },
+            "unreachable",
+        ),
+        (
+            EvalError::Singular {
+                condition: f64::INFINITY,
+            },
+            "singular",
+        ),
+        (EvalError::NonFinite { what: "pose" }, "non_finite"),
+        (
+            EvalError::NotConverged {
+                iterations: 9,
+                residual: 1e-3,
+            },
+            "not_converged",
+        ),
+        (
+            EvalError::OutOfRange {
+                variable: "z",
+                value: 2.0,
+            },
+            "out_of_range",
+        ),
+        (
+            EvalError::OtherAssemblyMode {
+                iterations: 4,
+                outside: Some(("theta", 1.0)),
+                joint_mismatch: f64::INFINITY,
+            },
+            "other_assembly_mode",
+        ),
+        (
+            EvalError::Underflow {
+                chain: 3,
+                scale: 1e-310,
+            },
+            "underflow",
+        ),
+        (
+            EvalError::Inconsistent {
+                what: "chi2",
+                value: 40.0,
+                bound: 20.0,
+            },
+            "inconsistent",
+        ),
+        (EvalError::BranchCondition { chain: 1 }, "branch_condition"),
+        (
+            EvalError::Unrepresentable { residual: 0.1 },
+            "unrepresentable",
+        ),
+        (
+            EvalError::Length {
+                what: "x",
+                expected: 4,
+                found: 3,
+            },
+            "length",
+        ),
+    ];
+    for (error, kind) in cases {
+        let v = error_json(&error);
+        assert_eq!(v["error"]["kind"], kind, "{error:?}");
+        assert_eq!(
+            v["error"]["message"],
+            error.to_string().replace(" (NaN or infinity)", "")
+        );
+    }
+    let v = error_json(&EvalError::Underflow {
+        chain: 3,
+        scale: 1e-310,
+    });
+    assert_eq!(
+        (v["error"]["chain"].as_u64(), v["error"]["scale"].as_f64()),
+        (Some(3), Some(1e-310))
+    );
+    let v = error_json(&EvalError::OtherAssemblyMode {
+        iterations: 4,
+        outside: Some(("theta", 1.0)),
+        joint_mismatch: f64::INFINITY,
+    });
+    assert_eq!(v["error"]["outside"]["variable"], "theta");
+    assert_eq!(v["error"]["joint_mismatch"], "inf");
+}
