@@ -61,13 +61,19 @@ chain i in 1..4 {
     let B = P + l[i] * (cos(q) * a - sin(q) * ez);
     let A = carrier[i] * (d[i] * a);             // attachment A_i = C_k + d_i a_i
     closure distance(A, B) = L[i];
-    branch +;                                    // knee out: (p_i x w_i) . u_i > 0
+    branch where dot(cross(B - P, A - P), u) > 0;   // knee out: (p_i x w_i) . u_i > 0
     mass at A: m_forearm / 2;                    // lumped forearm: half at each end
     mass at B: m_forearm / 2;
     // Arm + motor about the motor axis; the arm's 0.3 kg weighs at its middle.
     link inertia: 0.02 kg m^2 mass 0.3 kg at P + l[i] / 2 * (cos(q) * a - sin(q) * ez);
     friction viscous 0.01 N m s/rad;
 }
+
+// Reference values of docs/h4.md section 3.3 (independent implementation), checked at build
+// time: home, x_i and x_f.
+check ikm at [0 mm, 0 mm, -400 mm, 0 deg] = [13.8347 deg, 13.8347 deg, 13.8347 deg, 13.8347 deg] within 0.0001 deg;
+check ikm at [0 mm, 0 mm, -500 mm, 0 deg] = [27.7434 deg, 27.7434 deg, 27.7434 deg, 27.7434 deg] within 0.0001 deg;
+check ikm at [100 mm, -100 mm, -400 mm, 0.2 rad] = [-2.7317 deg, 36.8090 deg, -0.4184 deg, -4.3074 deg] within 0.0001 deg;
 
 /// Gripper encoder: 14 400 counts per revolution on the tool axis, which turns 4 theta
 /// through the nacelle's amplification.
