@@ -9,7 +9,7 @@
 
 use nalgebra::{SMatrix, SVector};
 use pkm::Error;
-use pkm::dynamics::{Configuration, DynamicsTerms, RobotDynamics};
+use pkm::dynamics::{Configuration, DynamicsTerms};
 use std::marker::PhantomData;
 
 /// The robot `Rb` with its gravity and friction removed.
@@ -24,26 +24,25 @@ crate::delegate_kinematics!(
     |p| *p
 );
 
+crate::dynamics_at!(
+    Conservative,
+    DynamicsTerms<f64, N, R>,
+    at = Configuration::<Self, f64, N, R>::new,
+    potential = no_potential
+);
+
 impl<Rb, const N: usize, const R: usize> DynamicsTerms<f64, N, R> for Conservative<Rb>
 where
     Rb: DynamicsTerms<f64, N, R>,
 {
-    fn closure_acceleration(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-        xd: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-    ) -> SVector<f64, N> {
-        Rb::closure_acceleration(p, x, q, xd, qd)
-    }
-
-    fn inertia_blocks(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-    ) -> [SMatrix<f64, N, N>; 3] {
-        Rb::inertia_blocks(p, x, q)
+    crate::delegate_to! { Rb, |p| p;
+        fn closure_acceleration(
+            x: &SVector<f64, N>,
+            q: &SVector<f64, N>,
+            xd: &SVector<f64, N>,
+            qd: &SVector<f64, N>,
+        ) -> SVector<f64, N>;
+        fn inertia_blocks(x: &SVector<f64, N>, q: &SVector<f64, N>) -> [SMatrix<f64, N, N>; 3];
     }
 
     fn inertial_forces(
@@ -68,67 +67,16 @@ where
     }
 }
 
-impl<Rb, const N: usize, const R: usize> RobotDynamics<f64, N, R> for Conservative<Rb>
-where
-    Rb: DynamicsTerms<f64, N, R>,
-{
-    fn acceleration_bias(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-        xd: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, Error> {
-        Configuration::<Self, f64, N, R>::new(p, x, q)?.acceleration_bias(xd, qd)
-    }
-
-    fn mass_matrix(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-    ) -> Result<SMatrix<f64, N, N>, Error> {
-        Configuration::<Self, f64, N, R>::new(p, x, q)?.mass_matrix()
-    }
-
-    fn inverse_dynamics(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        qdd: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, Error> {
-        Configuration::<Self, f64, N, R>::new(p, x, q)?.inverse_dynamics(qd, qdd)
-    }
-
-    fn kinetic_energy(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-    ) -> Result<f64, Error> {
-        Configuration::<Self, f64, N, R>::new(p, x, q)?.kinetic_energy(qd)
-    }
-
-    fn forward_dynamics(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        tau: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, Error> {
-        Configuration::<Self, f64, N, R>::new(p, x, q)?.forward_dynamics(qd, tau)
-    }
-
-    fn potential_energy(
-        _: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-    ) -> Result<f64, Error> {
-        if pkm::linalg::all_finite(x) && pkm::linalg::all_finite(q) {
-            Ok(0.0)
-        } else {
-            Err(Error::NonFinite { what: "pose" })
-        }
+/// The potential of a robot without gravity: zero at every finite pose.
+fn no_potential<P, const N: usize>(
+    _: &P,
+    x: &SVector<f64, N>,
+    q: &SVector<f64, N>,
+) -> Result<f64, Error> {
+    if pkm::linalg::all_finite(x) && pkm::linalg::all_finite(q) {
+        Ok(0.0)
+    } else {
+        Err(Error::NonFinite { what: "pose" })
     }
 }
 
@@ -138,6 +86,7 @@ where
 mod tests {
     use super::*;
     use pkm::ParallelRobot;
+    use pkm::dynamics::RobotDynamics;
     use pkm::robots::h4;
 
     #[test]

@@ -1,6 +1,8 @@
-//! [`delegate_kinematics!`](crate::delegate_kinematics): a robot type whose kinematics are
-//! another robot's, to the bit, with parameters that hold the other robot's (the wrappers of
-//! [`crate::lumped`] and [`crate::conservative`], which change only the dynamics).
+//! The macros of the wrapper robots of [`crate::lumped`] and [`crate::conservative`], which
+//! change only the dynamics: [`delegate_kinematics!`](crate::delegate_kinematics) (the
+//! kinematics another robot's, to the bit), [`delegate_to!`](crate::delegate_to) (functions
+//! that forward to another robot's) and [`dynamics_at!`](crate::dynamics_at) (the dynamics
+//! evaluated on one configuration, as the generated robots' are).
 
 /// `impl ParallelRobot<f64, N, R> for $wrapper<Rb>` (with `Rb: ParallelRobot<f64, N, R> +
 /// $bound`), every function and constant `Rb`'s, on the place `$inner` of the wrapper's
@@ -8,152 +10,127 @@
 #[macro_export]
 macro_rules! delegate_kinematics {
     ($wrapper:ident, $bound:path, params = $params:ty, nominal = $nominal:expr, |$p:ident| $inner:expr) => {
-        impl<Rb, const N: usize, const R: usize> pkm::ParallelRobot<f64, N, R> for $wrapper<Rb>
-        where
-            Rb: pkm::ParallelRobot<f64, N, R> + $bound,
-        {
-            type Params = $params;
-            const NAME: &'static str = Rb::NAME;
-            const POSE_NAMES: [&'static str; N] = Rb::POSE_NAMES;
-            const JOINT_NAMES: [&'static str; N] = Rb::JOINT_NAMES;
-            const POSE_IS_ANGLE: [bool; N] = Rb::POSE_IS_ANGLE;
-            const POSE_RANGES: [Option<(f64, f64)>; N] = Rb::POSE_RANGES;
-            const SENSORS: [pkm::SensorInfo; R] = Rb::SENSORS;
-            const PARAM_NAMES: &'static [&'static str] = Rb::PARAM_NAMES;
+        // The block holds the imports of the signatures below.
+        const _: () = {
+            use nalgebra::{SMatrix, SVector};
+            use pkm::{ControlStep, Error, Jacobians, Tej};
 
-            fn nominal() -> Self::Params {
-                $nominal
-            }
-            fn param($p: &Self::Params, slot: usize) -> Option<f64> {
-                Rb::param(&$inner, slot)
-            }
-            fn set_param($p: &mut Self::Params, slot: usize, value: f64) -> bool {
-                Rb::set_param(&mut $inner, slot, value)
-            }
-            fn ikm(
-                $p: &Self::Params,
-                x: &nalgebra::SVector<f64, N>,
-            ) -> core::result::Result<nalgebra::SVector<f64, N>, pkm::Error> {
-                Rb::ikm(&$inner, x)
-            }
-            fn constraints(
-                $p: &Self::Params,
-                x: &nalgebra::SVector<f64, N>,
-                q: &nalgebra::SVector<f64, N>,
-            ) -> nalgebra::SVector<f64, N> {
-                Rb::constraints(&$inner, x, q)
-            }
-            fn constraint_jacobians(
-                $p: &Self::Params,
-                x: &nalgebra::SVector<f64, N>,
-                q: &nalgebra::SVector<f64, N>,
-            ) -> (nalgebra::SMatrix<f64, N, N>, nalgebra::SMatrix<f64, N, N>) {
-                Rb::constraint_jacobians(&$inner, x, q)
-            }
-            fn rkm(
-                $p: &Self::Params,
-                x: &nalgebra::SVector<f64, N>,
-                q: &nalgebra::SVector<f64, N>,
-            ) -> nalgebra::SVector<f64, R> {
-                Rb::rkm(&$inner, x, q)
-            }
-            fn sensor_jacobians(
-                $p: &Self::Params,
-                x: &nalgebra::SVector<f64, N>,
-                q: &nalgebra::SVector<f64, N>,
-            ) -> (nalgebra::SMatrix<f64, R, N>, nalgebra::SMatrix<f64, R, N>) {
-                Rb::sensor_jacobians(&$inner, x, q)
-            }
-            fn param_jacobians_into(
-                $p: &Self::Params,
-                x: &nalgebra::SVector<f64, N>,
-                q: &nalgebra::SVector<f64, N>,
-                df_dp: &mut [f64],
-                dh_dp: &mut [f64],
-            ) -> core::result::Result<(), pkm::Error> {
-                Rb::param_jacobians_into(&$inner, x, q, df_dp, dh_dp)
-            }
-            fn param_sensitivities_into(
-                $p: &Self::Params,
-                x: &nalgebra::SVector<f64, N>,
-                q: &nalgebra::SVector<f64, N>,
-                dx_dp: &mut [f64],
-                dh_dp: &mut [f64],
-            ) -> core::result::Result<(), pkm::Error> {
-                Rb::param_sensitivities_into(&$inner, x, q, dx_dp, dh_dp)
-            }
-            fn jacobians(
-                $p: &Self::Params,
-                x: &nalgebra::SVector<f64, N>,
-                q: &nalgebra::SVector<f64, N>,
-            ) -> core::result::Result<pkm::Jacobians<f64, N>, pkm::Error> {
-                Rb::jacobians(&$inner, x, q)
-            }
-            fn sensor_jacobian(
-                $p: &Self::Params,
-                x: &nalgebra::SVector<f64, N>,
-                q: &nalgebra::SVector<f64, N>,
-            ) -> core::result::Result<nalgebra::SMatrix<f64, R, N>, pkm::Error> {
-                Rb::sensor_jacobian(&$inner, x, q)
-            }
-            fn tej(
-                $p: &Self::Params,
-                x: &nalgebra::SVector<f64, N>,
-                q: &nalgebra::SVector<f64, N>,
-            ) -> core::result::Result<pkm::Tej<f64, N, R>, pkm::Error> {
-                Rb::tej(&$inner, x, q)
-            }
-            fn kinematics(
-                $p: &Self::Params,
-                x: &nalgebra::SVector<f64, N>,
-                q: &nalgebra::SVector<f64, N>,
-            ) -> core::result::Result<(pkm::Jacobians<f64, N>, pkm::Tej<f64, N, R>), pkm::Error>
+            impl<Rb, const N: usize, const R: usize> pkm::ParallelRobot<f64, N, R> for $wrapper<Rb>
+            where
+                Rb: pkm::ParallelRobot<f64, N, R> + $bound,
             {
-                Rb::kinematics(&$inner, x, q)
+                type Params = $params;
+                const NAME: &'static str = Rb::NAME;
+                const POSE_NAMES: [&'static str; N] = Rb::POSE_NAMES;
+                const JOINT_NAMES: [&'static str; N] = Rb::JOINT_NAMES;
+                const POSE_IS_ANGLE: [bool; N] = Rb::POSE_IS_ANGLE;
+                const POSE_RANGES: [Option<(f64, f64)>; N] = Rb::POSE_RANGES;
+                const SENSORS: [pkm::SensorInfo; R] = Rb::SENSORS;
+                const PARAM_NAMES: &'static [&'static str] = Rb::PARAM_NAMES;
+
+                fn nominal() -> Self::Params {
+                    $nominal
+                }
+                fn set_param($p: &mut Self::Params, slot: usize, value: f64) -> bool {
+                    Rb::set_param(&mut $inner, slot, value)
+                }
+                $crate::delegate_to! { Rb, |$p| &$inner;
+                    fn param(slot: usize) -> Option<f64>;
+                    fn ikm(x: &SVector<f64, N>) -> Result<SVector<f64, N>, Error>;
+                    fn constraints(x: &SVector<f64, N>, q: &SVector<f64, N>) -> SVector<f64, N>;
+                    fn constraint_jacobians(x: &SVector<f64, N>, q: &SVector<f64, N>)
+                        -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>);
+                    fn rkm(x: &SVector<f64, N>, q: &SVector<f64, N>) -> SVector<f64, R>;
+                    fn sensor_jacobians(x: &SVector<f64, N>, q: &SVector<f64, N>)
+                        -> (SMatrix<f64, R, N>, SMatrix<f64, R, N>);
+                    fn param_jacobians_into(
+                        x: &SVector<f64, N>, q: &SVector<f64, N>, df_dp: &mut [f64], dh_dp: &mut [f64]
+                    ) -> Result<(), Error>;
+                    fn param_sensitivities_into(
+                        x: &SVector<f64, N>, q: &SVector<f64, N>, dx_dp: &mut [f64], dh_dp: &mut [f64]
+                    ) -> Result<(), Error>;
+                    fn jacobians(x: &SVector<f64, N>, q: &SVector<f64, N>) -> Result<Jacobians<f64, N>, Error>;
+                    fn sensor_jacobian(x: &SVector<f64, N>, q: &SVector<f64, N>)
+                        -> Result<SMatrix<f64, R, N>, Error>;
+                    fn tej(x: &SVector<f64, N>, q: &SVector<f64, N>) -> Result<Tej<f64, N, R>, Error>;
+                    fn kinematics(x: &SVector<f64, N>, q: &SVector<f64, N>)
+                        -> Result<(Jacobians<f64, N>, Tej<f64, N, R>), Error>;
+                    fn ikm_with_constraint_jacobians(x: &SVector<f64, N>)
+                        -> Result<(SVector<f64, N>, SMatrix<f64, N, N>, SMatrix<f64, N, N>), Error>;
+                    fn ikm_kinematics(x: &SVector<f64, N>)
+                        -> Result<(SVector<f64, N>, Jacobians<f64, N>, Tej<f64, N, R>), Error>;
+                    fn tej_error(
+                        x: &SVector<f64, N>, q: &SVector<f64, N>, eq: &SVector<f64, N>, er: &SVector<f64, R>
+                    ) -> Result<SVector<f64, N>, Error>;
+                    fn control_step(
+                        x_d: &SVector<f64, N>, q_meas: &SVector<f64, N>, r_meas: &SVector<f64, R>
+                    ) -> Result<ControlStep<f64, N, R>, Error>;
+                }
             }
-            fn ikm_with_constraint_jacobians(
-                $p: &Self::Params,
-                x: &nalgebra::SVector<f64, N>,
-            ) -> core::result::Result<
-                (
-                    nalgebra::SVector<f64, N>,
-                    nalgebra::SMatrix<f64, N, N>,
-                    nalgebra::SMatrix<f64, N, N>,
-                ),
-                pkm::Error,
-            > {
-                Rb::ikm_with_constraint_jacobians(&$inner, x)
+        };
+    };
+}
+
+/// One function per signature `fn name(args) -> ret;` of the list, with the parameters
+/// `$p: &Self::Params` first: `$to::name($inner, args)`, `$inner` the place of `$to`'s
+/// parameters in `$p` (inside an `impl` whose `Self` wraps `$to`).
+#[macro_export]
+macro_rules! delegate_to {
+    ($to:ident, |$p:ident| $inner:expr; $(fn $name:ident($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty;)*) => {
+        $(
+            fn $name($p: &Self::Params, $($arg: $ty),*) -> $ret {
+                $to::$name($inner, $($arg),*)
             }
-            fn ikm_kinematics(
-                $p: &Self::Params,
-                x: &nalgebra::SVector<f64, N>,
-            ) -> core::result::Result<
-                (
-                    nalgebra::SVector<f64, N>,
-                    pkm::Jacobians<f64, N>,
-                    pkm::Tej<f64, N, R>,
-                ),
-                pkm::Error,
-            > {
-                Rb::ikm_kinematics(&$inner, x)
+        )*
+    };
+}
+
+/// `impl RobotDynamics<f64, N, R> for $wrapper<Rb>` (with `Rb: ParallelRobot<f64, N, R> +
+/// $bound`): every function but
+/// the potential on the configuration `$at(p, x, q)?`, a value with the functions of the same
+/// names on the remaining arguments (as [`pkm::dynamics::Configuration`] has), and the
+/// potential, defined at singularities too, by `$potential(p, x, q)`.
+#[macro_export]
+macro_rules! dynamics_at {
+    ($wrapper:ident, $bound:path, at = $at:path, potential = $potential:path) => {
+        // The block holds the imports of the signatures below.
+        const _: () = {
+            use nalgebra::{SMatrix, SVector};
+            use pkm::Error;
+
+            impl<Rb, const N: usize, const R: usize> pkm::dynamics::RobotDynamics<f64, N, R>
+                for $wrapper<Rb>
+            where
+                Rb: pkm::ParallelRobot<f64, N, R> + $bound,
+            {
+                $crate::dynamics_at! { @configuration $at;
+                    fn acceleration_bias(xd: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N>;
+                    fn mass_matrix() -> SMatrix<f64, N, N>;
+                    fn inverse_dynamics(qd: &SVector<f64, N>, qdd: &SVector<f64, N>) -> SVector<f64, N>;
+                    fn kinetic_energy(qd: &SVector<f64, N>) -> f64;
+                    fn forward_dynamics(qd: &SVector<f64, N>, tau: &SVector<f64, N>) -> SVector<f64, N>;
+                }
+
+                fn potential_energy(
+                    p: &Self::Params,
+                    x: &SVector<f64, N>,
+                    q: &SVector<f64, N>,
+                ) -> Result<f64, Error> {
+                    $potential(p, x, q)
+                }
             }
-            fn tej_error(
-                $p: &Self::Params,
-                x: &nalgebra::SVector<f64, N>,
-                q: &nalgebra::SVector<f64, N>,
-                eq: &nalgebra::SVector<f64, N>,
-                er: &nalgebra::SVector<f64, R>,
-            ) -> core::result::Result<nalgebra::SVector<f64, N>, pkm::Error> {
-                Rb::tej_error(&$inner, x, q, eq, er)
+        };
+    };
+    (@configuration $at:path; $(fn $name:ident($($arg:ident: $ty:ty),*) -> $ret:ty;)*) => {
+        $(
+            fn $name(
+                p: &Self::Params,
+                x: &SVector<f64, N>,
+                q: &SVector<f64, N>,
+                $($arg: $ty),*
+            ) -> Result<$ret, Error> {
+                $at(p, x, q)?.$name($($arg),*)
             }
-            fn control_step(
-                $p: &Self::Params,
-                x_d: &nalgebra::SVector<f64, N>,
-                q_meas: &nalgebra::SVector<f64, N>,
-                r_meas: &nalgebra::SVector<f64, R>,
-            ) -> core::result::Result<pkm::ControlStep<f64, N, R>, pkm::Error> {
-                Rb::control_step(&$inner, x_d, q_meas, r_meas)
-            }
-        }
+        )*
     };
 }

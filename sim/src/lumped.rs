@@ -1,6 +1,7 @@
-//! A hand-written [`RobotDynamics`]: the lumped model of docs/h4.md section 5, wrapped around any
-//! generated robot: the independent reference of the generated dynamics (`sim/tests/dynamics.rs`
-//! runs the same checks on both; `tests/tests/dynamics.rs` compares H4's mass matrix and torques).
+//! A hand-written [`RobotDynamics`](pkm::RobotDynamics): the lumped model of docs/h4.md
+//! section 5, wrapped around any generated robot: the independent reference of the generated
+//! dynamics (`sim/tests/dynamics.rs` runs the same checks on both; `tests/tests/dynamics.rs`
+//! compares H4's mass matrix and torques).
 //!
 //! Model (virtual work on the velocity model `xd = J qd`, `J` the generated Jacobian):
 //!
@@ -22,7 +23,6 @@
 //! manifold by `O(δ²)`, which is within that error.
 
 use nalgebra::{SMatrix, SVector};
-use pkm::dynamics::RobotDynamics;
 use pkm::robots::h4;
 use pkm::{Error, ParallelRobot};
 use std::marker::PhantomData;
@@ -104,7 +104,8 @@ pub struct LumpedParams<P, const N: usize> {
 }
 
 /// The robot `Rb` with the lumped dynamics: every kinematic call goes to `Rb` (same values to
-/// the bit), [`RobotDynamics`] is the model of the [module documentation](self).
+/// the bit), [`RobotDynamics`](pkm::RobotDynamics) is the model of the
+/// [module documentation](self).
 #[derive(Clone, Copy, Debug)]
 pub struct Lumped<Rb>(PhantomData<fn() -> Rb>);
 
@@ -122,127 +123,136 @@ crate::delegate_kinematics!(
     |p| p.geometry
 );
 
-/// The lumped terms at one state, from one Jacobian.
+crate::dynamics_at!(
+    Lumped,
+    LumpedFigures<N>,
+    at = State::<Rb, N, R>::new,
+    potential = potential_energy
+);
+
+/// The lumped terms at one state, from one Jacobian: `tau = M qdd + bias_torque`.
 struct Terms<const N: usize> {
     mass: SMatrix<f64, N, N>,
     /// `Γ_g,arm + Jᵀ (M_x b − W_g) + F qd`: everything but `M qdd`.
     bias_torque: SVector<f64, N>,
 }
 
-/// `I_a + Jᵀ M_x J`.
-fn mass_from<const N: usize>(d: &Dynamics<N>, j: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
-    let mx = SMatrix::<f64, N, N>::from_diagonal(&SVector::from(d.platform_inertia));
-    SMatrix::from_diagonal(&SVector::from(d.arm_inertia)) + j.transpose() * mx * j
-}
-
-/// The terms at the consistent state `(x, q)` moving with `qd` (so `xd = J qd`).
-fn terms<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
-    p: &LumpedParams<Rb::Params, N>,
-    x: &SVector<f64, N>,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> Result<Terms<N>, Error> {
-    let d = &p.dynamics;
-    let j = Rb::jacobians(&p.geometry, x, q)?.j;
-    let b = bias::<Rb, N, R>(&p.geometry, x, q, &(j * qd), qd)?;
-    let mx = SVector::<f64, N>::from(d.platform_inertia);
-    let gravity_arm = SVector::<f64, N>::from_fn(|i, _| -d.arm_gravity[i] * q[i].cos());
-    let weight = SVector::<f64, N>::from(d.platform_weight);
-    let friction = SVector::<f64, N>::from_fn(|i, _| d.viscous[i] * qd[i]);
-    Ok(Terms {
-        mass: mass_from(d, &j),
-        bias_torque: gravity_arm + j.transpose() * (mx.component_mul(&b) - weight) + friction,
-    })
-}
-
-/// `b = J̇ qd` by the central difference of the module documentation (zero at rest).
-fn bias<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
-    p: &Rb::Params,
-    x: &SVector<f64, N>,
-    q: &SVector<f64, N>,
-    xd: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> Result<SVector<f64, N>, Error> {
-    if !(pkm::linalg::all_finite(xd) && pkm::linalg::all_finite(qd)) {
-        return Err(Error::NonFinite { what: "velocity" });
+impl<const N: usize> Terms<N> {
+    /// The torques of the acceleration `qdd` (inverse dynamics).
+    fn torque(&self, qdd: &SVector<f64, N>) -> SVector<f64, N> {
+        self.mass * qdd + self.bias_torque
     }
-    let speed = xd.amax().max(qd.amax());
-    if speed == 0.0 {
-        return Ok(SVector::zeros());
+
+    /// The acceleration of the torques `tau` (forward dynamics), solved by `solve_checked`
+    /// (the conditioning check of the other solves) rather than the generated robots' Cholesky.
+    fn acceleration(&self, tau: &SVector<f64, N>) -> Result<SVector<f64, N>, Error> {
+        pkm::linalg::solve_checked(&self.mass, &(tau - self.bias_torque))
     }
-    let h = BIAS_STEP / speed;
-    let ahead = Rb::jacobians(p, &(x + xd * h), &(q + qd * h))?.j;
-    let behind = Rb::jacobians(p, &(x - xd * h), &(q - qd * h))?.j;
-    Ok((ahead - behind) * qd / (2.0 * h))
 }
 
-impl<Rb, const N: usize, const R: usize> RobotDynamics<f64, N, R> for Lumped<Rb>
-where
-    Rb: ParallelRobot<f64, N, R> + LumpedFigures<N>,
-{
+/// The consistent state `(x, q)` of a [`Lumped`] robot, where its
+/// [`RobotDynamics`](pkm::RobotDynamics) functions are evaluated. Each function that needs the
+/// Jacobian at `(x, q)` evaluates it once; the bias needs only the Jacobians beside `(x, q)`.
+struct State<'a, Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize> {
+    p: &'a LumpedParams<Rb::Params, N>,
+    x: &'a SVector<f64, N>,
+    q: &'a SVector<f64, N>,
+}
+
+impl<'a, Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize> State<'a, Rb, N, R> {
+    /// Never fails (the `Result` of [`pkm::dynamics::Configuration::new`], which evaluates the
+    /// Jacobian here).
+    fn new(
+        p: &'a LumpedParams<Rb::Params, N>,
+        x: &'a SVector<f64, N>,
+        q: &'a SVector<f64, N>,
+    ) -> Result<Self, Error> {
+        Ok(State { p, x, q })
+    }
+
+    fn jacobian(&self) -> Result<SMatrix<f64, N, N>, Error> {
+        Ok(Rb::jacobians(&self.p.geometry, self.x, self.q)?.j)
+    }
+
+    /// `I_a + Jᵀ M_x J`.
+    fn mass(&self, j: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+        let d = &self.p.dynamics;
+        let mx = SMatrix::<f64, N, N>::from_diagonal(&SVector::from(d.platform_inertia));
+        SMatrix::from_diagonal(&SVector::from(d.arm_inertia)) + j.transpose() * mx * j
+    }
+
+    /// The terms moving with `qd` (so `xd = J qd`).
+    fn terms(&self, qd: &SVector<f64, N>) -> Result<Terms<N>, Error> {
+        let (d, q) = (&self.p.dynamics, self.q);
+        let j = self.jacobian()?;
+        let b = self.acceleration_bias(&(j * qd), qd)?;
+        let mx = SVector::<f64, N>::from(d.platform_inertia);
+        let gravity_arm = SVector::<f64, N>::from_fn(|i, _| -d.arm_gravity[i] * q[i].cos());
+        let weight = SVector::<f64, N>::from(d.platform_weight);
+        let friction = SVector::<f64, N>::from_fn(|i, _| d.viscous[i] * qd[i]);
+        Ok(Terms {
+            mass: self.mass(&j),
+            bias_torque: gravity_arm + j.transpose() * (mx.component_mul(&b) - weight) + friction,
+        })
+    }
+
+    /// `b = J̇ qd` by the central difference of the module documentation (zero at rest).
     fn acceleration_bias(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
+        &self,
         xd: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, Error> {
-        bias::<Rb, N, R>(&p.geometry, x, q, xd, qd)
+        if !(pkm::linalg::all_finite(xd) && pkm::linalg::all_finite(qd)) {
+            return Err(Error::NonFinite { what: "velocity" });
+        }
+        let speed = xd.amax().max(qd.amax());
+        if speed == 0.0 {
+            return Ok(SVector::zeros());
+        }
+        let h = BIAS_STEP / speed;
+        let (p, x, q) = (&self.p.geometry, self.x, self.q);
+        let ahead = Rb::jacobians(p, &(x + xd * h), &(q + qd * h))?.j;
+        let behind = Rb::jacobians(p, &(x - xd * h), &(q - qd * h))?.j;
+        Ok((ahead - behind) * qd / (2.0 * h))
     }
 
-    fn mass_matrix(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-    ) -> Result<SMatrix<f64, N, N>, Error> {
-        let j = Rb::jacobians(&p.geometry, x, q)?.j;
-        Ok(mass_from(&p.dynamics, &j))
+    fn mass_matrix(&self) -> Result<SMatrix<f64, N, N>, Error> {
+        Ok(self.mass(&self.jacobian()?))
     }
 
     fn inverse_dynamics(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
+        &self,
         qd: &SVector<f64, N>,
         qdd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, Error> {
-        let t = terms::<Rb, N, R>(p, x, q, qd)?;
-        Ok(t.mass * qdd + t.bias_torque)
+        Ok(self.terms(qd)?.torque(qdd))
     }
 
-    fn kinetic_energy(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-    ) -> Result<f64, Error> {
-        let m = Self::mass_matrix(p, x, q)?;
+    fn kinetic_energy(&self, qd: &SVector<f64, N>) -> Result<f64, Error> {
+        let m = self.mass_matrix()?;
         Ok(0.5 * qd.dot(&(m * qd)))
     }
 
-    fn potential_energy(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-    ) -> Result<f64, Error> {
-        if !(pkm::linalg::all_finite(x) && pkm::linalg::all_finite(q)) {
-            return Err(Error::NonFinite { what: "pose" });
-        }
-        let d = &p.dynamics;
-        let arms: f64 = (0..N).map(|i| -d.arm_gravity[i] * q[i].sin()).sum();
-        Ok(arms - SVector::<f64, N>::from(d.platform_weight).dot(x))
-    }
-
-    /// One Jacobian for the mass matrix and the bias torque, solved by `solve_checked` (the
-    /// conditioning check of the other solves) rather than the default's Cholesky.
+    /// One Jacobian for the mass matrix and the bias torque.
     fn forward_dynamics(
-        p: &Self::Params,
-        x: &SVector<f64, N>,
-        q: &SVector<f64, N>,
+        &self,
         qd: &SVector<f64, N>,
         tau: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, Error> {
-        let t = terms::<Rb, N, R>(p, x, q, qd)?;
-        pkm::linalg::solve_checked(&t.mass, &(tau - t.bias_torque))
+        self.terms(qd)?.acceleration(tau)
     }
+}
+
+/// `V = −Σ c_i sin q_i − W_g · x`, defined at singularities too.
+fn potential_energy<P, const N: usize>(
+    p: &LumpedParams<P, N>,
+    x: &SVector<f64, N>,
+    q: &SVector<f64, N>,
+) -> Result<f64, Error> {
+    if !(pkm::linalg::all_finite(x) && pkm::linalg::all_finite(q)) {
+        return Err(Error::NonFinite { what: "pose" });
+    }
+    let d = &p.dynamics;
+    let arms: f64 = (0..N).map(|i| -d.arm_gravity[i] * q[i].sin()).sum();
+    Ok(arms - SVector::<f64, N>::from(d.platform_weight).dot(x))
 }
