@@ -73,9 +73,10 @@ fn generated<P: Clone, const N: usize>(
     }
 }
 
-fn h4_generated() -> Entry<h4::Params<f64>, 4> {
+/// H4 and h4_rich (the same geometry): the start and the move of the lumped H4.
+fn h4_geometry_generated<P: Clone>(nominal: P) -> Entry<P, 4> {
     let mut e = generated(
-        h4::Params::nominal(),
+        nominal,
         [0.0, 0.0, -0.45, 0.0],
         [0.05, -0.03, 0.04, 0.2],
         [0.1, -0.1, 0.1, 0.2],
@@ -84,15 +85,12 @@ fn h4_generated() -> Entry<h4::Params<f64>, 4> {
     e
 }
 
+fn h4_generated() -> Entry<h4::Params<f64>, 4> {
+    h4_geometry_generated(h4::Params::nominal())
+}
+
 fn h4_rich_generated() -> Entry<h4_rich::Params<f64>, 4> {
-    let mut e = generated(
-        h4_rich::Params::nominal(),
-        [0.0, 0.0, -0.45, 0.0],
-        [0.05, -0.03, 0.04, 0.2],
-        [0.1, -0.1, 0.1, 0.2],
-    );
-    e.mv = lumped_h4().mv;
-    e
+    h4_geometry_generated(h4_rich::Params::nominal())
 }
 
 fn delta_generated() -> Entry<delta::Params<f64>, 3> {
@@ -122,173 +120,160 @@ fn gough_stewart_generated() -> Entry<gough_stewart::Params<f64>, 6> {
     )
 }
 
-/// No friction, no input torque: RK4 at 0.1 ms for 1 s, the largest relative drift of the
-/// total energy below 1e-6.
-fn energy_is_conserved<Rb: RobotDynamics<f64, N, R>, const N: usize, const R: usize>(
-    e: &Entry<Rb::Params, N>,
-) {
-    let mut plant =
-        Plant::<Rb, N, R>::at_rest(e.conservative.clone(), SensorModel::IDEAL, &e.start)
-            .expect("start pose");
-    let j = Rb::jacobians(&plant.real, &plant.x, &plant.q)
-        .expect("regular start")
-        .j;
-    plant.qd = j.try_inverse().expect("regular start") * e.start_velocity;
-    let e0 = plant.energy().expect("energy");
-    assert!(e0 > 0.0, "no kinetic energy to conserve: {e0}");
-    let (mut drift, tau) = (0.0f64, SVector::<f64, N>::zeros());
-    for _ in 0..10_000 {
-        plant
-            .step(&tau, 1e-4)
-            .expect("the coast stays in the workspace");
-        drift = drift.max((plant.energy().expect("energy") - e0).abs() / e0);
-    }
-    println!(
-        "{}: energy {e0:.6e} J, largest relative drift over 1 s {drift:.3e}, pose after 1 s {:?}",
-        Rb::NAME,
-        plant.x.as_slice()
-    );
-    assert!(drift < 1e-6, "relative energy drift {drift:e}");
-}
-
-/// The gravity torques `ID(x, q, 0, 0)` are the gradient of the potential energy along the
-/// closure (central differences along `(J v, v)`), at poses along the move.
-fn gravity_is_the_gradient_of_the_potential<
-    Rb: RobotDynamics<f64, N, R>,
-    const N: usize,
-    const R: usize,
->(
-    e: &Entry<Rb::Params, N>,
-) {
-    let p = &e.nominal;
-    let mut worst = 0.0f64;
-    for k in 0..=10 {
-        let x = e.mv.from + (e.mv.to - e.mv.from) * (f64::from(k) / 10.0);
-        let q = Rb::ikm(p, &x).expect("reachable");
-        let j = Rb::jacobians(p, &x, &q).expect("regular").j;
-        let still = SVector::<f64, N>::zeros();
-        let g = Rb::inverse_dynamics(p, &x, &q, &still, &still).expect("gravity");
-        for i in 0..N {
-            let v = SVector::<f64, N>::from_fn(|r, _| if r == i { 1.0 } else { 0.0 });
-            let h = 1e-6;
-            let up = Rb::potential_energy(p, &(x + j * v * h), &(q + v * h)).expect("V");
-            let down = Rb::potential_energy(p, &(x - j * v * h), &(q - v * h)).expect("V");
-            let dv = (up - down) / (2.0 * h);
-            worst = worst.max((dv - g[i]).abs() / g.amax().max(1e-12));
+/// The checks of the dynamics, on one robot's [`Entry`]: written once for every
+/// [`RobotDynamics`].
+trait DynamicsChecks<const N: usize, const R: usize>: RobotDynamics<f64, N, R> + Sized {
+    /// No friction, no input torque: RK4 at 0.1 ms for 1 s, the largest relative drift of the
+    /// total energy below 1e-6.
+    fn energy_is_conserved(e: &Entry<Self::Params, N>) {
+        let mut plant =
+            Plant::<Self, N, R>::at_rest(e.conservative.clone(), SensorModel::IDEAL, &e.start)
+                .expect("start pose");
+        let j = Self::jacobians(&plant.real, &plant.x, &plant.q)
+            .expect("regular start")
+            .j;
+        plant.qd = j.try_inverse().expect("regular start") * e.start_velocity;
+        let e0 = plant.energy().expect("energy");
+        assert!(e0 > 0.0, "no kinetic energy to conserve: {e0}");
+        let (mut drift, tau) = (0.0f64, SVector::<f64, N>::zeros());
+        for _ in 0..10_000 {
+            plant
+                .step(&tau, 1e-4)
+                .expect("the coast stays in the workspace");
+            drift = drift.max((plant.energy().expect("energy") - e0).abs() / e0);
         }
-    }
-    println!(
-        "{}: gravity torques vs dV/dq, worst relative {worst:.2e}",
-        Rb::NAME
-    );
-    assert!(worst < 1e-6, "gravity vs potential: {worst:e}");
-}
-
-/// The acceleration bias against second differences of a trajectory: along
-/// `x(t) = x0 + v t + a t^2 / 2` through the middle of the move, `q(t) = IKM(x(t))`, `qd` and
-/// `qdd` by central differences (steps 1 and 2 ms, extrapolated), `b = a - J qdd` must match
-/// `acceleration_bias(x, q, v, qd)` to 1e-6 relative.
-fn bias_matches_second_differences<Rb: RobotDynamics<f64, N, R>, const N: usize, const R: usize>(
-    e: &Entry<Rb::Params, N>,
-) {
-    let p = &e.nominal;
-    let x0 = (e.mv.from + e.mv.to) * 0.5;
-    let v = (e.mv.to - e.mv.from) * 2.0;
-    let a = SVector::<f64, N>::from_fn(|i, _| if i % 2 == 0 { 1.0 } else { -0.5 }) * v.amax();
-    let ikm = |t: f64| Rb::ikm(p, &(x0 + v * t + a * (t * t / 2.0))).expect("reachable");
-    // Central differences at steps h and 2h, extrapolated (Richardson): truncation O(h^4),
-    // rounding about eps |q| / h^2. At h = 1 ms both stay far below 1e-6 relative; a plain
-    // second difference needs a step between its rounding (1.3e-6 on Gough-Stewart's 0.77 m
-    // legs at 0.1 ms) and its truncation (2.1e-6 on H4 at 1 ms), and no one step fits all.
-    let h = 1e-3;
-    let q = ikm(0.0);
-    let diffs = |h: f64| {
-        let (up, down) = (ikm(h), ikm(-h));
-        ((up - down) / (2.0 * h), (up - q * 2.0 + down) / (h * h))
-    };
-    let ((qd1, qdd1), (qd2, qdd2)) = (diffs(h), diffs(2.0 * h));
-    let qd = (qd1 * 4.0 - qd2) / 3.0;
-    let qdd = (qdd1 * 4.0 - qdd2) / 3.0;
-    let j = Rb::jacobians(p, &x0, &q).expect("regular").j;
-    let expected = a - j * qdd;
-    let b = Rb::acceleration_bias(p, &x0, &q, &v, &qd).expect("bias");
-    let rel = (b - expected).amax() / expected.amax();
-    println!(
-        "{}: acceleration bias {:?} vs second differences: relative {rel:.2e}",
-        Rb::NAME,
-        b.as_slice()
-    );
-    assert!(rel < 1e-6, "bias {b:?} vs {expected:?}");
-}
-
-/// Computed torque on the ideal robot (plant = controller model): the peak tracking error
-/// during the move at least 10 times below the PID's, for the joint and the redundant law.
-fn computed_torque_tracks_ten_times_better<
-    Rb: RobotDynamics<f64, N, R>,
-    const N: usize,
-    const R: usize,
->(
-    e: &Entry<Rb::Params, N>,
-) {
-    let est = RedundantFkmConfig::quantisation::<Rb>(1e-4).without_chi2_gate();
-    let peak = |control: Control| {
-        let run = simulate::<Rb, N, R>(
-            control,
-            &e.nominal,
-            &e.nominal,
-            SensorModel::IDEAL,
-            &Timing::default(),
-            &e.mv,
-            &est,
-        )
-        .expect("runs");
-        peak_norms(&run, &Rb::POSE_IS_ANGLE, e.mv.duration)
-    };
-    for law in [Law::Joint, Law::Redundant] {
-        let (pid, ct) = (peak(law.into()), peak(Control::computed_torque(law)));
-        let ratio = (pid.0 / ct.0, pid.1 / ct.1.max(1e-300));
         println!(
-            "{}: {} law, peak tracking error during the move: PID {:.4} mm / {:.5} deg, computed torque {:.4} mm / {:.5} deg: {:.1}x / {:.1}x smaller",
-            Rb::NAME,
-            law.name(),
-            pid.0 * 1e3,
-            pid.1.to_degrees(),
-            ct.0 * 1e3,
-            ct.1.to_degrees(),
-            ratio.0,
-            ratio.1
+            "{}: energy {e0:.6e} J, largest relative drift over 1 s {drift:.3e}, pose after 1 s {:?}",
+            Self::NAME,
+            plant.x.as_slice()
         );
-        assert!(ratio.0 >= 10.0, "translation: PID {} vs CT {}", pid.0, ct.0);
-        if Rb::POSE_IS_ANGLE.iter().any(|a| *a) {
-            assert!(ratio.1 >= 10.0, "rotation: PID {} vs CT {}", pid.1, ct.1);
+        assert!(drift < 1e-6, "relative energy drift {drift:e}");
+    }
+
+    /// The gravity torques `ID(x, q, 0, 0)` are the gradient of the potential energy along the
+    /// closure (central differences along `(J v, v)`), at poses along the move.
+    fn gravity_is_the_gradient_of_the_potential(e: &Entry<Self::Params, N>) {
+        let p = &e.nominal;
+        let mut worst = 0.0f64;
+        for k in 0..=10 {
+            let x = e.mv.from + (e.mv.to - e.mv.from) * (f64::from(k) / 10.0);
+            let q = Self::ikm(p, &x).expect("reachable");
+            let j = Self::jacobians(p, &x, &q).expect("regular").j;
+            let still = SVector::<f64, N>::zeros();
+            let g = Self::inverse_dynamics(p, &x, &q, &still, &still).expect("gravity");
+            for i in 0..N {
+                let v = SVector::<f64, N>::from_fn(|r, _| if r == i { 1.0 } else { 0.0 });
+                let h = 1e-6;
+                let up = Self::potential_energy(p, &(x + j * v * h), &(q + v * h)).expect("V");
+                let down = Self::potential_energy(p, &(x - j * v * h), &(q - v * h)).expect("V");
+                let dv = (up - down) / (2.0 * h);
+                worst = worst.max((dv - g[i]).abs() / g.amax().max(1e-12));
+            }
+        }
+        println!(
+            "{}: gravity torques vs dV/dq, worst relative {worst:.2e}",
+            Self::NAME
+        );
+        assert!(worst < 1e-6, "gravity vs potential: {worst:e}");
+    }
+
+    /// The acceleration bias against second differences of a trajectory: along
+    /// `x(t) = x0 + v t + a t^2 / 2` through the middle of the move, `q(t) = IKM(x(t))`, `qd` and
+    /// `qdd` by central differences (steps 1 and 2 ms, extrapolated), `b = a - J qdd` must match
+    /// `acceleration_bias(x, q, v, qd)` to 1e-6 relative.
+    fn bias_matches_second_differences(e: &Entry<Self::Params, N>) {
+        let p = &e.nominal;
+        let x0 = (e.mv.from + e.mv.to) * 0.5;
+        let v = (e.mv.to - e.mv.from) * 2.0;
+        let a = SVector::<f64, N>::from_fn(|i, _| if i % 2 == 0 { 1.0 } else { -0.5 }) * v.amax();
+        let ikm = |t: f64| Self::ikm(p, &(x0 + v * t + a * (t * t / 2.0))).expect("reachable");
+        // Central differences at steps h and 2h, extrapolated (Richardson): truncation O(h^4),
+        // rounding about eps |q| / h^2. At h = 1 ms both stay far below 1e-6 relative; a plain
+        // second difference needs a step between its rounding (1.3e-6 on Gough-Stewart's 0.77 m
+        // legs at 0.1 ms) and its truncation (2.1e-6 on H4 at 1 ms), and no one step fits all.
+        let h = 1e-3;
+        let q = ikm(0.0);
+        let diffs = |h: f64| {
+            let (up, down) = (ikm(h), ikm(-h));
+            ((up - down) / (2.0 * h), (up - q * 2.0 + down) / (h * h))
+        };
+        let ((qd1, qdd1), (qd2, qdd2)) = (diffs(h), diffs(2.0 * h));
+        let qd = (qd1 * 4.0 - qd2) / 3.0;
+        let qdd = (qdd1 * 4.0 - qdd2) / 3.0;
+        let j = Self::jacobians(p, &x0, &q).expect("regular").j;
+        let expected = a - j * qdd;
+        let b = Self::acceleration_bias(p, &x0, &q, &v, &qd).expect("bias");
+        let rel = (b - expected).amax() / expected.amax();
+        println!(
+            "{}: acceleration bias {:?} vs second differences: relative {rel:.2e}",
+            Self::NAME,
+            b.as_slice()
+        );
+        assert!(rel < 1e-6, "bias {b:?} vs {expected:?}");
+    }
+
+    /// Computed torque on the ideal robot (plant = controller model): the peak tracking error
+    /// during the move at least 10 times below the PID's, for the joint and the redundant law.
+    fn computed_torque_tracks_ten_times_better(e: &Entry<Self::Params, N>) {
+        let est = RedundantFkmConfig::quantisation::<Self>(1e-4).without_chi2_gate();
+        let peak = |control: Control| {
+            let run = simulate::<Self, N, R>(
+                control,
+                &e.nominal,
+                &e.nominal,
+                SensorModel::IDEAL,
+                &Timing::default(),
+                &e.mv,
+                &est,
+            )
+            .expect("runs");
+            peak_norms(&run, &Self::POSE_IS_ANGLE, e.mv.duration)
+        };
+        for law in [Law::Joint, Law::Redundant] {
+            let (pid, ct) = (peak(law.into()), peak(Control::computed_torque(law)));
+            let ratio = (pid.0 / ct.0, pid.1 / ct.1.max(1e-300));
+            println!(
+                "{}: {} law, peak tracking error during the move: PID {:.4} mm / {:.5} deg, computed torque {:.4} mm / {:.5} deg: {:.1}x / {:.1}x smaller",
+                Self::NAME,
+                law.name(),
+                pid.0 * 1e3,
+                pid.1.to_degrees(),
+                ct.0 * 1e3,
+                ct.1.to_degrees(),
+                ratio.0,
+                ratio.1
+            );
+            assert!(ratio.0 >= 10.0, "translation: PID {} vs CT {}", pid.0, ct.0);
+            if Self::POSE_IS_ANGLE.iter().any(|a| *a) {
+                assert!(ratio.1 >= 10.0, "rotation: PID {} vs CT {}", pid.1, ct.1);
+            }
         }
     }
 }
 
+impl<Rb: RobotDynamics<f64, N, R>, const N: usize, const R: usize> DynamicsChecks<N, R> for Rb {}
+
+/// The four tests of each robot, one per check: the energy check on the robot without
+/// gravity and friction (`conservative`), the others on the robot itself.
 macro_rules! robots {
     ($($name:ident: $rb:ty, conservative $rc:ty, $n:literal, $r:literal, $entry:expr;)*) => {$(
         mod $name {
             use super::*;
 
-            #[test]
-            fn energy_drift_below_1e_6_over_1_s() {
-                energy_is_conserved::<$rc, $n, $r>(&$entry);
+            robots! { @tests $n, $r, $entry;
+                energy_drift_below_1e_6_over_1_s: $rc, energy_is_conserved;
+                gravity_torques_are_the_potential_gradient: $rb,
+                    gravity_is_the_gradient_of_the_potential;
+                acceleration_bias_matches_second_differences: $rb, bias_matches_second_differences;
+                computed_torque_tracking_error_ten_times_smaller: $rb,
+                    computed_torque_tracks_ten_times_better;
             }
-
-            #[test]
-            fn gravity_torques_are_the_potential_gradient() {
-                gravity_is_the_gradient_of_the_potential::<$rb, $n, $r>(&$entry);
-            }
-
-            #[test]
-            fn acceleration_bias_matches_second_differences() {
-                bias_matches_second_differences::<$rb, $n, $r>(&$entry);
-            }
-
-            #[test]
-            fn computed_torque_tracking_error_ten_times_smaller() {
-                computed_torque_tracks_ten_times_better::<$rb, $n, $r>(&$entry);
-            }
+        }
+    )*};
+    (@tests $n:literal, $r:literal, $entry:expr; $($test:ident: $robot:ty, $check:ident;)*) => {$(
+        #[test]
+        fn $test() {
+            <$robot as DynamicsChecks<$n, $r>>::$check(&$entry);
         }
     )*};
 }
