@@ -9,15 +9,13 @@
 //! and print their worst error (`cargo test -p pkm-tests --test delta -- --nocapture`).
 
 use nalgebra::Vector3;
-use pkm::robots::delta;
+use pkm::robots::delta::{self, N, R};
 use pkm::{Error, ParallelRobot};
 use pkm_tests::registry::{DELTA, seed_offset};
 use pkm_tests::{Bound, closure_residuals, sensor_model_matches};
 
 type V3 = Vector3<f64>;
 type Delta = delta::Robot;
-const N: usize = 3;
-const R: usize = 1;
 
 /// ABB IRB 360 geometry of Williams' paper (m).
 const SB: f64 = 0.567;

@@ -17,7 +17,7 @@ use nalgebra::{Matrix3, Rotation3, SVector, Vector3, Vector6};
 use pkm::calibration::{
     Calibration, CalibrationConfig, CalibrationModel, Measured, Observation, RobotModel, identify,
 };
-use pkm::robots::gough_stewart as gs;
+use pkm::robots::gough_stewart::{self as gs, N, R};
 use pkm::{Error, ParallelRobot};
 use pkm_tests::registry::{GOUGH_STEWART, gough_stewart_pose, seed_offset};
 use pkm_tests::{Bound, Rng, closure_residuals, draw, max_abs_diff, sensor_model_matches};
@@ -25,8 +25,6 @@ use pkm_tests::{Bound, Rng, closure_residuals, draw, max_abs_diff, sensor_model_
 type V3 = Vector3<f64>;
 type V6 = Vector6<f64>;
 type Hexapod = gs::Robot;
-const N: usize = 6;
-const R: usize = 2;
 
 const RB: f64 = 0.500;
 const RP: f64 = 0.300;
