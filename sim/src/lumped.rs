@@ -160,8 +160,8 @@ struct State<'a, Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize> {
 }
 
 impl<'a, Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize> State<'a, Rb, N, R> {
-    /// Never fails (the `Result` of [`pkm::dynamics::Configuration::new`], which evaluates the
-    /// Jacobian here).
+    /// Never fails: the `Result` is that of [`pkm::dynamics::Configuration::new`] (which
+    /// evaluates the Jacobian there), as [`dynamics_at!`](crate::dynamics_at) calls both.
     fn new(
         p: &'a LumpedParams<Rb::Params, N>,
         x: &'a SVector<f64, N>,
@@ -195,6 +195,8 @@ impl<'a, Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize> State<'a,
             bias_torque: gravity_arm + j.transpose() * (mx.component_mul(&b) - weight) + friction,
         })
     }
+
+    // The functions of `RobotDynamics` (through `dynamics_at!`), on the remaining arguments.
 
     /// `b = J̇ qd` by the central difference of the module documentation (zero at rest).
     fn acceleration_bias(
