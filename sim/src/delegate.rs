@@ -72,7 +72,7 @@ macro_rules! delegate_kinematics {
 }
 
 /// One function per signature `fn name(args) -> ret;` of the list, with the parameters
-/// `$p: &Self::Params` first: `$to::name($inner, args)`, `$inner` the place of `$to`'s
+/// `$p: &Self::Params` first: `$to::name($inner, args)`, `$inner` the reference to `$to`'s
 /// parameters in `$p` (inside an `impl` whose `Self` wraps `$to`).
 #[macro_export]
 macro_rules! delegate_to {
@@ -86,10 +86,10 @@ macro_rules! delegate_to {
 }
 
 /// `impl RobotDynamics<f64, N, R> for $wrapper<Rb>` (with `Rb: ParallelRobot<f64, N, R> +
-/// $bound`): every function but
-/// the potential on the configuration `$at(p, x, q)?`, a value with the functions of the same
-/// names on the remaining arguments (as [`pkm::dynamics::Configuration`] has), and the
-/// potential, defined at singularities too, by `$potential(p, x, q)`.
+/// $bound`): every function but the potential on the configuration `$at(p, x, q)?`, a value
+/// with the functions of the same names on the remaining arguments (as
+/// [`pkm::dynamics::Configuration`] has), and the potential, defined at singularities too, by
+/// `$potential(p, x, q)`.
 #[macro_export]
 macro_rules! dynamics_at {
     ($wrapper:ident, $bound:path, at = $at:path, potential = $potential:path) => {
