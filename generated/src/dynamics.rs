@@ -62,27 +62,11 @@ pub trait DynamicsTerms<T: RealField + Copy, const N: usize, const R: usize>:
     fn friction_coefficients(p: &Self::Params) -> (SVector<T, N>, SVector<T, N>);
 }
 
-/// `NonFinite { what }` unless every entry of `v` is finite.
-fn finite<T: RealField + Copy, const N: usize>(
-    what: &'static str,
-    v: &SVector<T, N>,
-) -> Result<()> {
-    if linalg::all_finite(v) {
-        Ok(())
-    } else {
-        Err(Error::NonFinite { what })
-    }
-}
-
 /// The result, unless it has a non-finite entry.
 fn finite_result<T: RealField + Copy, const A: usize, const B: usize>(
     m: SMatrix<T, A, B>,
 ) -> Result<SMatrix<T, A, B>> {
-    if linalg::all_finite(&m) {
-        Ok(m)
-    } else {
-        Err(Error::NonFinite { what: "result" })
-    }
+    linalg::check_finite("result", &m).map(|()| m)
 }
 
 /// A configuration `(x, q)` with its velocity Jacobians, where the generated terms are
@@ -127,8 +111,8 @@ where
         xd: &SVector<T, N>,
         qd: &SVector<T, N>,
     ) -> Result<SVector<T, N>> {
-        finite("pose rate", xd)?;
-        finite("joint rate", qd)?;
+        linalg::check_finite("pose rate", xd)?;
+        linalg::check_finite("joint rate", qd)?;
         let d2 = Rb::closure_acceleration(self.p, &self.x, &self.q, xd, qd);
         linalg::solve_checked(&self.jac.jx, &(-d2))
     }
@@ -155,7 +139,7 @@ where
         qd: &SVector<T, N>,
         qdd: &SVector<T, N>,
     ) -> Result<SVector<T, N>> {
-        finite("joint acceleration", qdd)?;
+        linalg::check_finite("joint acceleration", qdd)?;
         let (p, x, q, j) = (self.p, &self.x, &self.q, &self.jac.j);
         let xd = j * qd;
         let xdd = j * qdd + self.acceleration_bias(&xd, qd)?;
@@ -198,7 +182,7 @@ where
     /// # Errors
     /// [`Error::NonFinite`] for a non-finite `qd` or result.
     pub fn kinetic_energy(&self, qd: &SVector<T, N>) -> Result<T> {
-        finite("joint rate", qd)?;
+        linalg::check_finite("joint rate", qd)?;
         let xd = self.jac.j * qd;
         let [mxx, mxq, mqq] = Rb::inertia_blocks(self.p, &self.x, &self.q);
         let two: T = nalgebra::convert(2.0);
@@ -220,8 +204,8 @@ where
     Rb: DynamicsTerms<T, N, R> + ?Sized,
     T: RealField + Copy,
 {
-    finite("pose", x)?;
-    finite("joints", q)?;
+    linalg::check_finite("pose", x)?;
+    linalg::check_finite("joints", q)?;
     finite_result(SMatrix::<T, 1, 1>::new(Rb::gravity_potential(p, x, q))).map(|e| e[0])
 }
 

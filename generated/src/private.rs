@@ -5,8 +5,8 @@ pub use nalgebra::{self, ComplexField, RealField, SMatrix, SVector};
 
 pub use crate::dynamics::{self, DynamicsTerms, RobotDynamics};
 pub use crate::error::{Error, Result};
-pub use crate::linalg;
 use crate::linalg::to_f64;
+pub use crate::linalg::{self, check_finite};
 pub use crate::robot::{
     ControlStep, Jacobians, ParallelRobot, SensorInfo, Tej, check_param_jacobian_lengths,
 };
@@ -17,20 +17,6 @@ pub use crate::step::{StepJacobians, tej_error};
 #[inline(always)]
 pub fn lit<T: RealField>(v: f64) -> T {
     nalgebra::convert(v)
-}
-
-/// `Err(NonFinite { what })` unless every entry of the `R x C` matrix `m` is
-/// finite; generated functions call it on their inputs.
-#[inline]
-pub fn check_finite<T: RealField + Copy, const R: usize, const C: usize>(
-    what: &'static str,
-    m: &SMatrix<T, R, C>,
-) -> Result<()> {
-    if linalg::all_finite(m) {
-        Ok(())
-    } else {
-        Err(Error::NonFinite { what })
-    }
 }
 
 /// Whether every value of `a` is finite (no NaN, no infinity), by

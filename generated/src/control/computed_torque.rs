@@ -58,22 +58,14 @@ where
     Rb: RobotDynamics<T, N, R>,
     T: RealField + Copy,
 {
-    if !linalg::all_finite(&motion.xdd) {
-        return Err(Error::NonFinite {
-            what: "desired acceleration",
-        });
-    }
+    linalg::check_finite("desired acceleration", &motion.xdd)?;
     let (q_d, jx, jq) = Rb::ikm_with_constraint_jacobians(p, &motion.x)?;
     let jinv = linalg::solve_jacobian(&jq, &jx)?;
     let qd_d = jinv * motion.xd;
     let b = Rb::acceleration_bias(p, &motion.x, &q_d, &motion.xd, &qd_d)?;
     let driven = motion.xdd - b;
     let tau = Rb::inverse_dynamics(p, &motion.x, &q_d, &qd_d, &(jinv * driven))?;
-    if !linalg::all_finite(&tau) {
-        return Err(Error::NonFinite {
-            what: "feed-forward",
-        });
-    }
+    linalg::check_finite("feed-forward", &tau)?;
     Ok((tau, driven))
 }
 

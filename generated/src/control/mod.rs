@@ -392,17 +392,9 @@ fn check_step_inputs<T: RealField + Copy, const N: usize>(
     q: &SVector<T, N>,
     dt: T,
 ) -> Result<()> {
-    if !linalg::all_finite(x_d) {
-        return Err(Error::NonFinite { what: "pose" });
-    }
-    if !linalg::all_finite(xd_dot) {
-        return Err(Error::NonFinite {
-            what: "desired velocity",
-        });
-    }
-    if !linalg::all_finite(q) {
-        return Err(Error::NonFinite { what: "joints" });
-    }
+    linalg::check_finite("pose", x_d)?;
+    linalg::check_finite("desired velocity", xd_dot)?;
+    linalg::check_finite("joints", q)?;
     if !(dt.is_finite() && dt > T::zero()) {
         return Err(Error::NonFinite { what: "dt" });
     }

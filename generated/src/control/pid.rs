@@ -3,7 +3,7 @@
 
 use nalgebra::{RealField, SVector};
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::linalg;
 
 /// Diagonal PID gains for `N` joints (component-wise: joint `i` uses
@@ -73,9 +73,8 @@ impl<T: RealField + Copy, const N: usize> PidState<T, N> {
         let u = g.kp.component_mul(e)
             + g.ki.component_mul(&integral)
             + g.kd.component_mul(&(qd_dot - q_dot));
-        if !linalg::all_finite(&u) || !linalg::all_finite(&integral) {
-            return Err(Error::NonFinite { what: "command" });
-        }
+        linalg::check_finite("command", &u)?;
+        linalg::check_finite("command", &integral)?;
         Ok((
             u,
             Self {

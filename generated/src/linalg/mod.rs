@@ -204,17 +204,14 @@ pub fn solve_checked<T: RealField + Copy, const N: usize, const C: usize>(
     jx: &SMatrix<T, N, N>,
     b: &SMatrix<T, N, C>,
 ) -> Result<SMatrix<T, N, C>> {
-    if !all_finite(jx) || !all_finite(b) {
-        return Err(Error::NonFinite { what: "jacobian" });
-    }
+    check_finite("jacobian", jx)?;
+    check_finite("jacobian", b)?;
     let eq = Equilibrated::new(jx, Some(b)).ok_or(Error::Singular {
         condition: f64::INFINITY,
     })?;
     check_condition::<T>(eq.condition)?;
     let x = SMatrix::from_fn(|i, j| eq.solution[i][j]);
-    if !all_finite(&x) {
-        return Err(Error::NonFinite { what: "result" });
-    }
+    check_finite("result", &x)?;
     Ok(x)
 }
 
@@ -243,14 +240,8 @@ pub fn tej<T: RealField + Copy, const N: usize, const R: usize>(
     h: &SMatrix<T, R, N>,
     w: &SVector<T, R>,
 ) -> Result<(SMatrix<T, N, N>, SMatrix<T, N, R>)> {
-    if !all_finite(h) {
-        return Err(Error::NonFinite {
-            what: "sensor jacobian",
-        });
-    }
-    if !all_finite(w) {
-        return Err(Error::NonFinite { what: "weights" });
-    }
+    check_finite("sensor jacobian", h)?;
+    check_finite("weights", w)?;
     // H^T diag(w): column k of H^T scaled by w_k.
     let mut htw = h.transpose();
     for (mut col, &wk) in htw.column_iter_mut().zip(w.iter()) {
@@ -262,9 +253,8 @@ pub fn tej<T: RealField + Copy, const N: usize, const R: usize>(
     })?;
     let motor = chol.inverse();
     let sensor = chol.solve(&htw);
-    if !all_finite(&motor) || !all_finite(&sensor) {
-        return Err(Error::NonFinite { what: "result" });
-    }
+    check_finite("result", &motor)?;
+    check_finite("result", &sensor)?;
     Ok((motor, sensor))
 }
 
@@ -289,11 +279,7 @@ pub fn tej_rank_one<T: RealField + Copy, const N: usize>(
     j: &SVector<T, N>,
     w: T,
 ) -> Result<(SMatrix<T, N, N>, SVector<T, N>)> {
-    if !all_finite(j) {
-        return Err(Error::NonFinite {
-            what: "sensor jacobian",
-        });
-    }
+    check_finite("sensor jacobian", j)?;
     if !w.is_finite() {
         return Err(Error::NonFinite { what: "weights" });
     }
@@ -305,9 +291,8 @@ pub fn tej_rank_one<T: RealField + Copy, const N: usize>(
     }
     let sensor = j * (w / d);
     let motor = SMatrix::<T, N, N>::identity() - sensor * j.transpose();
-    if !all_finite(&motor) || !all_finite(&sensor) {
-        return Err(Error::NonFinite { what: "result" });
-    }
+    check_finite("result", &motor)?;
+    check_finite("result", &sensor)?;
     Ok((motor, sensor))
 }
 
@@ -321,6 +306,23 @@ pub fn apply_tej<T: RealField + Copy, const N: usize, const R: usize>(
     er: &SVector<T, R>,
 ) -> SVector<T, N> {
     motor * eq + sensor * er
+}
+
+/// `Err(NonFinite { what })` unless every entry of the `R x C` matrix `m` is
+/// finite; generated functions call it on their inputs and results.
+///
+/// # Errors
+/// [`Error::NonFinite`] `{ what }` for a NaN or an infinity in `m`.
+#[inline]
+pub fn check_finite<T: RealField + Copy, const R: usize, const C: usize>(
+    what: &'static str,
+    m: &SMatrix<T, R, C>,
+) -> Result<()> {
+    if all_finite(m) {
+        Ok(())
+    } else {
+        Err(Error::NonFinite { what })
+    }
 }
 
 /// `true` when every entry of the `R x C` matrix `m` is finite (no NaN, no
