@@ -73,11 +73,9 @@ fn no_potential<P, const N: usize>(
     x: &SVector<f64, N>,
     q: &SVector<f64, N>,
 ) -> Result<f64, Error> {
-    if pkm::linalg::all_finite(x) && pkm::linalg::all_finite(q) {
-        Ok(0.0)
-    } else {
-        Err(Error::NonFinite { what: "pose" })
-    }
+    pkm::linalg::check_finite("pose", x)?;
+    pkm::linalg::check_finite("joints", q)?;
+    Ok(0.0)
 }
 
 /// The check that the weight is all of the forces at rest: `Rb`'s `ParallelRobot` is used

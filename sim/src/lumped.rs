@@ -204,11 +204,12 @@ impl<'a, Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize> State<'a,
         xd: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, Error> {
-        if !(pkm::linalg::all_finite(xd) && pkm::linalg::all_finite(qd)) {
-            return Err(Error::NonFinite { what: "velocity" });
-        }
+        pkm::linalg::check_finite("pose rate", xd)?;
+        pkm::linalg::check_finite("joint rate", qd)?;
         let speed = xd.amax().max(qd.amax());
         if speed == 0.0 {
+            // Zero at rest, but still `Singular` at a singular configuration, as the trait says.
+            self.jacobian()?;
             return Ok(SVector::zeros());
         }
         let h = BIAS_STEP / speed;
@@ -251,9 +252,8 @@ fn potential_energy<P, const N: usize>(
     x: &SVector<f64, N>,
     q: &SVector<f64, N>,
 ) -> Result<f64, Error> {
-    if !(pkm::linalg::all_finite(x) && pkm::linalg::all_finite(q)) {
-        return Err(Error::NonFinite { what: "pose" });
-    }
+    pkm::linalg::check_finite("pose", x)?;
+    pkm::linalg::check_finite("joints", q)?;
     let d = &p.dynamics;
     let arms: f64 = (0..N).map(|i| -d.arm_gravity[i] * q[i].sin()).sum();
     Ok(arms - SVector::<f64, N>::from(d.platform_weight).dot(x))
