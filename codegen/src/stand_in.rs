@@ -37,8 +37,11 @@ pub fn shape_of(source: &str) -> Shape {
     let tokens = pkm_dsl::lexer::lex(source, &mut ignored);
     let file: File = pkm_dsl::parser::parse(&tokens, &mut ignored);
     let mut shape = Shape::default();
+    // Top-level constants, so that `param b[6] = B;` reads as the list `B` names.
+    let mut consts: Vec<(&str, &Expr)> = Vec::new();
     for stmt in &file.stmts {
         match &stmt.kind {
+            StmtKind::Const { name, value } => consts.push((&name.name, value)),
             StmtKind::Robot { name, .. } => shape.name = Some(name.name.clone()),
             StmtKind::Pose { vars } => {
                 shape.pose.extend(
@@ -48,6 +51,14 @@ pub fn shape_of(source: &str) -> Shape {
             }
             StmtKind::Param { name, len, value } => {
                 let len = len.and_then(|(n, _)| whole(n));
+                let value = match &value.kind {
+                    ExprKind::Name(named) => consts
+                        .iter()
+                        .rev()
+                        .find(|(c, _)| *c == named.name)
+                        .map_or(value, |(_, v)| *v),
+                    _ => value,
+                };
                 if written_as_points(value, len) {
                     shape.points.push(name.name.clone());
                 }
@@ -71,8 +82,8 @@ pub fn shape_of(source: &str) -> Shape {
     shape
 }
 
-/// Whether a parameter's value reads as a point (`[x, y, z]` without a length) or as a list
-/// of points (a list of lists with one).
+/// Whether a parameter's value (or the constant it names) reads as a point (`[x, y, z]`
+/// without a length) or as a list of points (a list of lists with one).
 fn written_as_points(value: &Expr, len: Option<usize>) -> bool {
     let ExprKind::List(items) = &value.kind else {
         return false;

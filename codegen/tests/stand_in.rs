@@ -76,3 +76,28 @@ fn a_model_broken_after_its_declarations_keeps_its_shape() {
 fn no_pose_no_stand_in() {
     assert_eq!(stand_in_source(&shape_of("robot r;\nchain 1 { }")), None);
 }
+
+/// A parameter written as the name of a constant list has the constant's form: the points of
+/// Gough-Stewart's `b[6]` moved into `const B6` still give a stand-in with `b` as points.
+#[test]
+fn a_point_parameter_through_a_constant_keeps_its_shape() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/gough_stewart.robot");
+    let original = std::fs::read_to_string(path).expect("model text");
+    let start = original.find("param b[6] = [").expect("b[6] written out");
+    let end = start + original[start..].find("];").expect("its end") + 2;
+    let list = &original[start + "param b[6] = ".len()..end - 1];
+    let source = format!(
+        "{}const B6 = {list};\nparam b[6] = B6;{}",
+        &original[..start],
+        &original[end..]
+    );
+    let real = pkm_dsl::compile(&source).expect("the model compiles");
+    let shape = shape_of(&source);
+    assert!(
+        shape.points.contains(&"b".to_string()),
+        "{:?}",
+        shape.points
+    );
+    let stand_in = pkm_dsl::compile(&stand_in_source(&shape).expect("a pose")).expect("compiles");
+    assert_eq!(public_shape(&stand_in), public_shape(&real));
+}
