@@ -59,6 +59,14 @@ where
     weighted_tej_error(jac, &sensor_weights::<Rb, T, N, R>(), eq, er)
 }
 
+/// The extended error `[e_q; e_r]` and the sensor weights `w` it is mapped with.
+#[derive(Clone, Copy)]
+struct Extended<'a, T, const N: usize, const R: usize> {
+    w: &'a SVector<T, R>,
+    eq: &'a SVector<T, N>,
+    er: &'a SVector<T, R>,
+}
+
 /// [`tej_error`] with the sensor weights `w`.
 #[inline(always)]
 fn weighted_tej_error<T: RealField + Copy, const N: usize, const R: usize>(
@@ -67,9 +75,10 @@ fn weighted_tej_error<T: RealField + Copy, const N: usize, const R: usize>(
     eq: &SVector<T, N>,
     er: &SVector<T, R>,
 ) -> Result<SVector<T, N>> {
-    match fast_tej_error(jac, w, eq, er) {
-        Some(e) => Ok(e),
-        None => exact(jac, w, eq, er),
+    let e = Extended { w, eq, er };
+    match fast_tej_error(jac, e) {
+        Some(mapped) => Ok(mapped),
+        None => exact(jac, e),
     }
 }
 
@@ -77,22 +86,19 @@ fn weighted_tej_error<T: RealField + Copy, const N: usize, const R: usize>(
 #[inline(never)]
 fn exact<T: RealField + Copy, const N: usize, const R: usize>(
     jac: &StepJacobians<T, N, R>,
-    w: &SVector<T, R>,
-    eq: &SVector<T, N>,
-    er: &SVector<T, R>,
+    e: Extended<'_, T, N, R>,
 ) -> Result<SVector<T, N>> {
     let jq = SMatrix::<T, N, N>::from_diagonal(&jac.jq);
-    exact_tej_error(&jac.jx, &jq, (&jac.hx, &jac.hq), w, eq, er)
+    exact_tej_error(&jac.jx, &jq, (&jac.hx, &jac.hq), e.w, e.eq, e.er)
 }
 
 /// The fast path, `None` whenever the exact path must decide.
 #[inline(always)]
 fn fast_tej_error<T: RealField + Copy, const N: usize, const R: usize>(
     jac: &StepJacobians<T, N, R>,
-    w: &SVector<T, R>,
-    eq: &SVector<T, N>,
-    er: &SVector<T, R>,
+    ext: Extended<'_, T, N, R>,
 ) -> Option<SVector<T, N>> {
+    let Extended { w, eq, er } = ext;
     // g = den H^T: column k is J_q^T y + den dh/dq^T with J_x^T y = dh/dx^T (row k), y a
     // numerator over den.
     let (g, den) = if cofactor::supported(N) {
@@ -118,7 +124,7 @@ fn fast_tej_error<T: RealField + Copy, const N: usize, const R: usize>(
         }
         eq + g * (w0 * (er[0] * den - g.dot(eq)) / d)
     } else {
-        weighted_solve(&(g / den), w, eq, er)?
+        weighted_solve(&(g / den), ext)?
     };
     all_finite(&e).then_some(e)
 }
@@ -181,9 +187,7 @@ fn lu_sensitivity<T: RealField + Copy, const N: usize, const R: usize>(
 /// `e = b - G^T (I_R + G G^T)^-1 G b`, `b = e_q + G^T W^1/2 e_r`.
 fn weighted_solve<T: RealField + Copy, const N: usize, const R: usize>(
     ht: &SMatrix<T, N, R>,
-    w: &SVector<T, R>,
-    eq: &SVector<T, N>,
-    er: &SVector<T, R>,
+    Extended { w, eq, er }: Extended<'_, T, N, R>,
 ) -> Option<SVector<T, N>> {
     if w.iter().any(|&wk| wk < T::zero() || !wk.is_finite()) {
         return None;
