@@ -58,6 +58,20 @@ pub trait Backend {
     ) -> Result<Self::Value, Self::Error>;
     /// `atan2(y, x)` given `r = sqrt(x^2 + y^2)`.
     fn revolute_angle(&mut self, y: Self::Value, x: Self::Value, r: Self::Value) -> Self::Value;
+    /// Binds the joint `name` to [`revolute_angle`](Self::revolute_angle) of `(y, x, r)`. A
+    /// backend may place this binding later than the solve's other statements (the angle is
+    /// pure and only the IKM's result reads it).
+    fn bind_angle(
+        &mut self,
+        name: &str,
+        y: Self::Value,
+        x: Self::Value,
+        r: Self::Value,
+    ) -> Self::Value {
+        let q = self.revolute_angle(y, x, r);
+        let [q] = self.bind([name], [q], false);
+        q
+    }
     /// `1` if `v > 0`, else `-1`.
     fn sign(&mut self, v: Self::Value) -> Self::Value;
 }
@@ -117,8 +131,7 @@ pub fn solve<B: Backend>(
                 (b.sub(bc, a_s), b.add(ac, b_s))
             };
             let [y, x] = b.bind(["y", "x_"], [y, x], false);
-            let q = b.revolute_angle(y.clone(), x.clone(), r.clone());
-            let [q] = b.bind([q_name], [q], false);
+            let q = b.bind_angle(q_name, y.clone(), x.clone(), r.clone());
             Ok(Solved {
                 q,
                 half_angle: Some(HalfAngle { y, x, r }),

@@ -62,6 +62,15 @@ pub struct TokenBackend<'a> {
     rt: &'a TokenStream,
     /// The statements written so far.
     pub statements: TokenStream,
+    /// The chain whose number suffixes every bound name but `joint`'s (`n2_1`, `y_1`, `x_1`
+    /// for `x_`, ...), so that its values stay in scope past the next chain's solve.
+    chain: Option<usize>,
+    /// The joint's name (`q_1`), bound as it is.
+    joint: String,
+    /// When set, the joints' angle bindings ([`Backend::bind_angle`]), which the IKM emits
+    /// after every chain's solve: the four `atan` calls of H4 then overlap instead of each
+    /// waiting behind the next chain's square root (`ikm` 109 -> 102 ns, docs/performance.md).
+    pub deferred: Option<TokenStream>,
 }
 
 impl<'a> TokenBackend<'a> {
@@ -70,6 +79,20 @@ impl<'a> TokenBackend<'a> {
         TokenBackend {
             rt,
             statements: TokenStream::new(),
+            chain: None,
+            joint: String::new(),
+            deferred: None,
+        }
+    }
+
+    /// The backend of chain `chain`'s solve of `joint`: the other names suffixed `_chain`, the
+    /// angle binding kept apart in `deferred` when `defer_angle`.
+    pub fn for_chain(rt: &'a TokenStream, chain: usize, joint: &str, defer_angle: bool) -> Self {
+        TokenBackend {
+            chain: Some(chain),
+            joint: joint.to_string(),
+            deferred: defer_angle.then(TokenStream::new),
+            ..Self::new(rt)
         }
     }
 
@@ -114,7 +137,12 @@ impl Backend for TokenBackend<'_> {
         values: [Tokens; K],
         typed: bool,
     ) -> [Tokens; K] {
-        let idents = names.map(|n| format_ident!("{}", n));
+        let idents = names.map(|n| match self.chain {
+            Some(chain) if n != self.joint => {
+                format_ident!("{}_{}", n.trim_end_matches('_'), chain)
+            }
+            _ => format_ident!("{}", n),
+        });
         let values = values.map(|v| v.tokens);
         let statement = match (K, typed) {
             (1, true) => quote!(let #(#idents)*: T = #(#values)*;),
@@ -143,6 +171,18 @@ impl Backend for TokenBackend<'_> {
     fn revolute_angle(&mut self, y: Tokens, x: Tokens, r: Tokens) -> Tokens {
         let (rt, y, x, r) = (self.rt, y.tokens, x.tokens, r.tokens);
         Tokens::new(quote!(#rt::revolute_angle(#y, #x, #r)), Precedence::Atom)
+    }
+    fn bind_angle(&mut self, name: &str, y: Tokens, x: Tokens, r: Tokens) -> Tokens {
+        let (ident, q) = (
+            format_ident!("{}", name),
+            self.revolute_angle(y, x, r).tokens,
+        );
+        let statement = quote!(let #ident = #q;);
+        self.deferred
+            .as_mut()
+            .unwrap_or(&mut self.statements)
+            .extend(statement);
+        Tokens::new(quote!(#ident), Precedence::Atom)
     }
     fn sign(&mut self, v: Tokens) -> Tokens {
         let v = v.operand(Precedence::Atom);
@@ -173,6 +213,8 @@ fn solves(
         fused: TokenStream::new(),
         joints: Vec::new(),
     };
+    // The angles of the chains whose root is fixed, bound after every solve.
+    let mut angles = TokenStream::new();
     for (k, solution) in kin.ikm.iter().enumerate() {
         let chain = k + 1;
         let q = format_ident!("q_{}", chain);
@@ -186,7 +228,11 @@ fn solves(
                     .unwrap_or_else(|| quote!(T::zero()))
             })
             .collect();
-        let (statements, half_angle) = solve_tokens(rt, chain, solution, &mine, &q);
+        // A root selected at run time reads its angle in the condition: not deferred.
+        let selected = matches!(solution.branch(), Some((_, Some(_))));
+        let (statements, angle, half_angle) =
+            solve_tokens(rt, chain, solution, (&mine, !selected), &q);
+        angles.extend(angle);
         let (plain, fused) = match solution.branch() {
             Some((first, Some(condition))) => {
                 let select = Selection {
@@ -198,7 +244,7 @@ fn solves(
                     q: &q,
                 };
                 let other = solution.with_branch(ChainSolution::other_root(first), None);
-                let (second, _) = solve_tokens(rt, chain, &other, &mine, &q);
+                let (second, _, _) = solve_tokens(rt, chain, &other, (&mine, false), &q);
                 let bound = |with_half_angle: bool| match (&half_angle, with_half_angle) {
                     (Some(HalfAngle { y, x, r }), true) => {
                         let (y, x, r) = (&y.tokens, &x.tokens, &r.tokens);
@@ -218,31 +264,36 @@ fn solves(
         if let Some(HalfAngle { y, x, r }) = half_angle {
             let (y, x, r) = (y.tokens, x.tokens, r.tokens);
             // x^2 + y^2 = r^2, so (sin q, cos q) = (y, x) / r needs no further call. The solve
-            // refused an r below the normal range, so 1 / r is finite and |y|, |x| <= r.
+            // refused an r below the normal range, so 1 / r is finite and |y|, |x| <= r; the
+            // other branch (never taken) recomputes the angle, which may not be bound yet.
             let (sq, cq) = (format_ident!("sq_{}", chain), format_ident!("cq_{}", chain));
             out.fused.extend(quote! {
                 let (#sq, #cq): (T, T) = if #r > T::zero() {
                     let inv = T::one() / #r;
                     (#y * inv, #x * inv)
                 } else {
-                    (<T as #rt::ComplexField>::sin(#q), <T as #rt::ComplexField>::cos(#q))
+                    let angle = #rt::revolute_angle(#y, #x, #r);
+                    (<T as #rt::ComplexField>::sin(angle), <T as #rt::ComplexField>::cos(angle))
                 };
             });
         }
         out.joints.push(q);
     }
+    out.plain.extend(angles.clone());
+    out.fused.extend(angles);
     out
 }
 
-/// The statements of one chain's solve (binding `q`) from its coefficient tokens, and the
-/// names of its half-angle values (revolute).
+/// The statements of one chain's solve (binding `q`, in the second stream when `defer_angle`
+/// and the chain is revolute) from its coefficient tokens, and the names of its half-angle
+/// values (revolute).
 fn solve_tokens(
     rt: &TokenStream,
     chain: usize,
     solution: &ChainSolution,
-    coefficients: &[TokenStream],
+    (coefficients, defer_angle): (&[TokenStream], bool),
     q: &syn::Ident,
-) -> (TokenStream, Option<HalfAngle<Tokens>>) {
+) -> (TokenStream, TokenStream, Option<HalfAngle<Tokens>>) {
     let mut coefficients = coefficients.iter();
     let mut next = || {
         Tokens::opaque(
@@ -252,10 +303,11 @@ fn solve_tokens(
                 .unwrap_or_else(|| quote!(T::zero())),
         )
     };
-    let mut backend = TokenBackend::new(rt);
+    let mut backend = TokenBackend::for_chain(rt, chain, &q.to_string(), defer_angle);
     let solved = closed_form::solve(&mut backend, chain, solution, &mut next, &q.to_string());
     let Ok(solved) = solved;
-    (backend.statements, solved.half_angle)
+    let deferred = backend.deferred.unwrap_or_default();
+    (backend.statements, deferred, solved.half_angle)
 }
 
 /// A `branch where` chain whose root is selected at run time (`crate::branch_choice`).
