@@ -70,7 +70,7 @@ pub struct TokenBackend<'a> {
     /// When set, the joints' angle bindings ([`Backend::bind_angle`]), which the IKM emits
     /// after every chain's solve: the four `atan` calls of H4 then overlap instead of each
     /// waiting behind the next chain's square root (`ikm` 109 -> 102 ns, docs/performance.md).
-    pub deferred: Option<TokenStream>,
+    deferred: Option<TokenStream>,
 }
 
 impl<'a> TokenBackend<'a> {
