@@ -38,7 +38,7 @@ pub fn error_json(error: &EvalError) -> Value {
         } => json!({"kind": "unreachable", "chain": chain, "discriminant": discriminant}),
         EvalError::Singular { condition } => json!({
             "kind": "singular",
-            "condition": if condition.is_finite() { json!(condition) } else { json!("inf") },
+            "condition": finite_or_inf(condition),
         }),
         EvalError::NonFinite { what } => json!({"kind": "non_finite", "what": what}),
         EvalError::NotConverged {
@@ -68,7 +68,7 @@ pub fn error_json(error: &EvalError) -> Value {
             "kind": "other_assembly_mode",
             "iterations": iterations,
             "outside": outside.map(|(variable, value)| json!({"variable": variable, "value": value})),
-            "joint_mismatch": if joint_mismatch.is_finite() { json!(joint_mismatch) } else { json!("inf") },
+            "joint_mismatch": finite_or_inf(joint_mismatch),
         }),
         EvalError::Unrepresentable { residual } => {
             json!({"kind": "unrepresentable", "residual": residual})
@@ -78,6 +78,15 @@ pub fn error_json(error: &EvalError) -> Value {
     };
     body["message"] = json!(message(error));
     json!({ "error": body })
+}
+
+/// `v`, or `"inf"` where JSON has no number for it.
+fn finite_or_inf(v: f64) -> Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        json!("inf")
+    }
 }
 
 /// The runtime's message, except that `pkmc eval` has always named a non-finite quantity

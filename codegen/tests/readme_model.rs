@@ -4,10 +4,11 @@
 /// The README's first fenced block that starts with `robot `.
 fn readme_model() -> String {
     let readme = include_str!("../../README.md");
+    let fence = "```text\n";
     let start = readme
-        .find("```text\nrobot ")
+        .find(&format!("{fence}robot "))
         .expect("a model block in the README")
-        + 8;
+        + fence.len();
     let len = readme[start..].find("```").expect("its end");
     readme[start..start + len].to_string()
 }

@@ -64,7 +64,7 @@ pub struct TokenBackend<'a> {
     pub statements: TokenStream,
     /// The chain whose number suffixes every bound name but `joint`'s (`n2_1`, `y_1`, `x_1`
     /// for `x_`, ...), so that its values stay in scope past the next chain's solve.
-    chain: Option<usize>,
+    chain: usize,
     /// The joint's name (`q_1`), bound as it is.
     joint: String,
     /// When set, the joints' angle bindings ([`Backend::bind_angle`]), which the IKM emits
@@ -74,25 +74,16 @@ pub struct TokenBackend<'a> {
 }
 
 impl<'a> TokenBackend<'a> {
-    /// An empty statement list; `rt` is the runtime path.
-    pub fn new(rt: &'a TokenStream) -> Self {
+    /// The backend of chain `chain`'s solve of `joint` (`rt` the runtime path): an empty
+    /// statement list, the other names suffixed `_chain`, the angle binding kept apart in
+    /// `deferred` when `defer_angle`.
+    pub fn for_chain(rt: &'a TokenStream, chain: usize, joint: &str, defer_angle: bool) -> Self {
         TokenBackend {
             rt,
             statements: TokenStream::new(),
-            chain: None,
-            joint: String::new(),
-            deferred: None,
-        }
-    }
-
-    /// The backend of chain `chain`'s solve of `joint`: the other names suffixed `_chain`, the
-    /// angle binding kept apart in `deferred` when `defer_angle`.
-    pub fn for_chain(rt: &'a TokenStream, chain: usize, joint: &str, defer_angle: bool) -> Self {
-        TokenBackend {
-            chain: Some(chain),
+            chain,
             joint: joint.to_string(),
             deferred: defer_angle.then(TokenStream::new),
-            ..Self::new(rt)
         }
     }
 
@@ -137,11 +128,9 @@ impl Backend for TokenBackend<'_> {
         values: [Tokens; K],
         typed: bool,
     ) -> [Tokens; K] {
-        let idents = names.map(|n| match self.chain {
-            Some(chain) if n != self.joint => {
-                format_ident!("{}_{}", n.trim_end_matches('_'), chain)
-            }
-            _ => format_ident!("{}", n),
+        let idents = names.map(|n| match n == self.joint {
+            true => format_ident!("{}", n),
+            false => format_ident!("{}_{}", n.trim_end_matches('_'), self.chain),
         });
         let values = values.map(|v| v.tokens);
         let statement = match (K, typed) {
