@@ -447,7 +447,7 @@ fn main() {
 
     println!();
     println!(
-        "ratio table: median ns per call over {BATCHES} batches; baseline = pkm_codegen::eval \
+        "ratio table: median ns per call over {BATCHES} batches; baseline = pkm_codegen::graph::eval \
          interpreter, tape = pre-scheduled tape interpreter{}",
         if quick {
             " (quick mode: one call each, not a measurement)"

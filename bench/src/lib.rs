@@ -13,13 +13,13 @@
 //! - TEJ: finite-difference `dh/dx`, `dh/dq`, `H = dh/dx J + dh/dq`, and the weighted
 //!   pseudo-inverse `M+ = (W^1/2 M)^+ W^1/2` of `M = [I; H]` by SVD.
 //!
-//! Two interpreters of the graph are offered ([`Interp`]): [`pkm_codegen::eval::eval`] as it
+//! Two interpreters of the graph are offered ([`Interp`]): [`pkm_codegen::graph::eval::eval`] as it
 //! is (it walks the whole graph for every call), and a tape scheduled once per output set (the
 //! reachable nodes only, in order), which is what a careful generic library would do.
 
 use nalgebra::{DMatrix, DVector};
-use pkm_codegen::differentiate::Kinematics;
-use pkm_codegen::expr::{Graph, Node, NodeId, Var};
+use pkm_codegen::graph::expr::{Graph, Node, NodeId, Var};
+use pkm_codegen::passes::differentiate::Kinematics;
 use pkm_dsl::ir::Model;
 use pkm_dsl::op::Op;
 /// The velocity Jacobians `(jx, jq, j)` the baseline returns: the type of `pkmc eval`.
@@ -28,7 +28,7 @@ pub use pkmc::eval::Jacobians;
 /// How the baseline evaluates expressions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Interp {
-    /// [`pkm_codegen::eval::eval`] on the shared graph, every call.
+    /// [`pkm_codegen::graph::eval::eval`] on the shared graph, every call.
     Graph,
     /// A tape of the reachable nodes, scheduled once.
     Tape,
@@ -141,10 +141,7 @@ impl Baseline {
         let model: Model = pkm_dsl::compile(source).expect("model compiles");
         let kin = pkm_codegen::pipeline::kinematics(&model).expect("kinematics derive");
         let g = &kin.graph;
-        let mut nominal = vec![0.0; model.param_slots];
-        for p in &model.params {
-            nominal[p.first_slot..p.first_slot + p.nominal.len()].copy_from_slice(&p.nominal);
-        }
+        let nominal = model.nominal_slots();
         Self {
             constraints: Tape::new(g, &kin.constraints),
             chain: kin
@@ -195,7 +192,7 @@ impl Baseline {
             Var::Rate(_) => f64::NAN,
         };
         match self.interp {
-            Interp::Graph => pkm_codegen::eval::eval(&self.kin.graph, &t.roots, &env),
+            Interp::Graph => pkm_codegen::graph::eval::eval(&self.kin.graph, &t.roots, &env),
             Interp::Tape => t.run(&env),
         }
     }

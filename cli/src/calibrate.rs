@@ -2,7 +2,7 @@
 //!
 //! [`InterpretedModel`] is the [`CalibrationModel`] of a compiled model file: every quantity,
 //! including the parameter Jacobians `df/dp` and `dh/dp` of [`Kinematics`], is the expression
-//! graph interpreted by [`pkm_codegen::eval::eval`] (the IKM through [`Evaluator::ikm`]).
+//! graph interpreted by [`pkm_codegen::graph::eval::eval`] (the IKM through [`Evaluator::ikm`]).
 //! [`run`] is the command: read the data and the optional start file, identify, print the
 //! report, and only then write the output file.
 
@@ -18,9 +18,9 @@ use pkm::calibration::{
 };
 use pkm::fkm::FkmConfig;
 use pkm::params_file::{format_slots, parse_slots};
-use pkm_codegen::differentiate::Kinematics;
-use pkm_codegen::eval::eval;
-use pkm_codegen::expr::NodeId;
+use pkm_codegen::graph::eval::eval;
+use pkm_codegen::graph::expr::NodeId;
+use pkm_codegen::passes::differentiate::Kinematics;
 use pkm_dsl::ir::{Model, PoseKind};
 use pkm_dsl::units::Dim;
 

@@ -1,10 +1,10 @@
 //! Run-time evaluation of a model: the derived expression graph interpreted with
-//! [`pkm_codegen::eval::eval`], and the same closed forms and matrix steps as the generated
+//! [`pkm_codegen::graph::eval::eval`], and the same closed forms and matrix steps as the generated
 //! code, on dynamically sized nalgebra matrices.
 //!
 //! - IKM: each chain's coefficients from the graph, then the closed-form solve of
-//!   [`pkm_codegen::closed_form`] (the description the generated code is emitted from), run in
-//!   `f64` by [`pkm_codegen::reference_check::solve_chain`] (with the run-time root selection
+//!   [`pkm_codegen::passes::closed_form`] (the description the generated code is emitted from), run in
+//!   `f64` by [`pkm_codegen::passes::numeric::solve_chain`] (with the run-time root selection
 //!   of a `branch where` chain);
 //! - `J = J_x^-1 J_q` by a row-equilibrated LU with the generated code's conditioning check
 //!   (refused past `1 / sqrt(eps)`);
@@ -15,11 +15,11 @@
 //! discriminants): [`EvalError`] is `pkm::Error`.
 
 use nalgebra::DMatrix;
-use pkm_codegen::closed_form::SolveError;
-use pkm_codegen::differentiate::Kinematics;
-use pkm_codegen::eval::eval;
-use pkm_codegen::expr::{NodeId, Var};
-use pkm_codegen::reference_check::{self, ChainError};
+use pkm_codegen::graph::eval::eval;
+use pkm_codegen::graph::expr::{NodeId, Var};
+use pkm_codegen::passes::closed_form::SolveError;
+use pkm_codegen::passes::differentiate::Kinematics;
+use pkm_codegen::passes::numeric::{self, ChainError};
 use pkm_dsl::ir::Model;
 use serde_json::{Value, json};
 
@@ -225,7 +225,7 @@ impl Evaluator {
 
     /// The nominal parameter slots.
     pub fn nominal(&self) -> Vec<f64> {
-        crate::params::nominal(&self.model)
+        self.model.nominal_slots()
     }
 
     /// Closed-form IKM `q(x)` (N).
@@ -258,7 +258,7 @@ impl Evaluator {
         // Each chain's solve, with the run-time root selection of a `branch where` chain.
         let mut q = Vec::with_capacity(self.n());
         for (k, s) in self.kin.ikm.iter().enumerate() {
-            let solved = reference_check::solve_chain(&self.kin.graph, k, s, p, x);
+            let solved = numeric::solve_chain(&self.kin.graph, k, s, p, x);
             q.push(solved.map_err(|e| match e {
                 ChainError::Solve(e) => solve_error(e),
                 ChainError::BranchCondition { chain } => EvalError::BranchCondition { chain },

@@ -6,7 +6,7 @@
 //! - [`ops`]: operation counts of every generated function, after and before common
 //!   subexpression elimination, computed the way `pkm_codegen::emit` computes its `OP_COUNTS`;
 //! - [`eval`]: a run-time evaluator of a model that interprets the expression graph with
-//!   [`pkm_codegen::eval`] (IKM, Jacobians, readings, TEJ) and prints JSON;
+//!   [`pkm_codegen::graph::eval`] (IKM, Jacobians, readings, TEJ) and prints JSON;
 //! - [`params`]: parsing of `--pose` and `--params` arguments;
 //! - [`calibrate`]: `pkmc calibrate`, identification of any model file by interpretation of
 //!   its graph (including the parameter Jacobians).

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use pkm_codegen::differentiate::Kinematics;
+use pkm_codegen::passes::differentiate::Kinematics;
 use pkm_dsl::ir::Model;
 use proc_macro2::TokenStream;
 use quote::format_ident;

@@ -4,8 +4,8 @@
 //! The figures come from [`pkm_codegen::ops`], the same function the macro uses for the
 //! generated `OP_COUNTS` const; `cli/tests/ops.rs` checks they agree for every robot.
 
+use pkm_codegen::graph::schedule::OpCount;
 pub use pkm_codegen::ops::{FunctionOps, op_counts};
-use pkm_codegen::schedule::OpCount;
 
 /// The counts as a text table.
 pub fn table(robot: &str, ops: &[FunctionOps]) -> String {

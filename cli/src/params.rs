@@ -16,19 +16,6 @@ pub fn slot_names(model: &Model) -> Vec<String> {
     names
 }
 
-/// The nominal value of every parameter slot.
-pub fn nominal(model: &Model) -> Vec<f64> {
-    let mut v = vec![f64::NAN; model.param_slots];
-    for p in &model.params {
-        for (k, &x) in p.nominal.iter().enumerate() {
-            if let Some(slot) = v.get_mut(p.first_slot + k) {
-                *slot = x;
-            }
-        }
-    }
-    v
-}
-
 /// `FLAG: robot `NAME` has K WHAT (names), got N values`.
 fn wrong_count(flag: &str, model: &Model, what: &str, names: &[&str], got: usize) -> String {
     format!(
@@ -75,7 +62,7 @@ pub fn parse_pose(model: &Model, spec: &str) -> Result<Vec<f64>, String> {
 /// # Errors
 /// A message for an unknown name, a bad number or a wrong count.
 pub fn parse_params(model: &Model, spec: &str) -> Result<Vec<f64>, String> {
-    let mut values = nominal(model);
+    let mut values = model.nominal_slots();
     let names = slot_names(model);
     let items: Vec<&str> = spec
         .split(',')

@@ -2,11 +2,11 @@
 //! tokens -> (path | inline source) -> model text -> [`pipeline`](crate::pipeline) -> module
 //! tokens.
 //! Every failure becomes a `compile_error!` at the path literal plus a module with the same
-//! public names: the [stand-in](crate::stand_in) of the model's shape, or a generic stub when the
+//! public names: the [stand-in](crate::emit::stand_in) of the model's shape, or a generic stub when the
 //! model did not parse that far; so one model mistake gives one error.
 
+use crate::emit::{self, stand_in};
 pub use crate::pipeline::compile_source;
-use crate::{emit, stand_in};
 use proc_macro2::{Span, TokenStream};
 use quote::quote;
 use syn::parse::{Parse, ParseStream};
@@ -150,7 +150,7 @@ fn try_expand(input: &Input, manifest_dir: Option<&str>) -> Result<TokenStream, 
     })
 }
 
-/// The module of the failed model's [stand-in](crate::stand_in), or `None` when its shape did
+/// The module of the failed model's [stand-in](crate::emit::stand_in), or `None` when its shape did
 /// not parse far enough (then the generic stub serves).
 fn stand_in_module(source: &str, input: &Input) -> Option<TokenStream> {
     let text = stand_in::stand_in_source(&stand_in::shape_of(source))?;

@@ -1,11 +1,11 @@
 //! Operation counts of the generated functions, after and before common-subexpression
 //! elimination: the single source of the figures in each function's rustdoc, the generated
-//! `OP_COUNTS` and `pkmc ops`. They are read from the [`Plan`](crate::plan::Plan), which
+//! `OP_COUNTS` and `pkmc ops`. They are read from the [`Plan`](crate::passes::plan::Plan), which
 //! schedules each function once; the closed-form solves are counted on their description
-//! ([`closed_form::cost`](crate::closed_form::cost)).
+//! ([`closed_form::cost`](crate::passes::closed_form::cost)).
 
-use crate::differentiate::Kinematics;
-pub use crate::op_count::FunctionOps;
+pub use crate::graph::op_count::FunctionOps;
+use crate::passes::differentiate::Kinematics;
 use pkm_dsl::ir::Model;
 
 /// Counts of `ikm`, `constraints`, `constraint_jacobians`, `rkm`, `sensor_jacobians`,

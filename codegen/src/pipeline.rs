@@ -14,15 +14,15 @@
 //!   --emit------> TokenStream (the robot's module)
 //! ```
 
-use crate::closures::{self, IrNodes};
-use crate::differentiate::{self, Kinematics};
-use crate::dynamics;
 use crate::emit;
-use crate::expr::Graph;
-use crate::ikm::{self, ChainSolution};
-use crate::plan::Plan;
-use crate::rewrite::{self, Rewritten};
-use crate::{branch_choice, reference_check};
+use crate::graph::expr::Graph;
+use crate::passes::closures::{self, IrNodes};
+use crate::passes::differentiate::{self, Kinematics};
+use crate::passes::dynamics;
+use crate::passes::ikm::{self, ChainSolution};
+use crate::passes::plan::Plan;
+use crate::passes::rewrite::{self, Rewritten};
+use crate::passes::{branch_choice, reference_check};
 use pkm_dsl::Diagnostic;
 use pkm_dsl::ir::Model;
 use proc_macro2::TokenStream;
@@ -101,7 +101,7 @@ pub fn kinematics(model: &Model) -> Result<Kinematics, Vec<Diagnostic>> {
 
 /// The fuse stage: the constraint Jacobians with sin q / cos q of each revolute chain as leaves.
 pub fn fuse(kin: &Kinematics) -> Rewritten {
-    let revolute = crate::plan::revolute_chains(&kin.ikm);
+    let revolute = crate::passes::plan::revolute_chains(&kin.ikm);
     rewrite::substitute_joint_trig(&kin.graph, &kin.constraint_jacobian_outputs(), &revolute)
 }
 

@@ -1,4 +1,4 @@
-//! Golden diagnostics of the build-time stages (`pkm_codegen::reference_check`): every
+//! Golden diagnostics of the build-time stages (`pkm_codegen::passes::reference_check`): every
 //! `tests/diagnostics/<category>/<mistake>.robot` passes the front end of `pkm-dsl` and must
 //! fail in the code generator with exactly the message in the `.stderr` beside it.
 //! `BLESS=1 cargo test -p pkm-codegen --test reference_check` rewrites the `.stderr` files

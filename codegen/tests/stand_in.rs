@@ -2,7 +2,7 @@
 //! stand-in built from its text compiles and declares the same pose, joints, sensors and
 //! parameters as the model itself.
 
-use pkm_codegen::stand_in::{Shape, shape_of, stand_in_source};
+use pkm_codegen::emit::stand_in::{Shape, shape_of, stand_in_source};
 use pkm_dsl::ir::Model;
 
 /// The shape the model's generated module exposes, read from its IR.

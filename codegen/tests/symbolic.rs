@@ -1,11 +1,11 @@
 //! Tests of the symbolic engine: derivative rules against finite differences,
 //! common-subexpression sharing, constant folding, and deterministic emission.
 
-use pkm_codegen::diff::{derivative, gradient};
-use pkm_codegen::emit_program::emit;
-use pkm_codegen::eval::{eval, eval_all};
-use pkm_codegen::expr::{Graph, Node, NodeId, Var};
-use pkm_codegen::schedule::{OpCount, count_scheduled, count_tree, schedule};
+use pkm_codegen::emit::program::emit;
+use pkm_codegen::graph::diff::{derivative, gradient};
+use pkm_codegen::graph::eval::{eval, eval_all};
+use pkm_codegen::graph::expr::{Graph, Node, NodeId, Terms, Var};
+use pkm_codegen::graph::schedule::{OpCount, count_scheduled, count_tree, schedule};
 use pkm_dsl::op::Op;
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -192,7 +192,7 @@ fn cse_add_mul_commutative() {
     assert_eq!(g.add(x, two), g.add(two, x));
     // Constant operands come first.
     let m = g.mul(x, two);
-    assert_eq!(g.node(m), Node::Mul(two, x));
+    assert_eq!(g.node(m), Node::Binary(Op::Mul, two, x));
 }
 
 #[test]
@@ -272,7 +272,7 @@ fn fold_sin_pi_exact() {
     // tan at its pole stays symbolic.
     let half = g.constant(std::f64::consts::FRAC_PI_2);
     let t = g.tan(half);
-    assert!(matches!(g.node(t), Node::Tan(_)));
+    assert!(matches!(g.node(t), Node::Unary(Op::Tan, _)));
 }
 
 #[test]
@@ -305,14 +305,18 @@ fn fold_div_by_zero_not_folded() {
     let mut g = Graph::new();
     let (zero, one) = (g.zero(), g.one());
     let d = g.div(one, zero);
-    assert_eq!(g.node(d), Node::Div(one, zero));
+    assert_eq!(g.node(d), Node::Binary(Op::Div, one, zero));
     assert_eq!(eval(&g, &[d], &|_| 0.0)[0], f64::INFINITY);
     // sqrt(-1), asin(2) and 0/0 (NaN, not 0) stay nodes: never folded to a number.
     let (m1, two) = (g.constant(-1.0), g.constant(2.0));
     let kept = [g.sqrt(m1), g.asin(two), g.div(zero, zero)];
     assert!(matches!(
         kept.map(|k| g.node(k)),
-        [Node::Sqrt(_), Node::Asin(_), Node::Div(..)]
+        [
+            Node::Unary(Op::Sqrt, _),
+            Node::Unary(Op::Asin, _),
+            Node::Binary(Op::Div, ..)
+        ]
     ));
 }
 
@@ -354,7 +358,7 @@ fn fold_local_identities() {
     // Folding never keeps a non-finite result as a constant.
     let big = g.constant(1e308);
     let b = g.mul(big, big);
-    assert!(matches!(g.node(b), Node::Mul(..)));
+    assert!(matches!(g.node(b), Node::Binary(Op::Mul, ..)));
 }
 
 #[test]

@@ -66,7 +66,7 @@ mod tests {
     fn shared_chains_are_measured_once() {
         let mut e = Rc::new(Expr::Param(0));
         for _ in 0..2_000 {
-            e = Rc::new(Expr::Mul(e.clone(), e));
+            e = crate::fold::mul(&e, &e);
         }
         let mut h = Heights::new();
         assert_eq!(h.of(&e), 2_001);

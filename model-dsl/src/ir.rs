@@ -22,68 +22,29 @@ pub enum Expr {
     Joint(usize),
     /// Calibratable parameter slot (see [`Param::first_slot`]).
     Param(usize),
-    /// `-a`
-    Neg(ExprRef),
-    /// `a + b`
-    Add(ExprRef, ExprRef),
-    /// `a - b`
-    Sub(ExprRef, ExprRef),
-    /// `a * b`
-    Mul(ExprRef, ExprRef),
-    /// `a / b`
-    Div(ExprRef, ExprRef),
-    /// `sqrt(a)`
-    Sqrt(ExprRef),
-    /// `sin(a)`
-    Sin(ExprRef),
-    /// `cos(a)`
-    Cos(ExprRef),
-    /// `tan(a)`
-    Tan(ExprRef),
-    /// `asin(a)`
-    Asin(ExprRef),
-    /// `acos(a)`
-    Acos(ExprRef),
-    /// `atan2(y, x)`
-    Atan2(ExprRef, ExprRef),
+    /// A unary operation of the operation table ([`Op::arity`] 1).
+    Unary(Op, ExprRef),
+    /// A binary operation of the operation table ([`Op::arity`] 2).
+    Binary(Op, ExprRef, ExprRef),
 }
 
 impl Expr {
     /// The operation at the root of this expression and its operands (`None` for leaves).
     pub fn operation(&self) -> Option<(Op, [Option<&ExprRef>; 2])> {
-        Some(match self {
-            Expr::Num(_) | Expr::Pose(_) | Expr::Joint(_) | Expr::Param(_) => return None,
-            Expr::Neg(a) => (Op::Neg, [Some(a), None]),
-            Expr::Sqrt(a) => (Op::Sqrt, [Some(a), None]),
-            Expr::Sin(a) => (Op::Sin, [Some(a), None]),
-            Expr::Cos(a) => (Op::Cos, [Some(a), None]),
-            Expr::Tan(a) => (Op::Tan, [Some(a), None]),
-            Expr::Asin(a) => (Op::Asin, [Some(a), None]),
-            Expr::Acos(a) => (Op::Acos, [Some(a), None]),
-            Expr::Add(a, b) => (Op::Add, [Some(a), Some(b)]),
-            Expr::Sub(a, b) => (Op::Sub, [Some(a), Some(b)]),
-            Expr::Mul(a, b) => (Op::Mul, [Some(a), Some(b)]),
-            Expr::Div(a, b) => (Op::Div, [Some(a), Some(b)]),
-            Expr::Atan2(a, b) => (Op::Atan2, [Some(a), Some(b)]),
-        })
+        match self {
+            Expr::Num(_) | Expr::Pose(_) | Expr::Joint(_) | Expr::Param(_) => None,
+            Expr::Unary(op, a) => Some((*op, [Some(a), None])),
+            Expr::Binary(op, a, b) => Some((*op, [Some(a), Some(b)])),
+        }
     }
 
     /// The node applying `op` to `a` (and `b` for binary operations), without folding (see
     /// [`crate::fold`] for the folding constructors).
     pub fn apply(op: Op, a: ExprRef, b: ExprRef) -> Expr {
-        match op {
-            Op::Neg => Expr::Neg(a),
-            Op::Add => Expr::Add(a, b),
-            Op::Sub => Expr::Sub(a, b),
-            Op::Mul => Expr::Mul(a, b),
-            Op::Div => Expr::Div(a, b),
-            Op::Sqrt => Expr::Sqrt(a),
-            Op::Sin => Expr::Sin(a),
-            Op::Cos => Expr::Cos(a),
-            Op::Tan => Expr::Tan(a),
-            Op::Asin => Expr::Asin(a),
-            Op::Acos => Expr::Acos(a),
-            Op::Atan2 => Expr::Atan2(a, b),
+        if op.arity() == 1 {
+            Expr::Unary(op, a)
+        } else {
+            Expr::Binary(op, a, b)
         }
     }
 
@@ -244,6 +205,34 @@ pub struct Model {
 }
 
 impl Model {
+    /// The nominal value of every parameter slot, in slot order (a slot no parameter fills,
+    /// which validation rules out, is NaN).
+    pub fn nominal_slots(&self) -> Vec<f64> {
+        let mut slots = vec![f64::NAN; self.param_slots];
+        for param in &self.params {
+            for (k, &v) in param.nominal.iter().enumerate() {
+                if let Some(slot) = slots.get_mut(param.first_slot + k) {
+                    *slot = v;
+                }
+            }
+        }
+        slots
+    }
+
+    /// A pose drawn in the declared pose ranges (else within +-0.5 m and +-1 rad), one
+    /// `uniform(lo, hi)` draw per coordinate in declaration order; for probing the model at
+    /// build time (the generator is the caller's, so this crate needs none).
+    pub fn sample_pose(&self, uniform: &mut dyn FnMut(f64, f64) -> f64) -> Vec<f64> {
+        self.pose
+            .iter()
+            .map(|v| match (v.range, v.kind) {
+                (Some((lo, hi)), _) => uniform(lo, hi),
+                (None, PoseKind::Length) => uniform(-0.5, 0.5),
+                (None, PoseKind::Angle) => uniform(-1.0, 1.0),
+            })
+            .collect()
+    }
+
     /// The body the pose describes: the one entry of [`Model::pose_frames`], or, when there
     /// are several, the one whose rotation angles are the pose variables themselves (H4's
     /// `bar = frame([x, y, z], rot_z(theta))` rather than its tool's `rot_z(4 * theta)`).

@@ -2,9 +2,9 @@
 //! name, arity, `f64` evaluation and constant folding.
 //!
 //! Both expression representations use it: the IR ([`crate::ir::Expr`], folded while lowering
-//! by [`crate::fold`]) and the code generator's hash-consed graph (`pkm_codegen::expr`). The
+//! by [`crate::fold`]) and the code generator's hash-consed graph (`pkm_codegen::graph::expr`). The
 //! code generator keeps the per-operation rules that need its own types (derivative, emitted
-//! tokens, cost) in one file indexed by [`Op`] (`pkm_codegen::op_rules`).
+//! tokens, cost) in one file indexed by [`Op`] (`pkm_codegen::graph::op_rules`).
 //!
 //! To add an operation: add the variant here and fill in every `match` of this file, add the
 //! IR variant and its lines in `Expr::operation` / `Expr::apply` (`ir.rs`, which depends on this
@@ -85,6 +85,11 @@ impl Op {
         }
     }
 
+    /// Whether `op(a, b) = op(b, a)`: the graph stores such operands in a canonical order.
+    pub fn is_commutative(self) -> bool {
+        matches!(self, Op::Add | Op::Mul)
+    }
+
     /// Whether it is a function call (`sqrt`, trigonometry) rather than an arithmetic operator.
     pub fn is_call(self) -> bool {
         !matches!(self, Op::Neg | Op::Add | Op::Sub | Op::Mul | Op::Div)
@@ -122,6 +127,179 @@ impl Op {
         };
         let v = exact.unwrap_or_else(|| self.eval(a, b));
         v.is_finite().then_some(if v == 0.0 { 0.0 } else { v })
+    }
+}
+
+/// One expression representation built through the operation table: the IR's trees
+/// ([`crate::fold`]) and the code generator's hash-consed graph (`pkm_codegen::graph`).
+///
+/// A representation says how to read a term and how to store one as it is ([`Terms::make`]);
+/// the provided constructors ([`Terms::apply`], [`Terms::add`], ...) fold constants by
+/// [`Op::fold`] and apply the local identities below, so both forms simplify alike.
+pub trait Terms: Sized {
+    /// A reference to a term (an `Rc` tree, a node id).
+    type Id: Clone;
+    /// Whether `c * (d * x)` becomes `(c d) * x` and `c * (-x)` becomes `(-c) * x`: the
+    /// graph's canonical products; the IR keeps products as the model wrote them.
+    const MERGES_CONSTANT_FACTORS: bool;
+
+    /// The value of a constant term.
+    fn value(&self, id: &Self::Id) -> Option<f64>;
+    /// The operation at the root of a term and its operands (the second one a copy of the
+    /// first for unary operations); `None` for leaves.
+    fn operation(&self, id: &Self::Id) -> Option<(Op, [Self::Id; 2])>;
+    /// Whether two terms are structurally equal.
+    fn same(&self, a: &Self::Id, b: &Self::Id) -> bool;
+    /// The constant `v` (finite).
+    fn number(&mut self, v: f64) -> Self::Id;
+    /// `op(a, b)` stored as it is (`b` ignored by unary operations): no folding, no identity.
+    fn make(&mut self, op: Op, a: Self::Id, b: Self::Id) -> Self::Id;
+
+    /// `op(a, b)`, folded and simplified (`b` ignored by unary operations).
+    fn apply(&mut self, op: Op, a: Self::Id, b: Self::Id) -> Self::Id {
+        simplified(self, op, a, b)
+    }
+    /// `-a`.
+    fn neg(&mut self, a: Self::Id) -> Self::Id {
+        self.apply(Op::Neg, a.clone(), a)
+    }
+    /// `a + b`.
+    fn add(&mut self, a: Self::Id, b: Self::Id) -> Self::Id {
+        self.apply(Op::Add, a, b)
+    }
+    /// `a - b`.
+    fn sub(&mut self, a: Self::Id, b: Self::Id) -> Self::Id {
+        self.apply(Op::Sub, a, b)
+    }
+    /// `a * b`.
+    fn mul(&mut self, a: Self::Id, b: Self::Id) -> Self::Id {
+        self.apply(Op::Mul, a, b)
+    }
+    /// `a / b`. Never folds `x / x`: `x` may be zero or infinite at run time.
+    fn div(&mut self, a: Self::Id, b: Self::Id) -> Self::Id {
+        self.apply(Op::Div, a, b)
+    }
+    /// `sqrt(a)`.
+    fn sqrt(&mut self, a: Self::Id) -> Self::Id {
+        self.apply(Op::Sqrt, a.clone(), a)
+    }
+    /// `sin(a)`, exact at multiples of pi/2.
+    fn sin(&mut self, a: Self::Id) -> Self::Id {
+        self.apply(Op::Sin, a.clone(), a)
+    }
+    /// `cos(a)`, exact at multiples of pi/2.
+    fn cos(&mut self, a: Self::Id) -> Self::Id {
+        self.apply(Op::Cos, a.clone(), a)
+    }
+    /// `tan(a)`: exactly 0 at multiples of pi, not folded at odd multiples of pi/2.
+    fn tan(&mut self, a: Self::Id) -> Self::Id {
+        self.apply(Op::Tan, a.clone(), a)
+    }
+    /// `asin(a)`.
+    fn asin(&mut self, a: Self::Id) -> Self::Id {
+        self.apply(Op::Asin, a.clone(), a)
+    }
+    /// `acos(a)`.
+    fn acos(&mut self, a: Self::Id) -> Self::Id {
+        self.apply(Op::Acos, a.clone(), a)
+    }
+    /// `atan2(y, x)`, the four-quadrant arc tangent of `y / x`.
+    fn atan2(&mut self, y: Self::Id, x: Self::Id) -> Self::Id {
+        self.apply(Op::Atan2, y, x)
+    }
+}
+
+/// `op(a, b)` with constants folded and the local identities applied: `x + 0 = x`,
+/// `x + (-y) = x - y`, `x - x = 0`, `0 * x = 0`, `1 * x = x`, `(-x)(-y) = x y`, `x / 1 = x`,
+/// `--x = x`, ... Operand order is kept (the representation's `make` may reorder).
+fn simplified<T: Terms>(t: &mut T, op: Op, a: T::Id, b: T::Id) -> T::Id {
+    let is = |t: &T, id: &T::Id, c: f64| t.value(id) == Some(c);
+    let y = if op.arity() == 2 {
+        t.value(&b)
+    } else {
+        Some(0.0)
+    };
+    if let (Some(x), Some(y)) = (t.value(&a), y)
+        && let Some(v) = op.fold(x, y)
+    {
+        return t.number(v);
+    }
+    match op {
+        Op::Neg => negated(t, &a).unwrap_or_else(|| t.make(op, a.clone(), a)),
+        Op::Add if is(t, &a, 0.0) => b,
+        Op::Add if is(t, &b, 0.0) => a,
+        Op::Add => match (negated(t, &a), negated(t, &b)) {
+            (_, Some(y)) => t.sub(a, y),
+            (Some(x), None) => t.sub(b, x),
+            (None, None) => t.make(op, a, b),
+        },
+        Op::Sub if is(t, &b, 0.0) => a,
+        Op::Sub if is(t, &a, 0.0) => t.neg(b),
+        Op::Sub if t.same(&a, &b) => t.number(0.0),
+        Op::Sub => match negated(t, &b) {
+            Some(y) => t.add(a, y),
+            None => t.make(op, a, b),
+        },
+        Op::Mul => product(t, a, b),
+        Op::Div if is(t, &b, 1.0) => a,
+        Op::Div if is(t, &b, -1.0) => t.neg(a),
+        Op::Div if is(t, &a, 0.0) && !is(t, &b, 0.0) => t.number(0.0),
+        _ => t.make(op, a, b),
+    }
+}
+
+/// `x` if `id` is `-x`.
+fn negated<T: Terms>(t: &T, id: &T::Id) -> Option<T::Id> {
+    match t.operation(id) {
+        Some((Op::Neg, [x, _])) => Some(x),
+        _ => None,
+    }
+}
+
+/// `a * b` once constants are folded: a factor 0, 1 or -1, the graph's constant merging, then
+/// the signs of negated factors.
+fn product<T: Terms>(t: &mut T, a: T::Id, b: T::Id) -> T::Id {
+    for (k, other) in [(&a, &b), (&b, &a)] {
+        match t.value(k) {
+            Some(0.0) => return t.number(0.0),
+            Some(1.0) => return other.clone(),
+            Some(-1.0) => return t.neg(other.clone()),
+            _ => {}
+        }
+    }
+    let constant = [(&a, &b), (&b, &a)]
+        .into_iter()
+        .find_map(|(k, other)| Some((t.value(k)?, other.clone())));
+    if T::MERGES_CONSTANT_FACTORS
+        && let Some((c, other)) = constant
+    {
+        match t.operation(&other) {
+            // c * (d * x) = (c * d) * x, when c * d is finite.
+            Some((Op::Mul, [d, x])) => {
+                if let Some(cd) = t.value(&d).map(|d| c * d).filter(|cd| cd.is_finite()) {
+                    let cd = t.number(cd);
+                    return t.mul(cd, x);
+                }
+            }
+            // c * (-x) = (-c) * x: the sign goes into the constant for free.
+            Some((Op::Neg, [x, _])) => {
+                let nc = t.number(-c);
+                return t.mul(nc, x);
+            }
+            _ => {}
+        }
+    }
+    match (negated(t, &a), negated(t, &b)) {
+        (Some(x), Some(y)) => t.mul(x, y),
+        (Some(x), None) => {
+            let m = t.mul(x, b);
+            t.neg(m)
+        }
+        (None, Some(y)) => {
+            let m = t.mul(a, y);
+            t.neg(m)
+        }
+        (None, None) => t.make(Op::Mul, a, b),
     }
 }
 

@@ -1,6 +1,7 @@
 //! The IR walks visit each shared node once: on a chain of `n` nodes that doubles a tree at
 //! each step (2^n nodes expanded), each returns at once instead of running for 2^n steps.
 
+use pkm_dsl::fold::{div, mul};
 use pkm_dsl::ir::{Expr, ExprRef};
 use std::rc::Rc;
 use std::time::{Duration, Instant};
@@ -10,7 +11,7 @@ fn doubling(leaf: Expr, n: usize) -> ExprRef {
     let p = Rc::new(Expr::Param(0));
     let mut e = Rc::new(leaf);
     for _ in 0..n {
-        e = Rc::new(Expr::Div(Rc::new(Expr::Mul(e.clone(), e)), p.clone()));
+        e = div(&mul(&e, &e), &p);
     }
     e
 }

@@ -1,7 +1,7 @@
 //! `branch where` with a root selected at run time: a planar 2-dof robot whose condition
 //! ("the elbow on the +x side of its motor", `dot(B - P, ex) > 0`) selects the `+` root at
 //! some poses and the `-` root at others, so the compiler emits the run-time selection
-//! (`pkm_codegen::branch_choice`). Checked against the same model compiled with `branch +;`
+//! (`pkm_codegen::passes::branch_choice`). Checked against the same model compiled with `branch +;`
 //! and `branch -;`: at 2000 poses the generated IKM returns the root that satisfies the
 //! condition (the first, `+`, when both do), `Error::BranchCondition` naming the chain when
 //! neither does, and the fused IKM + Jacobians agree with the plain functions.

@@ -7,8 +7,8 @@
 
 use super::ikm::{fused_leaf, fused_prologue};
 use super::{Context, emit_function, matrix};
-use crate::expr::Var;
-use crate::plan::Function;
+use crate::graph::expr::Var;
+use crate::passes::plan::Function;
 use proc_macro2::TokenStream;
 use quote::quote;
 

@@ -3,9 +3,9 @@
 //! `DynamicsTerms` and `RobotDynamics` impls; nothing for a model without inertial data.
 
 use super::{Context, emit_function, matrix, ops_doc};
-use crate::emit_program::Emitted;
-use crate::expr::Var;
-use crate::plan::Function;
+use crate::emit::program::Emitted;
+use crate::graph::expr::Var;
+use crate::passes::plan::Function;
 use proc_macro2::TokenStream;
 use quote::quote;
 

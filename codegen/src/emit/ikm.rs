@@ -3,13 +3,13 @@
 //! token backend of [`closed_form`] writes it.
 
 use super::{Context, Leaves, emit_function, joint_limits, matrix, pose_ranges};
-use crate::closed_form::{self, Backend, HalfAngle};
-use crate::differentiate::Kinematics;
-use crate::emit_program;
-use crate::expr::{NodeId, Var};
-use crate::ikm::ChainSolution;
-use crate::plan::Function;
-use crate::schedule;
+use crate::emit::program;
+use crate::graph::expr::{NodeId, Var};
+use crate::graph::schedule;
+use crate::passes::closed_form::{self, Backend, HalfAngle};
+use crate::passes::differentiate::Kinematics;
+use crate::passes::ikm::ChainSolution;
+use crate::passes::plan::Function;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 use std::convert::Infallible;
@@ -299,7 +299,7 @@ fn solve_tokens(
     (backend.statements, deferred, solved.half_angle)
 }
 
-/// A `branch where` chain whose root is selected at run time (`crate::branch_choice`).
+/// A `branch where` chain whose root is selected at run time (`crate::passes::branch_choice`).
 struct Selection<'a> {
     kin: &'a Kinematics,
     leaves: &'a Leaves<'a>,
@@ -319,7 +319,7 @@ impl Selection<'_> {
         };
         let graph = &self.kin.graph;
         let program = schedule::schedule(graph, &[self.condition]);
-        let emitted = emit_program::emit(graph, &program, &leaf, self.rt);
+        let emitted = program::emit(graph, &program, &leaf, self.rt);
         let (statements, value) = (&emitted.statements, emitted.outputs.first());
         quote!({ #statements #value > T::zero() })
     }

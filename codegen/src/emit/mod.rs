@@ -8,22 +8,26 @@
 //! functions), [`control_step`](crate::emit::control_step) (the fused redundant-sensor step),
 //! [`dynamics`](crate::emit::dynamics) (the dynamics' terms, for a model with inertial data);
 //! [`rotation`](crate::emit::rotation) (the pose body's frame and the twist Jacobian);
-//! [`stub`](crate::emit::stub) is the module emitted instead after an error.
+//! [`stub`](crate::emit::stub) is the module emitted instead after an error, and
+//! [`stand_in`](crate::emit::stand_in) the stand-in with the failed model's public shape;
+//! [`program`](crate::emit::program) prints one scheduled program as Rust statements.
 
 pub mod control_step;
 pub mod dynamics;
 pub mod ikm;
+pub mod program;
 pub mod rotation;
+pub mod stand_in;
 pub mod stub;
 pub mod trait_impl;
 pub mod types;
 pub mod vector_fns;
 
-use crate::differentiate::Kinematics;
-use crate::emit_program::{Emitted, emit};
-use crate::expr::Var;
-use crate::op_count::FunctionOps;
-use crate::plan::{Function, Plan};
+use crate::emit::program::{Emitted, emit};
+use crate::graph::expr::Var;
+use crate::graph::op_count::FunctionOps;
+use crate::passes::differentiate::Kinematics;
+use crate::passes::plan::{Function, Plan};
 use pkm_dsl::ir::Model;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};

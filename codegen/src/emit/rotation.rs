@@ -4,9 +4,9 @@
 //! model without one.
 
 use super::{Context, emit_function, matrix, ops_doc};
-use crate::expr::Var;
-use crate::plan::Function;
-use crate::rotation::FrameNodes;
+use crate::graph::expr::Var;
+use crate::passes::plan::Function;
+use crate::passes::rotation::FrameNodes;
 use proc_macro2::TokenStream;
 use quote::quote;
 

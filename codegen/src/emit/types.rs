@@ -29,7 +29,7 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
         let ratio = positive_or_negative(s.ratio, |l| quote!(#l));
         quote!(#rt::SensorInfo { name: #name, ratio: #ratio, resolution: #res, weight: #w, unit: #unit })
     });
-    let counts = |c: &crate::schedule::OpCount| {
+    let counts = |c: &crate::graph::schedule::OpCount| {
         let (a, m, d, f) = (c.adds, c.muls, c.divs, c.calls);
         quote!([#a, #m, #d, #f])
     };

@@ -3,9 +3,9 @@
 //! `param_jacobians_vector`, each one planned program emitted by `vector_fn`.
 
 use super::{Context, Leaves, emit_function, matrix};
-use crate::emit_program::Emitted;
-use crate::expr::Var;
-use crate::plan::{Function, Plan};
+use crate::emit::program::Emitted;
+use crate::graph::expr::Var;
+use crate::passes::plan::{Function, Plan};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 

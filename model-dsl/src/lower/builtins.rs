@@ -186,7 +186,7 @@ fn lower_cos(cx: &mut Lowerer<'_>, call: &Call<'_>) -> Value {
 }
 
 fn lower_tan(cx: &mut Lowerer<'_>, call: &Call<'_>) -> Value {
-    trigonometric(cx, call, |a| fold::call1(ir::Expr::Tan, f64::tan, a))
+    trigonometric(cx, call, fold::tan)
 }
 
 /// `asin`, `acos`: a dimensionless number to an angle.
@@ -202,17 +202,17 @@ fn inverse_trigonometric(
 }
 
 fn lower_asin(cx: &mut Lowerer<'_>, call: &Call<'_>) -> Value {
-    inverse_trigonometric(cx, call, |a| fold::call1(ir::Expr::Asin, f64::asin, a))
+    inverse_trigonometric(cx, call, fold::asin)
 }
 
 fn lower_acos(cx: &mut Lowerer<'_>, call: &Call<'_>) -> Value {
-    inverse_trigonometric(cx, call, |a| fold::call1(ir::Expr::Acos, f64::acos, a))
+    inverse_trigonometric(cx, call, fold::acos)
 }
 
 fn lower_sqrt(cx: &mut Lowerer<'_>, call: &Call<'_>) -> Value {
     match &call.values[0] {
         Value::Scalar(a, d) => match d.sqrt() {
-            Some(h) => Value::Scalar(fold::call1(ir::Expr::Sqrt, f64::sqrt, a), h),
+            Some(h) => Value::Scalar(fold::sqrt(a), h),
             None => cx.wrong_argument(call, 0, "a scalar with even exponents (e.g. m^2)"),
         },
         _ => cx.wrong_argument(call, 0, "a scalar"),
@@ -250,9 +250,7 @@ fn lower_cross(cx: &mut Lowerer<'_>, call: &Call<'_>) -> Value {
 
 fn lower_norm(cx: &mut Lowerer<'_>, call: &Call<'_>) -> Value {
     match &call.values[0] {
-        Value::Vector(a, d) => {
-            Value::Scalar(fold::call1(ir::Expr::Sqrt, f64::sqrt, &dot(a, a)), *d)
-        }
+        Value::Vector(a, d) => Value::Scalar(fold::sqrt(&dot(a, a)), *d),
         _ => cx.wrong_argument(call, 0, "a vector"),
     }
 }
@@ -267,10 +265,7 @@ fn lower_distance(cx: &mut Lowerer<'_>, call: &Call<'_>) -> Value {
                 fold::sub(&a[1], &b[1]),
                 fold::sub(&a[2], &b[2]),
             ];
-            Value::Scalar(
-                fold::call1(ir::Expr::Sqrt, f64::sqrt, &dot(&d, &d)),
-                Dim::LENGTH,
-            )
+            Value::Scalar(fold::sqrt(&dot(&d, &d)), Dim::LENGTH)
         }
         _ => Value::Error,
     }

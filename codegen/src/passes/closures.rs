@@ -1,7 +1,7 @@
 //! Stage "derive the closures": IR expressions -> nodes of the expression graph, and each
 //! chain's closure constraint `f(x, q) = |A - B|^2 - L^2`.
 
-use crate::expr::{Graph, NodeId, Var};
+use crate::graph::expr::{Graph, NodeId, Terms, Var};
 use pkm_dsl::ir::{Chain, Expr};
 use std::collections::HashMap;
 use std::rc::Rc;

@@ -1,7 +1,7 @@
 //! Hash-consed scalar expression graph.
 //!
 //! Every node is interned: building the same operation on the same operands
-//! twice yields the same [`NodeId`](crate::expr::NodeId), so common subexpressions are shared by
+//! twice yields the same [`NodeId`](crate::graph::expr::NodeId), so common subexpressions are shared by
 //! construction. The constructors also fold constants and apply a small set
 //! of local identities, so the graph never holds a foldable node.
 //!
@@ -11,9 +11,10 @@
 //!
 //! Constant operands fold by the model language's operation table ([`pkm_dsl::op`]), the same
 //! rule the IR's folder applies; the per-operation rules of the code generator (derivative,
-//! emitted tokens, cost) are in [`crate::op_rules`].
+//! emitted tokens, cost) are in [`crate::graph::op_rules`].
 
 use pkm_dsl::op::Op;
+pub use pkm_dsl::op::Terms;
 use std::collections::{BTreeSet, HashMap};
 
 /// Index of a node in a [`Graph`].
@@ -48,68 +49,21 @@ pub enum Node {
     Const(u64),
     /// A leaf input.
     Var(Var),
-    /// `-a`.
-    Neg(NodeId),
-    /// `a + b` (operands in canonical order).
-    Add(NodeId, NodeId),
-    /// `a - b`.
-    Sub(NodeId, NodeId),
-    /// `a * b` (operands in canonical order).
-    Mul(NodeId, NodeId),
-    /// `a / b`.
-    Div(NodeId, NodeId),
-    /// Square root.
-    Sqrt(NodeId),
-    /// Sine.
-    Sin(NodeId),
-    /// Cosine.
-    Cos(NodeId),
-    /// Tangent.
-    Tan(NodeId),
-    /// Arc sine.
-    Asin(NodeId),
-    /// Arc cosine.
-    Acos(NodeId),
-    /// Four-quadrant arc tangent of `(y, x)`.
-    Atan2(NodeId, NodeId),
+    /// A unary operation of the operation table.
+    Unary(Op, NodeId),
+    /// A binary operation of the operation table (operands of a commutative one in
+    /// canonical order: constants first, then by id).
+    Binary(Op, NodeId, NodeId),
 }
 
 impl Node {
     /// The operation at this node and its operands (the second one unused by unary
     /// operations, and set to the first); `None` for leaves.
     pub fn op(&self) -> Option<(Op, [NodeId; 2])> {
-        Some(match *self {
-            Node::Const(_) | Node::Var(_) => return None,
-            Node::Neg(a) => (Op::Neg, [a, a]),
-            Node::Sqrt(a) => (Op::Sqrt, [a, a]),
-            Node::Sin(a) => (Op::Sin, [a, a]),
-            Node::Cos(a) => (Op::Cos, [a, a]),
-            Node::Tan(a) => (Op::Tan, [a, a]),
-            Node::Asin(a) => (Op::Asin, [a, a]),
-            Node::Acos(a) => (Op::Acos, [a, a]),
-            Node::Add(a, b) => (Op::Add, [a, b]),
-            Node::Sub(a, b) => (Op::Sub, [a, b]),
-            Node::Mul(a, b) => (Op::Mul, [a, b]),
-            Node::Div(a, b) => (Op::Div, [a, b]),
-            Node::Atan2(a, b) => (Op::Atan2, [a, b]),
-        })
-    }
-
-    /// The node applying `op` to `a` (and `b` for binary operations), as stored (no folding).
-    fn of_op(op: Op, a: NodeId, b: NodeId) -> Node {
-        match op {
-            Op::Neg => Node::Neg(a),
-            Op::Add => Node::Add(a, b),
-            Op::Sub => Node::Sub(a, b),
-            Op::Mul => Node::Mul(a, b),
-            Op::Div => Node::Div(a, b),
-            Op::Sqrt => Node::Sqrt(a),
-            Op::Sin => Node::Sin(a),
-            Op::Cos => Node::Cos(a),
-            Op::Tan => Node::Tan(a),
-            Op::Asin => Node::Asin(a),
-            Op::Acos => Node::Acos(a),
-            Op::Atan2 => Node::Atan2(a, b),
+        match *self {
+            Node::Const(_) | Node::Var(_) => None,
+            Node::Unary(op, a) => Some((op, [a, a])),
+            Node::Binary(op, a, b) => Some((op, [a, b])),
         }
     }
 
@@ -135,15 +89,40 @@ pub struct Graph {
     memo: HashMap<Node, NodeId>,
 }
 
-/// The graph's unary constructors, one line each: `name => Op` builds `Op(a)` through
-/// [`Graph::unary`] (folding by the operation table, then interning).
-macro_rules! unary_constructors {
-    ($($(#[$doc:meta])* $name:ident => $op:ident,)*) => {$(
-        $(#[$doc])*
-        pub fn $name(&mut self, a: NodeId) -> NodeId {
-            self.unary(Op::$op, a)
-        }
-    )*};
+/// The graph's constructors ([`Terms::add`], [`Terms::sin`], ...) fold constants and apply the
+/// operation table's identities, then intern the node.
+impl Terms for Graph {
+    type Id = NodeId;
+    const MERGES_CONSTANT_FACTORS: bool = true;
+
+    fn value(&self, id: &NodeId) -> Option<f64> {
+        self.as_const(*id)
+    }
+
+    fn operation(&self, id: &NodeId) -> Option<(Op, [NodeId; 2])> {
+        self.node(*id).op()
+    }
+
+    fn same(&self, a: &NodeId, b: &NodeId) -> bool {
+        // Hash-consed: equal structure is equal id.
+        a == b
+    }
+
+    fn number(&mut self, v: f64) -> NodeId {
+        self.constant(v)
+    }
+
+    fn make(&mut self, op: Op, a: NodeId, b: NodeId) -> NodeId {
+        let node = if op.arity() == 1 {
+            Node::Unary(op, a)
+        } else if op.is_commutative() {
+            let (a, b) = self.order(a, b);
+            Node::Binary(op, a, b)
+        } else {
+            Node::Binary(op, a, b)
+        };
+        self.intern(node)
+    }
 }
 
 impl Graph {
@@ -199,41 +178,11 @@ impl Graph {
         }
         let zero = self.zero();
         if v.is_nan() {
-            return self.intern(Node::Div(zero, zero));
+            return self.div(zero, zero);
         }
         let one = self.one();
-        let inf = self.intern(Node::Div(one, zero));
+        let inf = self.div(one, zero);
         if v > 0.0 { inf } else { self.neg(inf) }
-    }
-
-    /// Internal constant helper for folded results: `None` if not finite.
-    fn fold(&mut self, v: f64) -> Option<NodeId> {
-        self.try_constant(v)
-    }
-
-    /// `op` on constant operands, folded by the operation table (`None` if not foldable).
-    fn fold_op(&mut self, op: Op, a: NodeId, b: NodeId) -> Option<NodeId> {
-        let x = self.as_const(a)?;
-        let y = if op.arity() == 2 {
-            self.as_const(b)?
-        } else {
-            0.0
-        };
-        op.fold(x, y).and_then(|v| self.fold(v))
-    }
-
-    /// `op` applied to `a` (and `b` for binary operations) through the smart constructor of
-    /// that operation, so the result is folded and canonical.
-    pub fn apply(&mut self, op: Op, a: NodeId, b: NodeId) -> NodeId {
-        match op {
-            Op::Neg => self.neg(a),
-            Op::Add => self.add(a, b),
-            Op::Sub => self.sub(a, b),
-            Op::Mul => self.mul(a, b),
-            Op::Div => self.div(a, b),
-            Op::Atan2 => self.atan2(a, b),
-            Op::Sqrt | Op::Sin | Op::Cos | Op::Tan | Op::Asin | Op::Acos => self.unary(op, a),
-        }
     }
 
     /// The constant `0`.
@@ -259,158 +208,10 @@ impl Graph {
         }
     }
 
-    /// Whether `id` is the constant `c`.
-    fn is_const(&self, id: NodeId, c: f64) -> bool {
-        self.as_const(id) == Some(c)
-    }
-
-    /// The operand of `id` if it is a negation.
-    fn as_neg(&self, id: NodeId) -> Option<NodeId> {
-        match self.node(id) {
-            Node::Neg(x) => Some(x),
-            _ => None,
-        }
-    }
-
     /// Canonical operand order for commutative ops: constants first, then by id.
     fn order(&self, a: NodeId, b: NodeId) -> (NodeId, NodeId) {
         let key = |id: NodeId| (self.as_const(id).is_none(), id);
         if key(b) < key(a) { (b, a) } else { (a, b) }
-    }
-
-    /// `-a`.
-    pub fn neg(&mut self, a: NodeId) -> NodeId {
-        if let Some(c) = self.as_const(a) {
-            // Negating a finite value is finite.
-            return self.constant(-c);
-        }
-        if let Some(x) = self.as_neg(a) {
-            return x;
-        }
-        self.intern(Node::Neg(a))
-    }
-
-    /// `a + b`.
-    pub fn add(&mut self, a: NodeId, b: NodeId) -> NodeId {
-        if let Some(id) = self.fold_op(Op::Add, a, b) {
-            return id;
-        }
-        match (self.as_neg(a), self.as_neg(b)) {
-            _ if self.is_const(a, 0.0) => b,
-            _ if self.is_const(b, 0.0) => a,
-            (_, Some(y)) => self.sub(a, y),
-            (Some(x), None) => self.sub(b, x),
-            (None, None) => {
-                let (a, b) = self.order(a, b);
-                self.intern(Node::Add(a, b))
-            }
-        }
-    }
-
-    /// `a - b`.
-    pub fn sub(&mut self, a: NodeId, b: NodeId) -> NodeId {
-        if let Some(id) = self.fold_op(Op::Sub, a, b) {
-            return id;
-        }
-        match self.as_neg(b) {
-            _ if self.is_const(b, 0.0) => a,
-            _ if self.is_const(a, 0.0) => self.neg(b),
-            _ if a == b => self.zero(),
-            Some(y) => self.add(a, y),
-            None => self.intern(Node::Sub(a, b)),
-        }
-    }
-
-    /// `a * b`.
-    pub fn mul(&mut self, a: NodeId, b: NodeId) -> NodeId {
-        if let Some(id) = self.fold_op(Op::Mul, a, b) {
-            return id;
-        }
-        let (a, b) = self.order(a, b);
-        if let Some(c) = self.as_const(a) {
-            if c == 0.0 {
-                return self.zero();
-            }
-            if c == 1.0 {
-                return b;
-            }
-            if c == -1.0 {
-                return self.neg(b);
-            }
-            // c * (d * x) = (c * d) * x, when c * d is representable.
-            if let Node::Mul(d, x) = self.node(b)
-                && let Some(d) = self.as_const(d)
-                && let Some(cd) = self.fold(c * d)
-            {
-                return self.mul(cd, x);
-            }
-            // c * (-x) = (-c) * x: the sign goes into the constant for free.
-            if let Some(x) = self.as_neg(b) {
-                let nc = self.constant(-c);
-                return self.mul(nc, x);
-            }
-        }
-        match (self.as_neg(a), self.as_neg(b)) {
-            (Some(x), Some(y)) => self.mul(x, y),
-            (Some(x), None) => {
-                let m = self.mul(x, b);
-                self.neg(m)
-            }
-            (None, Some(y)) => {
-                let m = self.mul(a, y);
-                self.neg(m)
-            }
-            (None, None) => self.intern(Node::Mul(a, b)),
-        }
-    }
-
-    /// `a / b`. Never folds `x / x`: `x` may be zero or infinite at run time.
-    pub fn div(&mut self, a: NodeId, b: NodeId) -> NodeId {
-        if let Some(id) = self.fold_op(Op::Div, a, b) {
-            return id;
-        }
-        if self.is_const(b, 1.0) {
-            return a;
-        }
-        if self.is_const(b, -1.0) {
-            return self.neg(a);
-        }
-        if self.is_const(a, 0.0) && !self.is_const(b, 0.0) {
-            return self.zero();
-        }
-        self.intern(Node::Div(a, b))
-    }
-
-    /// A unary call (`sqrt`, trigonometry), folded by the operation table: exact at multiples
-    /// of pi/2 for sine, cosine and tangent, never at a tangent pole.
-    fn unary(&mut self, op: Op, a: NodeId) -> NodeId {
-        if let Some(id) = self.fold_op(op, a, a) {
-            return id;
-        }
-        self.intern(Node::of_op(op, a, a))
-    }
-
-    unary_constructors! {
-        /// Square root.
-        sqrt => Sqrt,
-        /// Sine; exact at multiples of pi/2.
-        sin => Sin,
-        /// Cosine; exact at multiples of pi/2.
-        cos => Cos,
-        /// Tangent; exactly 0 at multiples of pi, not folded at odd multiples of pi/2.
-        tan => Tan,
-        /// Arc sine.
-        asin => Asin,
-        /// Arc cosine.
-        acos => Acos,
-    }
-
-    /// Four-quadrant arc tangent of `y / x`.
-    pub fn atan2(&mut self, y: NodeId, x: NodeId) -> NodeId {
-        if let Some(id) = self.fold_op(Op::Atan2, y, x) {
-            return id;
-        }
-        self.intern(Node::Atan2(y, x))
     }
 
     /// Marks every node reachable from `roots` (indices up to the largest root).
@@ -477,7 +278,7 @@ mod tests {
             [Some(0.0), Some(-1.0), Some(0.0)]
         );
         let pole = g.tan(half);
-        assert!(matches!(g.node(pole), Node::Tan(_)));
+        assert_eq!(g.as_const(pole), None, "the pole is not folded");
     }
 
     #[test]
@@ -495,9 +296,12 @@ mod tests {
         assert_eq!(g.try_constant(f64::NAN), None);
         assert_eq!(g.try_constant(f64::INFINITY), None);
         let inf = g.constant(f64::INFINITY);
-        assert!(matches!(g.node(inf), Node::Div(_, _)));
         let ninf = g.constant(f64::NEG_INFINITY);
-        assert!(matches!(g.node(ninf), Node::Neg(_)));
+        let nan = g.constant(f64::NAN);
+        let v = crate::graph::eval::eval(&g, &[inf, ninf, nan], &|_| 0.0);
+        assert_eq!(v[..2], [f64::INFINITY, f64::NEG_INFINITY]);
+        assert!(v[2].is_nan());
+        assert!([inf, ninf, nan].iter().all(|&id| !g.node(id).is_leaf()));
     }
 
     #[test]

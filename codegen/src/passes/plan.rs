@@ -2,20 +2,20 @@
 //! program and its operation counts, built once and read by the emitter, by the generated
 //! `OP_COUNTS` and by `pkmc ops` (through [`crate::ops`]).
 //!
-//! Adding a generated function is one [`Function`](crate::plan::Function) variant (its name, whether it is in
-//! `OP_COUNTS`), its outputs in [`Plan::build`](crate::plan::Plan::build), and its emission in `emit`.
+//! Adding a generated function is one [`Function`](crate::passes::plan::Function) variant (its name, whether it is in
+//! `OP_COUNTS`), its outputs in [`Plan::build`](crate::passes::plan::Plan::build), and its emission in `emit`.
 
-use crate::closed_form;
-use crate::differentiate::Kinematics;
-use crate::dynamics::DynamicsNodes;
-use crate::expr::Node;
-use crate::expr::{Graph, NodeId};
-use crate::ikm;
-use crate::ikm::ChainSolution;
-use crate::op_count::FunctionOps;
-use crate::rewrite::{self, Rewritten};
-use crate::rotation::FrameNodes;
-use crate::schedule::{Program, count_scheduled, count_tree, schedule};
+use crate::graph::expr::Node;
+use crate::graph::expr::{Graph, NodeId, Terms};
+use crate::graph::op_count::FunctionOps;
+use crate::graph::schedule::{Program, count_scheduled, count_tree, schedule};
+use crate::passes::closed_form;
+use crate::passes::differentiate::Kinematics;
+use crate::passes::dynamics::DynamicsNodes;
+use crate::passes::ikm;
+use crate::passes::ikm::ChainSolution;
+use crate::passes::rewrite::{self, Rewritten};
+use crate::passes::rotation::FrameNodes;
 use pkm_dsl::ir::Model;
 use std::collections::HashSet;
 

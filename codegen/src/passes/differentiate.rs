@@ -2,12 +2,12 @@
 //! added to the graph that holds the closures and the IKM coefficients, so shared subterms are
 //! shared.
 
-use crate::closures::IrNodes;
-use crate::diff;
-use crate::dynamics::DynamicsNodes;
-use crate::expr::{Graph, NodeId, Var};
-use crate::ikm::ChainSolution;
-use crate::rotation::{self, FrameNodes};
+use crate::graph::diff;
+use crate::graph::expr::{Graph, NodeId, Terms, Var};
+use crate::passes::closures::IrNodes;
+use crate::passes::dynamics::DynamicsNodes;
+use crate::passes::ikm::ChainSolution;
+use crate::passes::rotation::{self, FrameNodes};
 use pkm_dsl::ir::Model;
 
 /// The derived kinematics of a model, as nodes of one graph.
@@ -40,7 +40,7 @@ pub struct Kinematics {
     /// dh/dp, row-major r x p.
     pub hp: Vec<NodeId>,
     /// The dynamics' terms, when the model declares inertial data (on their own copy of the
-    /// graph, by [`crate::dynamics::derive`]).
+    /// graph, by [`crate::passes::dynamics::derive`]).
     pub dynamics: Option<DynamicsNodes>,
     /// The pose body's frame (R, E, origin and its rates), when the model has one
     /// ([`pkm_dsl::ir::Model::orientation`]).

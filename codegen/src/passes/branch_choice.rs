@@ -15,12 +15,12 @@
 //!   and returns `Error::BranchCondition` when neither satisfies it;
 //! - a condition no pose decides, or written on a closure with a single root, is an error.
 
-use crate::closures::IrNodes;
-use crate::expr::Graph;
-use crate::ikm::ChainSolution;
-use crate::reference_check::{nominal, number, pose_text, root_name, shown, solve_root};
+use crate::graph::expr::Graph;
+use crate::passes::closures::IrNodes;
+use crate::passes::ikm::ChainSolution;
+use crate::passes::numeric::{number, pose_text, root_name, shown, solve_root};
 use pkm_dsl::Diagnostic;
-use pkm_dsl::ir::{ActuatorKind, Branch, BranchCondition, Expr, Model, PoseKind};
+use pkm_dsl::ir::{ActuatorKind, Branch, BranchCondition, Expr, Model};
 use std::collections::HashSet;
 
 /// Probe poses drawn per condition.
@@ -49,7 +49,7 @@ pub fn resolve_branches(
     model: &Model,
     solutions: &mut [ChainSolution],
 ) -> Result<(), Vec<Diagnostic>> {
-    let p = nominal(model);
+    let p = model.nominal_slots();
     let mut errors = Vec::new();
     // Chains of one template share the condition: one report for all of them.
     let mut reported = HashSet::new();
@@ -174,19 +174,6 @@ fn ambiguity_text(model: &Model, k: usize, roots: &[(Branch, f64, f64); 2]) -> S
     )
 }
 
-/// A pose drawn in the declared pose ranges (else +-0.5 m, +-1 rad).
-fn probe_pose(model: &Model, rng: &mut pkm_rng::Rng) -> Vec<f64> {
-    model
-        .pose
-        .iter()
-        .map(|v| match (v.range, v.kind) {
-            (Some((lo, hi)), _) => rng.uniform(lo, hi),
-            (None, PoseKind::Length) => rng.uniform(-0.5, 0.5),
-            (None, PoseKind::Angle) => rng.uniform(-1.0, 1.0),
-        })
-        .collect()
-}
-
 /// How chain `k`'s condition chooses: at the reference poses, then at probe poses.
 fn decide(
     g: &Graph,
@@ -237,7 +224,7 @@ fn decide(
     let mut rng = pkm_rng::Rng::new(0x6272_616e_6368 ^ k as u64);
     let mut decisive = 0;
     for _ in 0..PROBES {
-        let x = probe_pose(model, &mut rng);
+        let x = model.sample_pose(&mut |lo, hi| rng.uniform(lo, hi));
         if let Verdict::Selects(root) = verdict(g, (condition, k), solution, roots, p, &x) {
             note(root);
             decisive += 1;

@@ -1,6 +1,6 @@
-//! Arithmetic operation counts: the cost unit of the operation table ([`crate::op_rules`]),
-//! of the scheduled programs ([`crate::schedule`]) and of the closed forms, and the counts
-//! of one generated function ([`FunctionOps`](crate::op_count::FunctionOps)).
+//! Arithmetic operation counts: the cost unit of the operation table ([`crate::graph::op_rules`]),
+//! of the scheduled programs ([`crate::graph::schedule`]) and of the closed forms, and the counts
+//! of one generated function ([`FunctionOps`](crate::graph::op_count::FunctionOps)).
 
 use std::fmt;
 use std::ops::{Add, AddAssign};

@@ -3,12 +3,12 @@
 //!
 //! The other half (name, arity, `f64` evaluation, constant folding) is [`pkm_dsl::op`], shared
 //! with the model language, which cannot depend on `proc_macro2`. Differentiation
-//! ([`crate::diff`]), evaluation ([`crate::eval`]), op counting ([`crate::schedule`], in [`OpCount`](crate::op_count::OpCount) units) and
-//! emission ([`crate::emit_program`]) all dispatch through these two tables, so an operation is
-//! matched only here, in `pkm_dsl::op` and in the two node conversions of [`crate::expr`].
+//! ([`crate::graph::diff`]), evaluation ([`crate::graph::eval`]), op counting ([`crate::graph::schedule`], in [`OpCount`](crate::graph::op_count::OpCount) units) and
+//! emission ([`crate::emit::program`]) all dispatch through these two tables, so an operation is
+//! matched only here, in `pkm_dsl::op` and in the two node conversions of [`crate::graph::expr`].
 
-use crate::expr::{Graph, NodeId};
-use crate::op_count::OpCount;
+use crate::graph::expr::{Graph, NodeId, Terms};
+use crate::graph::op_count::OpCount;
 use pkm_dsl::op::Op;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};

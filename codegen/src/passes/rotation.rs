@@ -10,9 +10,9 @@
 //! same map as differentiating the nine entries of `R`, without the `sin^2 + cos^2` terms
 //! that the graph cannot fold (`rot_z(theta)` gives `E = [0, 0, 1]` exactly).
 
-use crate::closures::IrNodes;
-use crate::diff;
-use crate::expr::{Graph, NodeId, Var};
+use crate::graph::diff;
+use crate::graph::expr::{Graph, NodeId, Terms, Var};
+use crate::passes::closures::IrNodes;
 use pkm_dsl::ir::{Expr, ExprRef, Model, PoseFrame};
 
 /// The nodes of the pose's frame, in their own copy of the kinematics graph (so the nodes

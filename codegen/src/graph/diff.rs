@@ -6,8 +6,8 @@
 //! once per call and shared, and the graph's constructors fold away the zero
 //! and one factors that the rules produce.
 
-use crate::expr::{Graph, Node, NodeId, Var};
-use crate::op_rules;
+use crate::graph::expr::{Graph, Node, NodeId, Var};
+use crate::graph::op_rules;
 
 /// The derivative of `f` with respect to `wrt`.
 ///

@@ -3,7 +3,7 @@
 //! Plain IEEE semantics: domain errors give NaN or infinities, never a panic.
 //! It serves as the compile-time probe and as a reference for the emitted code.
 
-use crate::expr::{Graph, Node, NodeId, Var};
+use crate::graph::expr::{Graph, Node, NodeId, Var};
 
 /// Evaluate the graph in f64. `env` gives each Var's value. Returns the values of `outputs`.
 ///
@@ -55,6 +55,7 @@ fn apply(node: Node, vals: &[f64], env: &dyn Fn(Var) -> f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::graph::expr::Terms;
 
     #[test]
     fn evaluates_and_tolerates_bad_ids() {

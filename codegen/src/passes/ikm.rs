@@ -7,10 +7,11 @@
 //! The coefficients are graph nodes (functions of pose and parameters), so the emitted IKM is
 //! straight-line code plus one square root and one atan2 per revolute chain.
 
-use crate::eval;
-use crate::expr::{Graph, Node, NodeId, Var};
+use crate::graph::eval;
+use crate::graph::expr::{Graph, Node, NodeId, Terms, Var};
 use pkm_dsl::Diagnostic;
-use pkm_dsl::ir::{ActuatorKind, Branch, Model, PoseKind};
+use pkm_dsl::ir::{ActuatorKind, Branch, Model};
+use pkm_dsl::op::Op;
 
 /// How one chain's joint is computed from the pose.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -26,7 +27,7 @@ pub enum ChainSolution {
         /// Plus or minus root (the one tried first when `condition` is set).
         branch: Branch,
         /// The value node of a `branch where` condition selected at run time (see
-        /// [`crate::reference_check`]): the IKM takes the root at which it is positive.
+        /// [`crate::passes::reference_check`]): the IKM takes the root at which it is positive.
         condition: Option<NodeId>,
     },
     /// k2 q^2 + k1 q + k0 = 0 with k2 not identically zero.
@@ -232,18 +233,28 @@ fn linear_rule<const K: usize>(
 ) -> Result<[NodeId; K], Shape> {
     let get = |c: NodeId| pass.get(c);
     match node {
-        Node::Neg(a) => Ok(get(a)?.map(|c| g.neg(c))),
-        Node::Add(a, b) | Node::Sub(a, b) => {
+        Node::Unary(Op::Neg, a) => Ok(get(a)?.map(|c| g.neg(c))),
+        Node::Binary(op @ (Op::Add | Op::Sub), a, b) => {
             let (pa, pb) = (get(a)?, get(b)?);
-            Ok(coefficientwise(g, &pa, &pb, matches!(node, Node::Sub(..))))
+            Ok(coefficientwise(g, &pa, &pb, op == Op::Sub))
         }
-        Node::Div(a, b) => {
+        Node::Binary(Op::Div, a, b) => {
             if pass.depends(b) {
                 return Err(Shape::Outside("a denominator"));
             }
             Ok(get(a)?.map(|c| g.div(c, b)))
         }
         _ => Err(Shape::Degree),
+    }
+}
+
+/// What `q` appears inside, for an operation no shape rule takes (the message of
+/// [`Shape::Outside`]).
+fn outside(node: Node) -> &'static str {
+    match node.op() {
+        Some((Op::Asin | Op::Acos | Op::Atan2, _)) => "an inverse trigonometric function",
+        Some((op, _)) => op.name(),
+        None => "a leaf",
     }
 }
 
@@ -332,8 +343,10 @@ fn trig_node(g: &mut Graph, node: Node, pass: &Pass<6>) -> Result<Trig, Shape> {
     let get = |c: NodeId| pass.get(c);
     Ok(match node {
         Node::Var(_) => return Err(Shape::Outside("a polynomial term (not as cos or sin)")),
-        Node::Neg(_) | Node::Add(..) | Node::Sub(..) | Node::Div(..) => linear_rule(g, node, pass)?,
-        Node::Mul(a, b) => {
+        Node::Unary(Op::Neg, _) | Node::Binary(Op::Add | Op::Sub | Op::Div, ..) => {
+            linear_rule(g, node, pass)?
+        }
+        Node::Binary(Op::Mul, a, b) => {
             let (pa, pb) = (get(a)?, get(b)?);
             let mut p = [zero; 6];
             for (ma, &(ca, sa)) in MONOMIALS.iter().enumerate() {
@@ -348,14 +361,14 @@ fn trig_node(g: &mut Graph, node: Node, pass: &Pass<6>) -> Result<Trig, Shape> {
             }
             p
         }
-        Node::Cos(arg) | Node::Sin(arg) => {
+        Node::Unary(op @ (Op::Cos | Op::Sin), arg) => {
             let r = linear_argument(g, arg, q, &pass.dep)?;
             let (kq, r) = r;
             let (cr, sr) = (g.cos(r), g.sin(r));
             let mut p = [zero; 6];
             // cos(kq + r) = cos q cos r - k sin q sin r;  sin(kq + r) = k sin q cos r + cos q sin r
             let ks = if kq > 0.0 { g.one() } else { g.constant(-1.0) };
-            if matches!(node, Node::Cos(_)) {
+            if op == Op::Cos {
                 p[1] = cr;
                 let t = g.mul(ks, sr);
                 p[2] = g.neg(t);
@@ -365,11 +378,8 @@ fn trig_node(g: &mut Graph, node: Node, pass: &Pass<6>) -> Result<Trig, Shape> {
             }
             p
         }
-        Node::Sqrt(_) => return Err(Shape::Outside("a square root")),
-        Node::Tan(_) => return Err(Shape::Outside("tan")),
-        Node::Asin(_) | Node::Acos(_) | Node::Atan2(..) => {
-            return Err(Shape::Outside("an inverse trigonometric function"));
-        }
+        Node::Unary(Op::Sqrt, _) => return Err(Shape::Outside("a square root")),
+        Node::Unary(..) | Node::Binary(..) => return Err(Shape::Outside(outside(node))),
         Node::Const(_) => [zero; 6],
     })
 }
@@ -385,12 +395,12 @@ fn linear_argument(
     let node = g.node(arg);
     match node {
         Node::Var(v) if v == q => Ok((1.0, g.zero())),
-        Node::Neg(a) => {
+        Node::Unary(Op::Neg, a) => {
             let (k, r) = linear_argument(g, a, q, dep)?;
             Ok((-k, g.neg(r)))
         }
-        Node::Add(a, b) | Node::Sub(a, b) => {
-            let sub = matches!(node, Node::Sub(..));
+        Node::Binary(op @ (Op::Add | Op::Sub), a, b) => {
+            let sub = op == Op::Sub;
             match (is_dep(a), is_dep(b)) {
                 (true, false) => {
                     let (k, r) = linear_argument(g, a, q, dep)?;
@@ -424,8 +434,10 @@ fn poly_node(g: &mut Graph, node: Node, pass: &Pass<3>) -> Result<Poly, Shape> {
     let get = |c: NodeId| pass.get(c);
     Ok(match node {
         Node::Var(_) => [zero, g.one(), zero],
-        Node::Neg(_) | Node::Add(..) | Node::Sub(..) | Node::Div(..) => linear_rule(g, node, pass)?,
-        Node::Mul(a, b) => {
+        Node::Unary(Op::Neg, _) | Node::Binary(Op::Add | Op::Sub | Op::Div, ..) => {
+            linear_rule(g, node, pass)?
+        }
+        Node::Binary(Op::Mul, a, b) => {
             let (pa, pb) = (get(a)?, get(b)?);
             let mut p = [zero; 3];
             for (da, &ca) in pa.iter().enumerate() {
@@ -442,13 +454,11 @@ fn poly_node(g: &mut Graph, node: Node, pass: &Pass<3>) -> Result<Poly, Shape> {
             }
             p
         }
-        Node::Sqrt(_) => return Err(Shape::Outside("a square root")),
-        Node::Sin(_) | Node::Cos(_) | Node::Tan(_) => {
+        Node::Unary(Op::Sqrt, _) => return Err(Shape::Outside("a square root")),
+        Node::Unary(Op::Sin | Op::Cos | Op::Tan, _) => {
             return Err(Shape::Outside("a trigonometric function"));
         }
-        Node::Asin(_) | Node::Acos(_) | Node::Atan2(..) => {
-            return Err(Shape::Outside("an inverse trigonometric function"));
-        }
+        Node::Unary(..) | Node::Binary(..) => return Err(Shape::Outside(outside(node))),
         Node::Const(_) => [zero; 3],
     })
 }
@@ -458,20 +468,9 @@ fn poly_node(g: &mut Graph, node: Node, pass: &Pass<3>) -> Result<Poly, Shape> {
 fn identity_holds(g: &Graph, model: &Model, c: &Trig) -> bool {
     // Seeded, so compilation is reproducible.
     let mut rng = pkm_rng::Rng::new(0x9e37_79b9_7f4a_7c15);
-    let nominal: Vec<f64> = model
-        .params
-        .iter()
-        .flat_map(|p| p.nominal.iter().copied())
-        .collect();
+    let nominal = model.nominal_slots();
     for _ in 0..8 {
-        let pose: Vec<f64> = model
-            .pose
-            .iter()
-            .map(|v| match v.kind {
-                PoseKind::Length => rng.uniform(-0.5, 0.5),
-                PoseKind::Angle => rng.uniform(-1.0, 1.0),
-            })
-            .collect();
+        let pose = model.sample_pose(&mut |lo, hi| rng.uniform(lo, hi));
         let params: Vec<f64> = nominal
             .iter()
             .map(|v| v * rng.uniform(0.8, 1.2) + rng.uniform(-1e-3, 1e-3))

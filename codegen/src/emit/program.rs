@@ -1,14 +1,14 @@
-//! Rust tokens for a scheduled [`Program`](crate::schedule::Program).
+//! Rust tokens for a scheduled [`Program`](crate::graph::schedule::Program).
 //!
-//! Each step becomes one `let` binding named after its [`NodeId`](crate::expr::NodeId), so the
+//! Each step becomes one `let` binding named after its [`NodeId`](crate::graph::expr::NodeId), so the
 //! output depends only on the graph and never on hashing or iteration order.
 
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use crate::expr::{Graph, Node, NodeId, Var};
-use crate::op_rules;
-use crate::schedule::Program;
+use crate::graph::expr::{Graph, Node, NodeId, Var};
+use crate::graph::op_rules;
+use crate::graph::schedule::Program;
 
 /// The emitted code of a program.
 #[derive(Clone, Debug, Default)]

@@ -1,6 +1,6 @@
 //! Stage "dynamics": from the model's inertial data, the model-specific terms of the rigid-body
 //! dynamics as nodes of the kinematics graph (docs/dynamics.md). The configuration is
-//! `z = (x, q)` (`2 N`) and its rate `v = (xdot, qdot)` ([`Var::Rate`](crate::expr::Var::Rate)), as if every chain were
+//! `z = (x, q)` (`2 N`) and its rate `v = (xdot, qdot)` ([`Var::Rate`](crate::graph::expr::Var::Rate)), as if every chain were
 //! cut at its closure; the runtime (`pkm::dynamics`) then closes the chains with `J` and the
 //! acceleration bias.
 //!
@@ -15,9 +15,9 @@
 //!
 //! Every derivative is symbolic (the rules of `op_rules`); nothing is differenced.
 
-use crate::closures::IrNodes;
-use crate::diff;
-use crate::expr::{Graph, NodeId, Var};
+use crate::graph::diff;
+use crate::graph::expr::{Graph, NodeId, Terms, Var};
+use crate::passes::closures::IrNodes;
 use pkm_dsl::ir::{Inertia, Model, RotationalInertia};
 
 /// The dynamics' outputs, as nodes of a copy of the kinematics graph (a copy, so that the

@@ -2,7 +2,8 @@
 //! q = IKM(x), `sin q_k` and `cos q_k` of a revolute chain are known from its closed-form solve,
 //! so they become leaves instead of library calls.
 
-use crate::expr::{Graph, Node, NodeId, Var};
+use crate::graph::expr::{Graph, Node, NodeId, Terms, Var};
+use pkm_dsl::op::Op;
 
 /// Expressions rewritten into their own graph.
 #[derive(Clone, Debug)]
@@ -47,8 +48,8 @@ pub fn substitute_joint_trig(g: &Graph, outputs: &[NodeId], revolute: &[bool]) -
         let m = |c: NodeId| map.get(c.index()).copied().flatten().unwrap_or(c);
         let node = g.node(id);
         let trig_leaf = match node {
-            Node::Sin(a) => revolute_joint(a).map(|k| sin_leaf(n, k)),
-            Node::Cos(a) => revolute_joint(a).map(|k| cos_leaf(n, k)),
+            Node::Unary(Op::Sin, a) => revolute_joint(a).map(|k| sin_leaf(n, k)),
+            Node::Unary(Op::Cos, a) => revolute_joint(a).map(|k| cos_leaf(n, k)),
             _ => None,
         };
         let new = match (trig_leaf, node, node.op()) {

@@ -1,6 +1,6 @@
 //! The closed-form joint solves, written once as a generic description run against a
-//! [`Backend`](crate::closed_form::Backend): the token emitter (the generated IKM, `emit::ikm`), the `f64` evaluator
-//! ([`F64`](crate::closed_form::F64), used by `pkmc eval`) and the operation counter ([`Counter`](crate::closed_form::Counter), the figures of
+//! [`Backend`](crate::passes::closed_form::Backend): the token emitter (the generated IKM, `emit::ikm`), the `f64` evaluator
+//! ([`F64`](crate::passes::closed_form::F64), used by `pkmc eval`) and the operation counter ([`Counter`](crate::passes::closed_form::Counter), the figures of
 //! `OP_COUNTS`), so the three cannot disagree.
 //!
 //! - revolute `a cos q + b sin q = c`: `n2 = a^2 + b^2`, `s = sqrt(n2 - c^2)`,
@@ -14,8 +14,8 @@
 //! underflowed (a geometry scaled towards the float limits) give a typed error, not the
 //! false solution `d = 0 - 0` would.
 
-use crate::ikm::ChainSolution;
-use crate::schedule::OpCount;
+use crate::graph::schedule::OpCount;
+use crate::passes::ikm::ChainSolution;
 use pkm_dsl::ir::Branch;
 
 /// The operations a closed-form solve is made of.
@@ -332,7 +332,7 @@ impl Backend for F64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::expr::NodeId;
+    use crate::graph::expr::NodeId;
 
     fn revolute(branch: Branch) -> ChainSolution {
         let id = NodeId(0);

@@ -1,7 +1,7 @@
 //! Straight-line programs, dead-code removal and operation counts.
 
-use crate::expr::{Graph, Node, NodeId};
-pub use crate::op_count::OpCount;
+use crate::graph::expr::{Graph, Node, NodeId};
+pub use crate::graph::op_count::OpCount;
 
 /// A straight-line program: the steps to compute, then the values to return.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -34,7 +34,7 @@ pub fn schedule(g: &Graph, outputs: &[NodeId]) -> Program {
 /// The cost of the single operation at the root of `node` (zero for leaves).
 fn cost_of(node: Node) -> OpCount {
     node.op()
-        .map_or_else(OpCount::default, |(op, _)| crate::op_rules::cost(op))
+        .map_or_else(OpCount::default, |(op, _)| crate::graph::op_rules::cost(op))
 }
 
 /// After CSE: each scheduled node counted once.
