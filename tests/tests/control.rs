@@ -15,8 +15,8 @@
 
 use nalgebra::{SVector, Vector4};
 use pkm::control::{
-    CartesianPd, Command, ComputedTorque, Controller as _, DesiredMotion, Fault, FaultConfig,
-    JointPd, Mode, PidGains, RedundantPd,
+    CartesianPd, ComputedTorque, Controller as _, DesiredMotion, Fault, FaultConfig, JointPd, Mode,
+    PidGains, RedundantPd,
 };
 use pkm::fkm::{FkmConfig, RedundantFkmConfig, fkm, fkm_redundant};
 use pkm::robots::h4;
@@ -237,28 +237,8 @@ fn gains() -> PidGains<f64, 4> {
     )
 }
 
-/// The same `step` for the three controllers.
-trait Controller {
-    fn step(
-        &mut self,
-        x_d: &V4,
-        xd: &V4,
-        q: &V4,
-        r: Option<&V1>,
-        dt: f64,
-    ) -> pkm::Result<Command<f64, 4>>;
-}
-/// The three controllers share the step signature; forward it.
-macro_rules! impl_controller {
-    ($($ty:ident),*) => {$(
-        impl Controller for $ty<H4, f64, 4, 1> {
-            fn step(&mut self, x_d: &V4, xd: &V4, q: &V4, r: Option<&V1>, dt: f64) -> pkm::Result<Command<f64, 4>> {
-                $ty::step(self, x_d, xd, q, r, dt)
-            }
-        }
-    )*};
-}
-impl_controller!(JointPd, RedundantPd, CartesianPd);
+/// The three controllers behind one trait object, as a machine's control loop holds them.
+type Controller = dyn pkm::Controller<f64, 4, 1>;
 
 fn joint_pd() -> JointPd<H4, f64, 4, 1> {
     JointPd::new(P::nominal(), gains())
@@ -308,7 +288,7 @@ impl Plant {
 
 /// Runs `ctl` on `plant` holding `x_d` for `steps` periods with sound readings; every
 /// command must be finite and use `mode`.
-fn hold(ctl: &mut dyn Controller, plant: &mut Plant, x_d: &V4, steps: usize, mode: Mode) {
+fn hold(ctl: &mut Controller, plant: &mut Plant, x_d: &V4, steps: usize, mode: Mode) {
     for k in 0..steps {
         let r = plant.reading();
         let cmd = ctl
@@ -388,7 +368,7 @@ enum Tamper {
 /// H4, tampering with the reading on `window` (steps); returns the statuses and checks that
 /// every command is finite.
 fn run_with_tamper(
-    ctl: &mut dyn Controller,
+    ctl: &mut Controller,
     tamper: Tamper,
     window: std::ops::Range<usize>,
     total: usize,
@@ -425,7 +405,7 @@ fn run_with_tamper(
     out
 }
 
-fn check_faults(mut make: impl FnMut() -> Box<dyn Controller>, own: Mode) {
+fn check_faults(mut make: impl FnMut() -> Box<Controller>, own: Mode) {
     let total = 700;
     // Drop and NaN: every tampered step falls back, the next sound one resumes.
     for (tamper, expected) in [
@@ -492,7 +472,7 @@ fn cartesian_pd_sensor_faults_fall_back_and_resume() {
 // ---------------------------------------------------------------------------------------------
 // Bad inputs.
 
-fn check_bad_inputs(make: &dyn Fn() -> Box<dyn Controller>, own: Mode) {
+fn check_bad_inputs(make: &dyn Fn() -> Box<Controller>, own: Mode) {
     let x_d = V4::new(0.02, -0.03, -0.4, 0.1);
     let q = ikm(&P::nominal(), &x_d).unwrap();
     let r = rkm(&P::nominal(), &x_d, &q);
