@@ -87,6 +87,11 @@ fn test_operands(
             [g.mul(quarter, xy); 2]
         }
         Op::Asin => [g.add(x, y); 2],
+        // Over every real: x^2 / y spans both signs and large values at the points.
+        Op::Atan => {
+            let x2 = g.mul(x, x);
+            [g.div(x2, y); 2]
+        }
         Op::Atan2 => [y, x],
     };
     (operands, points)

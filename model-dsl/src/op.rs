@@ -38,13 +38,15 @@ pub enum Op {
     Asin,
     /// `acos(a)`.
     Acos,
+    /// `atan(a)`.
+    Atan,
     /// `atan2(y, x)`.
     Atan2,
 }
 
 impl Op {
     /// Every operation, in declaration order.
-    pub const ALL: [Op; 12] = [
+    pub const ALL: [Op; 13] = [
         Op::Neg,
         Op::Add,
         Op::Sub,
@@ -56,6 +58,7 @@ impl Op {
         Op::Tan,
         Op::Asin,
         Op::Acos,
+        Op::Atan,
         Op::Atan2,
     ];
 
@@ -73,6 +76,7 @@ impl Op {
             Op::Tan => "tan",
             Op::Asin => "asin",
             Op::Acos => "acos",
+            Op::Atan => "atan",
             Op::Atan2 => "atan2",
         }
     }
@@ -81,7 +85,7 @@ impl Op {
     pub fn arity(self) -> usize {
         match self {
             Op::Add | Op::Sub | Op::Mul | Op::Div | Op::Atan2 => 2,
-            Op::Neg | Op::Sqrt | Op::Sin | Op::Cos | Op::Tan | Op::Asin | Op::Acos => 1,
+            Op::Neg | Op::Sqrt | Op::Sin | Op::Cos | Op::Tan | Op::Asin | Op::Acos | Op::Atan => 1,
         }
     }
 
@@ -110,6 +114,7 @@ impl Op {
             Op::Tan => a.tan(),
             Op::Asin => a.asin(),
             Op::Acos => a.acos(),
+            Op::Atan => a.atan(),
             Op::Atan2 => a.atan2(b),
         }
     }

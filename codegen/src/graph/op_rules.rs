@@ -20,6 +20,7 @@ use quote::{format_ident, quote};
 /// - `sin u -> cos(u) u'`, `cos u -> -(sin(u) u')`;
 /// - `tan u -> u' (1 + tan(u)^2)`, reusing the `tan` node;
 /// - `asin u -> u' / sqrt(1 - u^2)`, `acos u -> -(u' / sqrt(1 - u^2))`;
+/// - `atan u -> u' / (1 + u^2)`;
 /// - `atan2(y, x) -> (x y' - y x') / (x^2 + y^2)`;
 /// - `a / b -> (a' - q b') / b` with `q = a / b` the quotient node itself,
 ///   which reuses the division and needs no `b^2`.
@@ -72,6 +73,12 @@ pub fn derivative(
             let q = g.div(da, den);
             if op == Op::Acos { g.neg(q) } else { q }
         }
+        Op::Atan => {
+            let one = g.one();
+            let a2 = g.mul(a, a);
+            let den = g.add(one, a2);
+            g.div(da, den)
+        }
         Op::Atan2 => {
             let (y, x, dy, dx) = (a, b, da, db);
             let l = g.mul(x, dy);
@@ -96,7 +103,7 @@ pub fn emit(op: Op, [a, b]: [TokenStream; 2], rt: &TokenStream) -> TokenStream {
         Op::Mul => quote!(#a * #b),
         Op::Div => quote!(#a / #b),
         Op::Atan2 => quote!(<T as #rt::RealField>::atan2(#a, #b)),
-        Op::Sqrt | Op::Sin | Op::Cos | Op::Tan | Op::Asin | Op::Acos => {
+        Op::Sqrt | Op::Sin | Op::Cos | Op::Tan | Op::Asin | Op::Acos | Op::Atan => {
             let f = format_ident!("{}", op.name());
             quote!(<T as #rt::ComplexField>::#f(#a))
         }
@@ -110,7 +117,14 @@ pub fn cost(op: Op) -> OpCount {
         Op::Neg | Op::Add | Op::Sub => c.adds = 1,
         Op::Mul => c.muls = 1,
         Op::Div => c.divs = 1,
-        Op::Sqrt | Op::Sin | Op::Cos | Op::Tan | Op::Asin | Op::Acos | Op::Atan2 => c.calls = 1,
+        Op::Sqrt
+        | Op::Sin
+        | Op::Cos
+        | Op::Tan
+        | Op::Asin
+        | Op::Acos
+        | Op::Atan
+        | Op::Atan2 => c.calls = 1,
     }
     c
 }

@@ -252,7 +252,7 @@ fn linear_rule<const K: usize>(
 /// [`Shape::Outside`]).
 fn outside(node: Node) -> &'static str {
     match node.op() {
-        Some((Op::Asin | Op::Acos | Op::Atan2, _)) => "an inverse trigonometric function",
+        Some((Op::Asin | Op::Acos | Op::Atan | Op::Atan2, _)) => "an inverse trigonometric function",
         Some((op, _)) => op.name(),
         None => "a leaf",
     }

@@ -7,6 +7,7 @@ use super::values::{Rotation, Value, cross, dot, unit_axis};
 use crate::ast;
 use crate::diagnostic::{Diagnostic, Span};
 use crate::fold;
+use crate::op::Op;
 use crate::ir;
 use crate::units::Dim;
 
@@ -37,6 +38,7 @@ pub(super) static BUILTINS: &[Builtin] = &[
     listed("tan", 1, "tan(angle) -> number", lower_tan),
     listed("asin", 1, "asin(number) -> angle", lower_asin),
     listed("acos", 1, "acos(number) -> angle", lower_acos),
+    listed("atan", 1, "atan(number) -> angle", lower_atan),
     listed(
         "atan2",
         2,
@@ -189,7 +191,7 @@ fn lower_tan(cx: &mut Lowerer<'_>, call: &Call<'_>) -> Value {
     trigonometric(cx, call, fold::tan)
 }
 
-/// `asin`, `acos`: a dimensionless number to an angle.
+/// `asin`, `acos`, `atan`: a dimensionless number to an angle.
 fn inverse_trigonometric(
     cx: &mut Lowerer<'_>,
     call: &Call<'_>,
@@ -207,6 +209,10 @@ fn lower_asin(cx: &mut Lowerer<'_>, call: &Call<'_>) -> Value {
 
 fn lower_acos(cx: &mut Lowerer<'_>, call: &Call<'_>) -> Value {
     inverse_trigonometric(cx, call, fold::acos)
+}
+
+fn lower_atan(cx: &mut Lowerer<'_>, call: &Call<'_>) -> Value {
+    inverse_trigonometric(cx, call, |a| fold::apply(Op::Atan, a, a))
 }
 
 fn lower_sqrt(cx: &mut Lowerer<'_>, call: &Call<'_>) -> Value {
