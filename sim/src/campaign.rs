@@ -258,8 +258,8 @@ fn gough_stewart_campaign(config: &mut CampaignConfig) -> Result<(String, String
     type Gs = pkm::robots::gough_stewart::Robot;
     config.motor_resolution = 1e-6;
     let nominal = Gs::nominal();
-    let home = crate::generic::home::<Gs, 6, 2>(&nominal).ok_or("no home pose")?;
-    let grid = crate::generic::grid::<Gs, 6, 2>(&nominal, &home, 3, 729);
+    let home = crate::workspace::home::<Gs, 6, 2>(&nominal).ok_or("no home pose")?;
+    let grid = crate::workspace::grid::<Gs, 6, 2>(&nominal, &home, 3, 729);
     let campaign = run_with_errors::<Gs, 6, 2>(config, &JOINT_RANGES, &grid)?;
     let setup = "Joint coordinates and leg offsets off by up to 1 mm (sim/src/errors.rs JOINT_RANGES), true parameters in the _true.toml file beside this one.\n\
                  Poses from the 729-pose grid around the home pose (+-50 mm, +-10 deg); motors q = ikm(true, x) quantised to";

@@ -4,12 +4,13 @@
 //! redundant FKM, Monte Carlo over error draws, a richer sensor set).
 //!
 //! Stages, one module each: [`errors`] (geometric error draws), [`lumped`] (the hand-written
-//! reference dynamics), [`plant`] (the real robot's dynamic simulation), [`equilibrium`] (quasi-static rest poses of each law), [`scenario`] (time runs:
-//! Figures 11-13), [`experiment`] (Tables 2-3 and Monte Carlo), [`stats`], [`svg`] (plots, through
-//! `plotters`), [`report`] (markdown, CSV, SVG), [`tracking`] (computed torque vs
-//! PID on one move), [`progress`] (stderr) and [`parallel`] (the thread pool);
-//! [`campaign`] simulates calibration measurements (the example data file),
-//! [`calibration_study`] and [`calibration_report`] the report's calibration section.
+//! reference dynamics), [`plant`] (the real robot's dynamic simulation), [`equilibrium`]
+//! (quasi-static rest poses of each law), [`scenario`] (time runs: Figures 11-13), [`experiment`]
+//! (Tables 2-3 and Monte Carlo), [`stats`], [`svg`] (plots, through `plotters`), [`report`]
+//! (markdown, CSV, SVG), [`tracking`] (computed torque vs PID on one move), [`workspace`] (home
+//! pose and grid of any robot), [`progress`] (stderr) and [`parallel`] (the thread pool);
+//! [`campaign`] simulates calibration measurements (the example data file), [`calibration_study`]
+//! and [`calibration_report`] the report's calibration section.
 
 pub mod calibration_report;
 pub mod calibration_study;
@@ -31,3 +32,4 @@ pub mod scenario;
 pub mod stats;
 pub mod svg;
 pub mod tracking;
+pub mod workspace;

@@ -3,11 +3,11 @@
 //! static error after it, for any robot with [`RobotDynamics`].
 
 use crate::equilibrium::Law;
-use crate::generic::home;
 use crate::plant::SensorModel;
 use crate::report::{Csv, Report};
 use crate::scenario::{Control, Move, Run, Timing, simulate};
 use crate::svg::{FigureError, Panel, Series, figure};
+use crate::workspace::home;
 use nalgebra::SVector;
 use pkm::ParallelRobot;
 use pkm::dynamics::RobotDynamics;

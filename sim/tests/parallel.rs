@@ -57,8 +57,8 @@ fn the_calibration_study() {
 #[test]
 fn the_experiment_of_another_robot() {
     let nominal = delta::Params::<f64>::nominal();
-    let home = pkm_sim::generic::home::<delta::Robot, 3, 1>(&nominal).expect("home pose");
-    let grid = pkm_sim::generic::grid::<delta::Robot, 3, 1>(&nominal, &home, 3, 27);
+    let home = pkm_sim::workspace::home::<delta::Robot, 3, 1>(&nominal).expect("home pose");
+    let grid = pkm_sim::workspace::grid::<delta::Robot, 3, 1>(&nominal, &home, 3, 27);
     let est = pkm::fkm::RedundantFkmConfig::quantisation::<delta::Robot>(1e-4).without_chi2_gate();
     let mut rng = Rng::new(3);
     let draw = pkm_sim::generic::relative_draw::<delta::Robot, 3, 1>(1e-3, &mut rng);
