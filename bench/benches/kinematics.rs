@@ -130,249 +130,346 @@ fn robot<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     centre: [f64; N],
     amplitude: [f64; N],
 ) {
-    let p = Rb::nominal();
-    let (xs, qs, q_meas, r_meas) = pkm_bench::trajectory::<Rb, N, R>(&p, centre, amplitude);
-
+    let s = Subject::<Rb, N, R>::new(name, source, centre, amplitude);
     // The baseline must agree before anything is timed.
-    let base = [
-        Baseline::new(source, Interp::Graph),
-        Baseline::new(source, Interp::Tape),
-    ];
-    let bp = base[0].nominal().to_vec();
-    let sl = |v: &SVector<f64, N>| v.as_slice().to_vec();
-    let prev = |k: usize| (k + K - 1) % K;
-    for b in &base {
-        for k in 0..K {
-            let (x, q) = (sl(&xs[k]), sl(&qs[k]));
-            let bq = b.ikm(&bp, &x, &sl(&qs[prev(k)])).expect("Newton converges");
-            agree(&format!("{name} ikm"), &bq, &q);
-            agree(
-                &format!("{name} rkm"),
-                &b.rkm(&bp, &x, &q),
-                Rb::rkm(&p, &xs[k], &qs[k]).as_slice(),
-            );
-            let gj = Rb::jacobians(&p, &xs[k], &qs[k]).expect("regular");
-            let bj = b.jacobians(&bp, &x, &q).expect("regular");
-            let gt = Rb::tej(&p, &xs[k], &qs[k]).expect("tej");
-            let bt = b.tej(&bp, &x, &q).expect("tej");
-            for (what, baseline, generated) in [
-                ("jx", bj.jx.as_slice(), entries(&gj.jx)),
-                ("jq", bj.jq.as_slice(), entries(&gj.jq)),
-                ("j", bj.j.as_slice(), entries(&gj.j)),
-                (
-                    "tej motor",
-                    bt.columns(0, N).into_owned().as_slice(),
-                    entries(&gt.motor),
-                ),
-                (
-                    "tej sensor",
-                    bt.columns(N, R).into_owned().as_slice(),
-                    entries(&gt.sensor),
-                ),
-            ] {
-                agree(&format!("{name} {what}"), baseline, &generated);
-            }
-            let ge = step::<Rb, N, R, true>(&p, &xs[k], &q_meas[k], &r_meas[k]).expect("step");
-            let gu = step::<Rb, N, R, false>(&p, &xs[k], &q_meas[k], &r_meas[k]).expect("step");
-            same(&format!("{name} step"), ge.as_slice(), gu.as_slice());
-            let (fq, fj, ft) = Rb::ikm_kinematics(&p, &xs[k]).expect("fused");
-            for (what, fused, separate) in [
-                ("q", fq.as_slice(), qs[k].as_slice()),
-                ("jx", fj.jx.as_slice(), gj.jx.as_slice()),
-                ("jq", fj.jq.as_slice(), gj.jq.as_slice()),
-                ("j", fj.j.as_slice(), gj.j.as_slice()),
-                ("motor", ft.motor.as_slice(), gt.motor.as_slice()),
-                ("sensor", ft.sensor.as_slice(), gt.sensor.as_slice()),
-            ] {
-                same(&format!("{name} fused {what}"), fused, separate);
-            }
-            let (kj, kt) = Rb::kinematics(&p, &xs[k], &qs[k]).expect("kinematics");
-            assert_eq!((kj, kt), (gj, gt), "{name} kinematics");
-            let (_, be) = b
-                .step(
-                    &bp,
-                    &x,
-                    &sl(&qs[prev(k)]),
-                    &sl(&q_meas[k]),
-                    r_meas[k].as_slice(),
-                )
-                .expect("step");
-            agree(&format!("{name} step"), be.as_slice(), ge.as_slice());
-            let gf = fkm::<Rb, f64, N, R>(&p, &qs[k], &xs[prev(k)], &FkmConfig::default())
-                .expect("FKM converges");
-            let (bf, _) = b
-                .fkm(&bp, &q, &sl(&xs[prev(k)]))
-                .expect("baseline FKM converges");
-            agree(&format!("{name} fkm"), &bf, gf.pose.as_slice());
-            agree(&format!("{name} fkm pose"), gf.pose.as_slice(), &x);
+    s.check_agreement();
+    s.criterion(c);
+    s.ratio_rows(rows, quick);
+    s.part_rows(rows, quick);
+}
+
+/// The previous pose of the closed trajectory.
+fn prev(k: usize) -> usize {
+    (k + K - 1) % K
+}
+
+/// A vector as the baselines take it.
+fn sl<const N: usize>(v: &SVector<f64, N>) -> Vec<f64> {
+    v.as_slice().to_vec()
+}
+
+/// One robot on its trajectory: nominal parameters, poses, joints and readings, and the two
+/// baselines (graph and tape interpreters) of its model.
+struct Subject<'a, Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize> {
+    name: &'a str,
+    p: Rb::Params,
+    xs: Vec<SVector<f64, N>>,
+    qs: Vec<SVector<f64, N>>,
+    q_meas: Vec<SVector<f64, N>>,
+    r_meas: Vec<SVector<f64, R>>,
+    base: [Baseline; 2],
+    /// The baselines' nominal parameters.
+    bp: Vec<f64>,
+}
+
+impl<'a, Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize> Subject<'a, Rb, N, R> {
+    fn new(name: &'a str, source: &str, centre: [f64; N], amplitude: [f64; N]) -> Self {
+        let p = Rb::nominal();
+        let (xs, qs, q_meas, r_meas) = pkm_bench::trajectory::<Rb, N, R>(&p, centre, amplitude);
+        let base = [
+            Baseline::new(source, Interp::Graph),
+            Baseline::new(source, Interp::Tape),
+        ];
+        let bp = base[0].nominal().to_vec();
+        Self {
+            name,
+            p,
+            xs,
+            qs,
+            q_meas,
+            r_meas,
+            base,
+            bp,
         }
     }
 
-    // Criterion: the generated functions.
-    let mut g = c.benchmark_group(name);
-    let mut k = 0usize;
-    let mut next = move || {
-        k = (k + 1) % K;
-        k
-    };
-    g.bench_function("ikm", |b| {
-        b.iter(|| opaque_pose_call(Rb::ikm, &p, &xs, next()))
-    });
-    // The functions of one configuration (x, q), each under its own name.
-    macro_rules! bench_configuration_functions {
-        ($($func:ident),*) => {$(
-            g.bench_function(stringify!($func), |b| {
-                b.iter(|| opaque_call(Rb::$func, &p, &xs, &qs, next()))
-            });
-        )*};
+    /// Both baselines against the generated functions, and the fused calls against the
+    /// separate ones, at every pose.
+    fn check_agreement(&self) {
+        let Self {
+            name,
+            p,
+            xs,
+            qs,
+            q_meas,
+            r_meas,
+            bp,
+            ..
+        } = self;
+        for b in &self.base {
+            for k in 0..K {
+                let (x, q) = (sl(&xs[k]), sl(&qs[k]));
+                let bq = b.ikm(bp, &x, &sl(&qs[prev(k)])).expect("Newton converges");
+                agree(&format!("{name} ikm"), &bq, &q);
+                agree(
+                    &format!("{name} rkm"),
+                    &b.rkm(bp, &x, &q),
+                    Rb::rkm(p, &xs[k], &qs[k]).as_slice(),
+                );
+                let gj = Rb::jacobians(p, &xs[k], &qs[k]).expect("regular");
+                let bj = b.jacobians(bp, &x, &q).expect("regular");
+                let gt = Rb::tej(p, &xs[k], &qs[k]).expect("tej");
+                let bt = b.tej(bp, &x, &q).expect("tej");
+                for (what, baseline, generated) in [
+                    ("jx", bj.jx.as_slice(), entries(&gj.jx)),
+                    ("jq", bj.jq.as_slice(), entries(&gj.jq)),
+                    ("j", bj.j.as_slice(), entries(&gj.j)),
+                    (
+                        "tej motor",
+                        bt.columns(0, N).into_owned().as_slice(),
+                        entries(&gt.motor),
+                    ),
+                    (
+                        "tej sensor",
+                        bt.columns(N, R).into_owned().as_slice(),
+                        entries(&gt.sensor),
+                    ),
+                ] {
+                    agree(&format!("{name} {what}"), baseline, &generated);
+                }
+                let ge = step::<Rb, N, R, true>(p, &xs[k], &q_meas[k], &r_meas[k]).expect("step");
+                let gu = step::<Rb, N, R, false>(p, &xs[k], &q_meas[k], &r_meas[k]).expect("step");
+                same(&format!("{name} step"), ge.as_slice(), gu.as_slice());
+                let (fq, fj, ft) = Rb::ikm_kinematics(p, &xs[k]).expect("fused");
+                for (what, fused, separate) in [
+                    ("q", fq.as_slice(), qs[k].as_slice()),
+                    ("jx", fj.jx.as_slice(), gj.jx.as_slice()),
+                    ("jq", fj.jq.as_slice(), gj.jq.as_slice()),
+                    ("j", fj.j.as_slice(), gj.j.as_slice()),
+                    ("motor", ft.motor.as_slice(), gt.motor.as_slice()),
+                    ("sensor", ft.sensor.as_slice(), gt.sensor.as_slice()),
+                ] {
+                    same(&format!("{name} fused {what}"), fused, separate);
+                }
+                let (kj, kt) = Rb::kinematics(p, &xs[k], &qs[k]).expect("kinematics");
+                assert_eq!((kj, kt), (gj, gt), "{name} kinematics");
+                let (_, be) = b
+                    .step(
+                        bp,
+                        &x,
+                        &sl(&qs[prev(k)]),
+                        &sl(&q_meas[k]),
+                        r_meas[k].as_slice(),
+                    )
+                    .expect("step");
+                agree(&format!("{name} step"), be.as_slice(), ge.as_slice());
+                let gf = fkm::<Rb, f64, N, R>(p, &qs[k], &xs[prev(k)], &FkmConfig::default())
+                    .expect("FKM converges");
+                let (bf, _) = b
+                    .fkm(bp, &q, &sl(&xs[prev(k)]))
+                    .expect("baseline FKM converges");
+                agree(&format!("{name} fkm"), &bf, gf.pose.as_slice());
+                agree(&format!("{name} fkm pose"), gf.pose.as_slice(), &x);
+            }
+        }
     }
-    bench_configuration_functions!(rkm, jacobians, tej);
-    g.bench_function("step", |b| {
-        b.iter(|| opaque_step(step::<Rb, N, R, true>, &p, &xs, &q_meas, &r_meas, next()))
-    });
-    let cfg = FkmConfig::default();
-    g.bench_function("fkm", |b| {
-        b.iter(|| {
-            let k = next();
-            fkm::<Rb, f64, N, R>(
-                black_box(&p),
-                black_box(&qs[k]),
-                black_box(&xs[prev(k)]),
-                &cfg,
-            )
-        })
-    });
-    g.finish();
-    let iterations: usize = (0..K)
-        .map(|k| fkm::<Rb, f64, N, R>(&p, &qs[k], &xs[prev(k)], &cfg).map_or(0, |s| s.iterations))
-        .sum();
-    let step_max = (0..K)
-        .map(|k| (xs[k] - xs[prev(k)]).amax())
-        .fold(0.0, f64::max);
-    println!(
-        "{name}: FKM from the previous pose (max-norm distance up to {step_max:.4}): {:.2} Newton iterations on average",
-        iterations as f64 / K as f64
-    );
 
-    // The ratio table: generated, then both baselines, same poses.
-    let bx: Vec<Vec<f64>> = xs.iter().map(sl).collect();
-    let bq: Vec<Vec<f64>> = qs.iter().map(sl).collect();
-    let bqm: Vec<Vec<f64>> = q_meas.iter().map(sl).collect();
-    let brm: Vec<Vec<f64>> = r_meas.iter().map(|r| r.as_slice().to_vec()).collect();
-    let time_base = |f: &dyn Fn(&Baseline, usize)| -> [f64; 2] {
-        [0, 1].map(|m| median_ns(quick, |i| f(&base[m], i % K)))
-    };
-    let mut push = |func: &str, generated: f64, [graph, tape]: [f64; 2]| {
-        rows.push(Row {
-            name: format!("{name}/{func}"),
-            generated,
-            baseline: Some(graph),
-            tape: Some(tape),
+    /// Criterion on the generated functions.
+    fn criterion(&self, c: &mut Criterion) {
+        let Self {
+            p,
+            xs,
+            qs,
+            q_meas,
+            r_meas,
+            ..
+        } = self;
+        let mut g = c.benchmark_group(self.name);
+        let mut k = 0usize;
+        let mut next = move || {
+            k = (k + 1) % K;
+            k
+        };
+        g.bench_function("ikm", |b| {
+            b.iter(|| opaque_pose_call(Rb::ikm, p, xs, next()))
         });
-    };
-    push(
-        "ikm",
-        median_ns(quick, |i| opaque_pose_call(Rb::ikm, &p, &xs, i % K)),
-        time_base(&|b, k| {
-            black_box(b.ikm(&bp, black_box(&bx[k]), &bq[prev(k)]));
-        }),
-    );
-    // The functions of one configuration (x, q): generated, then the baselines' method of the
-    // same name.
-    macro_rules! compare_configuration_functions {
-        ($($func:ident),*) => {$(
-            push(
-                stringify!($func),
-                median_ns(quick, |i| opaque_call(Rb::$func, &p, &xs, &qs, i % K)),
-                time_base(&|b, k| {
-                    black_box(b.$func(&bp, black_box(&bx[k]), &bq[k]));
-                }),
-            );
-        )*};
+        // The functions of one configuration (x, q), each under its own name.
+        macro_rules! bench_configuration_functions {
+            ($($func:ident),*) => {$(
+                g.bench_function(stringify!($func), |b| {
+                    b.iter(|| opaque_call(Rb::$func, p, xs, qs, next()))
+                });
+            )*};
+        }
+        bench_configuration_functions!(rkm, jacobians, tej);
+        g.bench_function("step", |b| {
+            b.iter(|| opaque_step(step::<Rb, N, R, true>, p, xs, q_meas, r_meas, next()))
+        });
+        let cfg = FkmConfig::default();
+        g.bench_function("fkm", |b| {
+            b.iter(|| {
+                let k = next();
+                fkm::<Rb, f64, N, R>(
+                    black_box(p),
+                    black_box(&qs[k]),
+                    black_box(&xs[prev(k)]),
+                    &cfg,
+                )
+            })
+        });
+        g.finish();
     }
-    compare_configuration_functions!(rkm, jacobians, tej);
-    push(
-        "step",
-        median_ns(quick, |i| {
-            opaque_step(step::<Rb, N, R, true>, &p, &xs, &q_meas, &r_meas, i % K);
-        }),
-        time_base(&|b, k| {
-            black_box(b.step(&bp, black_box(&bx[k]), &bq[prev(k)], &bqm[k], &brm[k]));
-        }),
-    );
-    push(
-        "fkm",
-        median_ns(quick, |i| {
-            let k = i % K;
-            black_box(
-                fkm::<Rb, f64, N, R>(black_box(&p), black_box(&qs[k]), &xs[prev(k)], &cfg).ok(),
-            );
-        }),
-        time_base(&|b, k| {
-            black_box(b.fkm(&bp, black_box(&bq[k]), &bx[prev(k)]));
-        }),
-    );
-    // FKM while tracking: the start is 0.1 mm / 0.1 mrad from the solution per coordinate
-    // (a 1 kHz loop moving at 0.1 m/s).
-    let near: Vec<SVector<f64, N>> = xs
-        .iter()
-        .map(|x| x + SVector::from_fn(|j, _| if j % 2 == 0 { 1e-4 } else { -1e-4 }))
-        .collect();
-    let bnear: Vec<Vec<f64>> = near.iter().map(sl).collect();
-    let tracking: usize = (0..K)
-        .map(|k| fkm::<Rb, f64, N, R>(&p, &qs[k], &near[k], &cfg).map_or(0, |s| s.iterations))
-        .sum();
-    println!(
-        "{name}: FKM from 1e-4 away: {:.2} Newton iterations on average",
-        tracking as f64 / K as f64
-    );
-    push(
-        "fkm_tracking",
-        median_ns(quick, |i| {
-            let k = i % K;
-            black_box(fkm::<Rb, f64, N, R>(black_box(&p), black_box(&qs[k]), &near[k], &cfg).ok());
-        }),
-        time_base(&|b, k| {
-            black_box(b.fkm(&bp, black_box(&bq[k]), &bnear[k]));
-        }),
-    );
-    // Where the time goes: the parts of jacobians and tej, generated only.
-    let jac: Vec<_> = (0..K)
-        .map(|k| Rb::constraint_jacobians(&p, &xs[k], &qs[k]))
-        .collect();
-    let mut part = |func: &str, f: &mut dyn FnMut(usize)| {
-        rows.push(Row {
-            name: format!("{name}/{func}"),
-            generated: median_ns(quick, |i| f(i % K)),
-            baseline: None,
-            tape: None,
-        });
-    };
-    // Generated functions of one configuration (x, q), indented under their caller.
-    macro_rules! configuration_parts {
-        ($($func:ident),*) => {$(
-            part(concat!("  ", stringify!($func)), &mut |k| {
-                opaque_call(Rb::$func, &p, &xs, &qs, k);
+
+    /// The ratio table's rows: generated, then both baselines, same poses; with the FKM's
+    /// Newton iterations from the previous pose and from near the solution.
+    fn ratio_rows(&self, rows: &mut Vec<Row>, quick: bool) {
+        let Self {
+            name,
+            p,
+            xs,
+            qs,
+            q_meas,
+            r_meas,
+            base,
+            bp,
+        } = self;
+        let cfg = FkmConfig::default();
+        let iterations: usize = (0..K)
+            .map(|k| {
+                fkm::<Rb, f64, N, R>(p, &qs[k], &xs[prev(k)], &cfg).map_or(0, |s| s.iterations)
+            })
+            .sum();
+        let step_max = (0..K)
+            .map(|k| (xs[k] - xs[prev(k)]).amax())
+            .fold(0.0, f64::max);
+        println!(
+            "{name}: FKM from the previous pose (max-norm distance up to {step_max:.4}): {:.2} Newton iterations on average",
+            iterations as f64 / K as f64
+        );
+
+        let bx: Vec<Vec<f64>> = xs.iter().map(sl).collect();
+        let bq: Vec<Vec<f64>> = qs.iter().map(sl).collect();
+        let bqm: Vec<Vec<f64>> = q_meas.iter().map(sl).collect();
+        let brm: Vec<Vec<f64>> = r_meas.iter().map(|r| r.as_slice().to_vec()).collect();
+        let time_base = |f: &dyn Fn(&Baseline, usize)| -> [f64; 2] {
+            [0, 1].map(|m| median_ns(quick, |i| f(&base[m], i % K)))
+        };
+        let mut push = |func: &str, generated: f64, [graph, tape]: [f64; 2]| {
+            rows.push(Row {
+                name: format!("{name}/{func}"),
+                generated,
+                baseline: Some(graph),
+                tape: Some(tape),
             });
-        )*};
+        };
+        push(
+            "ikm",
+            median_ns(quick, |i| opaque_pose_call(Rb::ikm, p, xs, i % K)),
+            time_base(&|b, k| {
+                black_box(b.ikm(bp, black_box(&bx[k]), &bq[prev(k)]));
+            }),
+        );
+        // The functions of one configuration (x, q): generated, then the baselines' method of
+        // the same name.
+        macro_rules! compare_configuration_functions {
+            ($($func:ident),*) => {$(
+                push(
+                    stringify!($func),
+                    median_ns(quick, |i| opaque_call(Rb::$func, p, xs, qs, i % K)),
+                    time_base(&|b, k| {
+                        black_box(b.$func(bp, black_box(&bx[k]), &bq[k]));
+                    }),
+                );
+            )*};
+        }
+        compare_configuration_functions!(rkm, jacobians, tej);
+        push(
+            "step",
+            median_ns(quick, |i| {
+                opaque_step(step::<Rb, N, R, true>, p, xs, q_meas, r_meas, i % K);
+            }),
+            time_base(&|b, k| {
+                black_box(b.step(bp, black_box(&bx[k]), &bq[prev(k)], &bqm[k], &brm[k]));
+            }),
+        );
+        push(
+            "fkm",
+            median_ns(quick, |i| {
+                let k = i % K;
+                black_box(
+                    fkm::<Rb, f64, N, R>(black_box(p), black_box(&qs[k]), &xs[prev(k)], &cfg).ok(),
+                );
+            }),
+            time_base(&|b, k| {
+                black_box(b.fkm(bp, black_box(&bq[k]), &bx[prev(k)]));
+            }),
+        );
+        // FKM while tracking: the start is 0.1 mm / 0.1 mrad from the solution per coordinate
+        // (a 1 kHz loop moving at 0.1 m/s).
+        let near: Vec<SVector<f64, N>> = xs
+            .iter()
+            .map(|x| x + SVector::from_fn(|j, _| if j % 2 == 0 { 1e-4 } else { -1e-4 }))
+            .collect();
+        let bnear: Vec<Vec<f64>> = near.iter().map(sl).collect();
+        let tracking: usize = (0..K)
+            .map(|k| fkm::<Rb, f64, N, R>(p, &qs[k], &near[k], &cfg).map_or(0, |s| s.iterations))
+            .sum();
+        println!(
+            "{name}: FKM from 1e-4 away: {:.2} Newton iterations on average",
+            tracking as f64 / K as f64
+        );
+        push(
+            "fkm_tracking",
+            median_ns(quick, |i| {
+                let k = i % K;
+                black_box(
+                    fkm::<Rb, f64, N, R>(black_box(p), black_box(&qs[k]), &near[k], &cfg).ok(),
+                );
+            }),
+            time_base(&|b, k| {
+                black_box(b.fkm(bp, black_box(&bq[k]), &bnear[k]));
+            }),
+        );
     }
-    configuration_parts!(constraints, constraint_jacobians);
-    part("  linalg::solve_jacobian", &mut |k| {
-        black_box(pkm::linalg::solve_jacobian(black_box(&jac[k].0), black_box(&jac[k].1)).ok());
-    });
-    part("  step, unfused", &mut |k| {
-        opaque_step(step::<Rb, N, R, false>, &p, &xs, &q_meas, &r_meas, k);
-    });
-    part("  ikm_with_constraint_jacobians", &mut |k| {
-        opaque_pose_call(Rb::ikm_with_constraint_jacobians, &p, &xs, k);
-    });
-    part("  kinematics (J + TEJ)", &mut |k| {
-        opaque_call(Rb::kinematics, &p, &xs, &qs, k);
-    });
-    configuration_parts!(sensor_jacobians);
-    part("  sensor_jacobian (H)", &mut |k| {
-        opaque_call(Rb::sensor_jacobian, &p, &xs, &qs, k);
-    });
+
+    /// Where the time goes: rows for the parts of jacobians and tej, generated only.
+    fn part_rows(&self, rows: &mut Vec<Row>, quick: bool) {
+        let Self {
+            name,
+            p,
+            xs,
+            qs,
+            q_meas,
+            r_meas,
+            ..
+        } = self;
+        let jac: Vec<_> = (0..K)
+            .map(|k| Rb::constraint_jacobians(p, &xs[k], &qs[k]))
+            .collect();
+        let mut part = |func: &str, f: &mut dyn FnMut(usize)| {
+            rows.push(Row {
+                name: format!("{name}/{func}"),
+                generated: median_ns(quick, |i| f(i % K)),
+                baseline: None,
+                tape: None,
+            });
+        };
+        // Generated functions of one configuration (x, q), indented under their caller.
+        macro_rules! configuration_parts {
+            ($($func:ident),*) => {$(
+                part(concat!("  ", stringify!($func)), &mut |k| {
+                    opaque_call(Rb::$func, p, xs, qs, k);
+                });
+            )*};
+        }
+        configuration_parts!(constraints, constraint_jacobians);
+        part("  linalg::solve_jacobian", &mut |k| {
+            black_box(pkm::linalg::solve_jacobian(black_box(&jac[k].0), black_box(&jac[k].1)).ok());
+        });
+        part("  step, unfused", &mut |k| {
+            opaque_step(step::<Rb, N, R, false>, p, xs, q_meas, r_meas, k);
+        });
+        part("  ikm_with_constraint_jacobians", &mut |k| {
+            opaque_pose_call(Rb::ikm_with_constraint_jacobians, p, xs, k);
+        });
+        part("  kinematics (J + TEJ)", &mut |k| {
+            opaque_call(Rb::kinematics, p, xs, qs, k);
+        });
+        configuration_parts!(sensor_jacobians);
+        part("  sensor_jacobian (H)", &mut |k| {
+            opaque_call(Rb::sensor_jacobian, p, xs, qs, k);
+        });
+    }
 }
 
 /// The macro pipeline on each model file.
