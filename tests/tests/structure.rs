@@ -1,6 +1,5 @@
-//! Size and layering limits of the compiler and runtime crates (model-dsl, codegen, generated):
-//! no file over 800 lines, no function over 150 lines, and no cycle in the `use` graph among
-//! modules with the same parent.
+//! Size and layering limits of every crate of the workspace: no file over 800 lines, no function
+//! over 150 lines, and no cycle in the `use` graph among modules with the same parent.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -8,38 +7,80 @@ use std::path::{Path, PathBuf};
 const MAX_FILE_LINES: usize = 800;
 const MAX_FN_LINES: usize = 150;
 
-/// The crates checked, as folders of the workspace, with one reference the scanner must find in
-/// each (so a broken scanner cannot pass).
-const CRATES: [(&str, (&str, &str)); 3] = [
-    ("model-dsl", ("validate", "ir")),
-    ("codegen", ("pipeline", "plan")),
-    ("generated", ("control", "linalg")),
+/// One crate of the workspace, and what the scanner must find in it (so a broken scanner cannot
+/// pass).
+struct Crate {
+    /// Its folder in the workspace.
+    folder: &'static str,
+    /// Its target folders (`benches`, `tests`, `examples`) besides `src/`: every top-level file
+    /// there is the root of a module tree of its own.
+    targets: &'static [&'static str],
+    /// A reference between two sibling modules of `src/`; `None` where there are none (a single
+    /// module, or modules that only the root refers to).
+    known: Option<(&'static str, &'static str)>,
+    /// Fewer functions than this in all its files means the scanner is broken.
+    min_functions: usize,
+}
+
+const fn krate(
+    folder: &'static str,
+    targets: &'static [&'static str],
+    known: Option<(&'static str, &'static str)>,
+    min_functions: usize,
+) -> Crate {
+    Crate {
+        folder,
+        targets,
+        known,
+        min_functions,
+    }
+}
+
+/// Every crate of the workspace.
+const CRATES: [Crate; 11] = [
+    krate("model-dsl", &[], Some(("validate", "ir")), 100),
+    krate("codegen", &[], Some(("pipeline", "plan")), 100),
+    krate("codegen/macros", &[], None, 1),
+    krate("generated", &[], Some(("control", "linalg")), 100),
+    krate("rng", &[], None, 5),
+    krate(
+        "sim",
+        &["benches", "tests"],
+        Some(("tracking", "scenario")),
+        100,
+    ),
+    krate("cli", &["tests"], Some(("calibrate", "eval")), 50),
+    krate("bench", &["benches", "examples"], None, 25),
+    krate("tests", &["tests"], None, 100),
+    krate("examples/custom-robot", &["tests"], None, 5),
+    krate("examples/no-std-controller", &["tests"], None, 4),
 ];
 
-/// Every `.rs` file under `<crate>/src/`, keyed by module path (`""` for the crate root,
-/// `lower::scope`).
-fn modules(krate: &str) -> BTreeMap<String, String> {
-    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
-        for entry in std::fs::read_dir(dir).expect("read src dir").flatten() {
-            let path = entry.path();
-            if path.is_dir() {
-                walk(&path, out);
-            } else if path.extension().is_some_and(|e| e == "rs") {
-                out.push(path);
-            }
+/// A module tree: the root's text under `""`, every other module's under its path
+/// (`lower::scope`).
+type Tree = BTreeMap<String, String>;
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).expect("read source dir").flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            rust_files(&path, out);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            out.push(path);
         }
     }
-    let src = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .join(krate)
-        .join("src");
+}
+
+/// The `.rs` files under `dir` keyed by module path relative to it (`lib.rs` and `mod.rs` name
+/// their folder's module).
+fn modules_under(dir: &Path) -> Tree {
     let mut files = Vec::new();
-    walk(&src, &mut files);
-    let mut out = BTreeMap::new();
+    rust_files(dir, &mut files);
+    let mut out = Tree::new();
     for path in files {
         let rel = path
-            .strip_prefix(&src)
-            .expect("under src")
+            .strip_prefix(dir)
+            .expect("under dir")
             .with_extension("");
         let mut parts: Vec<String> = rel
             .components()
@@ -52,6 +93,55 @@ fn modules(krate: &str) -> BTreeMap<String, String> {
         out.insert(parts.join("::"), text);
     }
     out
+}
+
+fn workspace_path(folder: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join(folder)
+}
+
+/// The module trees of a crate, each with a name for messages: `src/`'s first (where `main.rs`
+/// is the module `main`), then one per target file, whose tree also holds the subfolders of its
+/// target folder (`common/mod.rs` as `common`).
+fn trees(c: &Crate) -> Vec<(String, Tree)> {
+    let root = workspace_path(c.folder);
+    let mut out = vec![(
+        format!("{}/src", c.folder),
+        modules_under(&root.join("src")),
+    )];
+    for folder in c.targets {
+        let all = modules_under(&root.join(folder));
+        let (targets, shared): (Tree, Tree) = all.into_iter().partition(|(m, _)| {
+            !m.contains("::") && root.join(folder).join(format!("{m}.rs")).is_file()
+        });
+        for (target, text) in targets {
+            let mut tree = shared.clone();
+            tree.insert(String::new(), text);
+            out.push((format!("{}/{folder}/{target}.rs", c.folder), tree));
+        }
+    }
+    out
+}
+
+/// Every `.rs` file of a crate (`src/` and its target folders), by path in the workspace.
+fn files(c: &Crate) -> BTreeMap<String, String> {
+    let root = workspace_path(c.folder);
+    let mut paths = Vec::new();
+    for folder in std::iter::once(&"src").chain(c.targets) {
+        rust_files(&root.join(folder), &mut paths);
+    }
+    paths
+        .into_iter()
+        .map(|p| {
+            let name = format!(
+                "{}/{}",
+                c.folder,
+                p.strip_prefix(&root).expect("under crate").display()
+            );
+            (name, std::fs::read_to_string(&p).expect("read source"))
+        })
+        .collect()
 }
 
 /// The source without string and char literals and `//` comments (newlines kept), so braces
@@ -119,7 +209,8 @@ fn functions(text: &str) -> Vec<(String, usize, usize)> {
         let mut depth = 0i64;
         let mut opened = false;
         for (end, l) in lines.iter().enumerate().skip(start) {
-            if !opened && l.contains(';') && !l.contains('{') {
+            // A declaration without a body; a `;` inside the signature (`[f64; N],`) is not one.
+            if !opened && l.trim_end().ends_with(';') && !l.contains('{') {
                 break;
             }
             depth += l.matches('{').count() as i64 - l.matches('}').count() as i64;
@@ -134,40 +225,54 @@ fn functions(text: &str) -> Vec<(String, usize, usize)> {
 }
 
 #[test]
+fn the_scanner_measures_signatures_over_several_lines() {
+    let text = "trait T {\n    fn f(&self)\n        -> u8;\n}\nfn g(\n    a: [f64; 3],\n) {\n    \"}\";\n}\n";
+    assert_eq!(functions(text), [("g".to_string(), 5, 5)]);
+}
+
+/// Fails listing every violation, one a line.
+fn assert_none(violations: &[String]) {
+    assert!(violations.is_empty(), "\n{}", violations.join("\n"));
+}
+
+#[test]
 fn no_file_is_too_long() {
-    for (krate, _) in CRATES {
-        for (module, text) in modules(krate) {
+    let mut long = Vec::new();
+    for c in &CRATES {
+        for (file, text) in files(c) {
             let n = text.lines().count();
-            assert!(
-                n <= MAX_FILE_LINES,
-                "{krate}: module `{module}` has {n} lines"
-            );
+            if n > MAX_FILE_LINES {
+                long.push(format!("`{file}` has {n} lines"));
+            }
         }
     }
+    assert_none(&long);
 }
 
 #[test]
 fn no_function_is_too_long() {
-    for (krate, _) in CRATES {
+    let mut long = Vec::new();
+    for c in &CRATES {
         let mut seen = 0;
-        for (module, text) in modules(krate) {
+        for (file, text) in files(c) {
             for (name, line, n) in functions(&text) {
                 seen += 1;
-                assert!(
-                    n <= MAX_FN_LINES,
-                    "{krate}: `{module}::{name}` (line {line}) has {n} lines"
-                );
+                if n > MAX_FN_LINES {
+                    long.push(format!("`{file}`: `{name}` (line {line}) has {n} lines"));
+                }
             }
         }
         assert!(
-            seen > 100,
-            "{krate}: only {seen} functions found: the scanner is broken"
+            seen >= c.min_functions,
+            "{}: only {seen} functions found: the scanner is broken",
+            c.folder
         );
     }
+    assert_none(&long);
 }
 
 /// Modules each module refers to by `crate::`, `super::`, `self::` or child-module paths.
-fn references(modules: &BTreeMap<String, String>) -> BTreeSet<(String, String)> {
+fn references(modules: &Tree) -> BTreeSet<(String, String)> {
     let resolve = |parts: &[&str]| -> Option<String> {
         (1..=parts.len())
             .rev()
@@ -205,21 +310,34 @@ fn references(modules: &BTreeMap<String, String>) -> BTreeSet<(String, String)> 
 
 #[test]
 fn no_import_cycle_between_sibling_modules() {
-    for (krate, known) in CRATES {
-        no_cycle_in(krate, known);
+    let mut cycles = Vec::new();
+    for c in &CRATES {
+        let trees = trees(c);
+        if let Some((from, to)) = c.known {
+            let (name, src) = &trees[0];
+            assert!(
+                sibling_graph(src).get(from).is_some_and(|t| t.contains(to)),
+                "{name}: the scanner found no `{from} -> {to}` reference: it is broken"
+            );
+        }
+        for (name, tree) in &trees {
+            let found = cycles_in(&sibling_graph(tree));
+            cycles.extend(found.into_iter().map(|cycle| format!("{name}: {cycle}")));
+        }
     }
+    assert_none(&cycles);
 }
 
-fn no_cycle_in(krate: &str, (from, to): (&str, &str)) {
-    let modules = modules(krate);
+/// The references between sibling modules; a reference into a sibling's descendant counts as
+/// one to the sibling.
+fn sibling_graph(modules: &Tree) -> BTreeMap<String, BTreeSet<String>> {
     let parent = |m: &str| {
         m.rsplit_once("::")
             .map_or(String::new(), |(p, _)| p.to_string())
     };
     let prefix = |m: &str, depth: usize| m.split("::").take(depth).collect::<Vec<_>>().join("::");
-    // A reference into a sibling's descendant counts as one to the sibling.
     let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-    for (a, b) in references(&modules) {
+    for (a, b) in references(modules) {
         for depth in 1..=a.split("::").count().min(b.split("::").count()) {
             let (pa, pb) = (prefix(&a, depth), prefix(&b, depth));
             if pa != pb && !pa.is_empty() && !pb.is_empty() && parent(&pa) == parent(&pb) {
@@ -228,31 +346,35 @@ fn no_cycle_in(krate: &str, (from, to): (&str, &str)) {
             }
         }
     }
-    assert!(
-        graph.get(from).is_some_and(|t| t.contains(to)),
-        "{krate}: the scanner found no `{from} -> {to}` reference: it is broken"
-    );
+    graph
+}
+
+/// Every cycle of `graph`, as `a -> b -> a`.
+fn cycles_in(graph: &BTreeMap<String, BTreeSet<String>>) -> Vec<String> {
     // Depth-first search; a node on the current path reached again closes a cycle.
     fn visit(
         node: &str,
         graph: &BTreeMap<String, BTreeSet<String>>,
         path: &mut Vec<String>,
         done: &mut BTreeSet<String>,
+        cycles: &mut Vec<String>,
     ) {
         if let Some(k) = path.iter().position(|p| p == node) {
-            panic!("import cycle: {} -> {node}", path[k..].join(" -> "));
+            cycles.push(format!("{} -> {node}", path[k..].join(" -> ")));
+            return;
         }
         if !done.insert(node.to_string()) {
             return;
         }
         path.push(node.to_string());
         for next in graph.get(node).into_iter().flatten() {
-            visit(next, graph, path, done);
+            visit(next, graph, path, done, cycles);
         }
         path.pop();
     }
-    let mut done = BTreeSet::new();
+    let (mut done, mut cycles) = (BTreeSet::new(), Vec::new());
     for node in graph.keys() {
-        visit(node, &graph, &mut Vec::new(), &mut done);
+        visit(node, graph, &mut Vec::new(), &mut done, &mut cycles);
     }
+    cycles
 }
