@@ -2,7 +2,7 @@
 //! the identified parameters, the Monte Carlo over the error draws, and one figure comparing the
 //! laws before and after calibration.
 
-use crate::calibration_study::{Calibrated, DrawResult, StudyConfig, theta_rms};
+use crate::calibration_study::{Calibrated, DrawResult, StudyConfig, StudyError, theta_rms};
 use crate::experiment::MonteCarlo;
 use crate::report::Csv;
 use crate::stats::{Table3, mean_std};
@@ -34,7 +34,7 @@ fn calibrated_case(
     label: &'static str,
     law: usize,
     results: &[DrawResult],
-    pick: fn(&DrawResult) -> &Result<Calibrated, String>,
+    pick: fn(&DrawResult) -> &Result<Calibrated, StudyError>,
 ) -> Case {
     Case {
         label,
@@ -77,7 +77,7 @@ fn cases(before: &MonteCarlo, grid_len: usize, results: &[DrawResult]) -> Vec<Ca
     ]
 }
 
-fn source_block(s: &mut String, title: &str, result: &Result<Calibrated, String>) {
+fn source_block(s: &mut String, title: &str, result: &Result<Calibrated, StudyError>) {
     let _ = writeln!(s, "**{title}**\n");
     match result {
         Ok(c) => {

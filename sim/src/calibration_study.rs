@@ -22,7 +22,8 @@ use crate::stats::Table3;
 use nalgebra::SVector;
 use pkm::ParallelRobot;
 use pkm::calibration::{
-    Calibration, CalibrationConfig, Measured, Observation, RobotModel, identify, select_poses,
+    Calibration, CalibrationConfig, CalibrationError, Measured, Observation, RobotModel, identify,
+    select_poses,
 };
 use pkm::fkm::RedundantFkmConfig;
 use pkm::robots::{h4, h4_rich};
@@ -127,16 +128,55 @@ fn planned<Rb: ParallelRobot<f64, 4, R>, const R: usize>(
         .collect()
 }
 
+/// Why a calibration of the study failed; `robot` is the model's name.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StudyError {
+    /// The pose selection.
+    #[error("{robot}: pose selection: {source}")]
+    PoseSelection {
+        /// The model.
+        robot: &'static str,
+        /// The selection's error.
+        source: CalibrationError,
+    },
+    /// Measuring the real robot at a pose.
+    #[error("{robot}: calibration pose {pose}: {source}")]
+    Measurement {
+        /// The model.
+        robot: &'static str,
+        /// Index into the chosen poses.
+        pose: usize,
+        /// The IKM's or the real robot's error.
+        source: pkm::Error,
+    },
+    /// The identification.
+    #[error("{robot}: identification: {source}")]
+    Identification {
+        /// The model.
+        robot: &'static str,
+        /// The identification's error.
+        source: CalibrationError,
+    },
+    /// The identified parameter vector.
+    #[error("{robot}: identified parameters: {source}")]
+    IdentifiedParameters {
+        /// The model.
+        robot: &'static str,
+        /// Its error.
+        source: pkm::Error,
+    },
+}
+
 /// The `config.poses` candidates that [`select_poses`] picks for `source` at the nominal
 /// parameters (chosen once, before the robot is measured).
 ///
 /// # Errors
-/// The selection's error, as text.
+/// [`StudyError::PoseSelection`].
 pub fn choose_poses<Rb: ParallelRobot<f64, 4, R>, const R: usize>(
     candidates: &[SVector<f64, 4>],
     source: Source,
     config: &StudyConfig,
-) -> Result<Vec<SVector<f64, 4>>, String> {
+) -> Result<Vec<SVector<f64, 4>>, StudyError> {
     let nominal = Rb::nominal();
     let reachable: Vec<SVector<f64, 4>> = candidates
         .iter()
@@ -152,7 +192,10 @@ pub fn choose_poses<Rb: ParallelRobot<f64, 4, R>, const R: usize>(
         config.poses,
         &calibration_config(config),
     )
-    .map_err(|e| format!("{}: pose selection: {e}", Rb::NAME))?;
+    .map_err(|source| StudyError::PoseSelection {
+        robot: Rb::NAME,
+        source,
+    })?;
     Ok(chosen.into_iter().map(|i| reachable[i]).collect())
 }
 
@@ -168,12 +211,16 @@ pub fn measure<Rb: ParallelRobot<f64, 4, R>, const R: usize>(
     source: Source,
     config: &StudyConfig,
     rng: &mut Rng,
-) -> Result<Vec<Observation>, String> {
+) -> Result<Vec<Observation>, StudyError> {
     let nominal = Rb::nominal();
     let m = config.measurement;
     let mut out = Vec::with_capacity(poses.len());
     for (i, x_c) in poses.iter().enumerate() {
-        let fail = |e: pkm::Error| format!("{}: calibration pose {i}: {e}", Rb::NAME);
+        let fail = |source| StudyError::Measurement {
+            robot: Rb::NAME,
+            pose: i,
+            source,
+        };
         let q_cmd = Rb::ikm(&nominal, x_c).map_err(fail)?;
         let q = q_cmd.map(|v| quantise(v, config.sensors.motor_resolution));
         let (x, r) = real_state::<Rb, 4, R>(real, &q, x_c).map_err(fail)?;
@@ -230,7 +277,7 @@ pub fn calibrate_and_evaluate<Rb: ParallelRobot<f64, 4, R>, const R: usize>(
     estimator: &RedundantFkmConfig<f64, 4, R>,
     config: &StudyConfig,
     rng: &mut Rng,
-) -> Result<Calibrated, String>
+) -> Result<Calibrated, StudyError>
 where
     Rb::Params: Sync,
 {
@@ -243,9 +290,16 @@ where
         &observations,
         &calibration_config(config),
     )
-    .map_err(|e| format!("{}: identification: {e}", Rb::NAME))?;
-    let identified = RobotModel::<Rb, 4, R>::params(&calibration.params)
-        .map_err(|e| format!("{}: identified parameters: {e}", Rb::NAME))?;
+    .map_err(|source| StudyError::Identification {
+        robot: Rb::NAME,
+        source,
+    })?;
+    let identified = RobotModel::<Rb, 4, R>::params(&calibration.params).map_err(|source| {
+        StudyError::IdentifiedParameters {
+            robot: Rb::NAME,
+            source,
+        }
+    })?;
     let acc = accuracy::<Rb, R>(
         &identified,
         real,
@@ -277,11 +331,11 @@ pub struct Plan {
 #[derive(Clone, Debug)]
 pub struct DrawResult {
     /// Tracker calibration (H4 model).
-    pub tracker: Result<Calibrated, String>,
+    pub tracker: Result<Calibrated, StudyError>,
     /// Self-calibration from `h4_rich`'s readings.
-    pub rich: Result<Calibrated, String>,
+    pub rich: Result<Calibrated, StudyError>,
     /// Self-calibration from H4's gripper.
-    pub gripper: Result<Calibrated, String>,
+    pub gripper: Result<Calibrated, StudyError>,
 }
 
 /// The three calibrations of one error draw `k`, with its own noise stream.
@@ -349,7 +403,7 @@ pub fn run_h4_study(
     config: &StudyConfig,
     seed: u64,
     progress: &Progress,
-) -> Result<(Plan, Vec<DrawResult>), String> {
+) -> Result<(Plan, Vec<DrawResult>), StudyError> {
     let (estimator, estimator_rich) = h4_estimators();
     run_study::<h4::Robot, h4_rich::Robot>(
         draws,
@@ -372,7 +426,7 @@ pub fn theta_rms(t: &Table3, count: usize) -> f64 {
 /// with four), the draws in parallel, ticking `progress` after each.
 ///
 /// # Errors
-/// A message when the pose selection fails (a failed calibration of one draw is kept in its
+/// [`StudyError::PoseSelection`] when the pose selection fails (a failed calibration of one draw is kept in its
 /// [`DrawResult`]).
 #[allow(clippy::too_many_arguments)]
 pub fn run_study<A, B>(
@@ -383,7 +437,7 @@ pub fn run_study<A, B>(
     config: &StudyConfig,
     seed: u64,
     progress: &Progress,
-) -> Result<(Plan, Vec<DrawResult>), String>
+) -> Result<(Plan, Vec<DrawResult>), StudyError>
 where
     A: ParallelRobot<f64, 4, 1>,
     B: ParallelRobot<f64, 4, 4>,

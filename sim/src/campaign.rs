@@ -61,15 +61,67 @@ pub struct Campaign {
     pub observations: Vec<Observation>,
 }
 
+/// Why a campaign or `pkm-sim campaign` failed.
+#[derive(Debug, thiserror::Error)]
+pub enum CampaignError {
+    /// More poses asked than there are candidates.
+    #[error("{asked} poses asked, only {candidates} candidate poses")]
+    TooFewCandidates {
+        /// Poses asked.
+        asked: usize,
+        /// Candidate poses.
+        candidates: usize,
+    },
+    /// The erroneous robot cannot reach a candidate.
+    #[error("candidate pose {index}: {source}")]
+    Unreachable {
+        /// Index into the candidates.
+        index: usize,
+        /// The IKM's error.
+        source: pkm::Error,
+    },
+    /// The true parameters' file.
+    #[error(transparent)]
+    TrueParams(#[from] pkm::params_file::ParamsFileError),
+    /// The robot has no home pose.
+    #[error("no home pose")]
+    NoHome,
+    /// An option without its value.
+    #[error("{0} needs a value")]
+    MissingValue(&'static str),
+    /// An option's value is not a number.
+    #[error("{option}: {source}")]
+    NotANumber {
+        /// The option.
+        option: &'static str,
+        /// The parse error.
+        source: std::num::ParseIntError,
+    },
+    /// An unknown option.
+    #[error("unknown option `{0}`")]
+    UnknownOption(String),
+    /// No campaign for this robot.
+    #[error("no campaign for robot `{0}` (h4, gough_stewart)")]
+    UnknownRobot(String),
+    /// An output file.
+    #[error("cannot write `{}`: {source}", path.display())]
+    Write {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The file system's error.
+        source: std::io::Error,
+    },
+}
+
 /// Run a campaign on robot `Rb`, the poses drawn without replacement from `candidates`.
 ///
 /// # Errors
-/// A message when there are fewer candidates than poses, or when the erroneous robot cannot
-/// reach a candidate.
+/// [`CampaignError::TooFewCandidates`], or [`CampaignError::Unreachable`] when the erroneous
+/// robot cannot reach a candidate.
 pub fn run<Rb, const N: usize, const R: usize>(
     config: &CampaignConfig,
     candidates: &[SVector<f64, N>],
-) -> Result<Campaign, String>
+) -> Result<Campaign, CampaignError>
 where
     Rb: ParallelRobot<f64, N, R>,
 {
@@ -84,16 +136,15 @@ pub fn run_with_errors<Rb, const N: usize, const R: usize>(
     config: &CampaignConfig,
     ranges: &[ErrorRange],
     candidates: &[SVector<f64, N>],
-) -> Result<Campaign, String>
+) -> Result<Campaign, CampaignError>
 where
     Rb: ParallelRobot<f64, N, R>,
 {
     if config.poses > candidates.len() {
-        return Err(format!(
-            "{} poses asked, only {} candidate poses",
-            config.poses,
-            candidates.len()
-        ));
+        return Err(CampaignError::TooFewCandidates {
+            asked: config.poses,
+            candidates: candidates.len(),
+        });
     }
     let mut rng = Rng::new(config.seed);
     let draw = ErrorDraw::sample::<Rb, N, R>(ranges, &mut rng);
@@ -108,7 +159,8 @@ where
     let mut true_poses = Vec::with_capacity(config.poses);
     for &c in order.iter().take(config.poses) {
         let x = candidates[c];
-        let q = Rb::ikm(&real, &x).map_err(|e| format!("candidate pose {c}: {e}"))?;
+        let q =
+            Rb::ikm(&real, &x).map_err(|source| CampaignError::Unreachable { index: c, source })?;
         let mut obs = Observation::motors(
             q.iter()
                 .map(|&v| quantise(v, config.motor_resolution))
@@ -176,11 +228,12 @@ impl Campaign {
     /// The true parameters as a `pkm::params_file` TOML file.
     ///
     /// # Errors
-    /// A message if a true parameter is not finite (it cannot be: they are nominal + error).
+    /// The file's error if a true parameter is not finite (it cannot be: they are nominal +
+    /// error).
     pub fn true_params_toml<Rb, const N: usize, const R: usize>(
         &self,
         config: &CampaignConfig,
-    ) -> Result<String, String>
+    ) -> Result<String, pkm::params_file::ParamsFileError>
     where
         Rb: ParallelRobot<f64, N, R>,
     {
@@ -191,7 +244,6 @@ impl Campaign {
             self.draw.describe().join(", ")
         );
         format_slots(Rb::NAME, Rb::PARAM_NAMES, &self.true_params, &comment)
-            .map_err(|e| e.to_string())
     }
 }
 
@@ -199,28 +251,21 @@ impl Campaign {
 /// FILE_true.toml.
 ///
 /// # Errors
-/// A message for a bad argument, a failed campaign or an unwritable file.
-pub fn main(args: &[String]) -> Result<(), String> {
+/// A bad argument, a failed campaign or an unwritable file.
+pub fn main(args: &[String]) -> Result<(), CampaignError> {
     let mut config = CampaignConfig::tracker(7, 50);
     let mut out = None;
     let mut robot = "h4".to_owned();
     let mut it = args.iter();
     while let Some(a) = it.next() {
-        let mut value = |name: &str| it.next().cloned().ok_or(format!("{name} needs a value"));
+        let mut value = |name| it.next().cloned().ok_or(CampaignError::MissingValue(name));
+        let number = |option| move |source| CampaignError::NotANumber { option, source };
         match a.as_str() {
-            "--seed" => {
-                config.seed = value("--seed")?
-                    .parse()
-                    .map_err(|e| format!("--seed: {e}"))?;
-            }
-            "--poses" => {
-                config.poses = value("--poses")?
-                    .parse()
-                    .map_err(|e| format!("--poses: {e}"))?;
-            }
+            "--seed" => config.seed = value("--seed")?.parse().map_err(number("--seed"))?,
+            "--poses" => config.poses = value("--poses")?.parse().map_err(number("--poses"))?,
             "--out" => out = Some(std::path::PathBuf::from(value("--out")?)),
             "--robot" => robot = value("--robot")?,
-            other => return Err(format!("unknown option `{other}`")),
+            other => return Err(CampaignError::UnknownOption(other.to_owned())),
         }
     }
     let out = out.unwrap_or_else(|| format!("examples/calibration/{robot}_tracker.csv").into());
@@ -232,11 +277,7 @@ pub fn main(args: &[String]) -> Result<(), String> {
             (csv, campaign.true_params_toml::<H4, 4, 1>(&config)?)
         }
         "gough_stewart" => gough_stewart_campaign(&mut config)?,
-        other => {
-            return Err(format!(
-                "no campaign for robot `{other}` (h4, gough_stewart)"
-            ));
-        }
+        other => return Err(CampaignError::UnknownRobot(other.to_owned())),
     };
     let stem = out
         .file_stem()
@@ -244,8 +285,10 @@ pub fn main(args: &[String]) -> Result<(), String> {
         .unwrap_or_default();
     let truth_path = out.with_file_name(format!("{stem}_true.toml"));
     for (path, text) in [(&out, &csv), (&truth_path, &truth)] {
-        std::fs::write(path, text)
-            .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+        std::fs::write(path, text).map_err(|source| CampaignError::Write {
+            path: path.clone(),
+            source,
+        })?;
         println!("wrote {}", path.display());
     }
     Ok(())
@@ -254,11 +297,11 @@ pub fn main(args: &[String]) -> Result<(), String> {
 /// The Gough-Stewart campaign: joint errors of up to 1 mm ([`JOINT_RANGES`]), poses from the
 /// 729-pose grid around its home pose (3 values per pose variable: +-50 mm, +-10 deg), linear
 /// encoders of 1 um. The CSV and the true parameters' TOML text.
-fn gough_stewart_campaign(config: &mut CampaignConfig) -> Result<(String, String), String> {
+fn gough_stewart_campaign(config: &mut CampaignConfig) -> Result<(String, String), CampaignError> {
     type Gs = pkm::robots::gough_stewart::Robot;
     config.motor_resolution = 1e-6;
     let nominal = Gs::nominal();
-    let home = crate::workspace::home::<Gs, 6, 2>(&nominal).ok_or("no home pose")?;
+    let home = crate::workspace::home::<Gs, 6, 2>(&nominal).ok_or(CampaignError::NoHome)?;
     let grid = crate::workspace::grid::<Gs, 6, 2>(&nominal, &home, 3, 729);
     let campaign = run_with_errors::<Gs, 6, 2>(config, &JOINT_RANGES, &grid)?;
     let setup = "Joint coordinates and leg offsets off by up to 1 mm (sim/src/errors.rs JOINT_RANGES), true parameters in the _true.toml file beside this one.\n\

@@ -10,22 +10,25 @@ use nalgebra::SVector;
 use pkm::fkm::RedundantFkmConfig;
 use pkm::robots::{h4, h4_rich};
 use pkm_sim::calibration_report;
-use pkm_sim::calibration_study::{StudyConfig, run_h4_study};
+use pkm_sim::calibration_study::{StudyConfig, StudyError, run_h4_study};
 use pkm_sim::equilibrium::Law;
 use pkm_sim::errors::{ErrorDraw, PAPER_RANGES};
 use pkm_sim::experiment::{
     LawAccuracy, Measurement, MonteCarlo, accuracy, h4_estimators, monte_carlo, table2_grid,
 };
-use pkm_sim::generic::run;
+use pkm_sim::generic::{RunError, run};
+use pkm_sim::parallel::PoolError;
 use pkm_sim::plant::SensorModel;
 use pkm_sim::progress::Progress;
 use pkm_sim::report::{
-    Csv, Report, error_line, law_row, run_csv, run_figure, spread, table3_csv, table3_markdown,
+    Csv, Report, WriteError, error_line, law_row, run_csv, run_figure, spread, table3_csv,
+    table3_markdown,
 };
 use pkm_sim::rng::Rng;
 use pkm_sim::scenario::{Move, Timing, simulate};
 use pkm_sim::stats::{ROWS, Table3};
-use pkm_sim::tracking;
+use pkm_sim::svg::FigureError;
+use pkm_sim::tracking::{self, TrackingError};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -45,7 +48,63 @@ const USAGE: &str = "usage: pkm-sim reproduce [--robot NAME|robots/NAME.robot] [
 /// The robots compiled into `pkm::robots`, by the stem of their model file.
 const ROBOTS: [&str; 5] = ["h4", "h4_rich", "delta", "linear_delta", "gough_stewart"];
 
-fn parse(args: &[String]) -> Result<(String, Options), String> {
+/// A bad command line: printed before the usage, exit code 2.
+#[derive(Debug, thiserror::Error)]
+enum UsageError {
+    #[error("{0} needs a value")]
+    MissingValue(&'static str),
+    #[error("{option}: {source}")]
+    NotANumber {
+        option: &'static str,
+        source: std::num::ParseIntError,
+    },
+    #[error("--threads: at least 1")]
+    NoThreads,
+    #[error(
+        "`{0}` is not a compiled robot; the robots of robots/ are {robots}. A new model is added with one `parallel_robot!` line in generated/src/robots.rs",
+        robots = ROBOTS.join(", ")
+    )]
+    NotARobot(String),
+    #[error("unknown option `{0}`")]
+    UnknownOption(String),
+}
+
+/// Why a command failed: printed as `error: ...`, exit code 1.
+#[derive(Debug, thiserror::Error)]
+enum Error {
+    #[error("unknown command `{0}`\n{USAGE}")]
+    UnknownCommand(String),
+    #[error("no experiment for `{0}`")]
+    NoExperiment(String),
+    /// A run of scenario 1 (`title` names it).
+    #[error("{title}: {source}")]
+    Scenario {
+        title: &'static str,
+        source: pkm::Error,
+    },
+    #[error("{title}: {source}")]
+    ScenarioFigure {
+        title: &'static str,
+        source: FigureError,
+    },
+    #[error("calibration: {0}")]
+    CalibrationFigure(#[source] FigureError),
+    #[error(transparent)]
+    Summary(#[from] pkm::Error),
+    #[error(transparent)]
+    Pool(#[from] PoolError),
+    #[error(transparent)]
+    Run(#[from] RunError),
+    #[error(transparent)]
+    Tracking(#[from] TrackingError),
+    #[error(transparent)]
+    Study(#[from] StudyError),
+    #[error(transparent)]
+    Write(#[from] WriteError),
+}
+
+/// The command and its options; `None` for `--help`.
+fn parse(args: &[String]) -> Result<Option<(String, Options)>, UsageError> {
     let mut it = args.iter();
     let cmd = it.next().cloned().unwrap_or_else(|| "reproduce".into());
     let mut o = Options {
@@ -56,26 +115,17 @@ fn parse(args: &[String]) -> Result<(String, Options), String> {
         threads: None,
     };
     while let Some(a) = it.next() {
-        let mut value = |name: &str| it.next().cloned().ok_or(format!("{name} needs a value"));
+        let mut value = |name| it.next().cloned().ok_or(UsageError::MissingValue(name));
+        let number = |option| move |source| UsageError::NotANumber { option, source };
         match a.as_str() {
             "--out" => o.out = PathBuf::from(value("--out")?),
-            "--seed" => {
-                o.seed = value("--seed")?
-                    .parse()
-                    .map_err(|e| format!("--seed: {e}"))?
-            }
-            "--draws" => {
-                o.draws = value("--draws")?
-                    .parse()
-                    .map_err(|e| format!("--draws: {e}"))?
-            }
+            "--seed" => o.seed = value("--seed")?.parse().map_err(number("--seed"))?,
+            "--draws" => o.draws = value("--draws")?.parse().map_err(number("--draws"))?,
             "--quick" => o.draws = 4,
             "--threads" => {
-                let n: usize = value("--threads")?
-                    .parse()
-                    .map_err(|e| format!("--threads: {e}"))?;
+                let n: usize = value("--threads")?.parse().map_err(number("--threads"))?;
                 if n == 0 {
-                    return Err("--threads: at least 1".into());
+                    return Err(UsageError::NoThreads);
                 }
                 o.threads = Some(n);
             }
@@ -87,18 +137,15 @@ fn parse(args: &[String]) -> Result<(String, Options), String> {
                     .map(|s| s.to_string_lossy().into_owned())
                     .unwrap_or_default();
                 if !ROBOTS.contains(&stem.as_str()) {
-                    return Err(format!(
-                        "`{v}` is not a compiled robot; the robots of robots/ are {}. A new model is added with one `parallel_robot!` line in generated/src/robots.rs",
-                        ROBOTS.join(", ")
-                    ));
+                    return Err(UsageError::NotARobot(v));
                 }
                 o.robot = stem;
             }
-            "-h" | "--help" => return Err(String::new()),
-            other => return Err(format!("unknown option `{other}`")),
+            "-h" | "--help" => return Ok(None),
+            other => return Err(UsageError::UnknownOption(other.to_owned())),
         }
     }
-    Ok((cmd, o))
+    Ok(Some((cmd, o)))
 }
 
 fn main() -> ExitCode {
@@ -113,21 +160,23 @@ fn main() -> ExitCode {
         };
     }
     let (cmd, opts) = match parse(&args) {
-        Ok(v) => v,
+        Ok(Some(v)) => v,
+        Ok(None) => {
+            eprintln!("{USAGE}");
+            return ExitCode::from(2);
+        }
         Err(e) => {
-            if !e.is_empty() {
-                eprintln!("error: {e}");
-            }
+            eprintln!("error: {e}");
             eprintln!("{USAGE}");
             return ExitCode::from(2);
         }
     };
     let result = match cmd.as_str() {
-        "reproduce" => {
-            pkm_sim::parallel::with_threads(opts.threads, || reproduce_robot(&opts)).and_then(|r| r)
-        }
-        "summary" => summary().map_err(|e| e.to_string()),
-        other => Err(format!("unknown command `{other}`\n{USAGE}")),
+        "reproduce" => pkm_sim::parallel::with_threads(opts.threads, || reproduce_robot(&opts))
+            .map_err(Error::from)
+            .and_then(|r| r),
+        "summary" => summary().map_err(Error::from),
+        other => Err(Error::UnknownCommand(other.to_owned())),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -139,9 +188,9 @@ fn main() -> ExitCode {
 }
 
 /// `pkm-sim reproduce` for the chosen robot.
-fn reproduce_robot(opts: &Options) -> Result<(), String> {
-    match opts.robot.as_str() {
-        "h4" | "h4_rich" => reproduce(opts),
+fn reproduce_robot(opts: &Options) -> Result<(), Error> {
+    let generic = match opts.robot.as_str() {
+        "h4" | "h4_rich" => return reproduce(opts),
         // The dynamic simulation (Figure 11's move, computed torque against the PID laws) on
         // each robot's generated dynamics.
         "delta" => run::<pkm::robots::delta::Robot, 3, 1>(
@@ -162,8 +211,9 @@ fn reproduce_robot(opts: &Options) -> Result<(), String> {
             opts.draws,
             Some(tracking::section::<pkm::robots::gough_stewart::Robot, 6, 2>),
         ),
-        other => Err(format!("no experiment for `{other}`")),
-    }
+        other => return Err(Error::NoExperiment(other.to_owned())),
+    };
+    Ok(generic?)
 }
 
 fn summary() -> Result<(), pkm::Error> {
@@ -190,10 +240,6 @@ fn summary() -> Result<(), pkm::Error> {
         q.to_vector().map(f64::to_degrees).as_slice()
     );
     Ok(())
-}
-
-fn io(e: std::io::Error) -> String {
-    format!("cannot write the report: {e}")
 }
 
 /// What every section of the H4 report shares: the models, the plant, the estimators, the
@@ -248,9 +294,9 @@ impl H4Setup {
 }
 
 /// The H4 report, one section after the other.
-fn reproduce(o: &Options) -> Result<(), String> {
+fn reproduce(o: &Options) -> Result<(), Error> {
     let started = Instant::now();
-    let mut rep = Report::new(&o.out).map_err(io)?;
+    let mut rep = Report::new(&o.out)?;
     let setup = H4Setup::new(o);
     println!(
         "pkm-sim reproduce: H4 (robots/h4.robot), seed {}, {} error draws, output {}",
@@ -274,7 +320,7 @@ fn reproduce(o: &Options) -> Result<(), String> {
         started.elapsed().as_secs_f64(),
         rep.files.join(", ")
     );
-    rep.finish_and_announce(started).map_err(io)?;
+    rep.finish_and_announce(started)?;
     Ok(())
 }
 
@@ -354,7 +400,7 @@ fn run_parameters(rep: &mut Report, s: &H4Setup) {
 }
 
 /// Scenario 1: the move of Figures 11-13 under each law, exact and quantised sensors.
-fn scenario1(rep: &mut Report, s: &H4Setup) -> Result<(), String> {
+fn scenario1(rep: &mut Report, s: &H4Setup) -> Result<(), Error> {
     let H4Setup { timing, est, .. } = s;
     println!("scenario 1: the 0.2 s move of Figures 11-13 ...");
     let mv = figure11_move();
@@ -393,14 +439,14 @@ fn scenario1(rep: &mut Report, s: &H4Setup) -> Result<(), String> {
         let robot = if erroneous { real } else { nominal };
         let simulate_with = |sensors| {
             simulate::<H4Dynamic, 4, 1>(law, nominal, robot, sensors, timing, &mv, est)
-                .map_err(|e| format!("{title}: {e}"))
+                .map_err(|source| Error::Scenario { title, source })
         };
         let exact = simulate_with(SensorModel::IDEAL)?;
         let quant = simulate_with(SensorModel::QUANTISED)?;
-        let svg = run_figure(title, &exact).map_err(|e| format!("{title}: {e}"))?;
-        rep.write(&format!("{file}.svg"), &svg).map_err(io)?;
-        rep.write(&format!("{file}.csv"), &run_csv(&exact))
-            .map_err(io)?;
+        let svg =
+            run_figure(title, &exact).map_err(|source| Error::ScenarioFigure { title, source })?;
+        rep.write(&format!("{file}.svg"), &svg)?;
+        rep.write(&format!("{file}.csv"), &run_csv(&exact))?;
         let _ = writeln!(
             s1,
             "| {title} ([svg]({file}.svg), [csv]({file}.csv)) | {} | {} | {} |",
@@ -412,8 +458,7 @@ fn scenario1(rep: &mut Report, s: &H4Setup) -> Result<(), String> {
         runs_csv.row(std::iter::once(file.to_string()).chain(errors.iter().cloned()));
         println!("  {title}: {}", error_line(&exact.final_error()));
     }
-    rep.write("scenario1_static_errors.csv", &runs_csv.finish())
-        .map_err(io)?;
+    rep.write("scenario1_static_errors.csv", &runs_csv.finish())?;
     s1.push_str("\nAs in the paper: without geometric errors the joint PD has no static error (Figure 11); with them a millimetre-level static error remains while the joints are on target (Figure 12); the redundant-sensor control lowers the theta error and leaves x, y, z nearly unchanged (Figure 13). Quantised sensors leave the static errors within a few counts of the exact-sensor figures.\n");
     rep.md(&format!("\n{s1}"));
     Ok(())
@@ -431,7 +476,7 @@ fn figure11_move() -> Move<4> {
 }
 
 /// Beyond the paper: computed-torque control against the PID laws on the move of Figure 11.
-fn computed_torque_section(rep: &mut Report, s: &H4Setup) -> Result<(), String> {
+fn computed_torque_section(rep: &mut Report, s: &H4Setup) -> Result<(), Error> {
     println!("computed torque: the move of Figure 11 ...");
     let started = Instant::now();
     let body = tracking::section::<H4Dynamic, 4, 1>(
@@ -451,7 +496,7 @@ fn computed_torque_section(rep: &mut Report, s: &H4Setup) -> Result<(), String> 
 }
 
 /// Scenario 2: Tables 2 and 3 on the erroneous robot; the per-law accuracy, for the comparison.
-fn scenario2(rep: &mut Report, s: &H4Setup) -> Result<Vec<LawAccuracy>, String> {
+fn scenario2(rep: &mut Report, s: &H4Setup) -> Result<Vec<LawAccuracy>, Error> {
     let H4Setup {
         seed,
         nominal,
@@ -501,8 +546,7 @@ fn scenario2(rep: &mut Report, s: &H4Setup) -> Result<Vec<LawAccuracy>, String> 
             );
         }
     }
-    rep.write("scenario2_locations.csv", &per_loc.finish())
-        .map_err(io)?;
+    rep.write("scenario2_locations.csv", &per_loc.finish())?;
     rep.write(
         "scenario2_table3.csv",
         &table3_csv(
@@ -511,14 +555,13 @@ fn scenario2(rep: &mut Report, s: &H4Setup) -> Result<Vec<LawAccuracy>, String> 
                 .map(|(l, t)| (l.name().to_string(), *t))
                 .collect::<Vec<_>>(),
         ),
-    )
-    .map_err(io)?;
+    )?;
     rep.md(&format!("\n{s2}"));
     Ok(acc)
 }
 
 /// The Monte Carlo over the error draws, with both sensor sets.
-fn monte_carlo_section(rep: &mut Report, s: &H4Setup) -> Result<(MonteCarlo, MonteCarlo), String> {
+fn monte_carlo_section(rep: &mut Report, s: &H4Setup) -> Result<(MonteCarlo, MonteCarlo), Error> {
     let H4Setup {
         seed,
         measurement,
@@ -561,7 +604,7 @@ fn monte_carlo_section(rep: &mut Report, s: &H4Setup) -> Result<(MonteCarlo, Mon
         }
         let _ = writeln!(s3, "\nEquilibria that failed: {}.\n", m.failures);
     }
-    rep.write("montecarlo.csv", &csv.finish()).map_err(io)?;
+    rep.write("montecarlo.csv", &csv.finish())?;
     rep.md(&format!("\n{s3}"));
     Ok((mc, mc_rich))
 }
@@ -594,7 +637,7 @@ fn sensor_sets(rep: &mut Report, mc: &MonteCarlo, mc_rich: &MonteCarlo) {
 }
 
 /// Beyond the paper: calibration, and the accuracy with the identified parameters.
-fn calibration_section(rep: &mut Report, s: &H4Setup, mc: &MonteCarlo) -> Result<(), String> {
+fn calibration_section(rep: &mut Report, s: &H4Setup, mc: &MonteCarlo) -> Result<(), Error> {
     let H4Setup {
         seed, draws, grid, ..
     } = s;
@@ -606,9 +649,9 @@ fn calibration_section(rep: &mut Report, s: &H4Setup, mc: &MonteCarlo) -> Result
     let svg = section
         .svg
         .as_ref()
-        .map_err(|e| format!("calibration: {e}"))?;
-    rep.write("calibration.svg", svg).map_err(io)?;
-    rep.write("calibration.csv", &section.csv).map_err(io)?;
+        .map_err(|e| Error::CalibrationFigure(e.clone()))?;
+    rep.write("calibration.svg", svg)?;
+    rep.write("calibration.csv", &section.csv)?;
     rep.md(&format!(
         "\n{}\n![Accuracy before and after calibration](calibration.svg)\n",
         section.markdown

@@ -19,9 +19,14 @@ pub struct Report {
     pub files: Vec<String>,
 }
 
+/// A file of the report could not be written (or its folder created).
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write the report: {0}")]
+pub struct WriteError(#[from] pub std::io::Error);
+
 impl Report {
     /// A report writing into `dir` (created if missing).
-    pub fn new(dir: &Path) -> std::io::Result<Self> {
+    pub fn new(dir: &Path) -> Result<Self, WriteError> {
         std::fs::create_dir_all(dir)?;
         Ok(Report {
             dir: dir.to_path_buf(),
@@ -31,7 +36,7 @@ impl Report {
     }
 
     /// Write a file of the report.
-    pub fn write(&mut self, name: &str, contents: &str) -> std::io::Result<()> {
+    pub fn write(&mut self, name: &str, contents: &str) -> Result<(), WriteError> {
         std::fs::write(self.dir.join(name), contents)?;
         self.files.push(name.to_string());
         Ok(())
@@ -46,7 +51,7 @@ impl Report {
     }
 
     /// Write `report.md`.
-    pub fn finish(&mut self) -> std::io::Result<PathBuf> {
+    pub fn finish(&mut self) -> Result<PathBuf, WriteError> {
         let md = self.markdown.clone();
         self.write("report.md", &md)?;
         Ok(self.dir.join("report.md"))
@@ -54,7 +59,7 @@ impl Report {
 
     /// [`finish`](Self::finish), then say on standard output where the report is and how long
     /// the run since `started` took.
-    pub fn finish_and_announce(&mut self, started: std::time::Instant) -> std::io::Result<()> {
+    pub fn finish_and_announce(&mut self, started: std::time::Instant) -> Result<(), WriteError> {
         let path = self.finish()?;
         println!(
             "report written to {} ({:.1} s)",

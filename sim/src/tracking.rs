@@ -4,7 +4,7 @@
 
 use crate::equilibrium::Law;
 use crate::plant::SensorModel;
-use crate::report::{Csv, Report};
+use crate::report::{Csv, Report, WriteError};
 use crate::scenario::{Control, Move, Run, Timing, simulate};
 use crate::svg::{FigureError, Panel, Series, figure};
 use crate::workspace::home;
@@ -14,6 +14,27 @@ use pkm::dynamics::RobotDynamics;
 use pkm::fkm::RedundantFkmConfig;
 use rayon::prelude::*;
 use std::fmt::Write as _;
+
+/// Why the comparison or its section failed.
+#[derive(Debug, thiserror::Error)]
+pub enum TrackingError {
+    /// One run of the [`CASES`].
+    #[error("{control} on the {robot}: {source}")]
+    Run {
+        /// The controller's name.
+        control: String,
+        /// `ideal robot` or `erroneous robot`.
+        robot: &'static str,
+        /// The simulation's error.
+        source: pkm::Error,
+    },
+    /// The figure.
+    #[error(transparent)]
+    Figure(#[from] FigureError),
+    /// The report's files.
+    #[error(transparent)]
+    Write(#[from] WriteError),
+}
 
 /// The runs of the comparison: each law with and without the feed-forward on the ideal robot
 /// (plant geometry = controller geometry), and the redundant law on the erroneous robot.
@@ -96,7 +117,7 @@ pub fn compare<Rb: RobotDynamics<f64, N, R>, const N: usize, const R: usize>(
     timing: &Timing,
     mv: &Move<N>,
     estimator: &RedundantFkmConfig<f64, N, R>,
-) -> Result<Vec<Tracked<N>>, String>
+) -> Result<Vec<Tracked<N>>, TrackingError>
 where
     Rb::Params: Sync,
 {
@@ -113,7 +134,11 @@ where
                 mv,
                 estimator,
             )
-            .map_err(|e| format!("{} on the {}: {e}", control.name(), robot_name(erroneous)))?;
+            .map_err(|source| TrackingError::Run {
+                control: control.name(),
+                robot: robot_name(erroneous),
+                source,
+            })?;
             let peak = run.peak_error(mv.duration);
             Ok(Tracked {
                 control,
@@ -305,13 +330,13 @@ pub type Section<P, const N: usize, const R: usize> = fn(
     &Timing,
     &Move<N>,
     &RedundantFkmConfig<f64, N, R>,
-) -> Result<String, String>;
+) -> Result<String, TrackingError>;
 
 /// Runs the comparison for `Rb` and writes `{stem}.svg` and `{stem}.csv` (the per-run figures)
 /// into the report; returns the section's markdown (table, summary, figure link).
 ///
 /// # Errors
-/// A failing run, the drawing backend or the file system, as text.
+/// A failing run, the drawing backend or the file system.
 #[allow(clippy::too_many_arguments)]
 pub fn section<Rb: RobotDynamics<f64, N, R>, const N: usize, const R: usize>(
     rep: &mut Report,
@@ -321,15 +346,14 @@ pub fn section<Rb: RobotDynamics<f64, N, R>, const N: usize, const R: usize>(
     timing: &Timing,
     mv: &Move<N>,
     estimator: &RedundantFkmConfig<f64, N, R>,
-) -> Result<String, String>
+) -> Result<String, TrackingError>
 where
     Rb::Params: Sync,
 {
     let runs = compare::<Rb, N, R>(nominal, real, timing, mv, estimator)?;
     let title = format!("{}: computed torque vs PID (ideal robot)", Rb::NAME);
-    let svg = tracking_figure(&title, &runs, &Rb::POSE_IS_ANGLE).map_err(|e| e.to_string())?;
-    let io = |e: std::io::Error| format!("cannot write the report: {e}");
-    rep.write(&format!("{stem}.svg"), &svg).map_err(io)?;
+    let svg = tracking_figure(&title, &runs, &Rb::POSE_IS_ANGLE)?;
+    rep.write(&format!("{stem}.svg"), &svg)?;
     let mut csv = Csv::new(&["plant", "controller", "axis", "peak_during_move", "final"]);
     for r in &runs {
         let fin = r.run.final_error();
@@ -343,8 +367,7 @@ where
             ]);
         }
     }
-    rep.write(&format!("{stem}.csv"), &csv.finish())
-        .map_err(io)?;
+    rep.write(&format!("{stem}.csv"), &csv.finish())?;
     for r in &runs {
         let (pt, pr) = r.peak_norms(&Rb::POSE_IS_ANGLE, mv.duration);
         println!(

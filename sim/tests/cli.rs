@@ -43,7 +43,17 @@ pkm::parallel_robot!(mod lift = "tests/lift.robot");
 fn a_model_without_redundant_sensors_is_refused_clearly() {
     let dir = std::env::temp_dir().join("pkm-sim-no-sensor");
     let err = pkm_sim::generic::run::<lift::Robot, 1, 0>(&dir, 1, 1, None).expect_err("no sensor");
-    assert!(err.contains("declares no redundant sensors"), "{err}");
+    assert!(
+        matches!(
+            err,
+            pkm_sim::generic::RunError::NoRedundantSensor { robot: "lift" }
+        ),
+        "{err:?}"
+    );
+    assert!(
+        err.to_string().contains("declares no redundant sensors"),
+        "{err}"
+    );
 }
 
 #[test]
