@@ -11,13 +11,13 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::DVector;
 use pkm::Error;
-use pkm::calibration::data::{Columns, read_rows};
+use pkm::calibration::data::{Columns, DataError, read_rows};
 use pkm::calibration::{
     Calibration, CalibrationConfig, CalibrationError, CalibrationModel, Linearisation, SensorSpec,
     identify,
 };
 use pkm::fkm::FkmConfig;
-use pkm::params_file::{format_slots, parse_slots};
+use pkm::params_file::{ParamsFileError, format_slots, parse_slots};
 use pkm_codegen::differentiate::Kinematics;
 use pkm_codegen::eval::eval;
 use pkm_codegen::expr::NodeId;
@@ -245,22 +245,77 @@ pub struct Request {
     pub fixed: Vec<String>,
 }
 
-fn read_text(path: &Path, what: &str) -> Result<String, String> {
-    std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {what} `{}`: {e}", path.display()))
+/// Why `pkmc calibrate` failed.
+#[derive(Debug, thiserror::Error)]
+pub enum CalibrateError {
+    /// The model file.
+    #[error(transparent)]
+    Model(#[from] crate::model::SourceError),
+    /// A file cannot be read; `what` says which.
+    #[error("cannot read {what} `{}`: {source}", path.display())]
+    Read {
+        /// `start parameters` or `data file`.
+        what: &'static str,
+        /// The file.
+        path: PathBuf,
+        /// The file system's error.
+        source: std::io::Error,
+    },
+    /// The start parameters' file.
+    #[error("{}: {source}", path.display())]
+    Start {
+        /// The file.
+        path: PathBuf,
+        /// Its error (with its line).
+        source: ParamsFileError,
+    },
+    /// The data file.
+    #[error("{}: {source}", path.display())]
+    Data {
+        /// The file.
+        path: PathBuf,
+        /// Its error (with its line).
+        source: DataError,
+    },
+    /// The identification; `line` is the data file's line of the observation it names.
+    #[error("{}", locate(.source, .data, *.line))]
+    Identification {
+        /// The data file.
+        data: PathBuf,
+        /// The line of the failing observation, if one failed.
+        line: Option<usize>,
+        /// The library's error.
+        source: CalibrationError,
+    },
+    /// The identified parameters cannot be written as a parameter file.
+    #[error("cannot write the parameters: {0}")]
+    Output(#[source] ParamsFileError),
 }
 
-/// The error of [`identify`], with the data file's line for an error of one observation.
-fn locate(error: &CalibrationError, data: &Path, lines: &[usize]) -> String {
-    let observation = match error {
+fn read_text(path: &Path, what: &'static str) -> Result<String, CalibrateError> {
+    std::fs::read_to_string(path).map_err(|source| CalibrateError::Read {
+        what,
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// The observation an error of [`identify`] is about, if any.
+fn observation_of(error: &CalibrationError) -> Option<usize> {
+    match error {
         CalibrationError::Length { observation, .. }
         | CalibrationError::NonFinite { observation, .. }
         | CalibrationError::BadSigma { observation, .. } => *observation,
         CalibrationError::Unreachable { observation, .. }
         | CalibrationError::Model { observation, .. } => Some(*observation),
         _ => None,
-    };
-    match observation.and_then(|o| Some((o, lines.get(o)?))) {
+    }
+}
+
+/// The message of [`CalibrateError::Identification`]: the data file, and the line for an error
+/// of one observation.
+fn locate(error: &CalibrationError, data: &Path, line: Option<usize>) -> String {
+    match observation_of(error).zip(line) {
         Some((o, line)) => {
             // The line replaces the library's 0-based observation index.
             let message = error.to_string();
@@ -276,9 +331,9 @@ fn locate(error: &CalibrationError, data: &Path, lines: &[usize]) -> String {
 /// is written here: the caller writes `(path, text)` only after everything succeeded.
 ///
 /// # Errors
-/// A message for any failure: unreadable files, a model that does not compile, a bad data row
-/// or start file (with its line), or an identification error.
-pub fn run(request: &Request) -> Result<(String, Option<(PathBuf, String)>), String> {
+/// [`CalibrateError`]: unreadable files, a model that does not compile, a bad data row or start
+/// file (with its line), or an identification error.
+pub fn run(request: &Request) -> Result<(String, Option<(PathBuf, String)>), CalibrateError> {
     let source = crate::model::Source::read(&request.model, None)?;
     let (model, kin) = source.compile()?;
     let robot = InterpretedModel::new(Evaluator::new(model, kin));
@@ -287,22 +342,31 @@ pub fn run(request: &Request) -> Result<(String, Option<(PathBuf, String)>), Str
     let start = match &request.start {
         Some(path) => {
             let text = read_text(path, "start parameters")?;
-            parse_slots(&text, &robot.name(), &names)
-                .map_err(|e| format!("{}: {e}", path.display()))?
+            parse_slots(&text, &robot.name(), &names).map_err(|source| CalibrateError::Start {
+                path: path.clone(),
+                source,
+            })?
         }
         None => nominal.clone(),
     };
     let text = read_text(&request.data, "data file")?;
-    let rows = read_rows(&text, &Columns::of(&robot))
-        .map_err(|e| format!("{}: {e}", request.data.display()))?;
+    let rows = read_rows(&text, &Columns::of(&robot)).map_err(|source| CalibrateError::Data {
+        path: request.data.clone(),
+        source,
+    })?;
     let lines: Vec<usize> = rows.iter().map(|r| r.line).collect();
     let observations: Vec<_> = rows.into_iter().map(|r| r.observation).collect();
     let config = CalibrationConfig {
         fixed: request.fixed.clone(),
         ..CalibrationConfig::default()
     };
-    let calibration = identify(&robot, &start, &observations, &config)
-        .map_err(|e| locate(&e, &request.data, &lines))?;
+    let calibration = identify(&robot, &start, &observations, &config).map_err(|source| {
+        CalibrateError::Identification {
+            data: request.data.clone(),
+            line: observation_of(&source).and_then(|o| lines.get(o).copied()),
+            source,
+        }
+    })?;
     let report = render(
         &robot,
         &request.data,
@@ -320,7 +384,7 @@ pub fn run(request: &Request) -> Result<(String, Option<(PathBuf, String)>), Str
                 observations.len()
             );
             let file = format_slots(&robot.name(), &names, &calibration.params, &comment)
-                .map_err(|e| format!("cannot write the parameters: {e}"))?;
+                .map_err(CalibrateError::Output)?;
             Some((path.clone(), file))
         }
         None => None,

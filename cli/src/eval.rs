@@ -197,8 +197,8 @@ impl Evaluator {
     /// Compile model text (diagnostics rendered against `display`, as the macro renders them).
     ///
     /// # Errors
-    /// The rendered diagnostics.
-    pub fn from_source(text: &str, display: &str) -> Result<Self, String> {
+    /// [`SourceError::Diagnostics`](crate::model::SourceError::Diagnostics).
+    pub fn from_source(text: &str, display: &str) -> Result<Self, crate::model::SourceError> {
         let (model, kin) = crate::model::Source::inline(text, display, "robot").compile()?;
         Ok(Self::new(model, kin))
     }

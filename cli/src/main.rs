@@ -167,14 +167,15 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                     println!("{v:#}");
                 }
             };
-            let fail = |kind: &str, message: String| {
+            let fail = |kind: &str, message: &dyn std::fmt::Display| {
+                let message = message.to_string();
                 print(&serde_json::json!({"error": {"kind": kind, "message": message}}));
                 ExitCode::FAILURE
             };
-            let src = Source::read(&model, None).map_err(|e| fail("io", e))?;
-            let (m, kin) = src.compile().map_err(|d| fail("model", d))?;
-            let x = params::parse_pose(&m, &pose).map_err(|e| fail("usage", e))?;
-            let p = params::parse_params(&m, &spec).map_err(|e| fail("usage", e))?;
+            let src = Source::read(&model, None).map_err(|e| fail("io", &e))?;
+            let (m, kin) = src.compile().map_err(|d| fail("model", &d))?;
+            let x = params::parse_pose(&m, &pose).map_err(|e| fail("usage", &e))?;
+            let p = params::parse_params(&m, &spec).map_err(|e| fail("usage", &e))?;
             let ev = Evaluator::new(m, kin);
             match ev.evaluate(&p, &x) {
                 Ok(e) => print(&ev.to_json(&e)),
@@ -191,7 +192,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             start,
             fixed,
         } => {
-            let failed = |message: String| {
+            let failed = |message: &dyn std::fmt::Display| {
                 eprintln!("error: {message}");
                 ExitCode::from(CALIBRATE_FAILURE)
             };
@@ -202,11 +203,11 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 start,
                 fixed,
             };
-            let (report, output) = calibrate::run(&request).map_err(failed)?;
+            let (report, output) = calibrate::run(&request).map_err(|e| failed(&e))?;
             // Written before anything is printed, so that a failed write prints only its error.
             if let Some((path, text)) = &output {
                 write_whole(path, text)
-                    .map_err(|e| failed(format!("cannot write `{}`: {e}", path.display())))?;
+                    .map_err(|e| failed(&format!("cannot write `{}`: {e}", path.display())))?;
             }
             print!("{report}");
             if let Some((path, _)) = output {

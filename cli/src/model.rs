@@ -1,11 +1,41 @@
 //! Reading model files and running the macro's pipeline on them.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use pkm_codegen::differentiate::Kinematics;
 use pkm_dsl::ir::Model;
 use proc_macro2::TokenStream;
 use quote::format_ident;
+
+/// Why a model file could not be read or compiled.
+#[derive(Debug, thiserror::Error)]
+pub enum SourceError {
+    /// The file cannot be read.
+    #[error("cannot read model file `{}`: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The file system's error.
+        source: std::io::Error,
+    },
+    /// The file is not UTF-8.
+    #[error("model file `{}` is not UTF-8 (invalid byte at offset {offset})", path.display())]
+    NotUtf8 {
+        /// The file.
+        path: PathBuf,
+        /// The first invalid byte.
+        offset: usize,
+    },
+    /// The module name given is not an identifier.
+    #[error("`{0}` is not a Rust identifier")]
+    NotAnIdentifier(String),
+    /// The model's diagnostics, rendered as the macro reports them in its `compile_error!`.
+    #[error("{0}")]
+    Diagnostics(String),
+    /// The expansion does not parse as a Rust file (a code-generator bug).
+    #[error("internal error: the expansion is not valid Rust: {0}")]
+    InvalidExpansion(#[source] syn::Error),
+}
 
 /// A model file's text and the name diagnostics call it by.
 #[derive(Clone, Debug)]
@@ -23,21 +53,21 @@ impl Source {
     /// given.
     ///
     /// # Errors
-    /// A one-line message when the file cannot be read, is not UTF-8, or `name` is not an
-    /// identifier.
-    pub fn read(path: &Path, name: Option<&str>) -> Result<Self, String> {
+    /// [`SourceError`] (one line) when the file cannot be read, is not UTF-8, or `name` is not
+    /// an identifier.
+    pub fn read(path: &Path, name: Option<&str>) -> Result<Self, SourceError> {
         let display = path.display().to_string();
-        let bytes =
-            std::fs::read(path).map_err(|e| format!("cannot read model file `{display}`: {e}"))?;
-        let text = String::from_utf8(bytes).map_err(|e| {
-            format!(
-                "model file `{display}` is not UTF-8 (invalid byte at offset {})",
-                e.utf8_error().valid_up_to()
-            )
+        let bytes = std::fs::read(path).map_err(|source| SourceError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let text = String::from_utf8(bytes).map_err(|e| SourceError::NotUtf8 {
+            path: path.to_path_buf(),
+            offset: e.utf8_error().valid_up_to(),
         })?;
         let module = match name {
             Some(n) => syn::parse_str::<syn::Ident>(n)
-                .map_err(|_| format!("`{n}` is not a Rust identifier"))?,
+                .map_err(|_| SourceError::NotAnIdentifier(n.to_owned()))?,
             None => module_ident(path),
         };
         Ok(Self {
@@ -60,21 +90,20 @@ impl Source {
     /// (without the `include_bytes!` anchor, so the expansion does not name a local path).
     ///
     /// # Errors
-    /// The rendered diagnostics, the same text the macro reports in its `compile_error!`.
-    pub fn tokens(&self) -> Result<TokenStream, String> {
+    /// [`SourceError::Diagnostics`]: the same text the macro reports in its `compile_error!`.
+    pub fn tokens(&self) -> Result<TokenStream, SourceError> {
         let vis: syn::Visibility = syn::parse_quote!(pub);
         pkm_codegen::expand::compile_source(&self.text, &self.display, &vis, &self.module, None)
+            .map_err(SourceError::Diagnostics)
     }
 
     /// The expansion as formatted Rust source (prettyplease).
     ///
     /// # Errors
-    /// The rendered diagnostics, or a message if the tokens do not parse as a Rust file
-    /// (a code-generator bug).
-    pub fn expand(&self) -> Result<String, String> {
+    /// The rendered diagnostics, or [`SourceError::InvalidExpansion`].
+    pub fn expand(&self) -> Result<String, SourceError> {
         let tokens = self.tokens()?;
-        let file = syn::parse2::<syn::File>(tokens)
-            .map_err(|e| format!("internal error: the expansion is not valid Rust: {e}"))?;
+        let file = syn::parse2::<syn::File>(tokens).map_err(SourceError::InvalidExpansion)?;
         Ok(prettyplease::unparse(&file))
     }
 
@@ -82,8 +111,9 @@ impl Source {
     ///
     /// # Errors
     /// The rendered diagnostics, as [`tokens`](Self::tokens) would report them.
-    pub fn compile(&self) -> Result<(Model, Kinematics), String> {
+    pub fn compile(&self) -> Result<(Model, Kinematics), SourceError> {
         pkm_codegen::pipeline::front_end(&self.text, &self.display)
+            .map_err(SourceError::Diagnostics)
     }
 }
 

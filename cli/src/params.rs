@@ -29,41 +29,76 @@ pub fn nominal(model: &Model) -> Vec<f64> {
     v
 }
 
-/// `FLAG: robot `NAME` has K WHAT (names), got N values`.
-fn wrong_count(flag: &str, model: &Model, what: &str, names: &[&str], got: usize) -> String {
-    format!(
-        "{flag}: robot `{}` has {} {what} ({}), got {got} values",
-        model.name,
-        names.len(),
-        names.join(", ")
-    )
+/// A bad `--pose` or `--params` argument; `flag` is the argument's name.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParamsError {
+    /// A value that is not a number.
+    #[error("{flag}: `{text}` is not a number")]
+    NotANumber {
+        /// `--pose` or `--params`.
+        flag: &'static str,
+        /// The value, trimmed.
+        text: String,
+    },
+    /// Not as many values as the model has.
+    #[error("{flag}: robot `{robot}` has {} {what} ({}), got {got} values", names.len(), names.join(", "))]
+    WrongCount {
+        /// `--pose` or `--params`.
+        flag: &'static str,
+        /// The model's name.
+        robot: String,
+        /// `pose variables` or `parameter slots`.
+        what: &'static str,
+        /// Their names.
+        names: Vec<String>,
+        /// The number of values given.
+        got: usize,
+    },
+    /// `nominal` after an override.
+    #[error("--params: `nominal` can only come first")]
+    NominalNotFirst,
+    /// An item that is neither `nominal` nor `NAME=VALUE`.
+    #[error("--params: expected `nominal` or NAME=VALUE, got `{0}`")]
+    NotAnOverride(String),
+    /// An override of a parameter the model does not have.
+    #[error("--params: robot `{robot}` has no parameter `{name}` (it has {})", names.join(", "))]
+    UnknownParameter {
+        /// The model's name.
+        robot: String,
+        /// The name given.
+        name: String,
+        /// The model's slot names.
+        names: Vec<String>,
+    },
 }
 
-fn number(s: &str) -> Result<f64, String> {
+fn number(flag: &'static str, s: &str) -> Result<f64, ParamsError> {
     s.trim()
         .parse::<f64>()
-        .map_err(|_| format!("`{}` is not a number", s.trim()))
+        .map_err(|_| ParamsError::NotANumber {
+            flag,
+            text: s.trim().to_owned(),
+        })
 }
 
 /// A pose from `N` comma-separated numbers in SI units (m, rad), in the model's pose order.
 ///
 /// # Errors
-/// A message naming the expected variables when the count or a number is wrong.
-pub fn parse_pose(model: &Model, spec: &str) -> Result<Vec<f64>, String> {
-    let names: Vec<&str> = model.pose.iter().map(|v| v.name.as_str()).collect();
+/// [`ParamsError`] naming the expected variables when the count or a number is wrong.
+pub fn parse_pose(model: &Model, spec: &str) -> Result<Vec<f64>, ParamsError> {
+    let names: Vec<String> = model.pose.iter().map(|v| v.name.clone()).collect();
     let values = spec
         .split(',')
-        .map(number)
-        .collect::<Result<Vec<f64>, String>>()
-        .map_err(|e| format!("--pose: {e}"))?;
+        .map(|s| number("--pose", s))
+        .collect::<Result<Vec<f64>, ParamsError>>()?;
     if values.len() != names.len() {
-        return Err(wrong_count(
-            "--pose",
-            model,
-            "pose variables",
-            &names,
-            values.len(),
-        ));
+        return Err(ParamsError::WrongCount {
+            flag: "--pose",
+            robot: model.name.clone(),
+            what: "pose variables",
+            names,
+            got: values.len(),
+        });
     }
     Ok(values)
 }
@@ -73,8 +108,8 @@ pub fn parse_pose(model: &Model, spec: &str) -> Result<Vec<f64>, String> {
 /// them), e.g. `nominal,h=0.07,l[1]=0.301`; or exactly `PARAM_SLOTS` plain numbers.
 ///
 /// # Errors
-/// A message for an unknown name, a bad number or a wrong count.
-pub fn parse_params(model: &Model, spec: &str) -> Result<Vec<f64>, String> {
+/// [`ParamsError`] for an unknown name, a bad number or a wrong count.
+pub fn parse_params(model: &Model, spec: &str) -> Result<Vec<f64>, ParamsError> {
     let mut values = nominal(model);
     let names = slot_names(model);
     let items: Vec<&str> = spec
@@ -84,33 +119,27 @@ pub fn parse_params(model: &Model, spec: &str) -> Result<Vec<f64>, String> {
         .collect();
     if !items.is_empty() && items.iter().all(|s| s.parse::<f64>().is_ok()) {
         if items.len() != values.len() {
-            let names: Vec<&str> = names.iter().map(String::as_str).collect();
-            return Err(wrong_count(
-                "--params",
-                model,
-                "parameter slots",
-                &names,
-                items.len(),
-            ));
+            return Err(ParamsError::WrongCount {
+                flag: "--params",
+                robot: model.name.clone(),
+                what: "parameter slots",
+                names,
+                got: items.len(),
+            });
         }
-        return items.iter().map(|s| number(s)).collect();
+        return items.iter().map(|s| number("--params", s)).collect();
     }
     for (i, item) in items.iter().enumerate() {
         if *item == "nominal" {
             if i == 0 {
                 continue;
             }
-            return Err("--params: `nominal` can only come first".to_owned());
+            return Err(ParamsError::NominalNotFirst);
         }
         let Some((name, value)) = item.split_once('=') else {
-            return Err(format!(
-                "--params: expected `nominal` or NAME=VALUE, got `{item}`"
-            ));
+            return Err(ParamsError::NotAnOverride((*item).to_owned()));
         };
-        let (name, value) = (
-            name.trim(),
-            number(value).map_err(|e| format!("--params: {e}"))?,
-        );
+        let (name, value) = (name.trim(), number("--params", value)?);
         let slots: Vec<usize> = match names.iter().position(|n| n == name) {
             Some(s) => vec![s],
             None => model
@@ -121,11 +150,11 @@ pub fn parse_params(model: &Model, spec: &str) -> Result<Vec<f64>, String> {
                 .unwrap_or_default(),
         };
         if slots.is_empty() {
-            return Err(format!(
-                "--params: robot `{}` has no parameter `{name}` (it has {})",
-                model.name,
-                names.join(", ")
-            ));
+            return Err(ParamsError::UnknownParameter {
+                robot: model.name.clone(),
+                name: name.to_owned(),
+                names,
+            });
         }
         for s in slots {
             if let Some(v) = values.get_mut(s) {
