@@ -5,11 +5,12 @@
 use crate::equilibrium::{Law, equilibrium};
 use crate::errors::ErrorDraw;
 use crate::progress::Progress;
-use crate::report::{Csv, Report, law_row};
+use crate::report::{Csv, Report, WriteError, law_row};
 use crate::rng::Rng;
 use crate::scenario::Timing;
 use crate::stats::AxisStats;
 use crate::tracking;
+use crate::workspace::{grid, home};
 use nalgebra::SVector;
 use pkm::ParallelRobot;
 use pkm::fkm::RedundantFkmConfig;
@@ -17,88 +18,35 @@ use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::time::Instant;
 
-/// A reachable, non-singular pose in the middle of the robot's reach along its vertical pose
-/// variable (the one named `z`, else the third, else the first) within its declared range:
-/// all other variables 0.
-pub fn home<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
-    p: &Rb::Params,
-) -> Option<SVector<f64, N>> {
-    let axis = Rb::POSE_NAMES
-        .iter()
-        .position(|n| *n == "z")
-        .unwrap_or(if N > 2 { 2 } else { 0 });
-    let ok = |z: f64| {
-        let mut x = SVector::<f64, N>::zeros();
-        x[axis] = z;
-        Rb::ikm(p, &x)
-            .and_then(|q| Rb::jacobians(p, &x, &q))
-            .is_ok()
-    };
-    // The longest reachable interval of a scan in 1 mm steps over the axis's declared range
-    // (else from -3 m to 3 m), then its middle.
-    let (lo, hi) = Rb::POSE_RANGES[axis].unwrap_or((-3.0, 3.0));
-    let (first, last) = ((lo * 1e3).ceil() as i64, (hi * 1e3).floor() as i64);
-    let (mut best, mut run_start) = (None::<(f64, f64)>, None::<f64>);
-    for k in first..=last {
-        let z = k as f64 * 1e-3;
-        match (ok(z), run_start) {
-            (true, None) => run_start = Some(z),
-            (false, Some(s)) => {
-                if best.is_none_or(|(a, b)| z - s > b - a) {
-                    best = Some((s, z));
-                }
-                run_start = None;
-            }
-            _ => {}
-        }
-    }
-    let end = last as f64 * 1e-3;
-    if let Some(s) = run_start
-        && best.is_none_or(|(a, b)| end - s > b - a)
-    {
-        best = Some((s, end));
-    }
-    let (a, b) = best?;
-    let mut x = SVector::<f64, N>::zeros();
-    x[axis] = 0.5 * (a + b);
-    Some(x)
-}
-
-/// `per_axis` values per pose variable in [-span, span] around `home` (span: 50 mm for
-/// translations, 10 deg for rotations), keeping the reachable, non-singular poses, at most
-/// `max` of them (evenly subsampled).
-pub fn grid<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
-    p: &Rb::Params,
-    home: &SVector<f64, N>,
-    per_axis: usize,
-    max: usize,
-) -> Vec<SVector<f64, N>> {
-    let per_axis = per_axis.max(2);
-    let total = per_axis.checked_pow(N as u32).unwrap_or(usize::MAX);
-    let step = (total / max.max(1)).max(1);
-    let mut out = Vec::new();
-    let mut k = 0;
-    while k < total && out.len() < max {
-        let mut idx = k;
-        let x = SVector::<f64, N>::from_fn(|i, _| {
-            let j = idx % per_axis;
-            idx /= per_axis;
-            let span = if Rb::POSE_IS_ANGLE[i] {
-                10f64.to_radians()
-            } else {
-                0.05
-            };
-            home[i] + span * (2.0 * j as f64 / (per_axis - 1) as f64 - 1.0)
-        });
-        if Rb::ikm(p, &x)
-            .and_then(|q| Rb::jacobians(p, &x, &q))
-            .is_ok()
-        {
-            out.push(x);
-        }
-        k += step;
-    }
-    out
+/// Why [`run`] failed; `robot` is the model's name.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The model has no redundant sensor.
+    #[error(
+        "model `{robot}` declares no redundant sensors: the redundant and Cartesian controllers would equal joint control; add a `sensor` to its model file"
+    )]
+    NoRedundantSensor {
+        /// The model.
+        robot: &'static str,
+    },
+    /// No [`home`] pose.
+    #[error("no reachable pose found on the vertical axis of `{robot}`")]
+    NoHome {
+        /// The model.
+        robot: &'static str,
+    },
+    /// No [`tracking::workspace_move`].
+    #[error("no move found in the workspace of `{robot}`")]
+    NoMove {
+        /// The model.
+        robot: &'static str,
+    },
+    /// The dynamic simulation.
+    #[error(transparent)]
+    Tracking(#[from] tracking::TrackingError),
+    /// The report's files.
+    #[error(transparent)]
+    Write(#[from] WriteError),
 }
 
 /// Every parameter slot scaled by (1 + u), u uniform in [-rel, rel].
@@ -192,30 +140,23 @@ where
 /// and on the first error draw.
 ///
 /// # Errors
-/// A clear message when the model has no redundant sensor, no reachable pose is found or the
-/// report cannot be written.
+/// [`RunError`]: the model has no redundant sensor, no reachable pose or move is found, a
+/// dynamic run fails or the report cannot be written.
 pub fn run<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     out: &std::path::Path,
     seed: u64,
     draws: usize,
     tracking: Option<tracking::Section<Rb::Params, N, R>>,
-) -> Result<(), String>
+) -> Result<(), RunError>
 where
     Rb::Params: Sync,
 {
-    let io = |e: std::io::Error| format!("cannot write the report: {e}");
     if R == 0 {
-        return Err(format!(
-            "model `{}` declares no redundant sensors: the redundant and Cartesian controllers would equal joint control; add a `sensor` to its model file",
-            Rb::NAME
-        ));
+        return Err(RunError::NoRedundantSensor { robot: Rb::NAME });
     }
     let started = Instant::now();
     let nominal = Rb::nominal();
-    let home = home::<Rb, N, R>(&nominal).ok_or(format!(
-        "no reachable pose found on the vertical axis of `{}`",
-        Rb::NAME
-    ))?;
+    let home = home::<Rb, N, R>(&nominal).ok_or(RunError::NoHome { robot: Rb::NAME })?;
     let grid = grid::<Rb, N, R>(&nominal, &home, 5, 625);
     let rel = 1e-3;
     let est = RedundantFkmConfig::quantisation::<Rb>(1e-4).without_chi2_gate();
@@ -227,7 +168,7 @@ where
         home.as_slice(),
         draws
     );
-    let mut rep = Report::new(out).map_err(io)?;
+    let mut rep = Report::new(out)?;
     let unit = |i: usize| if Rb::POSE_IS_ANGLE[i] { "deg" } else { "mm" };
     let mut md = format!(
         "# Redundant sensors on `{}`\n\nGenerated by `pkm-sim reproduce --robot {} --seed {} --draws {}`. No published experiment exists for this robot; this is the paper's Table 3 experiment transposed: {} poses (5 values per pose variable, +-50 mm / +-10 deg around the middle of the workspace {:?}, reachable and non-singular ones), each held by each controller on a robot whose every calibratable parameter is off by a uniform relative error of +-{} %, the resting pose from the controllers' quasi-static equilibria. Sensors: {}.\n",
@@ -296,8 +237,7 @@ where
         .flat_map(|d| d.iter().map(|a| a.failures))
         .sum();
     let _ = writeln!(md, "\nEquilibria that failed: {failures}.");
-    rep.write(&format!("{}_accuracy.csv", Rb::NAME), &csv.finish())
-        .map_err(io)?;
+    rep.write(&format!("{}_accuracy.csv", Rb::NAME), &csv.finish())?;
     if let Some(section) = tracking {
         md.push_str(&dynamic_section::<Rb, N, R>(
             &mut rep, section, &reals[0], &est,
@@ -305,7 +245,7 @@ where
     }
     let _ = writeln!(md, "\nRun time {:.1} s.", started.elapsed().as_secs_f64());
     rep.md(&md);
-    rep.finish_and_announce(started).map_err(io)?;
+    rep.finish_and_announce(started)?;
     Ok(())
 }
 
@@ -316,10 +256,10 @@ fn dynamic_section<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>
     section: tracking::Section<Rb::Params, N, R>,
     real: &Rb::Params,
     est: &RedundantFkmConfig<f64, N, R>,
-) -> Result<String, String> {
+) -> Result<String, RunError> {
     let nominal = Rb::nominal();
     let mv = tracking::workspace_move::<Rb, N, R>(&nominal)
-        .ok_or(format!("no move found in the workspace of `{}`", Rb::NAME))?;
+        .ok_or(RunError::NoMove { robot: Rb::NAME })?;
     println!(
         "dynamic simulation: {:?} -> {:?} ...",
         mv.from.as_slice(),

@@ -78,7 +78,10 @@ fn the_parameter_jacobian_differentiates_atan() {
         };
         let numeric = (at(h) - at(-h)) / (2.0 * h);
         let err = (analytic - numeric).amax();
-        assert!(err < 1e-7 * numeric.amax().max(1.0), "{analytic} against {numeric}");
+        assert!(
+            err < 1e-7 * numeric.amax().max(1.0),
+            "{analytic} against {numeric}"
+        );
         assert!(numeric.amax() > 1e-3, "k must move the motors");
     }
 }

@@ -117,14 +117,9 @@ pub fn cost(op: Op) -> OpCount {
         Op::Neg | Op::Add | Op::Sub => c.adds = 1,
         Op::Mul => c.muls = 1,
         Op::Div => c.divs = 1,
-        Op::Sqrt
-        | Op::Sin
-        | Op::Cos
-        | Op::Tan
-        | Op::Asin
-        | Op::Acos
-        | Op::Atan
-        | Op::Atan2 => c.calls = 1,
+        Op::Sqrt | Op::Sin | Op::Cos | Op::Tan | Op::Asin | Op::Acos | Op::Atan | Op::Atan2 => {
+            c.calls = 1
+        }
     }
     c
 }

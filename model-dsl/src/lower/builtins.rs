@@ -7,8 +7,8 @@ use super::values::{Rotation, Value, cross, dot, unit_axis};
 use crate::ast;
 use crate::diagnostic::{Diagnostic, Span};
 use crate::fold;
-use crate::op::Op;
 use crate::ir;
+use crate::op::Op;
 use crate::units::Dim;
 
 /// One built-in function.
