@@ -305,6 +305,16 @@ fn fold_mul_zero() {
     assert_eq!(g.mul(zero, x), m);
 }
 
+/// A non-finite constant is stored as the expression that evaluates to it.
+#[test]
+fn non_finite_constants_evaluate_to_themselves() {
+    let mut g = Graph::new();
+    let ids = [f64::INFINITY, f64::NEG_INFINITY, f64::NAN].map(|v| g.constant(v));
+    let v = eval(&g, &ids, &|_| 0.0);
+    assert_eq!(v[..2], [f64::INFINITY, f64::NEG_INFINITY]);
+    assert!(v[2].is_nan());
+}
+
 #[test]
 fn fold_div_by_zero_not_folded() {
     let mut g = Graph::new();

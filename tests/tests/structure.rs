@@ -39,7 +39,7 @@ const fn krate(
 /// Every crate of the workspace.
 const CRATES: [Crate; 11] = [
     krate("model-dsl", &[], Some(("validate", "ir")), 100),
-    krate("codegen", &[], Some(("pipeline", "plan")), 100),
+    krate("codegen", &[], Some(("pipeline", "passes")), 100),
     krate("codegen/macros", &[], None, 1),
     krate("generated", &[], Some(("control", "linalg")), 100),
     krate("rng", &[], None, 5),

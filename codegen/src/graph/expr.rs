@@ -298,9 +298,7 @@ mod tests {
         let inf = g.constant(f64::INFINITY);
         let ninf = g.constant(f64::NEG_INFINITY);
         let nan = g.constant(f64::NAN);
-        let v = crate::graph::eval::eval(&g, &[inf, ninf, nan], &|_| 0.0);
-        assert_eq!(v[..2], [f64::INFINITY, f64::NEG_INFINITY]);
-        assert!(v[2].is_nan());
+        // Built as expressions (their values: codegen/tests/symbolic.rs).
         assert!([inf, ninf, nan].iter().all(|&id| !g.node(id).is_leaf()));
     }
 
