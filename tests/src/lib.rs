@@ -178,7 +178,7 @@ pub fn pinv_extended<const N: usize, const R: usize>(
 
 /// The TEJ as the weighted pseudo-inverse `M+ = (W^1/2 M)^+ W^1/2` of `M = [I_N; H]`
 /// (`N x (N+R)`, dynamically sized), `W = diag(1, .., 1, weights)`: the minimiser of
-/// `|W^1/2 (M dx - e)|` (generated/src/robot.rs, `ParallelRobot::tej`). With unit weights
+/// `|W^1/2 (M dx - e)|` (runtime/src/robot.rs, `ParallelRobot::tej`). With unit weights
 /// every scaling is by exactly 1, so it is [`pinv_extended`] to the last bit.
 pub fn weighted_pinv_extended<const N: usize, const R: usize>(
     h: &nalgebra::SMatrix<f64, R, N>,

@@ -1,4 +1,4 @@
-//! Size and layering limits of the compiler and runtime crates (model-dsl, codegen, generated):
+//! Size and layering limits of the compiler and runtime crates (model-dsl, codegen, runtime):
 //! no file over 800 lines, no function over 150 lines, and no cycle in the `use` graph among
 //! modules with the same parent.
 
@@ -13,7 +13,7 @@ const MAX_FN_LINES: usize = 150;
 const CRATES: [(&str, (&str, &str)); 3] = [
     ("model-dsl", ("validate", "ir")),
     ("codegen", ("pipeline", "plan")),
-    ("generated", ("control", "linalg")),
+    ("runtime", ("control", "linalg")),
 ];
 
 /// Every `.rs` file under `<crate>/src/`, keyed by module path (`""` for the crate root,

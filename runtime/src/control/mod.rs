@@ -49,51 +49,12 @@
 //! `x_d`, or a non-finite command give an [`Error`] and leave the controller's
 //! state untouched; no NaN command is ever returned. No `step` allocates.
 //!
-//! # Example: H4 with the redundant controller
+//! # Example
 //!
-//! A quasi-static "real" H4 whose forearm 1 is 5 mm too long, driven by the
-//! redundant controller built on the nominal model. The plant is a unit
-//! inertia per joint, integrated at 1 kHz; the real pose is the FKM of the
-//! real geometry, the gripper reading its RKM.
-//!
-//! ```
-//! use pkm::control::{Mode, PidGains, RedundantPd};
-//! use pkm::fkm::{fkm, FkmConfig};
-//! use pkm::nalgebra::SVector;
-//! use pkm::robots::h4;
-//! use pkm::ParallelRobot;
-//!
-//! type H4 = h4::Robot;
-//! let nominal = h4::Params::<f64>::nominal();
-//! let mut real = nominal;
-//! real.L[0] += 0.005;
-//!
-//! // Triple closed-loop pole at 10 Hz for a joint inertia of 0.02 kg m^2.
-//! let (inertia, w) = (0.02, 2.0 * std::f64::consts::PI * 10.0);
-//! let gains = PidGains::uniform(3.0 * inertia * w * w, inertia * w.powi(3), 3.0 * inertia * w);
-//! let mut ctl = RedundantPd::<H4, f64, 4, 1>::new(nominal, gains);
-//!
-//! let x_d = h4::Pose::new(0.05, -0.05, -0.40, 0.2).to_vector();
-//! let still = SVector::<f64, 4>::zeros();
-//! let mut q = <H4 as ParallelRobot<f64, 4, 1>>::ikm(&nominal, &x_d)?;
-//! let mut q_dot = SVector::<f64, 4>::zeros();
-//! let mut x = x_d;
-//! let dt = 1e-3;
-//! for _ in 0..3000 {
-//!     x = fkm::<H4, f64, 4, 1>(&real, &q, &x, &FkmConfig::default())?.pose;
-//!     let r = <H4 as ParallelRobot<f64, 4, 1>>::rkm(&real, &x, &q);
-//!     let cmd = ctl.step(&x_d, &still, &q, Some(&r), dt)?;
-//!     assert_eq!(cmd.status.mode, Mode::Redundant);
-//!     q_dot += cmd.torque * (dt / inertia);
-//!     q += q_dot * dt;
-//! }
-//! // Joint control would leave the nacelle at FKM_real(IKM_nominal(x_d)).
-//! let q_d = <H4 as ParallelRobot<f64, 4, 1>>::ikm(&nominal, &x_d)?;
-//! let x_joint = fkm::<H4, f64, 4, 1>(&real, &q_d, &x_d, &FkmConfig::default())?.pose;
-//! let (e_joint, e_red) = ((x_joint[3] - x_d[3]).abs(), (x[3] - x_d[3]).abs());
-//! assert!(e_red < 0.3 * e_joint, "theta error {e_red} vs joint control {e_joint}");
-//! # Ok::<(), pkm::Error>(())
-//! ```
+//! The H4 driven by the redundant controller, its forearm 1 too long, is in the
+//! `pkm` crate's documentation of its robots
+//! ([`pkm::robots`](https://docs.rs/pkm/latest/pkm/robots/index.html#control-the-h4-with-the-redundant-controller)),
+//! where the robot is compiled.
 
 mod computed_torque;
 mod law;

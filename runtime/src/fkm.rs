@@ -28,20 +28,9 @@
 //! [`Error::OtherAssemblyMode`]; a mode that is inside the declared ranges and
 //! has the same joints as the model's cannot be told apart by either check.
 //!
-//! ```
-//! use pkm::fkm::{fkm, FkmConfig};
-//! use pkm::robots::h4;
-//! use pkm::ParallelRobot;
-//!
-//! let p = h4::Params::<f64>::nominal();
-//! let x = h4::Pose::new(0.05, -0.02, -0.41, 0.3).to_vector();
-//! let q = <h4::Robot as ParallelRobot<f64, 4, 1>>::ikm(&p, &x)?;
-//! let start = h4::Pose::new(0.0, 0.0, -0.4, 0.0).to_vector();
-//! let sol = fkm::<h4::Robot, f64, 4, 1>(&p, &q, &start, &FkmConfig::default())?;
-//! assert!((sol.pose - x).amax() < 1e-12);
-//! assert!(sol.iterations <= 8);
-//! # Ok::<(), pkm::Error>(())
-//! ```
+//! An example on the H4 is in the `pkm` crate's documentation of its robots
+//! ([`pkm::robots`](https://docs.rs/pkm/latest/pkm/robots/index.html#forward-kinematics-of-the-h4)),
+//! where the robot is compiled.
 
 use core::cmp::Ordering;
 
