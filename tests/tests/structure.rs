@@ -1,5 +1,6 @@
 //! Size and layering limits of every crate of the workspace: no file over 800 lines, no function
-//! over 150 lines, and no cycle in the `use` graph among modules with the same parent.
+//! over 150 lines, and no cycle in the `use` graph among modules with the same parent; and
+//! `generated/` (the crate `pkm`) holds only what instantiates the robots.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -41,7 +42,7 @@ const CRATES: [Crate; 11] = [
     krate("model-dsl", &[], Some(("validate", "ir")), 100),
     krate("codegen", &[], Some(("pipeline", "passes")), 100),
     krate("codegen/macros", &[], None, 1),
-    krate("generated", &[], Some(("control", "linalg")), 100),
+    krate("runtime", &[], Some(("control", "linalg")), 100),
     krate("rng", &[], None, 5),
     krate(
         "sim",
@@ -377,4 +378,28 @@ fn cycles_in(graph: &BTreeMap<String, BTreeSet<String>>) -> Vec<String> {
         visit(node, graph, &mut Vec::new(), &mut done, &mut cycles);
     }
     cycles
+}
+
+/// `generated/src` is the crate root (re-exports) and the robots' instantiation, nothing
+/// hand-written beside them: the runtime is `runtime/`.
+#[test]
+fn generated_holds_only_the_robots() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/src");
+    let mut files: Vec<String> = std::fs::read_dir(&src)
+        .expect("read generated/src")
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    assert_eq!(files, ["lib.rs", "robots.rs"]);
+    let lines: usize = files
+        .iter()
+        .map(|f| {
+            std::fs::read_to_string(src.join(f))
+                .expect("read source")
+                .lines()
+                .count()
+        })
+        .sum();
+    assert!(lines <= 300, "generated/src has {lines} lines");
 }
