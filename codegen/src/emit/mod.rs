@@ -2,15 +2,15 @@
 //! generic over `T: RealField + Copy`, uses fixed-size nalgebra types, allocates nothing and
 //! returns typed errors instead of panicking.
 //!
-//! One file per part of the module, in module order: [`types`](crate::emit::types) (constants and data types),
-//! [`ikm`](crate::emit::ikm) (the closed-form IKM and the fused IKM + Jacobians), [`vector_fns`](crate::emit::vector_fns) (the other
-//! generated functions), [`trait_impl`](crate::emit::trait_impl) (`Robot`, its `ParallelRobot` impl and the public
-//! functions), [`control_step`](crate::emit::control_step) (the fused redundant-sensor step),
-//! [`dynamics`](crate::emit::dynamics) (the dynamics' terms, for a model with inertial data);
-//! [`rotation`](crate::emit::rotation) (the pose body's frame and the twist Jacobian);
-//! [`stub`](crate::emit::stub) is the module emitted instead after an error, and
-//! [`stand_in`](crate::emit::stand_in) the stand-in with the failed model's public shape;
-//! [`program`](crate::emit::program) prints one scheduled program as Rust statements.
+//! One file per part of the module, in module order: [`types`] (constants and data types),
+//! [`ikm`] (the closed-form IKM and the fused IKM + Jacobians), [`vector_fns`] (the other
+//! generated functions), [`trait_impl`] (`Robot`, its `ParallelRobot` impl and the public
+//! functions), [`control_step`] (the fused redundant-sensor step),
+//! [`dynamics`] (the dynamics' terms, for a model with inertial data);
+//! [`rotation`] (the pose body's frame and the twist Jacobian);
+//! [`stub`] is the module emitted instead after an error, and
+//! [`stand_in`] the stand-in with the failed model's public shape;
+//! [`program`] prints one scheduled program as Rust statements.
 
 pub mod control_step;
 pub mod dynamics;

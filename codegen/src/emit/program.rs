@@ -1,6 +1,6 @@
-//! Rust tokens for a scheduled [`Program`](crate::graph::schedule::Program).
+//! Rust tokens for a scheduled [`Program`].
 //!
-//! Each step becomes one `let` binding named after its [`NodeId`](crate::graph::expr::NodeId), so the
+//! Each step becomes one `let` binding named after its [`NodeId`], so the
 //! output depends only on the graph and never on hashing or iteration order.
 
 use proc_macro2::{Literal, TokenStream};

@@ -1,7 +1,7 @@
 //! The chains solved in `f64` at given parameters and poses, as the generated IKM computes
 //! them (the closed forms of [`crate::passes::closed_form`] and the run-time root selection of
 //! a `branch where` chain), and how their numbers are shown in diagnostics. The branch choice
-//! and the reference checks both use them; `pkmc eval` solves with [`solve_chain`].
+//! and the reference checks both use them; `pkmc eval` solves with `solve_chain`.
 
 use crate::graph::eval;
 use crate::graph::expr::{Graph, NodeId, Var};
