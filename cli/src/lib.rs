@@ -9,9 +9,11 @@
 //!   [`pkm_codegen::eval`] (IKM, Jacobians, readings, TEJ) and prints JSON;
 //! - [`params`]: parsing of `--pose` and `--params` arguments;
 //! - [`calibrate`]: `pkmc calibrate`, identification of any model file by interpretation of
-//!   its graph (including the parameter Jacobians).
+//!   its graph (including the parameter Jacobians);
+//! - [`emit_c`]: `pkmc emit-c`, the model printed as C99 by the C back end.
 
 pub mod calibrate;
+pub mod emit_c;
 pub mod eval;
 pub mod model;
 pub mod ops;

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use pkmc::eval::{Evaluator, error_json};
 use pkmc::model::{Source, summary};
-use pkmc::{calibrate, ops, params};
+use pkmc::{calibrate, emit_c, ops, params};
 
 /// The pkm compiler's command line: the same pipeline as `pkm::parallel_robot!`.
 #[derive(Parser, Debug)]
@@ -81,6 +81,22 @@ enum Command {
         /// Parameter slots held at their starting values, comma-separated (`h,L[1]`).
         #[arg(long, value_delimiter = ',')]
         fixed: Vec<String>,
+    },
+    /// Print a model as C99 (`NAME.h`, `NAME.c`: the same derivation as the Rust, a second
+    /// printer, and a small C runtime), into DIR. A broken model: `check`'s diagnostics, exit
+    /// code 1, nothing written.
+    EmitC {
+        /// The model file (`.robot`).
+        model: PathBuf,
+        /// The output directory (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// `double` or `float`.
+        #[arg(long, default_value = "double")]
+        scalar: String,
+        /// The prefix of every C name and of the files (default: the robot's name).
+        #[arg(long)]
+        prefix: Option<String>,
     },
 }
 
@@ -212,6 +228,22 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             if let Some((path, _)) = output {
                 println!("wrote {}", path.display());
             }
+        }
+        Command::EmitC {
+            model,
+            out,
+            scalar,
+            prefix,
+        } => {
+            let fail = |message: String| {
+                eprintln!("{message}");
+                ExitCode::FAILURE
+            };
+            let scalar = emit_c::parse_scalar(&scalar).map_err(|e| fail(format!("error: {e}")))?;
+            let src = load(&model, None)?;
+            let (prefix, files) = emit_c::emit(&src, scalar, prefix.as_deref()).map_err(fail)?;
+            let [h, c] = emit_c::write(&out, &prefix, &files).map_err(fail)?;
+            println!("wrote {} and {}", h.display(), c.display());
         }
     }
     Ok(())

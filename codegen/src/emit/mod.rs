@@ -10,6 +10,7 @@
 //! [`rotation`](crate::emit::rotation) (the pose body's frame and the twist Jacobian);
 //! [`stub`](crate::emit::stub) is the module emitted instead after an error.
 
+pub mod c;
 pub mod control_step;
 pub mod dynamics;
 pub mod ikm;

@@ -1,0 +1,541 @@
+/* ---- The pkm C runtime: the same for every robot (only the sizes and the scalar type,
+ * defined above, differ). It mirrors the Rust runtime (crate `pkm`): the closed-form solve's
+ * checks, the row-equilibrated pivoted elimination with its condition guard, J, H, the TEJ
+ * and Newton's FKM, with the same stopping rules and errors. ---- */
+
+/* Whether all n values are finite. */
+static inline bool pkm_all_finite(const pkm_real *v, size_t n) {
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        if (!isfinite(v[i])) {
+            return false;
+        }
+    }
+    return true;
+}
+
+/* The error record, cleared, with its status. */
+static inline pkm_status pkm_fail(pkm_error *err, pkm_status status) {
+    if (err != NULL) {
+        pkm_error blank = {PKM_OK, 0, 0.0, 0.0, NULL, 0, 0.0, NULL, 0.0, NULL, 0.0, 0.0, 0.0};
+        *err = blank;
+        err->status = status;
+    }
+    return status;
+}
+
+static inline pkm_status pkm_non_finite(pkm_error *err, const char *what) {
+    pkm_status s = pkm_fail(err, PKM_NON_FINITE);
+    if (err != NULL) {
+        err->what = what;
+    }
+    return s;
+}
+
+static inline pkm_status pkm_singular(pkm_error *err, double condition) {
+    pkm_status s = pkm_fail(err, PKM_SINGULAR);
+    if (err != NULL) {
+        err->condition = condition;
+    }
+    return s;
+}
+
+static inline pkm_status pkm_branch_condition(pkm_error *err, size_t chain) {
+    pkm_status s = pkm_fail(err, PKM_BRANCH_CONDITION);
+    if (err != NULL) {
+        err->chain = chain;
+    }
+    return s;
+}
+
+static inline pkm_status pkm_check_finite(const char *what, const pkm_real *v, size_t n, pkm_error *err) {
+    return pkm_all_finite(v, n) ? PKM_OK : pkm_non_finite(err, what);
+}
+
+static inline pkm_real pkm_max(pkm_real a, pkm_real b) {
+    /* As Rust's f64::max for the finite values it is used on. */
+    return b > a ? b : a;
+}
+
+/* max |v_i| (nalgebra's amax). */
+static inline pkm_real pkm_amax(const pkm_real *v, size_t n) {
+    pkm_real m = 0;
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        m = pkm_max(m, PKM_FABS(v[i]));
+    }
+    return m;
+}
+
+/* sqrt(plus - minus) of chain `chain`'s discriminant; the sign is judged at the scale of
+ * its terms (below the normal range they have underflowed). */
+static inline pkm_status pkm_sqrt_discriminant(size_t chain, pkm_real plus, pkm_real minus,
+                                        pkm_real *out, pkm_error *err) {
+    pkm_real d = plus - minus;
+    pkm_real scale;
+    if (!isfinite(d)) {
+        return pkm_non_finite(err, "discriminant");
+    }
+    scale = pkm_max(PKM_FABS(plus), PKM_FABS(minus));
+    if (scale < PKM_MIN_NORMAL) {
+        pkm_status s = pkm_fail(err, PKM_UNDERFLOW);
+        if (err != NULL) {
+            err->chain = chain;
+            err->scale = (double)scale;
+        }
+        return s;
+    }
+    if (d < 0) {
+        pkm_status s = pkm_fail(err, PKM_UNREACHABLE);
+        if (err != NULL) {
+            err->chain = chain;
+            err->discriminant = (double)d;
+        }
+        return s;
+    }
+    *out = PKM_SQRT(d);
+    return PKM_OK;
+}
+
+/* atan2(y, x) given r = sqrt(x^2 + y^2), by the half-angle form away from the branch cut. */
+static inline pkm_real pkm_revolute_angle(pkm_real y, pkm_real x, pkm_real r) {
+    pkm_real two = (pkm_real)2;
+    bool regular = r > 0 && isfinite(x) && isfinite(y) && isfinite(r);
+    if (!regular) {
+        return PKM_ATAN2(y, x);
+    } else if (x >= 0) {
+        return two * PKM_ATAN(y / (r + x));
+    } else {
+        return two * PKM_ATAN((r - x) / y);
+    }
+}
+
+/* How far v lies outside [lo, hi] (0 inside; NaN counts as outside). */
+static inline bool pkm_outside(double v, double lo, double hi, double *distance) {
+    if (v >= lo && v <= hi) {
+        return false;
+    }
+    *distance = v < lo ? lo - v : v - hi;
+    return true;
+}
+
+static inline pkm_status pkm_check_joint_range(size_t chain, pkm_real value, double lo, double hi,
+                                        pkm_error *err) {
+    double outside = 0.0;
+    if (pkm_outside((double)value, lo, hi, &outside)) {
+        pkm_status s = pkm_fail(err, PKM_UNREACHABLE);
+        if (err != NULL) {
+            err->chain = chain;
+            err->discriminant = -outside;
+        }
+        return s;
+    }
+    return PKM_OK;
+}
+
+static inline pkm_status pkm_check_pose_range(const char *variable, pkm_real value, double lo,
+                                       double hi, pkm_error *err) {
+    double outside = 0.0;
+    if (pkm_outside((double)value, lo, hi, &outside)) {
+        pkm_status s = pkm_fail(err, PKM_OUT_OF_RANGE);
+        if (err != NULL) {
+            err->variable = variable;
+            err->value = (double)value;
+        }
+        return s;
+    }
+    return PKM_OK;
+}
+
+/* The largest accepted condition number: 1 / sqrt(eps) of the scalar type. */
+static inline double pkm_singularity_limit(void) {
+    return 1.0 / sqrt((double)PKM_EPS);
+}
+
+/* Row-equilibrated Gaussian elimination with partial pivoting of the n x n row-major `a`
+ * (linalg::Equilibrated): the inverse, the solution of a x = b for the c columns of `b`
+ * (row-major n x c, may be NULL when c == 0) and the 1-norm condition number of D^-1 a.
+ * false for a zero row or a zero pivot. */
+static inline bool pkm_equilibrated(const pkm_real *a, const pkm_real *b, size_t c,
+                             pkm_real inv[PKM_N][PKM_N], pkm_real x[PKM_N][PKM_N],
+                             double *condition) {
+    pkm_real m[PKM_N][PKM_N];
+    pkm_real big[PKM_N];
+    pkm_real scale[PKM_N];
+    pkm_real norm = 0, inv_norm = 0;
+    bool finite = true;
+    size_t i, j, k, col;
+    for (i = 0; i < PKM_N; ++i) {
+        pkm_real d = 0;
+        for (j = 0; j < PKM_N; ++j) {
+            m[i][j] = a[i * PKM_N + j];
+            d = pkm_max(d, PKM_FABS(a[i * PKM_N + j]));
+            inv[i][j] = (pkm_real)(i == j ? 1 : 0);
+            x[i][j] = 0;
+        }
+        if (d == 0) {
+            return false;
+        }
+        big[i] = d;
+        scale[i] = (pkm_real)1 / d;
+        for (j = 0; j < c; ++j) {
+            x[i][j] = b[i * c + j];
+        }
+    }
+    for (j = 0; j < PKM_N; ++j) {
+        pkm_real s = 0;
+        for (i = 0; i < PKM_N; ++i) {
+            s += PKM_FABS(m[i][j]) * scale[i];
+        }
+        norm = pkm_max(norm, s);
+    }
+    for (k = 0; k < PKM_N; ++k) {
+        size_t p = k;
+        pkm_real best = PKM_FABS(m[k][k]) * scale[k];
+        pkm_real r;
+        for (i = k + 1; i < PKM_N; ++i) {
+            pkm_real v = PKM_FABS(m[i][k]) * scale[i];
+            if (v > best) {
+                best = v;
+                p = i;
+            }
+        }
+        if (p != k) {
+            pkm_real t;
+            for (col = k; col < PKM_N; ++col) {
+                t = m[k][col];
+                m[k][col] = m[p][col];
+                m[p][col] = t;
+            }
+            t = scale[k];
+            scale[k] = scale[p];
+            scale[p] = t;
+            for (col = 0; col < PKM_N; ++col) {
+                t = inv[k][col];
+                inv[k][col] = inv[p][col];
+                inv[p][col] = t;
+                t = x[k][col];
+                x[k][col] = x[p][col];
+                x[p][col] = t;
+            }
+        }
+        if (m[k][k] == 0) {
+            return false;
+        }
+        r = (pkm_real)1 / m[k][k];
+        m[k][k] = r;
+        for (i = k + 1; i < PKM_N; ++i) {
+            pkm_real l = m[i][k] * r;
+            for (col = k + 1; col < PKM_N; ++col) {
+                m[i][col] -= l * m[k][col];
+            }
+            for (col = 0; col < PKM_N; ++col) {
+                inv[i][col] -= l * inv[k][col];
+            }
+            for (col = 0; col < c; ++col) {
+                x[i][col] -= l * x[k][col];
+            }
+        }
+    }
+    for (k = PKM_N; k-- > 0;) {
+        size_t u;
+        pkm_real r;
+        for (u = PKM_N - 1; u > k; --u) {
+            pkm_real f = m[k][u];
+            for (col = 0; col < PKM_N; ++col) {
+                inv[k][col] -= f * inv[u][col];
+            }
+            for (col = 0; col < c; ++col) {
+                x[k][col] -= f * x[u][col];
+            }
+        }
+        r = m[k][k];
+        for (col = 0; col < PKM_N; ++col) {
+            inv[k][col] *= r;
+        }
+        for (col = 0; col < c; ++col) {
+            x[k][col] *= r;
+        }
+    }
+    for (j = 0; j < PKM_N; ++j) {
+        pkm_real s = 0;
+        for (i = PKM_N; i-- > 0;) {
+            pkm_real v = inv[i][j];
+            finite = finite && isfinite(v);
+            s += PKM_FABS(v);
+        }
+        inv_norm = pkm_max(inv_norm, s * big[j]);
+    }
+    *condition = (finite && isfinite(inv_norm)) ? (double)norm * (double)inv_norm : INFINITY;
+    return true;
+}
+
+static inline pkm_status pkm_check_condition(double condition, pkm_error *err) {
+    if (isnan(condition) || condition > pkm_singularity_limit()) {
+        return pkm_singular(err, condition);
+    }
+    return PKM_OK;
+}
+
+/* a x = b for the n x c row-major b, with the checks of linalg::solve_checked. */
+static inline pkm_status pkm_solve_checked(const pkm_real *a, const pkm_real *b, size_t c,
+                                    pkm_real *out, pkm_error *err) {
+    pkm_real inv[PKM_N][PKM_N], x[PKM_N][PKM_N];
+    double condition = 0.0;
+    pkm_real sol[PKM_N * PKM_N];
+    pkm_status s;
+    size_t i, j;
+    if ((s = pkm_check_finite("jacobian", a, PKM_N * PKM_N, err)) != PKM_OK) {
+        return s;
+    }
+    if ((s = pkm_check_finite("jacobian", b, PKM_N * c, err)) != PKM_OK) {
+        return s;
+    }
+    if (!pkm_equilibrated(a, b, c, inv, x, &condition)) {
+        return pkm_singular(err, INFINITY);
+    }
+    if ((s = pkm_check_condition(condition, err)) != PKM_OK) {
+        return s;
+    }
+    for (i = 0; i < PKM_N; ++i) {
+        for (j = 0; j < c; ++j) {
+            sol[i * c + j] = x[i][j];
+        }
+    }
+    if ((s = pkm_check_finite("result", sol, PKM_N * c, err)) != PKM_OK) {
+        return s;
+    }
+    for (i = 0; i < PKM_N * c; ++i) {
+        out[i] = sol[i];
+    }
+    return PKM_OK;
+}
+
+/* J = jx^-1 jq (linalg::solve_jacobian): for a diagonal jq the checked inverse times the
+ * diagonal, otherwise the checked solve. */
+static inline pkm_status pkm_solve_jacobian(const pkm_real *jx, const pkm_real *jq, pkm_real *j,
+                                     pkm_error *err) {
+    bool diagonal = true;
+    size_t r, c;
+    for (r = 0; r < PKM_N; ++r) {
+        for (c = 0; c < PKM_N; ++c) {
+            diagonal = diagonal && (r == c || jq[r * PKM_N + c] == 0);
+        }
+    }
+    if (!diagonal) {
+        return pkm_solve_checked(jx, jq, PKM_N, j, err);
+    } else {
+        pkm_real inv[PKM_N][PKM_N], x[PKM_N][PKM_N];
+        pkm_real out[PKM_N * PKM_N];
+        double condition = 0.0;
+        pkm_status s;
+        if (!(pkm_all_finite(jx, PKM_N * PKM_N) && pkm_all_finite(jq, PKM_N * PKM_N))) {
+            return pkm_non_finite(err, "jacobian");
+        }
+        if (!pkm_equilibrated(jx, NULL, 0, inv, x, &condition)) {
+            return pkm_singular(err, INFINITY);
+        }
+        if ((s = pkm_check_condition(condition, err)) != PKM_OK) {
+            return s;
+        }
+        for (r = 0; r < PKM_N; ++r) {
+            for (c = 0; c < PKM_N; ++c) {
+                out[r * PKM_N + c] = inv[r][c] * jq[c * PKM_N + c];
+            }
+        }
+        if (!pkm_all_finite(out, PKM_N * PKM_N)) {
+            return pkm_non_finite(err, "result");
+        }
+        for (r = 0; r < PKM_N * PKM_N; ++r) {
+            j[r] = out[r];
+        }
+        return PKM_OK;
+    }
+}
+
+/* H = hx J + hq (R x N), with the checks of ParallelRobot::sensor_jacobian. */
+static inline pkm_status pkm_total_sensor_jacobian(const pkm_real *hx, const pkm_real *hq,
+                                            const pkm_real *j, pkm_real *h, pkm_error *err) {
+    size_t k, i, l;
+    if (!pkm_all_finite(hx, PKM_R * PKM_N) || !pkm_all_finite(hq, PKM_R * PKM_N)) {
+        return pkm_non_finite(err, "sensor jacobian");
+    }
+    for (k = 0; k < PKM_R; ++k) {
+        for (i = 0; i < PKM_N; ++i) {
+            pkm_real s = 0;
+            for (l = 0; l < PKM_N; ++l) {
+                s += hx[k * PKM_N + l] * j[l * PKM_N + i];
+            }
+            h[k * PKM_N + i] = s + hq[k * PKM_N + i];
+        }
+    }
+    if (!pkm_all_finite(h, PKM_R * PKM_N)) {
+        return pkm_non_finite(err, "result");
+    }
+    return PKM_OK;
+}
+
+/* The TEJ blocks of H with the weights w (linalg::tej_rank_one for one sensor, otherwise
+ * linalg::tej: the Cholesky factor of I + H^T W H): motor N x N, sensor N x R. */
+static inline pkm_status pkm_tej_weighted(const pkm_real *h, const pkm_real *w, pkm_real *motor,
+                                   pkm_real *sensor, pkm_error *err) {
+    size_t i, j, k;
+    pkm_real mo[PKM_N * PKM_N], se[PKM_N * PKM_R1];
+    if (!pkm_all_finite(h, PKM_R * PKM_N)) {
+        return pkm_non_finite(err, "sensor jacobian");
+    }
+    if (PKM_R == 1) {
+        pkm_real w0 = w[0], n2 = 0, d, f;
+        if (!isfinite(w0)) {
+            return pkm_non_finite(err, "weights");
+        }
+        for (i = 0; i < PKM_N; ++i) {
+            n2 += h[i] * h[i];
+        }
+        d = (pkm_real)1 + w0 * n2;
+        if (d <= 0) {
+            return pkm_singular(err, INFINITY);
+        }
+        f = w0 / d;
+        for (i = 0; i < PKM_N; ++i) {
+            se[i] = h[i] * f;
+        }
+        for (i = 0; i < PKM_N; ++i) {
+            for (j = 0; j < PKM_N; ++j) {
+                mo[i * PKM_N + j] = (pkm_real)(i == j ? 1 : 0) - se[i] * h[j];
+            }
+        }
+    } else {
+        pkm_real l[PKM_N][PKM_N];
+        pkm_real htw[PKM_N][PKM_R1];
+        if (!pkm_all_finite(w, PKM_R)) {
+            return pkm_non_finite(err, "weights");
+        }
+        for (i = 0; i < PKM_N; ++i) {
+            for (k = 0; k < PKM_R; ++k) {
+                htw[i][k] = h[k * PKM_N + i] * w[k];
+            }
+        }
+        for (i = 0; i < PKM_N; ++i) {
+            for (j = 0; j < PKM_N; ++j) {
+                pkm_real s = 0;
+                for (k = 0; k < PKM_R; ++k) {
+                    s += htw[i][k] * h[k * PKM_N + j];
+                }
+                l[i][j] = (pkm_real)(i == j ? 1 : 0) + s;
+            }
+        }
+        /* Cholesky as nalgebra's: column by column, below the diagonal divided by the root. */
+        for (j = 0; j < PKM_N; ++j) {
+            pkm_real diag;
+            for (k = 0; k < j; ++k) {
+                pkm_real factor = l[j][k];
+                for (i = j; i < PKM_N; ++i) {
+                    l[i][j] -= factor * l[i][k];
+                }
+            }
+            diag = l[j][j];
+            if (!(diag >= 0)) {
+                return pkm_singular(err, INFINITY);
+            }
+            diag = PKM_SQRT(diag);
+            l[j][j] = diag;
+            for (i = j + 1; i < PKM_N; ++i) {
+                l[i][j] /= diag;
+            }
+        }
+        /* motor = A^-1 (columns of I), sensor = A^-1 H^T W. */
+        for (k = 0; k < PKM_N + PKM_R; ++k) {
+            pkm_real v[PKM_N];
+            for (i = 0; i < PKM_N; ++i) {
+                v[i] = k < PKM_N ? (pkm_real)(i == k ? 1 : 0) : htw[i][k - PKM_N];
+            }
+            for (i = 0; i < PKM_N; ++i) {
+                v[i] /= l[i][i];
+                for (j = i + 1; j < PKM_N; ++j) {
+                    v[j] -= l[j][i] * v[i];
+                }
+            }
+            for (i = PKM_N; i-- > 0;) {
+                pkm_real s = v[i];
+                for (j = i + 1; j < PKM_N; ++j) {
+                    s -= l[j][i] * v[j];
+                }
+                v[i] = s / l[i][i];
+            }
+            for (i = 0; i < PKM_N; ++i) {
+                if (k < PKM_N) {
+                    mo[i * PKM_N + k] = v[i];
+                } else {
+                    se[i * PKM_R + (k - PKM_N)] = v[i];
+                }
+            }
+        }
+    }
+    if (!pkm_all_finite(mo, PKM_N * PKM_N) || !pkm_all_finite(se, PKM_N * PKM_R)) {
+        return pkm_non_finite(err, "result");
+    }
+    for (i = 0; i < PKM_N * PKM_N; ++i) {
+        motor[i] = mo[i];
+    }
+    for (i = 0; i < PKM_N * PKM_R; ++i) {
+        sensor[i] = se[i];
+    }
+    return PKM_OK;
+}
+
+/* e = motor eq + sensor er (Tej::apply). */
+static inline void pkm_apply_tej(const pkm_real *motor, const pkm_real *sensor, const pkm_real *eq,
+                          const pkm_real *er, pkm_real *e) {
+    size_t i, j;
+    for (i = 0; i < PKM_N; ++i) {
+        pkm_real a = 0, b = 0;
+        for (j = 0; j < PKM_N; ++j) {
+            a += motor[i * PKM_N + j] * eq[j];
+        }
+        for (j = 0; j < PKM_R; ++j) {
+            b += sensor[i * PKM_R + j] * er[j];
+        }
+        e[i] = a + b;
+    }
+}
+
+/* e = M+ [eq; er] by the separate calls' steps: J, H, the TEJ, its application. */
+static inline pkm_status pkm_tej_error(const pkm_real *jx, const pkm_real *jq, const pkm_real *hx,
+                                const pkm_real *hq, const pkm_real *eq, const pkm_real *er,
+                                pkm_real *e, pkm_error *err) {
+    pkm_real j[PKM_N * PKM_N], h[PKM_R1 * PKM_N];
+    pkm_real motor[PKM_N * PKM_N], sensor[PKM_N * PKM_R1];
+    pkm_status s;
+    size_t i;
+    if ((s = pkm_solve_jacobian(jx, jq, j, err)) != PKM_OK) {
+        return s;
+    }
+    if (PKM_R == 0) {
+        for (i = 0; i < PKM_N; ++i) {
+            e[i] = eq[i];
+        }
+        return PKM_OK;
+    }
+    if ((s = pkm_total_sensor_jacobian(hx, hq, j, h, err)) != PKM_OK) {
+        return s;
+    }
+    if ((s = pkm_tej_weighted(h, pkm_weights, motor, sensor, err)) != PKM_OK) {
+        return s;
+    }
+    pkm_apply_tej(motor, sensor, eq, er, e);
+    return PKM_OK;
+}
+
+/* dx scaled to max-norm at most max_step (fkm::limit_step). */
+static inline void pkm_limit_step(pkm_real *dx, pkm_real max_step) {
+    pkm_real s = pkm_amax(dx, PKM_N);
+    size_t i;
+    if (s > max_step && max_step > 0) {
+        pkm_real f = max_step / s;
+        for (i = 0; i < PKM_N; ++i) {
+            dx[i] *= f;
+        }
+    }
+}
+/* ---- end of the runtime ---- */
