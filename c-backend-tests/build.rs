@@ -1,0 +1,119 @@
+//! Emits the C of every robot in `robots/` and of the custom-robot example, in `double` and
+//! `float` (prefixes `NAME_d`, `NAME_f`), compiles them once with the `cc` crate into one
+//! static library, and writes the Rust declarations of their functions (`ffi.rs`).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use pkm_codegen::emit::c::{self, Options, Scalar};
+
+/// The emitted robots: (name, model file relative to the workspace root).
+const ROBOTS: [(&str, &str); 6] = [
+    ("h4", "robots/h4.robot"),
+    ("h4_rich", "robots/h4_rich.robot"),
+    ("delta", "robots/delta.robot"),
+    ("linear_delta", "robots/linear_delta.robot"),
+    ("gough_stewart", "robots/gough_stewart.robot"),
+    ("five_bar", "examples/custom-robot/robot/five_bar.robot"),
+];
+
+fn main() {
+    let root =
+        PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets it")).join("..");
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets it"));
+    let c_dir = out.join("c");
+    std::fs::create_dir_all(&c_dir).expect("OUT_DIR is writable");
+    let mut ffi = String::new();
+    let mut build = cc::Build::new();
+    build
+        .std("c99")
+        .opt_level(2)
+        .flag("-ffp-contract=off")
+        .warnings_into_errors(true);
+    for (name, file) in ROBOTS {
+        let path = root.join(file);
+        println!("cargo:rerun-if-changed={}", path.display());
+        let text = std::fs::read_to_string(&path).expect("the model file exists");
+        let (model, kin) = pkm_codegen::pipeline::front_end(&text, file)
+            .unwrap_or_else(|d| panic!("{file} does not compile:\n{d}"));
+        let plan = pkm_codegen::pipeline::plan(&model, &kin);
+        for (scalar, suffix, real) in [(Scalar::Double, "d", "f64"), (Scalar::Float, "f", "f32")] {
+            let prefix = format!("{name}_{suffix}");
+            let options = Options {
+                prefix: prefix.clone(),
+                scalar,
+                source_name: Path::new(file)
+                    .file_name()
+                    .map(|f| f.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+            };
+            let files = c::emit(&model, &kin, &plan, &options);
+            std::fs::write(c_dir.join(format!("{prefix}.h")), &files.header).expect("writable");
+            let source = c_dir.join(format!("{prefix}.c"));
+            std::fs::write(&source, &files.source).expect("writable");
+            build.file(&source);
+            assert!(
+                kin.r > 0 && model.param_slots > 0,
+                "{name}: the tests expect sensors and parameters"
+            );
+            declarations(
+                &mut ffi,
+                &prefix,
+                real,
+                (kin.n, kin.r, model.param_slots),
+                file,
+            );
+        }
+    }
+    println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-changed=../codegen/src");
+    build.include(&c_dir).compile("pkm_c_robots");
+    std::fs::write(out.join("ffi.rs"), ffi).expect("writable");
+}
+
+/// The `extern "C"` block of one emitted robot and its [`CRobot`] impl.
+fn declarations(
+    s: &mut String,
+    prefix: &str,
+    real: &str,
+    (n, r, slots): (usize, usize, usize),
+    file: &str,
+) {
+    let _ = write!(
+        s,
+        r#"
+/// The C functions of `{prefix}` (`{file}`, `{real}`).
+pub mod {prefix} {{
+    use crate::ffi::{{Error, Status}};
+    /// The scalar type.
+    pub type Real = {real};
+    /// Pose variables.
+    pub const N: usize = {n};
+    /// Sensors.
+    pub const R: usize = {r};
+    /// Parameter slots.
+    pub const SLOTS: usize = {slots};
+    unsafe extern "C" {{
+        pub fn {prefix}_ikm(p: *const Real, x: *const Real, q: *mut Real, err: *mut Error) -> Status;
+        pub fn {prefix}_constraints(p: *const Real, x: *const Real, q: *const Real, f: *mut Real) -> Status;
+        pub fn {prefix}_constraint_jacobians(p: *const Real, x: *const Real, q: *const Real, jx: *mut Real, jq: *mut Real) -> Status;
+        pub fn {prefix}_jacobians(p: *const Real, x: *const Real, q: *const Real, jx: *mut Real, jq: *mut Real, j: *mut Real, err: *mut Error) -> Status;
+        pub fn {prefix}_ikm_constraint_jacobians(p: *const Real, x: *const Real, q: *mut Real, jx: *mut Real, jq: *mut Real, err: *mut Error) -> Status;
+        pub fn {prefix}_rkm(p: *const Real, x: *const Real, q: *const Real, r: *mut Real) -> Status;
+        pub fn {prefix}_sensor_jacobians(p: *const Real, x: *const Real, q: *const Real, hx: *mut Real, hq: *mut Real) -> Status;
+        pub fn {prefix}_param_jacobians(p: *const Real, x: *const Real, q: *const Real, df: *mut Real, dh: *mut Real, err: *mut Error) -> Status;
+        pub fn {prefix}_tej(p: *const Real, x: *const Real, q: *const Real, motor: *mut Real, sensor: *mut Real, err: *mut Error) -> Status;
+        pub fn {prefix}_tej_error(p: *const Real, x: *const Real, q: *const Real, eq: *const Real, er: *const Real, e: *mut Real, err: *mut Error) -> Status;
+        pub fn {prefix}_control_step(p: *const Real, x: *const Real, q_meas: *const Real, r_meas: *const Real, q: *mut Real, r: *mut Real, e: *mut Real, err: *mut Error) -> Status;
+        pub fn {prefix}_fkm(p: *const Real, q: *const Real, start: *const Real, config: *const core::ffi::c_void, x: *mut Real, iterations: *mut usize, residual: *mut Real, err: *mut Error) -> Status;
+    }}
+    crate::ffi::c_robot!({prefix}, Real, N, R, SLOTS, [
+        {prefix}_ikm, {prefix}_constraints, {prefix}_constraint_jacobians, {prefix}_jacobians,
+        {prefix}_ikm_constraint_jacobians, {prefix}_rkm, {prefix}_sensor_jacobians,
+        {prefix}_param_jacobians, {prefix}_tej, {prefix}_tej_error, {prefix}_control_step,
+        {prefix}_fkm
+    ]);
+}}
+"#
+    );
+}
