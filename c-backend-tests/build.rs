@@ -7,15 +7,7 @@ use std::path::{Path, PathBuf};
 
 use pkm_codegen::emit::c::{self, Options, Scalar};
 
-/// The emitted robots: (name, model file relative to the workspace root).
-const ROBOTS: [(&str, &str); 6] = [
-    ("h4", "robots/h4.robot"),
-    ("h4_rich", "robots/h4_rich.robot"),
-    ("delta", "robots/delta.robot"),
-    ("linear_delta", "robots/linear_delta.robot"),
-    ("gough_stewart", "robots/gough_stewart.robot"),
-    ("five_bar", "examples/custom-robot/robot/five_bar.robot"),
-];
+include!("src/robot_list.rs");
 
 fn main() {
     let root =
@@ -24,6 +16,7 @@ fn main() {
     let c_dir = out.join("c");
     std::fs::create_dir_all(&c_dir).expect("OUT_DIR is writable");
     let mut ffi = String::new();
+    let mut emitted: Vec<String> = Vec::new();
     let mut build = cc::Build::new();
     build
         .std("c99")
@@ -63,10 +56,20 @@ fn main() {
                 (kin.n, kin.r, model.param_slots),
                 file,
             );
+            emitted.push(format!(
+                "(\"{prefix}\", \"{name}\", {}, {}, {})",
+                kin.n, kin.r, model.param_slots
+            ));
         }
     }
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-changed=../codegen/src");
+    let _ = write!(
+        ffi,
+        "\n/// Every emitted file: (prefix, robot, N, R, parameter slots).\npub const EMITTED: [(&str, &str, usize, usize, usize); {}] = [{}];\n",
+        emitted.len(),
+        emitted.join(", ")
+    );
     build.include(&c_dir).compile("pkm_c_robots");
     std::fs::write(out.join("ffi.rs"), ffi).expect("writable");
 }

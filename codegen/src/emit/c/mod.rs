@@ -1,7 +1,7 @@
 //! The C99 back end: the same plan (same programs, same CSE and schedule) printed as a header
 //! `NAME.h` and a source `NAME.c` instead of Rust tokens. The math of every function is the
 //! graph the Rust module is printed from; what the Rust runtime adds around it (the checked
-//! solves, `J`, `H`, the TEJ, Newton's FKM) is one static C runtime ([`runtime.c`], the same
+//! solves, `J`, `H`, the TEJ, Newton's FKM) is one static C runtime (`runtime.c`, the same
 //! text for every robot) placed in the source after the robot's sizes and scalar type.
 //!
 //! - [`expr`]: the operations and scheduled programs as C statements;
