@@ -1,0 +1,109 @@
+//! `pkmc emit-c`: the files it writes, a broken model (the diagnostics of `check`, exit 1,
+//! nothing written), an unwritable `--out` (one line) and a bad `--scalar` or `--prefix`.
+
+mod common;
+
+use common::{pkmc, robot_path, robot_source};
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8(bytes.to_vec()).expect("UTF-8")
+}
+
+#[test]
+fn writes_the_header_and_the_source_with_the_prefix_and_scalar() {
+    let dir = scratch("emit_c_ok");
+    let d = dir.to_string_lossy().into_owned();
+    let out = pkmc(&[
+        "emit-c",
+        &robot_path("h4"),
+        "--out",
+        &d,
+        "--scalar",
+        "float",
+        "--prefix",
+        "arm",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let header = std::fs::read_to_string(dir.join("arm.h")).expect("arm.h written");
+    let source = std::fs::read_to_string(dir.join("arm.c")).expect("arm.c written");
+    assert!(header.contains("typedef float arm_real;"));
+    assert!(header.contains("arm_status arm_control_step("));
+    assert!(source.contains("#include \"arm.h\""));
+    assert!(text(&out.stdout).starts_with("wrote "));
+    // The default prefix is the robot's name; the same model gives the same bytes.
+    let again = scratch("emit_c_again");
+    let a = again.to_string_lossy().into_owned();
+    for _ in 0..2 {
+        assert_eq!(
+            pkmc(&["emit-c", &robot_path("h4"), "--out", &a])
+                .status
+                .code(),
+            Some(0)
+        );
+    }
+    let first = std::fs::read(again.join("h4.c")).expect("h4.c written");
+    assert_eq!(
+        pkmc(&["emit-c", &robot_path("h4"), "--out", &d])
+            .status
+            .code(),
+        Some(0)
+    );
+    assert_eq!(
+        std::fs::read(dir.join("h4.c")).expect("h4.c written"),
+        first
+    );
+}
+
+#[test]
+fn a_broken_model_prints_checks_diagnostics_exits_1_and_writes_nothing() {
+    let path = format!("{}/emit_c_broken.robot", env!("CARGO_TARGET_TMPDIR"));
+    let source = robot_source("h4").replacen("param h = 60 mm;", "param h = 60 deg;", 1);
+    std::fs::write(&path, source).expect("scratch model");
+    let dir = scratch("emit_c_broken");
+    let d = dir.to_string_lossy().into_owned();
+    let check = pkmc(&["check", &path]);
+    let emit = pkmc(&["emit-c", &path, "--out", &d]);
+    assert_eq!(emit.status.code(), Some(1));
+    assert_eq!(text(&emit.stderr), text(&check.stderr));
+    assert!(text(&emit.stderr).starts_with("error: "));
+    assert!(emit.stdout.is_empty());
+    assert!(!dir.exists(), "nothing written");
+}
+
+#[test]
+fn an_unwritable_out_is_a_one_line_error() {
+    // A regular file where the directory should be.
+    let file = format!("{}/emit_c_not_a_dir", env!("CARGO_TARGET_TMPDIR"));
+    std::fs::write(&file, "x").expect("scratch file");
+    let out = pkmc(&[
+        "emit-c",
+        &robot_path("delta"),
+        "--out",
+        &format!("{file}/sub"),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.starts_with("error: cannot create"), "{err}");
+    for (args, want) in [
+        (["--scalar", "half"], "--scalar must be"),
+        (["--prefix", "1abc"], "is not a C identifier prefix"),
+    ] {
+        let dir = scratch("emit_c_bad_arg");
+        let d = dir.to_string_lossy().into_owned();
+        let mut all = vec!["emit-c", "--out", &d];
+        all.extend(args);
+        let model = robot_path("delta");
+        all.push(&model);
+        let out = pkmc(&all);
+        assert_eq!(out.status.code(), Some(1));
+        assert!(text(&out.stderr).contains(want), "{}", text(&out.stderr));
+        assert!(!dir.exists());
+    }
+}
