@@ -101,6 +101,7 @@ pub mod {prefix} {{
         pub fn {prefix}_constraints(p: *const Real, x: *const Real, q: *const Real, f: *mut Real) -> Status;
         pub fn {prefix}_constraint_jacobians(p: *const Real, x: *const Real, q: *const Real, jx: *mut Real, jq: *mut Real) -> Status;
         pub fn {prefix}_jacobians(p: *const Real, x: *const Real, q: *const Real, jx: *mut Real, jq: *mut Real, j: *mut Real, err: *mut Error) -> Status;
+        pub fn {prefix}_inverse_jacobian(p: *const Real, x: *const Real, q: *const Real, jinv: *mut Real, err: *mut Error) -> Status;
         pub fn {prefix}_ikm_constraint_jacobians(p: *const Real, x: *const Real, q: *mut Real, jx: *mut Real, jq: *mut Real, err: *mut Error) -> Status;
         pub fn {prefix}_rkm(p: *const Real, x: *const Real, q: *const Real, r: *mut Real) -> Status;
         pub fn {prefix}_sensor_jacobians(p: *const Real, x: *const Real, q: *const Real, hx: *mut Real, hq: *mut Real) -> Status;
@@ -114,7 +115,7 @@ pub mod {prefix} {{
         {prefix}_ikm, {prefix}_constraints, {prefix}_constraint_jacobians, {prefix}_jacobians,
         {prefix}_ikm_constraint_jacobians, {prefix}_rkm, {prefix}_sensor_jacobians,
         {prefix}_param_jacobians, {prefix}_tej, {prefix}_tej_error, {prefix}_control_step,
-        {prefix}_fkm
+        {prefix}_fkm, {prefix}_inverse_jacobian
     ]);
 }}
 "#

@@ -143,6 +143,12 @@ pub trait CRobot {
         x: &[Self::Real],
         q: &[Self::Real],
     ) -> Result<Outputs<Self::Real>, Failure>;
+    /// `_inverse_jacobian`: `[jinv]`.
+    fn inverse_jacobian(
+        p: &[Self::Real],
+        x: &[Self::Real],
+        q: &[Self::Real],
+    ) -> Result<Outputs<Self::Real>, Failure>;
     /// `_ikm_constraint_jacobians`: `[q, jx, jq]`.
     fn ikm_constraint_jacobians(
         p: &[Self::Real],
@@ -222,7 +228,7 @@ pub fn call<T: Copy + PartialEq>(
 macro_rules! c_robot {
     ($prefix:ident, $real:ty, $n:ident, $r:ident, $slots:ident, [
         $ikm:ident, $cons:ident, $cj:ident, $jac:ident, $icj:ident, $rkm:ident, $sj:ident,
-        $pj:ident, $tej:ident, $tej_error:ident, $step:ident, $fkm:ident
+        $pj:ident, $tej:ident, $tej_error:ident, $step:ident, $fkm:ident, $ij:ident
     ]) => {
         /// The emitted robot.
         pub struct Robot;
@@ -296,6 +302,17 @@ macro_rules! c_robot {
                         )
                     },
                 )
+            }
+            fn inverse_jacobian(
+                p: &[$real],
+                x: &[$real],
+                q: &[$real],
+            ) -> Result<$crate::ffi::Outputs<$real>, $crate::ffi::Failure> {
+                assert!(p.len() == $slots && x.len() == $n && q.len() == $n);
+                // SAFETY: as above.
+                $crate::ffi::call($crate::ffi::SENTINEL as $real, &[$n * $n], |o, e| unsafe {
+                    $ij(p.as_ptr(), x.as_ptr(), q.as_ptr(), o[0].as_mut_ptr(), e)
+                })
             }
             fn ikm_constraint_jacobians(
                 p: &[$real],

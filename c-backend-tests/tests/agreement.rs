@@ -140,6 +140,12 @@ macro_rules! agreement {
                 if let (Ok(jac), Ok(cjac)) = (&jac, &cjac) {
                     worst.record("J", rel(&cjac[2], &jac.j));
                 }
+                let jinv = pkm::linalg::solve_jacobian(&jq, &jx);
+                let cjinv = Cd::inverse_jacobian(ps, xs, qs);
+                same_status(NAME, "inverse_jacobian", &jinv, &cjinv);
+                if let (Ok(jinv), Ok(c)) = (&jinv, &cjinv) {
+                    worst.record("J^-1", rel(&c[0], jinv));
+                }
                 let fused = Rb::ikm_with_constraint_jacobians(p, x);
                 let cfused = Cd::ikm_constraint_jacobians(ps, xs);
                 same_status(NAME, "ikm_constraint_jacobians", &fused, &cfused);

@@ -321,6 +321,29 @@ fn jacobians(ctx: &Context<'_>) -> CFunction {
     }
 }
 
+fn inverse_jacobian(ctx: &Context<'_>) -> CFunction {
+    let (p, n) = (ctx.prefix(), ctx.kin.n);
+    let nn = n * n;
+    let body = format!(
+        "{STATUS}    pkm_real jxv[{nn}], jqv[{nn}], jv[{nn}];\n{}    {p}_constraint_jacobians(p, x, q, jxv, jqv);\n{}{}    return PKM_OK;\n",
+        check_inputs(n),
+        try_call("pkm_solve_jacobian(jqv, jxv, jv, err)"),
+        copy("jinv", "jv", nn),
+    );
+    CFunction {
+        doc: vec![
+            format!(
+                "The inverse velocity Jacobian jinv = jq^-1 jx ({n} x {n}, row-major; qdot = jinv xdot), as"
+            ),
+            "the controllers compute the desired joint rates. Statuses: as _jacobians.".to_owned(),
+        ],
+        signature: format!(
+            "{p}_status {p}_inverse_jacobian(const {p}_params *p, const {p}_real x[{n}], const {p}_real q[{n}], {p}_real jinv[{nn}], {p}_error *err)"
+        ),
+        body,
+    }
+}
+
 fn tej(ctx: &Context<'_>) -> CFunction {
     let (p, n, r) = (ctx.prefix(), ctx.kin.n, ctx.kin.r);
     let nn = n * n;
@@ -602,6 +625,7 @@ fn functions(ctx: &Context<'_>) -> Vec<CFunction> {
         vec![format!("Constraint Jacobians jx = df/dx and jq = -df/dq ({n} x {n} each, row-major): jx xdot = jq qdot.")],
     ));
     out.push(jacobians(ctx));
+    out.push(inverse_jacobian(ctx));
     out.push(ikm_constraint_jacobians(ctx));
     if r > 0 {
         out.push(plain_fn(
