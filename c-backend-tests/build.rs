@@ -56,9 +56,12 @@ fn main() {
                 (kin.n, kin.r, model.param_slots),
                 file,
             );
+            if plan.has_dynamics {
+                dynamics(&mut ffi, &prefix);
+            }
             emitted.push(format!(
-                "(\"{prefix}\", \"{name}\", {}, {}, {})",
-                kin.n, kin.r, model.param_slots
+                "(\"{prefix}\", \"{name}\", {}, {}, {}, {})",
+                kin.n, kin.r, model.param_slots, plan.has_dynamics
             ));
         }
     }
@@ -66,7 +69,7 @@ fn main() {
     println!("cargo:rerun-if-changed=../codegen/src");
     let _ = write!(
         ffi,
-        "\n/// Every emitted file: (prefix, robot, N, R, parameter slots).\npub const EMITTED: [(&str, &str, usize, usize, usize); {}] = [{}];\n",
+        "\n/// Every emitted file: (prefix, robot, N, R, parameter slots, dynamics).\npub const EMITTED: [(&str, &str, usize, usize, usize, bool); {}] = [{}];\n",
         emitted.len(),
         emitted.join(", ")
     );
@@ -117,6 +120,25 @@ pub mod {prefix} {{
         {prefix}_param_jacobians, {prefix}_tej, {prefix}_tej_error, {prefix}_control_step,
         {prefix}_fkm, {prefix}_inverse_jacobian
     ]);
+}}
+"#
+    );
+}
+
+/// The dynamics' functions of `prefix` (a model with inertial data) and its `CDynamics` impl.
+fn dynamics(s: &mut String, prefix: &str) {
+    let _ = write!(
+        s,
+        r#"
+/// The dynamics' C functions of `{prefix}`.
+pub mod {prefix}_dynamics {{
+    use crate::ffi::{{Error, Status}};
+    use super::{prefix}::{{Real, N}};
+    unsafe extern "C" {{
+        pub fn {prefix}_mass_matrix(p: *const Real, x: *const Real, q: *const Real, m: *mut Real, err: *mut Error) -> Status;
+        pub fn {prefix}_inverse_dynamics(p: *const Real, x: *const Real, q: *const Real, qd: *const Real, qdd: *const Real, tau: *mut Real, err: *mut Error) -> Status;
+    }}
+    crate::ffi::c_dynamics!(super::{prefix}::Robot, Real, N, {prefix}_mass_matrix, {prefix}_inverse_dynamics);
 }}
 "#
     );

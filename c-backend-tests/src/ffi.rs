@@ -502,3 +502,63 @@ macro_rules! c_robot {
     };
 }
 pub use c_robot;
+
+/// The dynamics' functions of a robot with inertial data.
+pub trait CDynamics: CRobot {
+    /// `_mass_matrix`: `[M]`.
+    fn mass_matrix(
+        p: &[Self::Real],
+        x: &[Self::Real],
+        q: &[Self::Real],
+    ) -> Result<Outputs<Self::Real>, Failure>;
+    /// `_inverse_dynamics`: `[tau]`.
+    fn inverse_dynamics(
+        p: &[Self::Real],
+        x: &[Self::Real],
+        q: &[Self::Real],
+        qd: &[Self::Real],
+        qdd: &[Self::Real],
+    ) -> Result<Outputs<Self::Real>, Failure>;
+}
+
+/// Implements [`CDynamics`] for `$robot` from the emitted functions.
+#[macro_export]
+macro_rules! c_dynamics {
+    ($robot:path, $real:ty, $n:ident, $mass:ident, $inverse:ident) => {
+        impl $crate::ffi::CDynamics for $robot {
+            fn mass_matrix(
+                p: &[$real],
+                x: &[$real],
+                q: &[$real],
+            ) -> Result<$crate::ffi::Outputs<$real>, $crate::ffi::Failure> {
+                assert!(x.len() == $n && q.len() == $n);
+                // SAFETY: every pointer addresses a buffer of the size the prototype declares.
+                $crate::ffi::call($crate::ffi::SENTINEL as $real, &[$n * $n], |o, e| unsafe {
+                    $mass(p.as_ptr(), x.as_ptr(), q.as_ptr(), o[0].as_mut_ptr(), e)
+                })
+            }
+            fn inverse_dynamics(
+                p: &[$real],
+                x: &[$real],
+                q: &[$real],
+                qd: &[$real],
+                qdd: &[$real],
+            ) -> Result<$crate::ffi::Outputs<$real>, $crate::ffi::Failure> {
+                assert!(x.len() == $n && q.len() == $n && qd.len() == $n && qdd.len() == $n);
+                // SAFETY: as above.
+                $crate::ffi::call($crate::ffi::SENTINEL as $real, &[$n], |o, e| unsafe {
+                    $inverse(
+                        p.as_ptr(),
+                        x.as_ptr(),
+                        q.as_ptr(),
+                        qd.as_ptr(),
+                        qdd.as_ptr(),
+                        o[0].as_mut_ptr(),
+                        e,
+                    )
+                })
+            }
+        }
+    };
+}
+pub use c_dynamics;

@@ -497,3 +497,86 @@ agreement!(
     c_backend_tests::robots::five_bar_d::Robot,
     c_backend_tests::robots::five_bar_f::Robot
 );
+
+/// The dynamics (mass matrix, inverse dynamics) of the robots with inertial data, at 10 000
+/// configurations with random joint rates and accelerations, and their statuses at extreme
+/// rates and accelerations.
+macro_rules! dynamics_agreement {
+    ($name:ident, $rust:path, $n:literal, $r:literal, $sample:expr, $cd:path) => {
+        mod $name {
+            use super::*;
+            use c_backend_tests::ffi::CDynamics;
+            use pkm::RobotDynamics;
+            type Rb = $rust;
+            type Cd = $cd;
+            const N: usize = $n;
+            const R: usize = $r;
+            const NAME: &str = concat!(stringify!($name), " dynamics");
+
+            #[test]
+            fn double_dynamics_agree_with_f64_at_10000_poses() {
+                let p = <Rb as ParallelRobot<f64, N, R>>::nominal();
+                let ps: Vec<f64> = (0..<Rb as ParallelRobot<f64, N, R>>::PARAM_NAMES.len())
+                    .map(|k| <Rb as ParallelRobot<f64, N, R>>::param(&p, k).unwrap_or_default())
+                    .collect();
+                let mut rng = Rng::new(0xd1a);
+                let mut worst = Worst::default();
+                let extremes = [f64::NAN, f64::INFINITY, 1e300, 1e-310];
+                for k in 0..POSES {
+                    let x: SVector<f64, N> = ($sample)(&mut rng);
+                    let Ok(q) = Rb::ikm(&p, &x) else { continue };
+                    let mut qd = SVector::<f64, N>::from_fn(|_, _| 0.5 * rng.normal());
+                    let mut qdd = SVector::<f64, N>::from_fn(|_, _| 2.0 * rng.normal());
+                    if k % 100 == 0 {
+                        // Now and then an extreme rate or acceleration: the statuses.
+                        let v = extremes[(k / 100) % extremes.len()];
+                        if k % 200 == 0 { qd[0] = v } else { qdd[0] = v }
+                    }
+                    let (xs, qs) = (x.as_slice(), q.as_slice());
+                    let m = <Rb as RobotDynamics<f64, N, R>>::mass_matrix(&p, &x, &q);
+                    let cm = Cd::mass_matrix(&ps, xs, qs);
+                    same_status(NAME, "mass_matrix", &m, &cm);
+                    if let (Ok(m), Ok(c)) = (&m, &cm) {
+                        worst.record("M", rel(&c[0], m));
+                    }
+                    let tau =
+                        <Rb as RobotDynamics<f64, N, R>>::inverse_dynamics(&p, &x, &q, &qd, &qdd);
+                    let ctau = Cd::inverse_dynamics(&ps, xs, qs, qd.as_slice(), qdd.as_slice());
+                    same_status(NAME, "inverse_dynamics", &tau, &ctau);
+                    if let (Ok(t), Ok(c)) = (&tau, &ctau) {
+                        worst.record("tau", rel(&c[0], t));
+                    }
+                }
+                worst.assert_below(NAME, 1e-12);
+            }
+        }
+    };
+}
+
+mod dynamics {
+    use super::*;
+    dynamics_agreement!(
+        h4,
+        pkm::robots::h4::Robot,
+        4,
+        1,
+        pkm_tests::registry::H4.sample,
+        c_backend_tests::robots::h4_d::Robot
+    );
+    dynamics_agreement!(
+        delta,
+        pkm::robots::delta::Robot,
+        3,
+        1,
+        pkm_tests::registry::DELTA.sample,
+        c_backend_tests::robots::delta_d::Robot
+    );
+    dynamics_agreement!(
+        gough_stewart,
+        pkm::robots::gough_stewart::Robot,
+        6,
+        2,
+        pkm_tests::registry::GOUGH_STEWART.sample,
+        c_backend_tests::robots::gough_stewart_d::Robot
+    );
+}

@@ -217,7 +217,7 @@ fn inputs(robot: &str, n: usize) -> String {
 fn every_function_runs_clean_under_address_and_undefined_sanitizers() {
     let dir = scratch("sanitized");
     let driver = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/driver.c");
-    for (prefix, robot, n, r, slots) in EMITTED {
+    for (prefix, robot, n, r, slots, dynamics) in EMITTED {
         let exe = dir.join(prefix);
         run(
             Command::new("cc")
@@ -233,6 +233,7 @@ fn every_function_runs_clean_under_address_and_undefined_sanitizers() {
                 .arg(format!("-DN_={n}"))
                 .arg(format!("-DR_={r}"))
                 .arg(format!("-DS_={slots}"))
+                .arg(format!("-DDYN_={}", u8::from(dynamics)))
                 .arg("-I")
                 .arg(C_DIR)
                 .arg(&driver)

@@ -56,6 +56,10 @@ int main(void) {
         printf(" %d", F(_tej_error)(&p, x, q, eq, er, e, &err));
         printf(" %d", F(_control_step)(&p, x, q, rs, qs, r, e, &err));
         printf(" %d", F(_fkm)(&p, q, x, NULL, x2, &iterations, &residual, &err));
+#if DYN_
+        printf(" %d", F(_mass_matrix)(&p, x, q, motor, &err));
+        printf(" %d", F(_inverse_dynamics)(&p, x, q, eq, e, f, &err));
+#endif
         printf(" %s\n", F(_status_name)((CAT(PREFIX, _status))s));
     }
 }
