@@ -2,36 +2,14 @@
 //! checks and the runtime calls the Rust module and `pkm`'s defaults wrap around it, in the
 //! same order, so that the statuses are the Rust errors.
 
-use super::expr::{self, CProgram, lit};
-use super::header::ops;
+use super::body::{CFunction, STATUS, array, check, copy, leaf, print, try_call};
+use super::dynamics;
+use super::expr::lit;
 use super::solve::{self, Solves};
-use super::tables::{c_string, double, param_slots};
-use super::{Context, Scalar};
+use super::tables::{c_string, double};
+use super::{Context, Scalar, ops};
 use crate::expr::Var;
 use crate::plan::Function;
-
-/// One public function: its comment, its signature and its body.
-struct CFunction {
-    doc: Vec<String>,
-    signature: String,
-    body: String,
-}
-
-/// The C name of a leaf: the arguments `x`, `q`, `p`, and the rates `xd`, `qd`.
-fn leaf(ctx: &Context<'_>) -> impl Fn(Var) -> String + use<> {
-    let slots = param_slots(ctx.model, "p");
-    let n = ctx.kin.n;
-    move |v: Var| match v {
-        Var::Pose(i) => format!("x[{i}]"),
-        Var::Joint(i) => format!("q[{i}]"),
-        Var::Param(i) => slots
-            .get(usize::from(i))
-            .cloned()
-            .unwrap_or_else(|| "((pkm_real)NAN)".to_owned()),
-        Var::Rate(i) if usize::from(i) < n => format!("xd[{i}]"),
-        Var::Rate(i) => format!("qd[{}]", usize::from(i) - n),
-    }
-}
 
 /// The leaves of the fused graphs: sin q_k and cos q_k of a revolute chain are the solve's
 /// `sq_k`, `cq_k`.
@@ -50,49 +28,6 @@ fn fused_leaf(ctx: &Context<'_>) -> impl Fn(Var) -> String + use<> {
         v => plain(v),
     }
 }
-
-fn print(ctx: &Context<'_>, function: Function, leaf: &dyn Fn(Var) -> String) -> CProgram {
-    expr::program(
-        ctx.plan.graph_of(function),
-        &ctx.plan.get(function).program,
-        leaf,
-        ctx.scalar(),
-    )
-}
-
-/// `const pkm_real name[len] = {values};` (a zero when empty: no zero-length array).
-fn array(name: &str, values: &[String]) -> String {
-    if values.is_empty() {
-        return format!("    const pkm_real {name}[1] = {{0}};\n    (void){name};\n");
-    }
-    format!(
-        "    const pkm_real {name}[{}] = {{{}}};\n",
-        values.len(),
-        values.join(", ")
-    )
-}
-
-/// `dst[i] = src[i];` for `i < len`.
-fn copy(dst: &str, src: &str, len: usize) -> String {
-    (0..len)
-        .map(|i| format!("    {dst}[{i}] = {src}[{i}];\n"))
-        .collect()
-}
-
-/// `return pkm_non_finite(err, what);` unless the `len` values of `v` are finite.
-fn check(what: &str, v: &str, len: usize) -> String {
-    format!(
-        "    if (!pkm_all_finite({v}, {len})) {{\n        return pkm_non_finite(err, {});\n    }}\n",
-        c_string(what)
-    )
-}
-
-/// `if ((st = call) != PKM_OK) return st;`
-fn try_call(call: &str) -> String {
-    format!("    if ((st = {call}) != PKM_OK) {{\n        return st;\n    }}\n")
-}
-
-const STATUS: &str = "    pkm_status st = PKM_OK;\n    (void)st;\n";
 
 /// The parts of every function that starts with the IKM.
 struct IkmParts {
@@ -605,128 +540,6 @@ fn fkm(ctx: &Context<'_>) -> CFunction {
     }
 }
 
-/// `program`'s statements in their own block (programs of one graph share step names),
-/// storing its outputs in order into the arrays `parts` (name, length).
-fn block(program: &CProgram, parts: &[(&str, usize)]) -> String {
-    let mut stores = String::new();
-    let mut at = 0;
-    for (dst, len) in parts {
-        for k in 0..*len {
-            let v = program
-                .outputs
-                .get(at + k)
-                .cloned()
-                .unwrap_or_else(|| "((pkm_real)NAN)".to_owned());
-            stores.push_str(&format!("    {dst}[{k}] = {v};\n"));
-        }
-        at += len;
-    }
-    let inner: String = format!("{}{stores}", program.statements)
-        .lines()
-        .map(|l| format!("    {l}\n"))
-        .collect();
-    format!("    {{\n{inner}    }}\n")
-}
-
-/// `out[i] = sum_k a[i][k] b[k]` (or with `a` transposed), `a` row-major `n x n`.
-fn mat_vec(out: &str, a: &str, b: &str, n: usize, transposed: bool) -> String {
-    let index = if transposed {
-        "k * PKM_N + i"
-    } else {
-        "i * PKM_N + k"
-    };
-    format!(
-        "    for (i = 0; i < {n}; ++i) {{\n        pkm_real s = 0;\n        for (k = 0; k < {n}; ++k) {{\n            s += {a}[{index}] * {b}[k];\n        }}\n        {out}[i] = s;\n    }}\n"
-    )
-}
-
-fn mass_matrix(ctx: &Context<'_>) -> CFunction {
-    let (p, n) = (ctx.prefix(), ctx.kin.n);
-    let nn = n * n;
-    let leaf = leaf(ctx);
-    let blocks = print(ctx, Function::InertiaBlocks, &leaf);
-    let body = format!(
-        "{STATUS}    pkm_real jxv[{nn}], jqv[{nn}], jv[{nn}], mxx[{nn}], mxq[{nn}], mqq[{nn}], cross[{nn}], m[{nn}];\n    size_t i, j, k;\n{}{}{}{}         for (i = 0; i < {n}; ++i) {{\n        for (j = 0; j < {n}; ++j) {{\n            pkm_real s = 0;\n            for (k = 0; k < {n}; ++k) {{\n                s += jv[k * PKM_N + i] * mxq[k * PKM_N + j];\n            }}\n            cross[i * PKM_N + j] = s;\n        }}\n    }}\n         for (i = 0; i < {n}; ++i) {{\n        for (j = 0; j < {n}; ++j) {{\n            pkm_real s = 0;\n            size_t l;\n            for (k = 0; k < {n}; ++k) {{\n                pkm_real t = 0;\n                for (l = 0; l < {n}; ++l) {{\n                    t += jv[l * PKM_N + i] * mxx[l * PKM_N + k];\n                }}\n                s += t * jv[k * PKM_N + j];\n            }}\n            m[i * PKM_N + j] = s + cross[i * PKM_N + j] + cross[j * PKM_N + i] + mqq[i * PKM_N + j];\n        }}\n    }}\n{}{}    return PKM_OK;\n",
-        try_call(&format!("{p}_jacobians(p, x, q, jxv, jqv, jv, err)")),
-        block(&blocks, &[("mxx", nn), ("mxq", nn), ("mqq", nn)]),
-        "",
-        "",
-        check("result", "m", nn),
-        copy("mass", "m", nn),
-    );
-    CFunction {
-        doc: vec![
-            format!("The joint-space mass matrix M = J^T M_xx J + J^T M_xq + M_xq^T J + M_qq ({n} x {n}, row-major;"),
-            "kg m^2 or kg) at (x, q), from the model's inertial data. Statuses: those of _jacobians,".to_owned(),
-            "NON_FINITE (\"result\").".to_owned(),
-            ops(ctx, Function::InertiaBlocks),
-        ],
-        signature: format!(
-            "{p}_status {p}_mass_matrix(const {p}_params *p, const {p}_real x[{n}], const {p}_real q[{n}], {p}_real mass[{nn}], {p}_error *err)"
-        ),
-        body,
-    }
-}
-
-fn inverse_dynamics(ctx: &Context<'_>) -> CFunction {
-    let (p, n) = (ctx.prefix(), ctx.kin.n);
-    let nn = n * n;
-    let leaf = leaf(ctx);
-    let acc = print(ctx, Function::ClosureAcceleration, &leaf);
-    let blocks = print(ctx, Function::InertiaBlocks, &leaf);
-    let forces = print(ctx, Function::InertialForces, &leaf);
-    let friction = print(ctx, Function::Friction, &leaf);
-    let mut body = format!(
-        "{STATUS}    pkm_real jxv[{nn}], jqv[{nn}], jv[{nn}], xd[{n}], d2[{n}], bias[{n}], xdd[{n}];\n    pkm_real mxx[{nn}], mxq[{nn}], mqq[{nn}], hx[{n}], hq[{n}], visc[{n}], coul[{n}];\n    pkm_real fx[{n}], fq[{n}], a[{n}], b[{n}], t[{n}];\n    size_t i, k;\n{}",
-        try_call(&format!("{p}_jacobians(p, x, q, jxv, jqv, jv, err)")),
-    );
-    body.push_str(&check("joint acceleration", "qdd", n));
-    body.push_str(&mat_vec("xd", "jv", "qd", n, false));
-    body.push_str(&check("pose rate", "xd", n));
-    body.push_str(&check("joint rate", "qd", n));
-    body.push_str(&block(&acc, &[("d2", n)]));
-    body.push_str(&format!(
-        "    for (i = 0; i < {n}; ++i) {{\n        d2[i] = -d2[i];\n    }}\n"
-    ));
-    body.push_str(&try_call("pkm_solve_checked(jxv, d2, 1, bias, err)"));
-    body.push_str(&mat_vec("xdd", "jv", "qdd", n, false));
-    body.push_str(&format!(
-        "    for (i = 0; i < {n}; ++i) {{\n        xdd[i] += bias[i];\n    }}\n"
-    ));
-    body.push_str(&block(&blocks, &[("mxx", nn), ("mxq", nn), ("mqq", nn)]));
-    body.push_str(&block(&forces, &[("hx", n), ("hq", n)]));
-    body.push_str(&block(&friction, &[("visc", n), ("coul", n)]));
-    body.push_str(&mat_vec("a", "mxx", "xdd", n, false));
-    body.push_str(&mat_vec("b", "mxq", "qdd", n, false));
-    body.push_str(&format!(
-        "    for (i = 0; i < {n}; ++i) {{\n        fx[i] = a[i] + b[i] + hx[i];\n    }}\n"
-    ));
-    body.push_str(&mat_vec("a", "mxq", "xdd", n, true));
-    body.push_str(&mat_vec("b", "mqq", "qdd", n, false));
-    body.push_str(&format!(
-        "    for (i = 0; i < {n}; ++i) {{\n        fq[i] = a[i] + b[i] + hq[i];\n    }}\n"
-    ));
-    body.push_str(&mat_vec("a", "jv", "fx", n, true));
-    body.push_str(&format!(
-        "    for (i = 0; i < {n}; ++i) {{\n        const pkm_real sign = qd[i] > 0 ? (pkm_real)1 : (qd[i] < 0 ? (pkm_real)-1 : (pkm_real)0);\n        t[i] = a[i] + fq[i] + visc[i] * qd[i] + coul[i] * sign;\n    }}\n"
-    ));
-    body.push_str(&check("result", "t", n));
-    body.push_str(&copy("tau", "t", n));
-    body.push_str("    return PKM_OK;\n");
-    CFunction {
-        doc: vec![
-            format!("Inverse dynamics tau(x, q, qd, qdd) ({n}; N m or N): the motor torques giving the joint"),
-            format!("accelerations qdd ({n}) at the joint rates qd ({n}), with gravity and friction, from the"),
-            "model's inertial data (pkm::RobotDynamics::inverse_dynamics). Statuses: those of _jacobians,".to_owned(),
-            "SINGULAR, NON_FINITE (\"joint acceleration\", \"pose rate\", \"joint rate\", \"result\").".to_owned(),
-        ],
-        signature: format!(
-            "{p}_status {p}_inverse_dynamics(const {p}_params *p, const {p}_real x[{n}], const {p}_real q[{n}], const {p}_real qd[{n}], const {p}_real qdd[{n}], {p}_real tau[{n}], {p}_error *err)"
-        ),
-        body,
-    }
-}
-
 /// Every public function, in header order.
 fn functions(ctx: &Context<'_>) -> Vec<CFunction> {
     let (n, r) = (ctx.kin.n, ctx.kin.r);
@@ -773,8 +586,8 @@ fn functions(ctx: &Context<'_>) -> Vec<CFunction> {
     out.push(control_step(ctx));
     out.push(fkm(ctx));
     if ctx.plan.has_dynamics {
-        out.push(mass_matrix(ctx));
-        out.push(inverse_dynamics(ctx));
+        out.push(dynamics::mass_matrix(ctx));
+        out.push(dynamics::inverse_dynamics(ctx));
     }
     out
 }

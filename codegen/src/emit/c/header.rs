@@ -2,17 +2,7 @@
 //! dimensions, units, layout (row-major) and operation counts from the plan.
 
 use super::Context;
-use crate::plan::Function;
 use pkm_dsl::ir::{ActuatorKind, ParamElement, PoseKind};
-
-/// The op-count sentence of `function`, as the Rust rustdoc says it.
-pub fn ops(ctx: &Context<'_>, function: Function) -> String {
-    let ops = &ctx.plan.get(function).ops;
-    format!(
-        "Op count: {} (before common-subexpression elimination: {}).",
-        ops.after, ops.before
-    )
-}
 
 /// A block comment from lines (each prefixed ` * `).
 fn doc(lines: &[String]) -> String {

@@ -7,13 +7,16 @@
 //! - [`expr`]: the operations and scheduled programs as C statements;
 //! - [`solve`]: the closed-form joint solves (a [`crate::closed_form::Backend`] printing C);
 //! - [`header`]: the public declarations (types, tables, prototypes with their docs);
-//! - [`functions`]: the function bodies;
+//! - [`functions`]: the function bodies, with [`body`] (what they are assembled from) and
+//!   [`dynamics`] (the mass matrix and the inverse dynamics);
 //! - [`tables`]: the definitions of the name, range and sensor tables and of the parameters.
 //!
 //! The output is C99 and C++ (`extern "C"`), uses only `<math.h>`, `<stdint.h>`,
 //! `<stddef.h>`, `<stdbool.h>`, allocates nothing, has no mutable global state and no
 //! variable-length array, and depends only on the model (the same bytes for the same model).
 
+pub mod body;
+pub mod dynamics;
 pub mod expr;
 pub mod functions;
 pub mod header;
@@ -186,4 +189,13 @@ fn source(ctx: &Context<'_>) -> String {
     s.push('\n');
     s.push_str(&functions::definitions(ctx));
     s
+}
+
+/// The op-count sentence of `function`, as the Rust rustdoc says it.
+pub fn ops(ctx: &Context<'_>, function: crate::plan::Function) -> String {
+    let ops = &ctx.plan.get(function).ops;
+    format!(
+        "Op count: {} (before common-subexpression elimination: {}).",
+        ops.after, ops.before
+    )
 }
