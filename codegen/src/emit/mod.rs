@@ -12,6 +12,7 @@
 //! [`stand_in`] the stand-in with the failed model's public shape;
 //! [`program`] prints one scheduled program as Rust statements.
 
+pub mod c;
 pub mod control_step;
 pub mod dynamics;
 pub mod ikm;

@@ -1,5 +1,5 @@
 //! The code generator's half of the operation table: for each [`Op`](pkm_dsl::op::Op), its derivative rule, its
-//! emitted Rust tokens and its cost, side by side in one place.
+//! emitted Rust tokens, its C text and its cost, side by side in one place.
 //!
 //! The other half (name, arity, `f64` evaluation, constant folding) is [`pkm_dsl::op`], shared
 //! with the model language, which cannot depend on `proc_macro2`. Differentiation
@@ -106,6 +106,25 @@ pub fn emit(op: Op, [a, b]: [TokenStream; 2], rt: &TokenStream) -> TokenStream {
         Op::Sqrt | Op::Sin | Op::Cos | Op::Tan | Op::Asin | Op::Acos | Op::Atan => {
             let f = format_ident!("{}", op.name());
             quote!(<T as #rt::ComplexField>::#f(#a))
+        }
+    }
+}
+
+/// The C expression computing `op(a, b)` (operands already C text, `b` unused by unary
+/// operations), parenthesised so that the expression tree is the graph's whatever surrounds it.
+/// Calls go through the `PKM_NAME` macros the emitted source defines from [`Op::is_call`]
+/// (`sin` or `sinf` by scalar type).
+pub fn c(op: Op, [a, b]: [&str; 2]) -> String {
+    let call = || op.name().to_ascii_uppercase();
+    match op {
+        Op::Neg => format!("(-{a})"),
+        Op::Add => format!("({a} + {b})"),
+        Op::Sub => format!("({a} - {b})"),
+        Op::Mul => format!("({a} * {b})"),
+        Op::Div => format!("({a} / {b})"),
+        Op::Atan2 => format!("PKM_{}({a}, {b})", call()),
+        Op::Sqrt | Op::Sin | Op::Cos | Op::Tan | Op::Asin | Op::Acos | Op::Atan => {
+            format!("PKM_{}({a})", call())
         }
     }
 }
