@@ -180,6 +180,9 @@ where
             }),
         ),
     ];
+    if name == "h4" {
+        emitted_c::variant(&mut variants, &inputs);
+    }
     #[cfg(casadi_peer)]
     if name == "h4" {
         let flat = |k: usize| {
@@ -200,6 +203,53 @@ where
         .zip(times)
         .map(|((label, _), (median, min))| (format!("{name} {label}"), median, min))
         .collect()
+}
+
+/// The H4 step in the C that `pkmc emit-c` prints (gcc -O2, built by `c-backend-tests`), beside
+/// the CasADi peer (`benches/c_backend.rs` has the other robots and the IKM and FKM).
+#[allow(unsafe_code)] // the C function's calling convention
+mod emitted_c {
+    use super::{Inputs, Variant, black_box};
+    use c_backend_tests::ffi::Error;
+    use c_backend_tests::robots::h4_d;
+    use pkm::ParallelRobot;
+    use pkm::robots::h4;
+
+    /// Adds the emitted-C step of H4 (N = 4, R = 1; other robots are skipped).
+    pub fn variant<'a, const N: usize, const R: usize>(
+        variants: &mut Vec<Variant<'a>>,
+        inputs: &'a Inputs<N, R>,
+    ) {
+        if (N, R) != (h4_d::N, h4_d::R) {
+            return;
+        }
+        let p = h4::Robot::nominal();
+        let slots: Vec<f64> = (0..h4_d::SLOTS)
+            .map(|k| h4::Robot::param(&p, k).unwrap_or(f64::NAN))
+            .collect();
+        variants.push((
+            "emitted C step (gcc -O2)".into(),
+            Box::new(move |k| {
+                let (mut q, mut r, mut e) = ([0.0; 4], [0.0; 1], [0.0; 4]);
+                let mut err = Error::default();
+                // SAFETY: slots has SLOTS values, the pose and joints N = 4, the reading R = 1,
+                // and the outputs the sizes the prototype declares.
+                let status = unsafe {
+                    h4_d::h4_d_control_step(
+                        slots.as_ptr(),
+                        black_box(inputs.xs[k].as_ptr()),
+                        inputs.q_meas[k].as_ptr(),
+                        inputs.r_meas[k].as_ptr(),
+                        q.as_mut_ptr(),
+                        r.as_mut_ptr(),
+                        e.as_mut_ptr(),
+                        &mut err,
+                    )
+                };
+                black_box((status, q, r, e));
+            }),
+        ));
+    }
 }
 
 /// The CasADi-generated C of the H4 step, called in this process on the same poses.
@@ -384,6 +434,21 @@ fn main() {
         );
         for p in &peers {
             println!("{:<44} {:>14.2} {:>14.2}", p.0, f.1 / p.1, f.2 / p.2);
+        }
+        if let Some(c) = rows.iter().find(|r| r.0 == "h4 emitted C step (gcc -O2)") {
+            println!(
+                "\n{:<44} {:>14} {:>14}",
+                "emitted C / ...", "median ratio", "min ratio"
+            );
+            println!(
+                "{:<44} {:>14.2} {:>14.2}",
+                "pkm control_step (Rust)",
+                c.1 / f.1,
+                c.2 / f.2
+            );
+            for p in &peers {
+                println!("{:<44} {:>14.2} {:>14.2}", p.0, c.1 / p.1, c.2 / p.2);
+            }
         }
         let best = peers
             .iter()
