@@ -500,7 +500,230 @@ static inline void pkm_apply_tej(const pkm_real *motor, const pkm_real *sensor, 
     }
 }
 
-/* e = M+ [eq; er] by the separate calls' steps: J, H, the TEJ, its application. */
+/* The fast path of the fused step (runtime/src/step.rs, its LU branch): H^T from one
+ * pivoted LU of the row-equilibrated A_s = D^-1 jx and a transposed solve per sensor, then
+ * e by the rank-one closed form (one sensor) or the push-through identity (an R x R
+ * Cholesky). The LU's upper bound ||A_s||_1 ||M(U)^-1||_1 ||M(L)^-1||_1 of the condition
+ * number must be within 63/64 of the singularity limit. false whenever the exact path must
+ * decide (a non-diagonal jq, a non-finite value, a zero row or pivot, the bound, a weight);
+ * then nothing is written. */
+static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, const pkm_real *hx,
+                                      const pkm_real *hq, const pkm_real *eq, const pkm_real *er,
+                                      pkm_real *e) {
+    pkm_real m[PKM_N][PKM_N], scale[PKM_N], inv_pivot[PKM_N], z[PKM_N];
+    pkm_real ht[PKM_N][PKM_R1], out[PKM_N];
+    size_t perm[PKM_N];
+    pkm_real norm = 0, u_norm = 0, l_norm = 0, bound;
+    size_t i, j, k;
+    for (i = 0; i < PKM_N; ++i) {
+        for (j = 0; j < PKM_N; ++j) {
+            if (i != j && jq[i * PKM_N + j] != 0) {
+                return false;
+            }
+        }
+    }
+    if (!(pkm_all_finite(jx, PKM_N * PKM_N) && pkm_all_finite(jq, PKM_N * PKM_N) &&
+          pkm_all_finite(hx, PKM_R * PKM_N) && pkm_all_finite(hq, PKM_R * PKM_N))) {
+        return false;
+    }
+    for (i = 0; i < PKM_N; ++i) {
+        pkm_real d = 0;
+        for (j = 0; j < PKM_N; ++j) {
+            d = pkm_max(d, PKM_FABS(jx[i * PKM_N + j]));
+        }
+        if (d == 0) {
+            return false;
+        }
+        scale[i] = (pkm_real)1 / d;
+        for (j = 0; j < PKM_N; ++j) {
+            m[i][j] = jx[i * PKM_N + j] * scale[i];
+        }
+        perm[i] = i;
+    }
+    for (j = 0; j < PKM_N; ++j) {
+        pkm_real c = 0;
+        for (i = 0; i < PKM_N; ++i) {
+            c += PKM_FABS(m[i][j]);
+        }
+        norm = pkm_max(norm, c);
+    }
+    for (k = 0; k < PKM_N; ++k) {
+        size_t p = k;
+        pkm_real best = PKM_FABS(m[k][k]), r;
+        for (i = k + 1; i < PKM_N; ++i) {
+            if (PKM_FABS(m[i][k]) > best) {
+                best = PKM_FABS(m[i][k]);
+                p = i;
+            }
+        }
+        if (p != k) {
+            size_t t = perm[k];
+            for (j = 0; j < PKM_N; ++j) {
+                pkm_real v = m[k][j];
+                m[k][j] = m[p][j];
+                m[p][j] = v;
+            }
+            perm[k] = perm[p];
+            perm[p] = t;
+        }
+        if (m[k][k] == 0) {
+            return false;
+        }
+        r = (pkm_real)1 / m[k][k];
+        inv_pivot[k] = r;
+        for (i = k + 1; i < PKM_N; ++i) {
+            pkm_real l = m[i][k] * r;
+            m[i][k] = l;
+            for (j = k + 1; j < PKM_N; ++j) {
+                m[i][j] -= l * m[k][j];
+            }
+        }
+    }
+    /* ||M(U)^-1||_1: M(U)^T z = 1 forward; ||M(L)^-1||_1: M(L)^T z = 1 backward. */
+    for (k = 0; k < PKM_N; ++k) {
+        pkm_real s = 1;
+        for (i = 0; i < k; ++i) {
+            s += PKM_FABS(m[i][k]) * z[i];
+        }
+        z[k] = s * PKM_FABS(inv_pivot[k]);
+        u_norm = pkm_max(u_norm, z[k]);
+    }
+    for (k = PKM_N; k-- > 0;) {
+        pkm_real s = 1;
+        for (i = k + 1; i < PKM_N; ++i) {
+            s += PKM_FABS(m[i][k]) * z[i];
+        }
+        z[k] = s;
+        l_norm = pkm_max(l_norm, s);
+    }
+    bound = norm * u_norm * l_norm;
+    if (!(bound <= (pkm_real)(pkm_singularity_limit() * (63.0 / 64.0)) && isfinite(bound))) {
+        return false;
+    }
+    /* Column k of H^T: jq_ii y_i + dh/dq_ki with jx^T y = dh/dx row k (U^T, L^T, P^T, D^-1). */
+    for (k = 0; k < PKM_R; ++k) {
+        pkm_real v[PKM_N];
+        for (j = 0; j < PKM_N; ++j) {
+            pkm_real s = hx[k * PKM_N + j];
+            for (i = 0; i < j; ++i) {
+                s -= m[i][j] * v[i];
+            }
+            v[j] = s * inv_pivot[j];
+        }
+        for (j = PKM_N; j-- > 0;) {
+            pkm_real s = v[j];
+            for (i = j + 1; i < PKM_N; ++i) {
+                s -= m[i][j] * v[i];
+            }
+            v[j] = s;
+        }
+        for (i = 0; i < PKM_N; ++i) {
+            size_t c = perm[i];
+            ht[c][k] = jq[c * PKM_N + c] * (v[i] * scale[c]) + hq[k * PKM_N + c];
+        }
+    }
+    if (PKM_R == 1) {
+        pkm_real w0 = pkm_weights[0], g2 = 0, ge = 0, d, f;
+        for (i = 0; i < PKM_N; ++i) {
+            g2 += ht[i][0] * ht[i][0];
+            ge += ht[i][0] * eq[i];
+        }
+        d = (pkm_real)1 + w0 * g2;
+        if (!(d > 0) || !isfinite(d)) {
+            return false;
+        }
+        f = w0 * (er[0] - ge) / d;
+        for (i = 0; i < PKM_N; ++i) {
+            out[i] = eq[i] + ht[i][0] * f;
+        }
+    } else {
+        /* e = b - G^T (I + G G^T)^-1 G b, G = W^1/2 H, b = eq + G^T W^1/2 er; the exact path
+         * decides past 1/64 of Cholesky's success bound (20 N^3/2 kappa_2 u <= 1). */
+        pkm_real root[PKM_R1], b[PKM_N], s[PKM_R1][PKM_R1], y[PKM_R1];
+        pkm_real spread = 1, n = (pkm_real)PKM_N;
+        for (k = 0; k < PKM_R; ++k) {
+            if (!(pkm_weights[k] >= 0) || !isfinite(pkm_weights[k])) {
+                return false;
+            }
+            root[k] = PKM_SQRT(pkm_weights[k]);
+            for (i = 0; i < PKM_N; ++i) {
+                ht[i][k] *= root[k];
+                spread += ht[i][k] * ht[i][k];
+            }
+        }
+        if (!((pkm_real)64 * (pkm_real)20 * n * PKM_SQRT(n) * spread * (PKM_EPS / 2) <= 1)) {
+            return false;
+        }
+        for (i = 0; i < PKM_N; ++i) {
+            pkm_real t = eq[i];
+            for (k = 0; k < PKM_R; ++k) {
+                t += ht[i][k] * (er[k] * root[k]);
+            }
+            b[i] = t;
+        }
+        for (j = 0; j < PKM_R; ++j) {
+            pkm_real t = 0;
+            for (k = 0; k < PKM_R; ++k) {
+                pkm_real g = 0;
+                for (i = 0; i < PKM_N; ++i) {
+                    g += ht[i][j] * ht[i][k];
+                }
+                s[j][k] = (pkm_real)(j == k ? 1 : 0) + g;
+            }
+            for (i = 0; i < PKM_N; ++i) {
+                t += ht[i][j] * b[i];
+            }
+            y[j] = t;
+        }
+        /* Cholesky of s, then s z = y (forward and backward), z in y. */
+        for (j = 0; j < PKM_R; ++j) {
+            pkm_real diag;
+            for (k = 0; k < j; ++k) {
+                for (i = j; i < PKM_R; ++i) {
+                    s[i][j] -= s[j][k] * s[i][k];
+                }
+            }
+            diag = s[j][j];
+            if (!(diag > 0)) {
+                return false;
+            }
+            diag = PKM_SQRT(diag);
+            s[j][j] = diag;
+            for (i = j + 1; i < PKM_R; ++i) {
+                s[i][j] /= diag;
+            }
+        }
+        for (i = 0; i < PKM_R; ++i) {
+            for (k = 0; k < i; ++k) {
+                y[i] -= s[i][k] * y[k];
+            }
+            y[i] /= s[i][i];
+        }
+        for (i = PKM_R; i-- > 0;) {
+            for (k = i + 1; k < PKM_R; ++k) {
+                y[i] -= s[k][i] * y[k];
+            }
+            y[i] /= s[i][i];
+        }
+        for (i = 0; i < PKM_N; ++i) {
+            pkm_real t = b[i];
+            for (k = 0; k < PKM_R; ++k) {
+                t -= ht[i][k] * y[k];
+            }
+            out[i] = t;
+        }
+    }
+    if (!pkm_all_finite(out, PKM_N)) {
+        return false;
+    }
+    for (i = 0; i < PKM_N; ++i) {
+        e[i] = out[i];
+    }
+    return true;
+}
+
+/* e = M+ [eq; er]: the fast path, else the separate calls' steps (J, H, the TEJ, its
+ * application), which decide every refusal, as the Rust fused tail does. */
 static inline pkm_status pkm_tej_error(const pkm_real *jx, const pkm_real *jq, const pkm_real *hx,
                                 const pkm_real *hq, const pkm_real *eq, const pkm_real *er,
                                 pkm_real *e, pkm_error *err) {
@@ -508,6 +731,9 @@ static inline pkm_status pkm_tej_error(const pkm_real *jx, const pkm_real *jq, c
     pkm_real motor[PKM_N * PKM_N], sensor[PKM_N * PKM_R1];
     pkm_status s;
     size_t i;
+    if (PKM_R > 0 && pkm_fast_tej_error(jx, jq, hx, hq, eq, er, e)) {
+        return PKM_OK;
+    }
     if ((s = pkm_solve_jacobian(jx, jq, j, err)) != PKM_OK) {
         return s;
     }
