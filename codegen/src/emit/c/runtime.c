@@ -3,9 +3,18 @@
  * checks, the row-equilibrated pivoted elimination with its condition guard, J, H, the TEJ
  * and Newton's FKM, with the same stopping rules and errors. ---- */
 
+/* Loops over the robot's sizes written out by the compiler (gcc and clang; other compilers
+ * ignore the pragma). */
+#if defined(__GNUC__)
+#define PKM_UNROLL _Pragma("GCC unroll 8")
+#else
+#define PKM_UNROLL
+#endif
+
 /* Whether all n values are finite. */
 static inline bool pkm_all_finite(const pkm_real *v, size_t n) {
     size_t i;
+    PKM_UNROLL
     for (i = 0; i < n; ++i) {
         if (!isfinite(v[i])) {
             return false;
@@ -515,7 +524,9 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
     size_t perm[PKM_N];
     pkm_real norm = 0, u_norm = 0, l_norm = 0, bound;
     size_t i, j, k;
+    PKM_UNROLL
     for (i = 0; i < PKM_N; ++i) {
+        PKM_UNROLL
         for (j = 0; j < PKM_N; ++j) {
             if (i != j && jq[i * PKM_N + j] != 0) {
                 return false;
@@ -526,8 +537,10 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
           pkm_all_finite(hx, PKM_R * PKM_N) && pkm_all_finite(hq, PKM_R * PKM_N))) {
         return false;
     }
+    PKM_UNROLL
     for (i = 0; i < PKM_N; ++i) {
         pkm_real d = 0;
+        PKM_UNROLL
         for (j = 0; j < PKM_N; ++j) {
             d = pkm_max(d, PKM_FABS(jx[i * PKM_N + j]));
         }
@@ -535,21 +548,26 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
             return false;
         }
         scale[i] = (pkm_real)1 / d;
+        PKM_UNROLL
         for (j = 0; j < PKM_N; ++j) {
             m[i][j] = jx[i * PKM_N + j] * scale[i];
         }
         perm[i] = i;
     }
+    PKM_UNROLL
     for (j = 0; j < PKM_N; ++j) {
         pkm_real c = 0;
+        PKM_UNROLL
         for (i = 0; i < PKM_N; ++i) {
             c += PKM_FABS(m[i][j]);
         }
         norm = pkm_max(norm, c);
     }
+    PKM_UNROLL
     for (k = 0; k < PKM_N; ++k) {
         size_t p = k;
         pkm_real best = PKM_FABS(m[k][k]), r;
+        PKM_UNROLL
         for (i = k + 1; i < PKM_N; ++i) {
             if (PKM_FABS(m[i][k]) > best) {
                 best = PKM_FABS(m[i][k]);
@@ -558,6 +576,7 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
         }
         if (p != k) {
             size_t t = perm[k];
+            PKM_UNROLL
             for (j = 0; j < PKM_N; ++j) {
                 pkm_real v = m[k][j];
                 m[k][j] = m[p][j];
@@ -571,25 +590,31 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
         }
         r = (pkm_real)1 / m[k][k];
         inv_pivot[k] = r;
+        PKM_UNROLL
         for (i = k + 1; i < PKM_N; ++i) {
             pkm_real l = m[i][k] * r;
             m[i][k] = l;
+            PKM_UNROLL
             for (j = k + 1; j < PKM_N; ++j) {
                 m[i][j] -= l * m[k][j];
             }
         }
     }
     /* ||M(U)^-1||_1: M(U)^T z = 1 forward; ||M(L)^-1||_1: M(L)^T z = 1 backward. */
+    PKM_UNROLL
     for (k = 0; k < PKM_N; ++k) {
         pkm_real s = 1;
+        PKM_UNROLL
         for (i = 0; i < k; ++i) {
             s += PKM_FABS(m[i][k]) * z[i];
         }
         z[k] = s * PKM_FABS(inv_pivot[k]);
         u_norm = pkm_max(u_norm, z[k]);
     }
+    PKM_UNROLL
     for (k = PKM_N; k-- > 0;) {
         pkm_real s = 1;
+        PKM_UNROLL
         for (i = k + 1; i < PKM_N; ++i) {
             s += PKM_FABS(m[i][k]) * z[i];
         }
@@ -601,22 +626,28 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
         return false;
     }
     /* Column k of H^T: jq_ii y_i + dh/dq_ki with jx^T y = dh/dx row k (U^T, L^T, P^T, D^-1). */
+    PKM_UNROLL
     for (k = 0; k < PKM_R; ++k) {
         pkm_real v[PKM_N];
+        PKM_UNROLL
         for (j = 0; j < PKM_N; ++j) {
             pkm_real s = hx[k * PKM_N + j];
+            PKM_UNROLL
             for (i = 0; i < j; ++i) {
                 s -= m[i][j] * v[i];
             }
             v[j] = s * inv_pivot[j];
         }
+        PKM_UNROLL
         for (j = PKM_N; j-- > 0;) {
             pkm_real s = v[j];
+            PKM_UNROLL
             for (i = j + 1; i < PKM_N; ++i) {
                 s -= m[i][j] * v[i];
             }
             v[j] = s;
         }
+        PKM_UNROLL
         for (i = 0; i < PKM_N; ++i) {
             size_t c = perm[i];
             ht[c][k] = jq[c * PKM_N + c] * (v[i] * scale[c]) + hq[k * PKM_N + c];
@@ -624,6 +655,7 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
     }
     if (PKM_R == 1) {
         pkm_real w0 = pkm_weights[0], g2 = 0, ge = 0, d, f;
+        PKM_UNROLL
         for (i = 0; i < PKM_N; ++i) {
             g2 += ht[i][0] * ht[i][0];
             ge += ht[i][0] * eq[i];
@@ -633,6 +665,7 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
             return false;
         }
         f = w0 * (er[0] - ge) / d;
+        PKM_UNROLL
         for (i = 0; i < PKM_N; ++i) {
             out[i] = eq[i] + ht[i][0] * f;
         }
@@ -641,11 +674,13 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
          * decides past 1/64 of Cholesky's success bound (20 N^3/2 kappa_2 u <= 1). */
         pkm_real root[PKM_R1], b[PKM_N], s[PKM_R1][PKM_R1], y[PKM_R1];
         pkm_real spread = 1, n = (pkm_real)PKM_N;
+        PKM_UNROLL
         for (k = 0; k < PKM_R; ++k) {
             if (!(pkm_weights[k] >= 0) || !isfinite(pkm_weights[k])) {
                 return false;
             }
             root[k] = PKM_SQRT(pkm_weights[k]);
+            PKM_UNROLL
             for (i = 0; i < PKM_N; ++i) {
                 ht[i][k] *= root[k];
                 spread += ht[i][k] * ht[i][k];
@@ -654,31 +689,40 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
         if (!((pkm_real)64 * (pkm_real)20 * n * PKM_SQRT(n) * spread * (PKM_EPS / 2) <= 1)) {
             return false;
         }
+        PKM_UNROLL
         for (i = 0; i < PKM_N; ++i) {
             pkm_real t = eq[i];
+            PKM_UNROLL
             for (k = 0; k < PKM_R; ++k) {
                 t += ht[i][k] * (er[k] * root[k]);
             }
             b[i] = t;
         }
+        PKM_UNROLL
         for (j = 0; j < PKM_R; ++j) {
             pkm_real t = 0;
+            PKM_UNROLL
             for (k = 0; k < PKM_R; ++k) {
                 pkm_real g = 0;
+                PKM_UNROLL
                 for (i = 0; i < PKM_N; ++i) {
                     g += ht[i][j] * ht[i][k];
                 }
                 s[j][k] = (pkm_real)(j == k ? 1 : 0) + g;
             }
+            PKM_UNROLL
             for (i = 0; i < PKM_N; ++i) {
                 t += ht[i][j] * b[i];
             }
             y[j] = t;
         }
         /* Cholesky of s, then s z = y (forward and backward), z in y. */
+        PKM_UNROLL
         for (j = 0; j < PKM_R; ++j) {
             pkm_real diag;
+            PKM_UNROLL
             for (k = 0; k < j; ++k) {
+                PKM_UNROLL
                 for (i = j; i < PKM_R; ++i) {
                     s[i][j] -= s[j][k] * s[i][k];
                 }
@@ -689,24 +733,31 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
             }
             diag = PKM_SQRT(diag);
             s[j][j] = diag;
+            PKM_UNROLL
             for (i = j + 1; i < PKM_R; ++i) {
                 s[i][j] /= diag;
             }
         }
+        PKM_UNROLL
         for (i = 0; i < PKM_R; ++i) {
+            PKM_UNROLL
             for (k = 0; k < i; ++k) {
                 y[i] -= s[i][k] * y[k];
             }
             y[i] /= s[i][i];
         }
+        PKM_UNROLL
         for (i = PKM_R; i-- > 0;) {
+            PKM_UNROLL
             for (k = i + 1; k < PKM_R; ++k) {
                 y[i] -= s[k][i] * y[k];
             }
             y[i] /= s[i][i];
         }
+        PKM_UNROLL
         for (i = 0; i < PKM_N; ++i) {
             pkm_real t = b[i];
+            PKM_UNROLL
             for (k = 0; k < PKM_R; ++k) {
                 t -= ht[i][k] * y[k];
             }
@@ -716,6 +767,7 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
     if (!pkm_all_finite(out, PKM_N)) {
         return false;
     }
+    PKM_UNROLL
     for (i = 0; i < PKM_N; ++i) {
         e[i] = out[i];
     }
