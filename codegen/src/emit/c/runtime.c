@@ -509,8 +509,56 @@ static inline void pkm_apply_tej(const pkm_real *motor, const pkm_real *sensor, 
     }
 }
 
-/* The fast path of the fused step (runtime/src/step.rs, its LU branch): H^T from one
- * pivoted LU of the row-equilibrated A_s = D^-1 jx and a transposed solve per sensor, then
+#if PKM_N == 3 || PKM_N == 4
+/* gamma_k = k u / (1 - k u) of the scalar type. */
+static inline pkm_real pkm_gamma(int k) {
+    pkm_real ku = (PKM_EPS / 2) * (pkm_real)k;
+    return ku / ((pkm_real)1 - ku);
+}
+
+/* The cofactor matrix of a (linalg/cofactor.rs): signed 2 x 2 minors for N = 3; for N = 4 the
+ * Laplace expansion along the row pairs {0, 1} and {2, 3}. */
+#define PKM_A(r, c) a[(r) * PKM_N + (c)]
+#define PKM_MINOR(r0, r1, c0, c1) (PKM_A(r0, c0) * PKM_A(r1, c1) - PKM_A(r1, c0) * PKM_A(r0, c1))
+/* a is row-major N x N (a flat pointer: C before C2X refuses a const 2-D array parameter). */
+static inline void pkm_cofactors(const pkm_real *a, pkm_real c[PKM_N][PKM_N]) {
+#if PKM_N == 3
+    c[0][0] = PKM_MINOR(1, 2, 1, 2);
+    c[0][1] = -PKM_MINOR(1, 2, 0, 2);
+    c[0][2] = PKM_MINOR(1, 2, 0, 1);
+    c[1][0] = -PKM_MINOR(0, 2, 1, 2);
+    c[1][1] = PKM_MINOR(0, 2, 0, 2);
+    c[1][2] = -PKM_MINOR(0, 2, 0, 1);
+    c[2][0] = PKM_MINOR(0, 1, 1, 2);
+    c[2][1] = -PKM_MINOR(0, 1, 0, 2);
+    c[2][2] = PKM_MINOR(0, 1, 0, 1);
+#else
+    /* Minors of rows 0, 1 (s) and rows 2, 3 (t) on the column pairs 01 02 03 12 13 23. */
+    const pkm_real s[6] = {PKM_MINOR(0, 1, 0, 1), PKM_MINOR(0, 1, 0, 2), PKM_MINOR(0, 1, 0, 3),
+                           PKM_MINOR(0, 1, 1, 2), PKM_MINOR(0, 1, 1, 3), PKM_MINOR(0, 1, 2, 3)};
+    const pkm_real t[6] = {PKM_MINOR(2, 3, 0, 1), PKM_MINOR(2, 3, 0, 2), PKM_MINOR(2, 3, 0, 3),
+                           PKM_MINOR(2, 3, 1, 2), PKM_MINOR(2, 3, 1, 3), PKM_MINOR(2, 3, 2, 3)};
+    const pkm_real *k[4] = {t, t, s, s};
+    const size_t other[4] = {1, 0, 3, 2};
+    size_t i;
+    for (i = 0; i < 4; ++i) {
+        /* Row i expands against the minors of the other pair, with signs (-1)^(i + j). */
+        const pkm_real *x = a + other[i] * PKM_N, *m = k[i];
+        const pkm_real sign = (i % 2 == 0) ? 1 : -1;
+        c[i][0] = sign * (x[1] * m[5] - x[2] * m[4] + x[3] * m[3]);
+        c[i][1] = sign * -(x[0] * m[5] - x[2] * m[2] + x[3] * m[1]);
+        c[i][2] = sign * (x[0] * m[4] - x[1] * m[2] + x[3] * m[0]);
+        c[i][3] = sign * -(x[0] * m[3] - x[1] * m[1] + x[2] * m[0]);
+    }
+#endif
+}
+#undef PKM_MINOR
+#undef PKM_A
+#endif
+
+/* The fast path of the fused step (runtime/src/step.rs): H^T from the cofactors of the
+ * row-equilibrated A_s = D^-1 jx (N = 3, 4, with their certified bound) or from one pivoted
+ * LU and a transposed solve per sensor (other N, with the LU's bound below), then
  * e by the rank-one closed form (one sensor) or the push-through identity (an R x R
  * Cholesky). The LU's upper bound ||A_s||_1 ||M(U)^-1||_1 ||M(L)^-1||_1 of the condition
  * number must be within 63/64 of the singularity limit. false whenever the exact path must
@@ -519,10 +567,9 @@ static inline void pkm_apply_tej(const pkm_real *motor, const pkm_real *sensor, 
 static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, const pkm_real *hx,
                                       const pkm_real *hq, const pkm_real *eq, const pkm_real *er,
                                       pkm_real *e) {
-    pkm_real m[PKM_N][PKM_N], scale[PKM_N], inv_pivot[PKM_N], z[PKM_N];
+    pkm_real m[PKM_N][PKM_N], scale[PKM_N];
     pkm_real ht[PKM_N][PKM_R1], out[PKM_N];
-    size_t perm[PKM_N];
-    pkm_real norm = 0, u_norm = 0, l_norm = 0, bound;
+    pkm_real norm = 0, den = 1;
     size_t i, j, k;
     PKM_UNROLL
     for (i = 0; i < PKM_N; ++i) {
@@ -552,7 +599,6 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
         for (j = 0; j < PKM_N; ++j) {
             m[i][j] = jx[i * PKM_N + j] * scale[i];
         }
-        perm[i] = i;
     }
     PKM_UNROLL
     for (j = 0; j < PKM_N; ++j) {
@@ -562,6 +608,60 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
             c += PKM_FABS(m[i][j]);
         }
         norm = pkm_max(norm, c);
+    }
+#if PKM_N == 3 || PKM_N == 4
+    /* N = 3, 4: the cofactors C of A_s, A_s^-T = C / det, with the certified bound of
+     * linalg/cofactor.rs; g = det H^T over den = det. */
+    {
+        pkm_real cof[PKM_N][PKM_N], det = 0, p = 1, inv_norm = 0, g2 = pkm_gamma(2), limit, num,
+                 det_low;
+        pkm_real n = (pkm_real)PKM_N, two = 2;
+        pkm_cofactors(&m[0][0], cof);
+        PKM_UNROLL
+        for (j = 0; j < PKM_N; ++j) {
+            det += m[0][j] * cof[0][j];
+        }
+        PKM_UNROLL
+        for (i = 0; i < PKM_N; ++i) {
+            pkm_real r = 0, c = 0;
+            PKM_UNROLL
+            for (j = 0; j < PKM_N; ++j) {
+                r += PKM_FABS(m[i][j]);
+                c += PKM_FABS(cof[i][j]);
+            }
+            p *= r;
+            inv_norm = pkm_max(inv_norm, c);
+        }
+        num = norm * (inv_norm + n * (two * pkm_gamma(2 * PKM_N - 2)) * p);
+        det_low = PKM_FABS(det) - two * pkm_gamma(2 * PKM_N + 1) * p;
+        limit = (pkm_real)(pkm_singularity_limit() * (63.0 / 64.0));
+        if (!(g2 * limit <= (pkm_real)0.5)) {
+            return false;
+        }
+        limit = limit / (((pkm_real)1 + g2) * ((pkm_real)1 + two * g2 * limit));
+        if (!(det_low > 0 && num <= limit * det_low && isfinite(num))) {
+            return false;
+        }
+        den = det;
+        PKM_UNROLL
+        for (k = 0; k < PKM_R; ++k) {
+            PKM_UNROLL
+            for (i = 0; i < PKM_N; ++i) {
+                pkm_real t = 0;
+                PKM_UNROLL
+                for (j = 0; j < PKM_N; ++j) {
+                    t += cof[i][j] * hx[k * PKM_N + j];
+                }
+                ht[i][k] = jq[i * PKM_N + i] * scale[i] * t + den * hq[k * PKM_N + i];
+            }
+        }
+    }
+#else
+    pkm_real inv_pivot[PKM_N], z[PKM_N], u_norm = 0, l_norm = 0, bound;
+    size_t perm[PKM_N];
+    PKM_UNROLL
+    for (i = 0; i < PKM_N; ++i) {
+        perm[i] = i;
     }
     PKM_UNROLL
     for (k = 0; k < PKM_N; ++k) {
@@ -653,18 +753,20 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
             ht[c][k] = jq[c * PKM_N + c] * (v[i] * scale[c]) + hq[k * PKM_N + c];
         }
     }
+#endif
     if (PKM_R == 1) {
+        /* e = eq + j w (er - j . eq) / (1 + w |j|^2) with j = g / den, times den^2. */
         pkm_real w0 = pkm_weights[0], g2 = 0, ge = 0, d, f;
         PKM_UNROLL
         for (i = 0; i < PKM_N; ++i) {
             g2 += ht[i][0] * ht[i][0];
             ge += ht[i][0] * eq[i];
         }
-        d = (pkm_real)1 + w0 * g2;
+        d = den * den + w0 * g2;
         if (!(d > 0) || !isfinite(d)) {
             return false;
         }
-        f = w0 * (er[0] - ge) / d;
+        f = w0 * (er[0] * den - ge) / d;
         PKM_UNROLL
         for (i = 0; i < PKM_N; ++i) {
             out[i] = eq[i] + ht[i][0] * f;
@@ -682,7 +784,7 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
             root[k] = PKM_SQRT(pkm_weights[k]);
             PKM_UNROLL
             for (i = 0; i < PKM_N; ++i) {
-                ht[i][k] *= root[k];
+                ht[i][k] = ht[i][k] / den * root[k];
                 spread += ht[i][k] * ht[i][k];
             }
         }
