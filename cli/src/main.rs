@@ -236,11 +236,11 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             scalar,
             prefix,
         } => {
-            let fail = |message: String| {
-                eprintln!("{message}");
+            let fail = |e: emit_c::EmitCError| {
+                eprintln!("{e}");
                 ExitCode::FAILURE
             };
-            let scalar = emit_c::parse_scalar(&scalar).map_err(|e| fail(format!("error: {e}")))?;
+            let scalar = emit_c::parse_scalar(&scalar).map_err(fail)?;
             let src = load(&model, None)?;
             let (prefix, files) = emit_c::emit(&src, scalar, prefix.as_deref()).map_err(fail)?;
             let [h, c] = emit_c::write(&out, &prefix, &files).map_err(fail)?;
