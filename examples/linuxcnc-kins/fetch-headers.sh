@@ -1,0 +1,14 @@
+#!/bin/sh
+# Fetches LinuxCNC's real headers (Debian's linuxcnc-uspace-dev) into DIR (default
+# build/linuxcnc) without installing the package or its dependencies: apt-get download, then
+# dpkg -x. Prints the include directory.
+set -eu
+dir="${1:-build/linuxcnc}"
+if [ ! -f "$dir/usr/include/linuxcnc/kinematics.h" ]; then
+    mkdir -p "$dir"
+    tmp="$(mktemp -d)"
+    (cd "$tmp" && apt-get download linuxcnc-uspace-dev >/dev/null 2>&1)
+    dpkg -x "$tmp"/linuxcnc-uspace-dev_*.deb "$dir"
+    rm -rf "$tmp"
+fi
+echo "$dir/usr/include/linuxcnc"
