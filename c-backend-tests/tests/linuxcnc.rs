@@ -204,8 +204,7 @@ fn check<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
                 let q_units: Vec<f64> = q.iter().map(|v| v * joint_scale).collect();
                 worst_q = worst_q.max(rel(&v[..N], &q_units));
                 let pose_world = to_world(&pose);
-                let module_pose: Vec<f64> =
-                    (0..N).map(|k| v[N + if k < 3 { k } else { k }]).collect();
+                let module_pose: Vec<f64> = v[N..2 * N].to_vec();
                 worst_x = worst_x.max(rel(&module_pose, &pose_world));
                 previous = from_world::<N>(&module_pose);
             }
