@@ -7,7 +7,11 @@ dir="${1:-build/linuxcnc}"
 if [ ! -f "$dir/usr/include/linuxcnc/kinematics.h" ]; then
     mkdir -p "$dir"
     tmp="$(mktemp -d)"
-    (cd "$tmp" && apt-get download linuxcnc-uspace-dev >/dev/null 2>&1)
+    if ! (cd "$tmp" && apt-get download linuxcnc-uspace-dev >/dev/null 2>&1); then
+        # A fresh machine has no package lists yet: fetch them once, then try again.
+        apt-get update >/dev/null 2>&1 || true
+        (cd "$tmp" && apt-get download linuxcnc-uspace-dev >/dev/null)
+    fi
     dpkg -x "$tmp"/linuxcnc-uspace-dev_*.deb "$dir"
     rm -rf "$tmp"
 fi
