@@ -46,7 +46,9 @@ pub struct StepJacobians<T, const N: usize, const R: usize> {
 ///
 /// # Errors
 /// Those of [`ParallelRobot::tej`]: `Singular` past the singularity limit, `NonFinite`.
-#[inline]
+// Not inlined into the generated step: inlined there (as LLVM chose once the runtime became
+// its own crate), the H4 fused step took 12-17 % longer, alternating with the binary of before.
+#[inline(never)]
 pub fn tej_error<Rb, T, const N: usize, const R: usize>(
     jac: &StepJacobians<T, N, R>,
     eq: &SVector<T, N>,

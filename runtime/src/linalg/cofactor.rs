@@ -61,15 +61,63 @@ fn resized<T: RealField + Copy, const N: usize, const K: usize>(m: &[[T; N]; N])
     core::array::from_fn(|i| core::array::from_fn(|j| entry(m, i, j)))
 }
 
+/// The 2 x 2 minor of rows `r0, r1` and columns `c0, c1`. A function rather than a closure:
+/// closures carry no inline attribute, and LLVM left them as calls once the step's tail was
+/// inlined into the fused step across the crate boundary (16 % of the H4 step).
+#[inline(always)]
+fn minor<T: RealField + Copy, const K: usize>(
+    a: &[[T; K]; K],
+    [r0, r1]: [usize; 2],
+    [c0, c1]: [usize; 2],
+) -> T {
+    a[r0][c0] * a[r1][c1] - a[r1][c0] * a[r0][c1]
+}
+
 /// The cofactor matrix of a 3 x 3 matrix: each entry a signed 2 x 2 minor.
 #[inline(always)]
 fn cofactors3<T: RealField + Copy>(a: &[[T; 3]; 3]) -> [[T; 3]; 3] {
-    let m =
-        |r0: usize, r1: usize, c0: usize, c1: usize| a[r0][c0] * a[r1][c1] - a[r1][c0] * a[r0][c1];
+    let (r12, r02, r01) = ([1, 2], [0, 2], [0, 1]);
     [
-        [m(1, 2, 1, 2), -m(1, 2, 0, 2), m(1, 2, 0, 1)],
-        [-m(0, 2, 1, 2), m(0, 2, 0, 2), -m(0, 2, 0, 1)],
-        [m(0, 1, 1, 2), -m(0, 1, 0, 2), m(0, 1, 0, 1)],
+        [
+            minor(a, r12, [1, 2]),
+            -minor(a, r12, [0, 2]),
+            minor(a, r12, [0, 1]),
+        ],
+        [
+            -minor(a, r02, [1, 2]),
+            minor(a, r02, [0, 2]),
+            -minor(a, r02, [0, 1]),
+        ],
+        [
+            minor(a, r01, [1, 2]),
+            -minor(a, r01, [0, 2]),
+            minor(a, r01, [0, 1]),
+        ],
+    ]
+}
+
+/// The minors of rows `r0, r1` of a 4 x 4 matrix on the column pairs 01 02 03 12 13 23.
+#[inline(always)]
+fn pair_minors<T: RealField + Copy>(a: &[[T; 4]; 4], rows: [usize; 2]) -> [T; 6] {
+    [
+        minor(a, rows, [0, 1]),
+        minor(a, rows, [0, 2]),
+        minor(a, rows, [0, 3]),
+        minor(a, rows, [1, 2]),
+        minor(a, rows, [1, 3]),
+        minor(a, rows, [2, 3]),
+    ]
+}
+
+/// Row `x` expanded against the six minors `k` of the other pair of rows: entry `j` is
+/// `(-1)^j` times the 3 x 3 minor of `x`'s pair without column `j`.
+#[inline(always)]
+fn expanded<T: RealField + Copy>(x: &[T; 4], k: &[T; 6]) -> [T; 4] {
+    [
+        x[1] * k[5] - x[2] * k[4] + x[3] * k[3],
+        -(x[0] * k[5] - x[2] * k[2] + x[3] * k[1]),
+        x[0] * k[4] - x[1] * k[2] + x[3] * k[0],
+        -(x[0] * k[3] - x[1] * k[1] + x[2] * k[0]),
     ]
 }
 
@@ -77,33 +125,17 @@ fn cofactors3<T: RealField + Copy>(a: &[[T; 3]; 3]) -> [[T; 3]; 3] {
 /// rows {2, 3} (Laplace expansion along those pairs).
 #[inline(always)]
 fn cofactors4<T: RealField + Copy>(a: &[[T; 4]; 4]) -> [[T; 4]; 4] {
-    let minor =
-        |r0: usize, r1: usize, c0: usize, c1: usize| a[r0][c0] * a[r1][c1] - a[r1][c0] * a[r0][c1];
-    // Minors of rows 0, 1 (s) and of rows 2, 3 (c) on the column pairs 01 02 03 12 13 23.
-    let pair = |r0: usize, r1: usize| -> [T; 6] {
-        let m = |c0: usize, c1: usize| minor(r0, r1, c0, c1);
-        [m(0, 1), m(0, 2), m(0, 3), m(1, 2), m(1, 3), m(2, 3)]
-    };
-    let (s, c) = (pair(0, 1), pair(2, 3));
+    // Minors of rows 0, 1 (s) and of rows 2, 3 (c).
+    let (s, c) = (pair_minors(a, [0, 1]), pair_minors(a, [2, 3]));
     // C_ij is the cofactor of entry (i, j): rows 0, 1 expand against the c minors of the
-    // other three columns, rows 2, 3 against the s minors.
-    let row = |i: usize, k: &[T; 6]| -> [T; 4] {
-        let x = |j: usize| a[i][j];
-        [
-            x(1) * k[5] - x(2) * k[4] + x(3) * k[3],
-            -(x(0) * k[5] - x(2) * k[2] + x(3) * k[1]),
-            x(0) * k[4] - x(1) * k[2] + x(3) * k[0],
-            -(x(0) * k[3] - x(1) * k[1] + x(2) * k[0]),
-        ]
-    };
-    // row(i, k)[j] is (-1)^j times the minor of the row it expands (the other row of its
-    // pair), hence the signs (-1)^(i + j).
-    let negated = |v: [T; 4]| [-v[0], -v[1], -v[2], -v[3]];
+    // other three columns, rows 2, 3 against the s minors; expanded(row i of the pair) is
+    // (-1)^j times the minor of the other row, hence the signs (-1)^(i + j).
+    let (e0, e2) = (expanded(&a[0], &c), expanded(&a[2], &s));
     [
-        row(1, &c),
-        negated(row(0, &c)),
-        row(3, &s),
-        negated(row(2, &s)),
+        expanded(&a[1], &c),
+        [-e0[0], -e0[1], -e0[2], -e0[3]],
+        expanded(&a[3], &s),
+        [-e2[0], -e2[1], -e2[2], -e2[3]],
     ]
 }
 
