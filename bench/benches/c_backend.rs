@@ -5,7 +5,7 @@
 //!
 //! `cargo bench -p pkm-bench --bench c_backend` first asserts that C and Rust agree on every
 //! pose (1e-12 relative), then times every variant with the plain harness of
-//! `benches/common`, interleaved: `ROUNDS` rounds, each timing every variant once, and prints
+//! `pkm_bench::interleaved`: `ROUNDS` rounds, each timing every variant once, and prints
 //! per variant the median of the round medians and the minimum batch, and the ratio C / Rust.
 //! The CasADi peer of the H4 step is in `benches/control_step.rs`. Without `--bench` the
 //! checks run once.
@@ -19,19 +19,12 @@ use c_backend_tests::ffi::Error as CError;
 use nalgebra::SVector;
 use pkm::ParallelRobot;
 use pkm::fkm::FkmConfig;
+use pkm_bench::{Variant, relative_diff};
 
 /// Poses per trajectory.
 const K: usize = pkm_bench::TRAJECTORY_POSES;
 /// Interleaved rounds of the plain harness.
 const ROUNDS: usize = 7;
-
-/// `max |a - b| / max(1, |b|)`.
-fn diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs() / y.abs().max(1.0))
-        .fold(0.0, f64::max)
-}
 
 /// The emitted C functions of one robot (the `double` build), as raw pointers.
 struct CFunctions {
@@ -68,35 +61,6 @@ macro_rules! c_functions {
             fkm: m::$fkm,
         }
     }};
-}
-
-/// A timed variant: its label and one call on pose `k`.
-type Variant<'a> = (String, Box<dyn FnMut(usize) + 'a>);
-
-/// `(median of the round medians, minimum batch)` ns per call of each variant, interleaved.
-fn interleaved(quick: bool, variants: &mut [Variant<'_>]) -> Vec<(f64, f64)> {
-    if quick {
-        variants.iter_mut().for_each(|(_, f)| f(1));
-        return vec![(0.0, 0.0); variants.len()];
-    }
-    let mut medians = vec![Vec::new(); variants.len()];
-    let mut minima = vec![f64::INFINITY; variants.len()];
-    for _ in 0..ROUNDS {
-        for (k, (_, f)) in variants.iter_mut().enumerate() {
-            // Pose 0 has no previous pose for the warm FKM.
-            let v = pkm_bench::batch_times(|i| f(1 + i % (K - 1)), 5e-4, 2e-3, 10);
-            medians[k].push(v[5]);
-            minima[k] = minima[k].min(v[0]);
-        }
-    }
-    medians
-        .into_iter()
-        .zip(minima)
-        .map(|(mut m, min)| {
-            m.sort_by(f64::total_cmp);
-            (m[ROUNDS / 2], min)
-        })
-        .collect()
 }
 
 /// One robot's trajectory with the C functions beside the Rust ones.
@@ -200,21 +164,21 @@ impl<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize> Subject<Rb, N
             let q = Rb::ikm(&self.p, &self.xs[k]).expect("reachable");
             let (status, cq) = self.c_ikm(k);
             assert_eq!(status, 0, "{}: C ikm at pose {k}", self.name);
-            worst = worst.max(diff(cq.as_slice(), q.as_slice()));
+            worst = worst.max(relative_diff(cq.as_slice(), q.as_slice()));
             let s = Rb::control_step(&self.p, &self.xs[k], &self.q_meas[k], &self.r_meas[k])
                 .expect("step");
             let (status, [cq, ce], cr) = self.c_step(k);
             assert_eq!(status, 0, "{}: C step at pose {k}", self.name);
             worst = worst
-                .max(diff(cq.as_slice(), s.q.as_slice()))
-                .max(diff(ce.as_slice(), s.e.as_slice()))
-                .max(diff(cr.as_slice(), s.r.as_slice()));
+                .max(relative_diff(cq.as_slice(), s.q.as_slice()))
+                .max(relative_diff(ce.as_slice(), s.e.as_slice()))
+                .max(relative_diff(cr.as_slice(), s.r.as_slice()));
             if k > 0 {
                 let f = self.rust_fkm(k).expect("fkm");
                 let (status, cx, iterations) = self.c_fkm(k);
                 assert_eq!(status, 0, "{}: C fkm at pose {k}", self.name);
                 assert_eq!(iterations, f.iterations, "{}: FKM iterations", self.name);
-                worst = worst.max(diff(cx.as_slice(), f.pose.as_slice()));
+                worst = worst.max(relative_diff(cx.as_slice(), f.pose.as_slice()));
             }
         }
         assert!(worst <= 1e-12, "{}: C vs Rust {worst:e}", self.name);
@@ -272,7 +236,7 @@ impl<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize> Subject<Rb, N
                 }),
             ),
         ];
-        let times = interleaved(quick, &mut variants);
+        let times = pkm_bench::interleaved(quick, ROUNDS, |i| 1 + i % (K - 1), &mut variants);
         variants
             .iter()
             .zip(times)

@@ -16,19 +16,12 @@ use criterion::Criterion;
 mod common;
 use nalgebra::SVector;
 use pkm::ParallelRobot;
+use pkm_bench::{Variant, relative_diff};
 
 /// Poses per trajectory.
 const K: usize = pkm_bench::TRAJECTORY_POSES;
 /// Interleaved rounds of the plain harness.
 const ROUNDS: usize = 7;
-
-/// `max |a - b| / max(1, |b|)`.
-fn diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs() / y.abs().max(1.0))
-        .fold(0.0, f64::max)
-}
 
 /// One step's inputs: poses, measured joints and readings.
 struct Inputs<const N: usize, const R: usize> {
@@ -50,34 +43,6 @@ fn separate<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     let ratio = SVector::<f64, R>::from_fn(|k, _| Rb::SENSORS[k].ratio);
     let e = t.apply(&(q - q_meas), &(r - r_meas).component_div(&ratio));
     Ok(pkm::ControlStep { q, r, e })
-}
-
-/// A timed variant: its label and one call on pose `k`.
-type Variant<'a> = (String, Box<dyn FnMut(usize) + 'a>);
-
-/// `(median of the round medians, minimum batch)` ns per call of each variant, interleaved.
-fn interleaved(quick: bool, variants: &mut [Variant<'_>]) -> Vec<(f64, f64)> {
-    if quick {
-        variants.iter_mut().for_each(|(_, f)| f(0));
-        return vec![(0.0, 0.0); variants.len()];
-    }
-    let mut medians = vec![Vec::new(); variants.len()];
-    let mut minima = vec![f64::INFINITY; variants.len()];
-    for _ in 0..ROUNDS {
-        for (k, (_, f)) in variants.iter_mut().enumerate() {
-            let v = pkm_bench::batch_times(|i| f(i % K), 5e-4, 2e-3, 10);
-            medians[k].push(v[5]);
-            minima[k] = minima[k].min(v[0]);
-        }
-    }
-    medians
-        .into_iter()
-        .zip(minima)
-        .map(|(mut m, min)| {
-            m.sort_by(f64::total_cmp);
-            (m[ROUNDS / 2], min)
-        })
-        .collect()
 }
 
 fn robot<Rb, const N: usize, const R: usize>(
@@ -115,9 +80,9 @@ where
             old(k).expect("separate step"),
         );
         worst = worst
-            .max(diff(a.q.as_slice(), b.q.as_slice()))
-            .max(diff(a.r.as_slice(), b.r.as_slice()))
-            .max(diff(a.e.as_slice(), b.e.as_slice()));
+            .max(relative_diff(a.q.as_slice(), b.q.as_slice()))
+            .max(relative_diff(a.r.as_slice(), b.r.as_slice()))
+            .max(relative_diff(a.e.as_slice(), b.e.as_slice()));
     }
     assert!(worst <= 1e-12, "{name}: fused vs separate {worst:e}");
     println!("{name}: fused step vs separate calls at {K} poses: worst {worst:.2e}");
@@ -197,7 +162,7 @@ where
         };
         casadi::variants(&mut variants, &inputs, flat);
     }
-    let times = interleaved(quick, &mut variants);
+    let times = pkm_bench::interleaved(quick, ROUNDS, |i| i % K, &mut variants);
     variants
         .iter()
         .zip(times)
@@ -256,7 +221,7 @@ mod emitted_c {
 #[cfg(casadi_peer)]
 #[allow(unsafe_code)] // the C functions' calling convention
 mod casadi {
-    use super::{Inputs, K, Variant, black_box, diff};
+    use super::{Inputs, K, Variant, black_box, relative_diff};
 
     type Int = i64; // casadi_int = long long int
     type Eval =
@@ -359,7 +324,7 @@ mod casadi {
                     inputs.r_meas[k].as_slice(),
                 );
                 let want = pkm(k).expect("pkm step");
-                worst = worst.max(diff(&got, &want));
+                worst = worst.max(relative_diff(&got, &want));
             }
             assert!(worst <= 1e-10, "{label}: differs from pkm by {worst:e}");
             println!("h4: {label} vs pkm at {K} poses: worst {worst:.2e}");

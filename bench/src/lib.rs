@@ -449,3 +449,46 @@ pub fn batch_times(
     v.sort_by(f64::total_cmp);
     v
 }
+
+/// A timed variant of an interleaved comparison: its label and one call on pose `k`.
+pub type Variant<'a> = (String, Box<dyn FnMut(usize) + 'a>);
+
+/// `(median of the round medians, minimum batch)` ns per call of each variant, interleaved:
+/// `rounds` rounds, each timing every variant once (10 batches of ~2 ms), call `i` of a batch
+/// on pose `pose(i)`. `quick`: one call of each on `pose(0)` and zeros.
+pub fn interleaved(
+    quick: bool,
+    rounds: usize,
+    pose: impl Fn(usize) -> usize,
+    variants: &mut [Variant<'_>],
+) -> Vec<(f64, f64)> {
+    if quick {
+        variants.iter_mut().for_each(|(_, f)| f(pose(0)));
+        return vec![(0.0, 0.0); variants.len()];
+    }
+    let mut medians = vec![Vec::new(); variants.len()];
+    let mut minima = vec![f64::INFINITY; variants.len()];
+    for _ in 0..rounds {
+        for (k, (_, f)) in variants.iter_mut().enumerate() {
+            let v = batch_times(|i| f(pose(i)), 5e-4, 2e-3, 10);
+            medians[k].push(v[5]);
+            minima[k] = minima[k].min(v[0]);
+        }
+    }
+    medians
+        .into_iter()
+        .zip(minima)
+        .map(|(mut m, min)| {
+            m.sort_by(f64::total_cmp);
+            (m[rounds / 2], min)
+        })
+        .collect()
+}
+
+/// `max |a - b| / max(1, |b|)`.
+pub fn relative_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs() / y.abs().max(1.0))
+        .fold(0.0, f64::max)
+}
