@@ -613,17 +613,7 @@ pub fn definitions(ctx: &Context<'_>) -> String {
     let scalar = ctx.scalar();
     let mut s =
         format!("const char *{p}_status_name({p}_status status) {{\n    switch (status) {{\n");
-    for name in [
-        "OK",
-        "UNREACHABLE",
-        "SINGULAR",
-        "NON_FINITE",
-        "NOT_CONVERGED",
-        "OUT_OF_RANGE",
-        "OTHER_ASSEMBLY_MODE",
-        "UNDERFLOW",
-        "BRANCH_CONDITION",
-    ] {
+    for (name, _) in super::header::STATUSES {
         s.push_str(&format!(
             "    case {u}_{name}:\n        return \"{name}\";\n"
         ));

@@ -18,43 +18,46 @@ fn doc(lines: &[String]) -> String {
     s
 }
 
+/// Every status, in enum order (`OK` = 0), with its comment: the header's enum, the source's
+/// `PKM_` aliases and `NAME_status_name` all print from this table.
+pub(crate) const STATUSES: [(&str, &str); 9] = [
+    ("OK", "Success: the outputs are written."),
+    (
+        "UNREACHABLE",
+        "pkm::Error::Unreachable: chain `chain` (1-based) cannot reach the pose; `discriminant` < 0 says by how much (a joint range: minus the distance outside it).",
+    ),
+    (
+        "SINGULAR",
+        "pkm::Error::Singular: a matrix to invert is (near) singular; `condition` is the row-equilibrated 1-norm condition number (infinite for a zero row or pivot).",
+    ),
+    (
+        "NON_FINITE",
+        "pkm::Error::NonFinite: a NaN or infinity in `what` (\"pose\", \"params\", \"joints\", \"jacobian\", \"result\", ...).",
+    ),
+    (
+        "NOT_CONVERGED",
+        "pkm::Error::NotConverged: Newton stopped after `iterations` with residual norm `residual`.",
+    ),
+    (
+        "OUT_OF_RANGE",
+        "pkm::Error::OutOfRange: pose variable `variable` is `value`, outside its declared range.",
+    ),
+    (
+        "OTHER_ASSEMBLY_MODE",
+        "pkm::Error::OtherAssemblyMode: the FKM converged after `iterations` to another assembly mode: `outside_variable` (NULL if none) is outside its range at `outside_value`, else the IKM of the pose misses the joints by `joint_mismatch` (infinite when the IKM refuses it).",
+    ),
+    (
+        "UNDERFLOW",
+        "pkm::Error::Underflow: chain `chain`'s closure terms (`scale`) are below the normal range of the scalar type.",
+    ),
+    (
+        "BRANCH_CONDITION",
+        "pkm::Error::BranchCondition: no root of chain `chain` satisfies its `branch where` condition.",
+    ),
+];
+
 /// The status enum, mirroring `pkm::Error`'s variants, and the error record (its fields).
 fn status_and_error(p: &str, u: &str) -> String {
-    let statuses = [
-        ("OK", "Success: the outputs are written."),
-        (
-            "UNREACHABLE",
-            "pkm::Error::Unreachable: chain `chain` (1-based) cannot reach the pose; `discriminant` < 0 says by how much (a joint range: minus the distance outside it).",
-        ),
-        (
-            "SINGULAR",
-            "pkm::Error::Singular: a matrix to invert is (near) singular; `condition` is the row-equilibrated 1-norm condition number (infinite for a zero row or pivot).",
-        ),
-        (
-            "NON_FINITE",
-            "pkm::Error::NonFinite: a NaN or infinity in `what` (\"pose\", \"params\", \"joints\", \"jacobian\", \"result\", ...).",
-        ),
-        (
-            "NOT_CONVERGED",
-            "pkm::Error::NotConverged: Newton stopped after `iterations` with residual norm `residual`.",
-        ),
-        (
-            "OUT_OF_RANGE",
-            "pkm::Error::OutOfRange: pose variable `variable` is `value`, outside its declared range.",
-        ),
-        (
-            "OTHER_ASSEMBLY_MODE",
-            "pkm::Error::OtherAssemblyMode: the FKM converged after `iterations` to another assembly mode: `outside_variable` (NULL if none) is outside its range at `outside_value`, else the IKM of the pose misses the joints by `joint_mismatch` (infinite when the IKM refuses it).",
-        ),
-        (
-            "UNDERFLOW",
-            "pkm::Error::Underflow: chain `chain`'s closure terms (`scale`) are below the normal range of the scalar type.",
-        ),
-        (
-            "BRANCH_CONDITION",
-            "pkm::Error::BranchCondition: no root of chain `chain` satisfies its `branch where` condition.",
-        ),
-    ];
     let mut s = doc(&[
         "Status of every function: PREFIX_OK, or the pkm::Error variant with its fields in the"
             .replace("PREFIX", u),
@@ -62,7 +65,7 @@ fn status_and_error(p: &str, u: &str) -> String {
         format!("{u}_OK the outputs are left untouched."),
     ]);
     s.push_str(&format!("typedef enum {p}_status {{\n"));
-    for (k, (name, text)) in statuses.iter().enumerate() {
+    for (k, (name, text)) in STATUSES.iter().enumerate() {
         s.push_str(&format!("    /* {text} */\n    {u}_{name} = {k},\n"));
     }
     s.push_str(&format!("}} {p}_status;\n\n"));

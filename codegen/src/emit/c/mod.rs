@@ -170,17 +170,7 @@ fn source(ctx: &Context<'_>) -> String {
     for f in calls.chain(["fabs"]) {
         s.push_str(&math(f));
     }
-    for status in [
-        "OK",
-        "UNREACHABLE",
-        "SINGULAR",
-        "NON_FINITE",
-        "NOT_CONVERGED",
-        "OUT_OF_RANGE",
-        "OTHER_ASSEMBLY_MODE",
-        "UNDERFLOW",
-        "BRANCH_CONDITION",
-    ] {
+    for (status, _) in header::STATUSES {
         s.push_str(&format!("#define PKM_{status} {upper}_{status}\n"));
     }
     s.push('\n');
