@@ -607,18 +607,11 @@ pub fn prototypes(ctx: &Context<'_>) -> String {
     s
 }
 
-/// The definitions: the status names, the FKM defaults, then every function.
+/// The definitions: the FKM defaults, then every function.
 pub fn definitions(ctx: &Context<'_>) -> String {
-    let (p, u) = (ctx.prefix(), ctx.upper());
+    let p = ctx.prefix();
     let scalar = ctx.scalar();
-    let mut s =
-        format!("const char *{p}_status_name({p}_status status) {{\n    switch (status) {{\n");
-    for (name, _) in super::header::STATUSES {
-        s.push_str(&format!(
-            "    case {u}_{name}:\n        return \"{name}\";\n"
-        ));
-    }
-    s.push_str("    }\n    return \"UNKNOWN\";\n}\n\n");
+    let mut s = String::new();
     let floor = |v: f64, k: f64| {
         format!(
             "pkm_floor({}, PKM_EPS * {})",

@@ -232,3 +232,17 @@ pub fn header(ctx: &Context<'_>) -> String {
     ));
     s
 }
+
+/// The definition of `NAME_status_name`, one case a status.
+pub fn status_name(ctx: &Context<'_>) -> String {
+    let (p, u) = (ctx.prefix(), ctx.upper());
+    let mut s =
+        format!("const char *{p}_status_name({p}_status status) {{\n    switch (status) {{\n");
+    for (name, _) in STATUSES {
+        s.push_str(&format!(
+            "    case {u}_{name}:\n        return \"{name}\";\n"
+        ));
+    }
+    s.push_str("    }\n    return \"UNKNOWN\";\n}\n\n");
+    s
+}

@@ -178,6 +178,7 @@ fn source(ctx: &Context<'_>) -> String {
     s.push('\n');
     s.push_str(RUNTIME);
     s.push('\n');
+    s.push_str(&header::status_name(ctx));
     s.push_str(&functions::definitions(ctx));
     s
 }
