@@ -7,7 +7,7 @@ use super::dynamics;
 use super::expr::lit;
 use super::solve::{self, Solves};
 use super::tables::{c_string, double};
-use super::{Context, Scalar, ops};
+use super::{Context, ops};
 use crate::graph::expr::Var;
 use crate::passes::plan::Function;
 
@@ -327,23 +327,13 @@ fn tej(ctx: &Context<'_>) -> CFunction {
 }
 
 /// `[jx, diag jq, hx, hq]` program outputs as the arrays `jxv`, `jqv` (full, diagonal) `hx`, `hq`.
-fn step_arrays(outputs: &[String], n: usize, r: usize, scalar: Scalar) -> String {
+fn step_arrays(outputs: &[String], n: usize, r: usize) -> String {
     let part = |from: usize, len: usize| outputs.get(from..from + len).unwrap_or_default().to_vec();
-    let zero = lit(0.0, scalar);
-    let diag = part(n * n, n);
-    let jq: Vec<String> = (0..n * n)
-        .map(|k| {
-            if k / n == k % n {
-                diag.get(k / n).cloned().unwrap_or_else(|| zero.clone())
-            } else {
-                zero.clone()
-            }
-        })
-        .collect();
+    // J_q is diagonal in the fused step (each chain's closure involves its own joint only).
     format!(
         "{}{}{}{}",
         array("jxv", &part(0, n * n)),
-        array("jqv", &jq),
+        array("jqd", &part(n * n, n)),
         array("hx", &part(n * n + n, r * n)),
         array("hq", &part(n * n + n + r * n, r * n)),
     )
@@ -368,10 +358,10 @@ fn tej_error(ctx: &Context<'_>) -> CFunction {
         let program = print(ctx, Function::TejJacobians, &leaf);
         body.push_str(&check_inputs(n));
         body.push_str(&program.statements);
-        body.push_str(&step_arrays(&program.outputs, n, r, ctx.scalar()));
+        body.push_str(&step_arrays(&program.outputs, n, r));
         body.push_str(&format!("    pkm_real ev[{n}];\n"));
         body.push_str(&try_call(
-            "pkm_tej_error(jxv, jqv, hx, hq, eq, er, ev, err)",
+            "pkm_tej_error(jxv, jqd, hx, hq, eq, er, ev, err)",
         ));
         body.push_str(&copy("e", "ev", n));
         doc.push(format!(
@@ -441,11 +431,11 @@ fn control_step(ctx: &Context<'_>) -> CFunction {
             .map(|(_, t)| t.clone())
             .collect();
         body.push_str(&array("rv", readings));
-        body.push_str(&step_arrays(&jacobians, n, r, ctx.scalar()));
+        body.push_str(&step_arrays(&jacobians, n, r));
         body.push_str(&eq);
         body.push_str(&er);
         body.push_str(&try_call(
-            "pkm_tej_error(jxv, jqv, hx, hq, eq, er, ev, err)",
+            "pkm_tej_error(jxv, jqd, hx, hq, eq, er, ev, err)",
         ));
         ops_line = format!(
             "The IKM, the Jacobians and the readings in one program; op count after the IKM: {} (before common-subexpression elimination: {}).",

@@ -11,16 +11,16 @@
 #define PKM_UNROLL
 #endif
 
-/* Whether all n values are finite. */
+/* Whether all n values are finite (linalg::all_finite_slice): v - v is 0 for a finite v and
+ * NaN otherwise, and a NaN survives the sums; no branch a value, two running sums. */
 static inline bool pkm_all_finite(const pkm_real *v, size_t n) {
+    pkm_real acc[2] = {0, 0};
     size_t i;
     PKM_UNROLL
     for (i = 0; i < n; ++i) {
-        if (!isfinite(v[i])) {
-            return false;
-        }
+        acc[i % 2] += v[i] - v[i];
     }
-    return true;
+    return acc[0] + acc[1] == 0;
 }
 
 /* The error record, cleared, with its status. */
@@ -520,6 +520,13 @@ static inline pkm_real pkm_gamma(int k) {
  * Laplace expansion along the row pairs {0, 1} and {2, 3}. */
 #define PKM_A(r, c) a[(r) * PKM_N + (c)]
 #define PKM_MINOR(r0, r1, c0, c1) (PKM_A(r0, c0) * PKM_A(r1, c1) - PKM_A(r1, c0) * PKM_A(r0, c1))
+#define PKM_EXPAND(row, sign, r, m)                                                          \
+    do {                                                                                     \
+        (row)[0] = sign(PKM_A(r, 1) * (m)[5] - PKM_A(r, 2) * (m)[4] + PKM_A(r, 3) * (m)[3]);  \
+        (row)[1] = sign - (PKM_A(r, 0) * (m)[5] - PKM_A(r, 2) * (m)[2] + PKM_A(r, 3) * (m)[1]); \
+        (row)[2] = sign(PKM_A(r, 0) * (m)[4] - PKM_A(r, 1) * (m)[2] + PKM_A(r, 3) * (m)[0]);  \
+        (row)[3] = sign - (PKM_A(r, 0) * (m)[3] - PKM_A(r, 1) * (m)[1] + PKM_A(r, 2) * (m)[0]); \
+    } while (0)
 /* a is row-major N x N (a flat pointer: C before C2X refuses a const 2-D array parameter). */
 static inline void pkm_cofactors(const pkm_real *a, pkm_real c[PKM_N][PKM_N]) {
 #if PKM_N == 3
@@ -538,20 +545,15 @@ static inline void pkm_cofactors(const pkm_real *a, pkm_real c[PKM_N][PKM_N]) {
                            PKM_MINOR(0, 1, 1, 2), PKM_MINOR(0, 1, 1, 3), PKM_MINOR(0, 1, 2, 3)};
     const pkm_real t[6] = {PKM_MINOR(2, 3, 0, 1), PKM_MINOR(2, 3, 0, 2), PKM_MINOR(2, 3, 0, 3),
                            PKM_MINOR(2, 3, 1, 2), PKM_MINOR(2, 3, 1, 3), PKM_MINOR(2, 3, 2, 3)};
-    const pkm_real *k[4] = {t, t, s, s};
-    const size_t other[4] = {1, 0, 3, 2};
-    size_t i;
-    for (i = 0; i < 4; ++i) {
-        /* Row i expands against the minors of the other pair, with signs (-1)^(i + j). */
-        const pkm_real *x = a + other[i] * PKM_N, *m = k[i];
-        const pkm_real sign = (i % 2 == 0) ? 1 : -1;
-        c[i][0] = sign * (x[1] * m[5] - x[2] * m[4] + x[3] * m[3]);
-        c[i][1] = sign * -(x[0] * m[5] - x[2] * m[2] + x[3] * m[1]);
-        c[i][2] = sign * (x[0] * m[4] - x[1] * m[2] + x[3] * m[0]);
-        c[i][3] = sign * -(x[0] * m[3] - x[1] * m[1] + x[2] * m[0]);
-    }
+    /* Row i expands row `other` against the minors of the other pair, with signs
+     * (-1)^(i + j): rows 0, 1 from rows 1, 0 and t; rows 2, 3 from rows 3, 2 and s. */
+    PKM_EXPAND(c[0], +, 1, t);
+    PKM_EXPAND(c[1], -, 0, t);
+    PKM_EXPAND(c[2], +, 3, s);
+    PKM_EXPAND(c[3], -, 2, s);
 #endif
 }
+#undef PKM_EXPAND
 #undef PKM_MINOR
 #undef PKM_A
 #endif
@@ -562,7 +564,7 @@ static inline void pkm_cofactors(const pkm_real *a, pkm_real c[PKM_N][PKM_N]) {
  * e by the rank-one closed form (one sensor) or the push-through identity (an R x R
  * Cholesky). The LU's upper bound ||A_s||_1 ||M(U)^-1||_1 ||M(L)^-1||_1 of the condition
  * number must be within 63/64 of the singularity limit. false whenever the exact path must
- * decide (a non-diagonal jq, a non-finite value, a zero row or pivot, the bound, a weight);
+ * decide (a non-finite value, a zero row or pivot, the bound, a weight);
  * then nothing is written. */
 static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, const pkm_real *hx,
                                       const pkm_real *hq, const pkm_real *eq, const pkm_real *er,
@@ -571,19 +573,14 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
     pkm_real ht[PKM_N][PKM_R1], out[PKM_N];
     pkm_real norm = 0, den = 1;
     size_t i, j, k;
-    PKM_UNROLL
-    for (i = 0; i < PKM_N; ++i) {
-        PKM_UNROLL
-        for (j = 0; j < PKM_N; ++j) {
-            if (i != j && jq[i * PKM_N + j] != 0) {
-                return false;
-            }
-        }
-    }
-    if (!(pkm_all_finite(jx, PKM_N * PKM_N) && pkm_all_finite(jq, PKM_N * PKM_N) &&
-          pkm_all_finite(hx, PKM_R * PKM_N) && pkm_all_finite(hq, PKM_R * PKM_N))) {
+#if PKM_N != 3 && PKM_N != 4
+    /* The cofactor branch needs no finiteness test: a NaN or an infinity in jx reaches every
+     * cofactor and fails the bound, one in jq, hx or hq makes ht and the tail non-finite. */
+    if (!(pkm_all_finite(jx, PKM_N * PKM_N) & pkm_all_finite(jq, PKM_N) &
+          pkm_all_finite(hx, PKM_R * PKM_N) & pkm_all_finite(hq, PKM_R * PKM_N))) {
         return false;
     }
+#endif
     PKM_UNROLL
     for (i = 0; i < PKM_N; ++i) {
         pkm_real d = 0;
@@ -652,7 +649,7 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
                 for (j = 0; j < PKM_N; ++j) {
                     t += cof[i][j] * hx[k * PKM_N + j];
                 }
-                ht[i][k] = jq[i * PKM_N + i] * scale[i] * t + den * hq[k * PKM_N + i];
+                ht[i][k] = jq[i] * scale[i] * t + den * hq[k * PKM_N + i];
             }
         }
     }
@@ -750,7 +747,7 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
         PKM_UNROLL
         for (i = 0; i < PKM_N; ++i) {
             size_t c = perm[i];
-            ht[c][k] = jq[c * PKM_N + c] * (v[i] * scale[c]) + hq[k * PKM_N + c];
+            ht[c][k] = jq[c] * (v[i] * scale[c]) + hq[k * PKM_N + c];
         }
     }
 #endif
@@ -876,17 +873,21 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
     return true;
 }
 
-/* e = M+ [eq; er]: the fast path, else the separate calls' steps (J, H, the TEJ, its
- * application), which decide every refusal, as the Rust fused tail does. */
-static inline pkm_status pkm_tej_error(const pkm_real *jx, const pkm_real *jq, const pkm_real *hx,
-                                const pkm_real *hq, const pkm_real *eq, const pkm_real *er,
-                                pkm_real *e, pkm_error *err) {
-    pkm_real j[PKM_N * PKM_N], h[PKM_R1 * PKM_N];
+/* e = M+ [eq; er] with jq = diag(jq_diag) (each chain's closure has its own joint only): the
+ * fast path, else the separate calls' steps (J, H, the TEJ, its application), which decide
+ * every refusal, as the Rust fused tail does. */
+static inline pkm_status pkm_tej_error(const pkm_real *jx, const pkm_real *jq_diag,
+                                       const pkm_real *hx, const pkm_real *hq, const pkm_real *eq,
+                                       const pkm_real *er, pkm_real *e, pkm_error *err) {
+    pkm_real j[PKM_N * PKM_N], h[PKM_R1 * PKM_N], jq[PKM_N * PKM_N];
     pkm_real motor[PKM_N * PKM_N], sensor[PKM_N * PKM_R1];
     pkm_status s;
     size_t i;
-    if (PKM_R > 0 && pkm_fast_tej_error(jx, jq, hx, hq, eq, er, e)) {
+    if (PKM_R > 0 && pkm_fast_tej_error(jx, jq_diag, hx, hq, eq, er, e)) {
         return PKM_OK;
+    }
+    for (i = 0; i < PKM_N * PKM_N; ++i) {
+        jq[i] = i / PKM_N == i % PKM_N ? jq_diag[i / PKM_N] : 0;
     }
     if ((s = pkm_solve_jacobian(jx, jq, j, err)) != PKM_OK) {
         return s;

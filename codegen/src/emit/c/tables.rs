@@ -167,14 +167,32 @@ pub fn definitions(ctx: &Context<'_>) -> String {
          \nvoid {prefix}_params_from_slots(const {prefix}_real *slots, {prefix}_params *p) {{\n    (void)p;\n    (void)slots;\n{from}}}\n"
     ));
     // Whether every slot is finite (Params::is_finite).
-    let finite: Vec<String> = lvalues.iter().map(|l| format!("isfinite({l})")).collect();
-    let finite = if finite.is_empty() {
-        "true".to_owned()
+    // One branch-free sum (pkm_all_finite's v - v), not a chain of tests.
+    let finite = if lvalues.is_empty() {
+        "    return true;\n".to_owned()
     } else {
-        finite.join(" && ")
+        // Two running sums, as pkm_all_finite: alternate slots.
+        let sum = |parity: usize| {
+            let terms: Vec<String> = lvalues
+                .iter()
+                .skip(parity)
+                .step_by(2)
+                .map(|l| format!("({l} - {l})"))
+                .collect();
+            if terms.is_empty() {
+                "0".to_owned()
+            } else {
+                terms.join(" + ")
+            }
+        };
+        format!(
+            "    const pkm_real even = {}, odd = {};\n    return even + odd == 0;\n",
+            sum(0),
+            sum(1)
+        )
     };
     s.push_str(&format!(
-        "\nstatic bool pkm_params_finite(const {prefix}_params *p) {{\n    (void)p;\n    return {finite};\n}}\n"
+        "\nstatic bool pkm_params_finite(const {prefix}_params *p) {{\n    (void)p;\n{finite}}}\n"
     ));
     s
 }
