@@ -9,6 +9,7 @@
 //!   --differentiate--> Kinematics (Jacobians, sensors, their Jacobians)
 //!   --reference_check::check_references--> the `check ikm` cases pass
 //!   --dynamics--> the dynamics' terms in Kinematics (if the model has inertial data)
+//!   --sphere_fkm--> the closures as spheres in the pose (translational platforms)
 //!   --rewrite (fuse)--> Rewritten (sin q, cos q as leaves)
 //!   --plan------> Plan (each function: outputs, program, op counts)
 //!   --emit------> TokenStream (the robot's module)
@@ -22,7 +23,7 @@ use crate::passes::dynamics;
 use crate::passes::ikm::{self, ChainSolution};
 use crate::passes::plan::Plan;
 use crate::passes::rewrite::{self, Rewritten};
-use crate::passes::{branch_choice, reference_check};
+use crate::passes::{branch_choice, reference_check, sphere_fkm};
 use pkm_dsl::Diagnostic;
 use pkm_dsl::ir::Model;
 use proc_macro2::TokenStream;
@@ -96,6 +97,8 @@ pub fn kinematics(model: &Model) -> Result<Kinematics, Vec<Diagnostic>> {
     reference_check::check_references(&kin.graph, model, &kin.ikm)?;
     // On a copy of the graph, so that the kinematic functions keep their node numbers.
     kin.dynamics = dynamics::derive(kin.graph.clone(), &mut nodes, model, &kin.constraints);
+    // The closed-form FKM of the translational platforms (on its own copy too).
+    kin.spheres = sphere_fkm::recognise(&kin.graph, &mut nodes, model);
     Ok(kin)
 }
 

@@ -45,7 +45,7 @@ pub use pkm_runtime::calibration;
 #[doc(inline)]
 pub use pkm_runtime::params_file;
 #[doc(inline)]
-pub use pkm_runtime::{control, dynamics, error, fkm, linalg, robot, rotation, step};
+pub use pkm_runtime::{control, dynamics, error, fkm, linalg, robot, rotation, spheres, step};
 
 #[doc(hidden)]
 pub use pkm_runtime::__private;

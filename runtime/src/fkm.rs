@@ -44,7 +44,10 @@ use crate::linalg;
 use crate::robot::{ParallelRobot, SensorInfo, sensor_ratios};
 
 mod chi_square;
+mod closed_form;
+pub use crate::spheres::{Sphere, intersect};
 pub use chi_square::chi_square_quantile;
+pub use closed_form::fkm_roots;
 
 /// The default tail probability of the consistency gate
 /// ([`RedundantFkmConfig::with_chi2_gate`]): a false alarm once in `1e9`
@@ -108,13 +111,47 @@ impl<T: RealField + Copy> Default for FkmConfig<T> {
 pub struct FkmSolution<T, const N: usize> {
     /// The pose `x` (`N`, m / rad).
     pub pose: SVector<T, N>,
-    /// Newton (or Gauss-Newton) iterations used.
+    /// Newton (or Gauss-Newton) iterations used; 0 for the closed form.
     pub iterations: usize,
     /// [`fkm`]: closure residual `|f(x, q)|_inf` at `pose` (constraint units).
     /// [`fkm_redundant`]: weighted residual norm `sqrt(e^T W e)` of the
     /// stacked motor and sensor residuals (dimensionless, in standard
     /// deviations).
     pub residual: T,
+}
+
+/// Forward kinematics: the closed form where the model has one
+/// ([`ParallelRobot::fkm_spheres`], the translational platforms: the intersection of three
+/// spheres, see [`intersect`]), else [`fkm_newton`].
+///
+/// The closed form computes both roots and returns the one that is a pose of the model
+/// (within the declared ranges, `IKM(pose) = q` within `branch_tolerance`), the one nearer
+/// `start` when both are, with `iterations: 0`; `start` serves only for that choice. Its
+/// errors: those of [`fkm_newton`] below but `NotConverged`, plus [`Error::Unreachable`] when
+/// the spheres do not meet (no pose has these joints) and [`Error::Singular`] for collinear
+/// centres (see [`intersect`]); `OtherAssemblyMode` (with `iterations: 0`) is the refusal of
+/// the root nearer `start` when neither root is the model's.
+///
+/// # Errors
+/// See above and [`fkm_newton`].
+pub fn fkm<Rb, T, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    q: &SVector<T, N>,
+    start: &SVector<T, N>,
+    config: &FkmConfig<T>,
+) -> Result<FkmSolution<T, N>>
+where
+    Rb: ParallelRobot<T, N, R>,
+    T: RealField + Copy,
+{
+    if !linalg::all_finite(q) {
+        return Err(Error::NonFinite { what: "joints" });
+    }
+    if !linalg::all_finite(start) {
+        return Err(Error::NonFinite { what: "pose" });
+    }
+    closed_form::closed_form::<Rb, T, N, R>(p, q, start, config)
+        .unwrap_or_else(|| fkm_newton::<Rb, T, N, R>(p, q, start, config))
 }
 
 /// Forward kinematics by Newton's method on the closure equations.
@@ -146,7 +183,7 @@ pub struct FkmSolution<T, const N: usize> {
 ///   `outside` names the first pose variable outside its declared range (with
 ///   its value), else `joint_mismatch` is `|IKM(x) - q|_inf > branch_tolerance`
 ///   (joint units; infinite if the IKM refuses the pose).
-pub fn fkm<Rb, T, const N: usize, const R: usize>(
+pub fn fkm_newton<Rb, T, const N: usize, const R: usize>(
     p: &Rb::Params,
     q: &SVector<T, N>,
     start: &SVector<T, N>,
@@ -514,7 +551,7 @@ fn small_step<T: RealField + Copy, const N: usize>(
 
 /// `OtherAssemblyMode` unless the converged pose `x` is within the declared pose ranges and
 /// `IKM(x)` reproduces `q` within `tol` (the model's assembly and working mode).
-fn check_assembly_mode<Rb, T, const N: usize, const R: usize>(
+pub(crate) fn check_assembly_mode<Rb, T, const N: usize, const R: usize>(
     p: &Rb::Params,
     x: &SVector<T, N>,
     q: &SVector<T, N>,

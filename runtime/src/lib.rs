@@ -12,6 +12,8 @@
 //! - [`linalg`], allocation-free linear algebra: Jacobian solves with a
 //!   conditioning check and the TEJ (pseudo-inverse of the extended Jacobian
 //!   `[I; H]`) for redundant sensing;
+//! - [`fkm`], the forward kinematics (Newton, the redundant estimate, and the closed form of
+//!   the translational platforms through [`spheres`]);
 //! - [`Error`], returned instead of panicking on any bad input;
 //! - [`calibration`], offline geometric calibration of the parameter slots
 //!   from measured poses and redundant readings.
@@ -39,6 +41,7 @@ pub mod linalg;
 pub mod params_file;
 pub mod robot;
 pub mod rotation;
+pub mod spheres;
 pub mod step;
 
 #[cfg(feature = "std")]

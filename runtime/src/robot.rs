@@ -172,6 +172,15 @@ pub trait ParallelRobot<T: RealField + Copy, const N: usize, const R: usize> {
         q: &SVector<T, N>,
     ) -> (SMatrix<T, N, N>, SMatrix<T, N, N>);
 
+    /// The closures at the joints `q` as three spheres in the pose (`|x - c_i| = L_i`), when
+    /// the compiler recognised that shape (a translational platform: each closure's difference
+    /// vector is the pose, up to signs, plus terms without it): the input of the closed-form FKM
+    /// ([`crate::spheres::intersect`]). `None` (the default) for every other model.
+    fn fkm_spheres(p: &Self::Params, q: &SVector<T, N>) -> Option<[crate::spheres::Sphere<T>; 3]> {
+        let _ = (p, q);
+        None
+    }
+
     /// Redundant readings `r = ratio * h(x, q)` (`R`).
     fn rkm(p: &Self::Params, x: &SVector<T, N>, q: &SVector<T, N>) -> SVector<T, R>;
 

@@ -15,6 +15,7 @@
 pub mod c;
 pub mod control_step;
 pub mod dynamics;
+pub mod fkm;
 pub mod ikm;
 pub mod program;
 pub mod rotation;
@@ -65,6 +66,7 @@ pub fn module(
     let control_step = control_step::items(&ctx);
     let dynamics = dynamics::items(&ctx);
     let rotation = rotation::items(&ctx);
+    let fkm = fkm::items(&ctx);
     let pose_names: Vec<&str> = model.pose.iter().map(|v| v.name.as_str()).collect();
     let r = kin.r;
     let module_doc = format!(
@@ -96,6 +98,7 @@ pub fn module(
             #control_step
             #dynamics
             #rotation
+            #fkm
         }
     }
 }

@@ -13,6 +13,7 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
     } = ctx;
     let e = ctx.kin.n + ctx.kin.r;
     let step_methods = super::control_step::trait_methods(ctx);
+    let fkm_methods = super::fkm::trait_methods(ctx);
     let robot_type = robot_type(ctx);
     let robot_name = &model.name;
     let pose_is_angle = model.pose.iter().map(|v| v.kind == PoseKind::Angle);
@@ -70,6 +71,7 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
                 Ok(())
             }
             #step_methods
+            #fkm_methods
         }
 
         #[doc = #ikm_doc]

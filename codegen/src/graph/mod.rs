@@ -14,6 +14,9 @@ pub mod diff;
 /// Numeric `f64` interpreter for expression graphs.
 pub mod eval;
 
+/// Replacing variables by other nodes (e.g. the pose by zero).
+pub mod substitute;
+
 /// Arithmetic operation counts (the cost unit of the op table and the programs).
 pub mod op_count;
 

@@ -8,6 +8,7 @@ use crate::passes::closures::IrNodes;
 use crate::passes::dynamics::DynamicsNodes;
 use crate::passes::ikm::ChainSolution;
 use crate::passes::rotation::{self, FrameNodes};
+use crate::passes::sphere_fkm::SphereNodes;
 use pkm_dsl::ir::Model;
 
 /// The derived kinematics of a model, as nodes of one graph.
@@ -45,6 +46,9 @@ pub struct Kinematics {
     /// The pose body's frame (R, E, origin and its rates), when the model has one
     /// ([`pkm_dsl::ir::Model::orientation`]).
     pub frame: Option<FrameNodes>,
+    /// The closures as spheres in the pose, when they are (the closed-form FKM; set by
+    /// [`crate::passes::sphere_fkm::recognise`] after this stage).
+    pub spheres: Option<SphereNodes>,
 }
 
 impl Kinematics {
@@ -123,5 +127,6 @@ pub fn differentiate(
         hp,
         dynamics: None,
         frame,
+        spheres: None,
     }
 }

@@ -29,6 +29,9 @@ pub mod dynamics;
 /// Stage "differentiate", orientation part: the pose body's R(x), E(x), origin and its rates.
 pub mod rotation;
 
+/// Stage: the translational platforms' closed-form FKM (three spheres).
+pub mod sphere_fkm;
+
 /// Stage "fuse": the graph rewrite of the fused IKM + Jacobians function.
 pub mod rewrite;
 

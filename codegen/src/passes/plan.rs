@@ -58,11 +58,14 @@ pub enum Function {
     EulerRates,
     /// The pose body's origin `t(x)` then `dt/dx` (row-major 3 x N).
     FrameOrigin,
+    /// The closures as spheres in the pose at q: per chain the centre (3) then the radius^2
+    /// (translational platforms only, [`crate::passes::sphere_fkm`]).
+    FkmSpheres,
 }
 
 impl Function {
     /// Every function, in `OP_COUNTS` order (the fused ones last).
-    pub const ALL: [Function; 17] = [
+    pub const ALL: [Function; 18] = [
         Function::Ikm,
         Function::Constraints,
         Function::ConstraintJacobians,
@@ -80,6 +83,7 @@ impl Function {
         Function::Rotation,
         Function::EulerRates,
         Function::FrameOrigin,
+        Function::FkmSpheres,
     ];
 
     /// The name, as in `OP_COUNTS`.
@@ -102,6 +106,7 @@ impl Function {
             Function::Rotation => "rotation",
             Function::EulerRates => "euler_rates",
             Function::FrameOrigin => "frame_origin",
+            Function::FkmSpheres => "fkm_spheres",
         }
     }
 
@@ -135,6 +140,12 @@ impl Function {
             self,
             Function::Rotation | Function::EulerRates | Function::FrameOrigin
         )
+    }
+
+    /// Whether it is the closed-form FKM's (planned, emitted and counted only for a model whose
+    /// closures are spheres in the pose).
+    pub fn is_sphere_fkm(self) -> bool {
+        self == Function::FkmSpheres
     }
 
     /// Whether its nodes live in the fused graph ([`Plan::fused_graph`]).
@@ -182,11 +193,15 @@ pub struct Plan {
     /// The graph of the dynamics' functions (empty without inertial data).
     pub dynamics_graph: Graph,
     /// Indexed by `Function as usize` (built from [`Function::ALL`], in that order).
-    functions: [PlannedFunction; 17],
+    functions: [PlannedFunction; 18],
     /// Whether the model has an orientation ([`Function::is_frame`]).
     pub has_frame: bool,
     /// The graph of the frame functions (empty without an orientation).
     pub frame_graph: Graph,
+    /// Whether the closures are spheres in the pose ([`Function::is_sphere_fkm`]).
+    pub has_spheres: bool,
+    /// The graph of the spheres (empty without them).
+    pub sphere_graph: Graph,
 }
 
 impl Plan {
@@ -227,6 +242,16 @@ impl Plan {
             .as_ref()
             .map(|f| f.graph.clone())
             .unwrap_or_default();
+        let sphere_graph = kin
+            .spheres
+            .as_ref()
+            .map(|s| s.graph.clone())
+            .unwrap_or_default();
+        let sphere_outputs = kin
+            .spheres
+            .as_ref()
+            .map(|s| s.outputs.clone())
+            .unwrap_or_default();
         let functions = Function::ALL.map(|function| {
             let (outputs, g) = match function {
                 Function::ClosureAcceleration => {
@@ -252,6 +277,7 @@ impl Plan {
                 Function::FrameOrigin => {
                     (frame_outputs(kin, FrameNodes::origin_outputs), &frame_graph)
                 }
+                Function::FkmSpheres => (sphere_outputs.clone(), &sphere_graph),
             };
             let mut program = schedule(g, &outputs);
             if function.after_ikm() {
@@ -283,6 +309,8 @@ impl Plan {
             dynamics_graph,
             has_frame: kin.frame.is_some(),
             frame_graph,
+            has_spheres: kin.spheres.is_some(),
+            sphere_graph,
             functions,
         }
     }
@@ -300,6 +328,7 @@ impl Plan {
             Function::ControlStep => &self.step_graph,
             f if f.is_dynamics() => &self.dynamics_graph,
             f if f.is_frame() => &self.frame_graph,
+            f if f.is_sphere_fkm() => &self.sphere_graph,
             _ => &self.graph,
         }
     }
@@ -312,6 +341,7 @@ impl Plan {
                 f.function.in_op_counts()
                     && (self.has_dynamics || !f.function.is_dynamics())
                     && (self.has_frame || !f.function.is_frame())
+                    && (self.has_spheres || !f.function.is_sphere_fkm())
             })
             .map(|f| f.ops)
             .collect()
