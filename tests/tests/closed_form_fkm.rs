@@ -1,0 +1,127 @@
+//! The closed-form FKM of the translational platforms (`pkm::fkm`, the intersection of three
+//! spheres, taken whenever the compiler recognised the spheres) against Newton
+//! (`pkm::fkm::fkm_newton`) at 10 000 poses each, for the rotary Delta, the linear Delta and
+//! Tsai's 3-UPU (tests/models/three_upu.robot, whose joint is the leg length):
+//!
+//! - both roots close every loop (`|f|_inf <= 1e-12` m^2);
+//! - the closed form from a fixed start gives back the drawn pose within 1e-12 m (the drawn
+//!   poses are inside the declared ranges and in the IKM's working mode);
+//! - where Newton from a start 10 mm away succeeds, the two agree within 1e-12 m;
+//! - every pose Newton refuses from the fixed start is decided by the closed form.
+//!
+//! `cargo test -p pkm-tests --test closed_form_fkm -- --nocapture` prints the figures.
+
+use nalgebra::{SVector, Vector3};
+use pkm::ParallelRobot;
+use pkm::fkm::{FkmConfig, fkm, fkm_newton, fkm_roots};
+use pkm::robots::{delta, linear_delta};
+use pkm_tests::Rng;
+use pkm_tests::registry::{delta_pose, linear_delta_pose};
+
+pkm::parallel_robot!(mod three_upu = "models/three_upu.robot");
+
+/// Poses per robot.
+const POSES: usize = 10_000;
+
+fn three_upu_pose(rng: &mut Rng) -> Vector3<f64> {
+    Vector3::new(
+        rng.uniform(-0.15, 0.15),
+        rng.uniform(-0.15, 0.15),
+        rng.uniform(0.2, 0.8),
+    )
+}
+
+/// The comparison on `POSES` drawn poses; `fixed` is the fixed Newton start.
+fn compare<Rb: ParallelRobot<f64, 3, R>, const R: usize>(
+    seed: u64,
+    sample: fn(&mut Rng) -> Vector3<f64>,
+    fixed: Vector3<f64>,
+) {
+    let (p, config) = (Rb::nominal(), FkmConfig::<f64>::default());
+    let mut rng = Rng::new(seed);
+    let (mut done, mut worst_pose, mut worst_newton, mut worst_residual) =
+        (0, 0.0f64, 0.0f64, 0.0f64);
+    let (mut newton_refused, mut newton_fixed_refused) = (0, 0);
+    while done < POSES {
+        let x = sample(&mut rng);
+        let Ok(q) = Rb::ikm(&p, &x) else { continue };
+        let roots = fkm_roots::<Rb, f64, 3, R>(&p, &q)
+            .unwrap_or_else(|e| panic!("{}: no roots at {x:?}: {e}", Rb::NAME))
+            .unwrap_or_else(|| panic!("{}: no closed form recognised", Rb::NAME));
+        for r in roots {
+            worst_residual = worst_residual.max(Rb::constraints(&p, &r, &q).amax());
+        }
+        let closed = fkm::<Rb, f64, 3, R>(&p, &q, &fixed, &config)
+            .unwrap_or_else(|e| panic!("{}: closed form refused {x:?}: {e}", Rb::NAME));
+        assert_eq!(closed.iterations, 0, "{}: not the closed form", Rb::NAME);
+        worst_pose = worst_pose.max((closed.pose - x).amax());
+        let near = x + rng.direction(&[true; 3], 0.010);
+        match fkm_newton::<Rb, f64, 3, R>(&p, &q, &near, &config) {
+            Ok(newton) => worst_newton = worst_newton.max((newton.pose - closed.pose).amax()),
+            Err(_) => newton_refused += 1,
+        }
+        if fkm_newton::<Rb, f64, 3, R>(&p, &q, &fixed, &config).is_err() {
+            newton_fixed_refused += 1;
+        }
+        done += 1;
+    }
+    println!(
+        "{}: {POSES} poses: closed form vs drawn pose worst {worst_pose:.2e} m, vs Newton (10 mm \
+         start) worst {worst_newton:.2e} m ({newton_refused} refused by Newton), roots' residual \
+         worst {worst_residual:.2e} m^2; Newton from the fixed start {fixed:?} refused \
+         {newton_fixed_refused}, all decided by the closed form",
+        Rb::NAME
+    );
+    assert!(worst_residual <= 1e-12, "{}: {worst_residual:e}", Rb::NAME);
+    assert!(worst_pose <= 1e-12, "{}: {worst_pose:e}", Rb::NAME);
+    assert!(worst_newton <= 1e-12, "{}: {worst_newton:e}", Rb::NAME);
+}
+
+#[test]
+fn delta_closed_form_against_newton() {
+    compare::<delta::Robot, 1>(0xde17a, delta_pose, Vector3::new(0.0, 0.0, 0.3));
+}
+
+#[test]
+fn linear_delta_closed_form_against_newton() {
+    compare::<linear_delta::Robot, 1>(0x11de1, linear_delta_pose, Vector3::new(0.0, 0.0, 0.3));
+}
+
+#[test]
+fn three_upu_closed_form_against_newton() {
+    compare::<three_upu::Robot, 0>(0x3a9a, three_upu_pose, Vector3::new(0.0, 0.0, -0.2));
+}
+
+/// The 3-UPU's IKM against an independent one (the leg length |x + rp u_i - b_i|), so the
+/// model file is the robot it claims to be.
+#[test]
+fn three_upu_ikm_is_the_leg_length() {
+    let p = three_upu::Robot::nominal();
+    let mut rng = Rng::new(7);
+    let angles = [90f64, 210.0, 330.0].map(f64::to_radians);
+    let hb = [0.0, 0.010, -0.005];
+    for _ in 0..1000 {
+        let x = three_upu_pose(&mut rng);
+        let q = <three_upu::Robot as ParallelRobot<f64, 3, 0>>::ikm(&p, &x).expect("reachable");
+        for i in 0..3 {
+            let u = Vector3::new(angles[i].cos(), angles[i].sin(), 0.0);
+            let b = 0.300 * u + Vector3::new(0.0, 0.0, hb[i]);
+            let leg = (x + 0.120 * u - b).norm();
+            assert!((q[i] - leg).abs() <= 1e-14, "{} vs {leg}", q[i]);
+        }
+    }
+}
+
+/// Joints no pose has (a short leg inside the sphere of a long one: the spheres do not
+/// meet): Unreachable, never a pose.
+#[test]
+fn joints_without_a_pose_are_unreachable() {
+    let p = three_upu::Robot::nominal();
+    let q = SVector::<f64, 3>::new(0.2, 1.1, 1.1);
+    let start = Vector3::new(0.0, 0.0, 0.5);
+    let e = fkm::<three_upu::Robot, f64, 3, 0>(&p, &q, &start, &FkmConfig::default());
+    assert!(
+        matches!(e, Err(pkm::Error::Unreachable { chain: 2, discriminant }) if discriminant < 0.0),
+        "{e:?}"
+    );
+}
