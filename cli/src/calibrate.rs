@@ -168,65 +168,12 @@ impl CalibrationModel for InterpretedModel {
         })
     }
 
-    /// Newton on the interpreted closures with the stopping rules, step limit and
-    /// working-mode check of [`pkm::fkm()`] (its [`FkmConfig`] defaults): the closures also
-    /// hold in the robot's other assembly modes, so a pose whose IKM does not give back `q`
-    /// is refused, as the generated robots' FKM refuses it.
+    /// [`crate::fkm::newton`]: the runtime's [`pkm::fkm()`] (its [`FkmConfig`] defaults) on
+    /// the interpreted closures, so a pose of another assembly mode is refused, as the
+    /// generated robots' FKM refuses it.
     fn fkm(&self, p: &[f64], q: &[f64], start: &[f64]) -> Result<Vec<f64>, Error> {
-        let n = self.kin().n;
-        Self::check(p, self.model().param_slots, "params")?;
-        Self::check(q, n, "joints")?;
-        Self::check(start, n, "pose")?;
-        let config = FkmConfig::<f64>::default();
-        let mut x = DVector::from_column_slice(start);
-        let mut residual = f64::INFINITY;
-        for iteration in 1..=config.max_iterations {
-            let f = DVector::from_vec(self.evaluator.constraints(p, x.as_slice(), q));
-            let (jx, _) = self.evaluator.constraint_jacobians(p, x.as_slice(), q);
-            let mut dx = jx.lu().solve(&f).ok_or(Error::Singular {
-                condition: f64::INFINITY,
-            })?;
-            if !dx.iter().all(|v| v.is_finite()) {
-                return Err(Error::Singular {
-                    condition: f64::INFINITY,
-                });
-            }
-            let size = dx.amax();
-            if size > config.max_step {
-                dx *= config.max_step / size;
-            }
-            x -= &dx;
-            residual = self
-                .evaluator
-                .constraints(p, x.as_slice(), q)
-                .iter()
-                .fold(0.0, |m: f64, v| m.max(v.abs()));
-            if !residual.is_finite() {
-                return Err(Error::NonFinite { what: "result" });
-            }
-            let small = dx.amax() <= config.step_tolerance * (1.0 + x.amax());
-            if small && residual <= config.residual_tolerance {
-                let mismatch = match self.evaluator.ikm(p, x.as_slice()) {
-                    Ok(qx) => qx
-                        .iter()
-                        .zip(q)
-                        .fold(0.0, |m: f64, (a, b)| m.max((a - b).abs())),
-                    Err(_) => f64::INFINITY,
-                };
-                // NaN (an IKM that overflowed) is refused too.
-                if mismatch.is_nan() || mismatch > config.branch_tolerance {
-                    return Err(Error::NotConverged {
-                        iterations: iteration,
-                        residual: mismatch,
-                    });
-                }
-                return Ok(x.as_slice().to_vec());
-            }
-        }
-        Err(Error::NotConverged {
-            iterations: config.max_iterations,
-            residual,
-        })
+        let solution = crate::fkm::newton(&self.evaluator, p, q, start, &FkmConfig::default())?;
+        Ok(solution.pose)
     }
 }
 

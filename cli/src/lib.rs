@@ -7,6 +7,8 @@
 //!   subexpression elimination, computed the way `pkm_codegen::emit` computes its `OP_COUNTS`;
 //! - [`eval`]: a run-time evaluator of a model that interprets the expression graph with
 //!   [`pkm_codegen::graph::eval`] (IKM, Jacobians, readings, TEJ) and prints JSON;
+//! - [`fkm`]: `pkmc fkm`, the runtime's Newton and redundant FKM on the interpreted graph
+//!   (also `pkmc calibrate`'s FKM);
 //! - [`params`]: parsing of `--pose` and `--params` arguments;
 //! - [`calibrate`]: `pkmc calibrate`, identification of any model file by interpretation of
 //!   its graph (including the parameter Jacobians);
@@ -15,6 +17,7 @@
 pub mod calibrate;
 pub mod emit_c;
 pub mod eval;
+pub mod fkm;
 pub mod model;
 pub mod ops;
 pub mod params;
