@@ -1,12 +1,15 @@
-//! `pkmc`: check, expand, count, evaluate and calibrate parallel-robot model files.
+//! `pkmc`: check, expand, count, evaluate, solve the forward kinematics of and calibrate
+//! parallel-robot model files.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use pkm::fkm::FkmConfig;
 use pkmc::eval::{Evaluator, error_json};
+use pkmc::fkm::RedundantConfig;
 use pkmc::model::{Source, summary};
-use pkmc::{calibrate, emit_c, ops, params};
+use pkmc::{calibrate, emit_c, fkm, ops, params};
 
 /// The pkm compiler's command line: the same pipeline as `pkm::parallel_robot!`.
 #[derive(Parser, Debug)]
@@ -54,13 +57,21 @@ enum Command {
         #[arg(long, allow_hyphen_values = true)]
         pose: String,
         /// `nominal`, optionally followed by overrides `NAME=VALUE` (`l[2]=0.31`, or `l=0.31`
-        /// for every element), or all parameter slots as plain numbers.
+        /// for every element), all parameter slots as plain numbers, or a parameter file
+        /// (`FILE.toml`, as `pkmc calibrate --out` writes).
         #[arg(long, default_value = "nominal", allow_hyphen_values = true)]
         params: String,
         /// Print JSON on one line.
         #[arg(long)]
         compact: bool,
     },
+    /// Solve the forward kinematics of a model by interpreting its expression graph (Newton on
+    /// the closures, as `pkm::fkm`; with `--readings`, the redundant estimate of
+    /// `pkm::fkm::fkm_redundant`), and print JSON: the pose with its names and SI units, the
+    /// method, the iterations, the residual and the assembly-mode verdict. Errors (no pose
+    /// reached, another assembly mode, a singular Jacobian, bad input) are printed as a JSON
+    /// error object, with exit code 1.
+    Fkm(FkmArgs),
     /// Identify a model's parameters from measurements (CSV, header by joint, pose and sensor
     /// names, optional `sigma_NAME` columns, SI units) and print the identifiability report,
     /// the parameter table and the residuals before and after. On any error: a message (with
@@ -98,6 +109,39 @@ enum Command {
         #[arg(long)]
         prefix: Option<String>,
     },
+}
+
+/// The arguments of `pkmc fkm`.
+#[derive(clap::Args, Debug)]
+struct FkmArgs {
+    /// The model file (`.robot`).
+    model: PathBuf,
+    /// Joint values, comma-separated, in SI units (rad, m), in the model's chain order.
+    #[arg(long, allow_hyphen_values = true)]
+    joints: String,
+    /// Redundant sensor readings, comma-separated, in reading units (SI), in the model's
+    /// sensor order: the estimate from the motors and these (weighted Gauss-Newton).
+    #[arg(long, allow_hyphen_values = true)]
+    readings: Option<String>,
+    /// The start pose, comma-separated, SI units (m, rad). Default: the centre of each declared
+    /// pose range, else that coordinate of the model's first `check ikm` pose, else 0.
+    #[arg(long, allow_hyphen_values = true)]
+    start: Option<String>,
+    /// As for `pkmc eval`: `nominal`, overrides `NAME=VALUE`, all slots, or `FILE.toml`.
+    #[arg(long, default_value = "nominal", allow_hyphen_values = true)]
+    params: String,
+    /// With `--readings`: the standard deviation of every motor (rad or m); the sensors'
+    /// is their quantisation noise, `resolution / |ratio| / sqrt(12)`.
+    #[arg(long, default_value_t = 1e-4, requires = "readings")]
+    motor_sigma: f64,
+    /// With `--readings`: no chi-square gate (the estimate must still be a pose whose IKM
+    /// exists); by default an estimate whose readings are more than the noise allows away
+    /// from the model is refused (`inconsistent`).
+    #[arg(long, requires = "readings")]
+    no_gate: bool,
+    /// Print JSON on one line.
+    #[arg(long)]
+    compact: bool,
 }
 
 /// Exit code of `pkmc calibrate` on any error (as for a usage error: nothing was done).
@@ -175,32 +219,8 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             pose,
             params: spec,
             compact,
-        } => {
-            let print = |v: &serde_json::Value| {
-                if compact {
-                    println!("{v}");
-                } else {
-                    println!("{v:#}");
-                }
-            };
-            let fail = |kind: &str, message: &dyn std::fmt::Display| {
-                let message = message.to_string();
-                print(&serde_json::json!({"error": {"kind": kind, "message": message}}));
-                ExitCode::FAILURE
-            };
-            let src = Source::read(&model, None).map_err(|e| fail("io", &e))?;
-            let (m, kin) = src.compile().map_err(|d| fail("model", &d))?;
-            let x = params::parse_pose(&m, &pose).map_err(|e| fail("usage", &e))?;
-            let p = params::parse_params(&m, &spec).map_err(|e| fail("usage", &e))?;
-            let ev = Evaluator::new(m, kin);
-            match ev.evaluate(&p, &x) {
-                Ok(e) => print(&ev.to_json(&e)),
-                Err(e) => {
-                    print(&error_json(&e));
-                    return Err(ExitCode::FAILURE);
-                }
-            }
-        }
+        } => eval(&model, &pose, &spec, compact)?,
+        Command::Fkm(args) => run_fkm(&args)?,
         Command::Calibrate {
             model,
             data,
@@ -245,6 +265,85 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             let (prefix, files) = emit_c::emit(&src, scalar, prefix.as_deref()).map_err(fail)?;
             let [h, c] = emit_c::write(&out, &prefix, &files).map_err(fail)?;
             println!("wrote {} and {}", h.display(), c.display());
+        }
+    }
+    Ok(())
+}
+
+/// Print `v` as `pkmc eval` and `pkmc fkm` print their JSON.
+fn print_json(v: &serde_json::Value, compact: bool) {
+    if compact {
+        println!("{v}");
+    } else {
+        println!("{v:#}");
+    }
+}
+
+/// Print the error object `{"error": {"kind", "message"}}`; exit code 1.
+fn json_failure(kind: &str, message: &dyn std::fmt::Display, compact: bool) -> ExitCode {
+    let message = message.to_string();
+    let error = serde_json::json!({"error": {"kind": kind, "message": message}});
+    print_json(&error, compact);
+    ExitCode::FAILURE
+}
+
+/// Read and compile a model for `pkmc eval` / `pkmc fkm`, failures as their JSON errors.
+fn compile_json(model: &std::path::Path, compact: bool) -> Result<Evaluator, ExitCode> {
+    let src = Source::read(model, None).map_err(|e| json_failure("io", &e, compact))?;
+    let (m, kin) = src
+        .compile()
+        .map_err(|d| json_failure("model", &d, compact))?;
+    Ok(Evaluator::new(m, kin))
+}
+
+/// `pkmc eval`.
+fn eval(model: &std::path::Path, pose: &str, spec: &str, compact: bool) -> Result<(), ExitCode> {
+    let usage = |e: params::ParamsError| json_failure("usage", &e, compact);
+    let ev = compile_json(model, compact)?;
+    let x = params::parse_pose(ev.model(), pose).map_err(usage)?;
+    let p = params::load_params(ev.model(), spec).map_err(usage)?;
+    match ev.evaluate(&p, &x) {
+        Ok(e) => print_json(&ev.to_json(&e), compact),
+        Err(e) => {
+            print_json(&error_json(&e), compact);
+            return Err(ExitCode::FAILURE);
+        }
+    }
+    Ok(())
+}
+
+/// `pkmc fkm`.
+fn run_fkm(a: &FkmArgs) -> Result<(), ExitCode> {
+    let usage = |e: params::ParamsError| json_failure("usage", &e, a.compact);
+    let ev = compile_json(&a.model, a.compact)?;
+    let m = ev.model();
+    let q = params::parse_joints(m, &a.joints).map_err(usage)?;
+    let readings = match &a.readings {
+        Some(r) => Some(params::parse_readings(m, r).map_err(usage)?),
+        None => None,
+    };
+    let start = match &a.start {
+        Some(s) => params::parse_start(m, s).map_err(usage)?,
+        None => fkm::default_start(m),
+    };
+    let p = params::load_params(m, &a.params).map_err(usage)?;
+    let solved = match &readings {
+        None => fkm::newton(&ev, &p, &q, &start, &FkmConfig::default()),
+        Some(r) => {
+            let config = RedundantConfig::quantisation(m, a.motor_sigma);
+            let config = if a.no_gate {
+                config.without_chi2_gate()
+            } else {
+                config
+            };
+            fkm::redundant(&ev, &p, &q, r, &start, &config)
+        }
+    };
+    match solved {
+        Ok(s) => print_json(&fkm::json(&ev, &q, readings.as_deref(), &s), a.compact),
+        Err(e) => {
+            print_json(&error_json(&e), a.compact);
+            return Err(ExitCode::FAILURE);
         }
     }
     Ok(())

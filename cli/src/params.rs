@@ -1,4 +1,5 @@
-//! Parsing of the `--pose` and `--params` arguments against a model.
+//! Parsing of the number-list arguments (`--pose`, `--joints`, `--readings`, `--start`) and of
+//! `--params` against a model.
 
 use pkm_dsl::ir::Model;
 
@@ -16,13 +17,13 @@ pub fn slot_names(model: &Model) -> Vec<String> {
     names
 }
 
-/// A bad `--pose` or `--params` argument; `flag` is the argument's name.
+/// A bad number-list or `--params` argument; `flag` is the argument's name.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ParamsError {
     /// A value that is not a number.
     #[error("{flag}: `{text}` is not a number")]
     NotANumber {
-        /// `--pose` or `--params`.
+        /// The argument.
         flag: &'static str,
         /// The value, trimmed.
         text: String,
@@ -30,11 +31,11 @@ pub enum ParamsError {
     /// Not as many values as the model has.
     #[error("{flag}: robot `{robot}` has {} {what} ({}), got {got} values", names.len(), names.join(", "))]
     WrongCount {
-        /// `--pose` or `--params`.
+        /// The argument.
         flag: &'static str,
         /// The model's name.
         robot: String,
-        /// `pose variables` or `parameter slots`.
+        /// `pose variables`, `joints`, `sensors` or `parameter slots`.
         what: &'static str,
         /// Their names.
         names: Vec<String>,
@@ -57,6 +58,14 @@ pub enum ParamsError {
         /// The model's slot names.
         names: Vec<String>,
     },
+    /// A parameter file that cannot be read or is not the model's.
+    #[error("--params: {path}: {message}")]
+    File {
+        /// The file.
+        path: String,
+        /// Why.
+        message: String,
+    },
 }
 
 fn number(flag: &'static str, s: &str) -> Result<f64, ParamsError> {
@@ -68,26 +77,87 @@ fn number(flag: &'static str, s: &str) -> Result<f64, ParamsError> {
         })
 }
 
-/// A pose from `N` comma-separated numbers in SI units (m, rad), in the model's pose order.
-///
-/// # Errors
-/// [`ParamsError`] naming the expected variables when the count or a number is wrong.
-pub fn parse_pose(model: &Model, spec: &str) -> Result<Vec<f64>, ParamsError> {
-    let names: Vec<String> = model.pose.iter().map(|v| v.name.clone()).collect();
+/// `names.len()` comma-separated numbers for `flag` (SI units, no unit suffixes).
+fn parse_list(
+    model: &Model,
+    flag: &'static str,
+    what: &'static str,
+    names: Vec<String>,
+    spec: &str,
+) -> Result<Vec<f64>, ParamsError> {
     let values = spec
         .split(',')
-        .map(|s| number("--pose", s))
+        .map(|s| number(flag, s))
         .collect::<Result<Vec<f64>, ParamsError>>()?;
     if values.len() != names.len() {
         return Err(ParamsError::WrongCount {
-            flag: "--pose",
+            flag,
             robot: model.name.clone(),
-            what: "pose variables",
+            what,
             names,
             got: values.len(),
         });
     }
     Ok(values)
+}
+
+fn pose_names(model: &Model) -> Vec<String> {
+    model.pose.iter().map(|v| v.name.clone()).collect()
+}
+
+/// A pose from `N` comma-separated numbers in SI units (m, rad), in the model's pose order.
+///
+/// # Errors
+/// [`ParamsError`] naming the expected variables when the count or a number is wrong.
+pub fn parse_pose(model: &Model, spec: &str) -> Result<Vec<f64>, ParamsError> {
+    parse_list(model, "--pose", "pose variables", pose_names(model), spec)
+}
+
+/// `pkmc fkm --start`: a pose, as [`parse_pose`].
+///
+/// # Errors
+/// As [`parse_pose`], for `--start`.
+pub fn parse_start(model: &Model, spec: &str) -> Result<Vec<f64>, ParamsError> {
+    parse_list(model, "--start", "pose variables", pose_names(model), spec)
+}
+
+/// Joints from `N` comma-separated numbers in SI units (rad, m), in chain order.
+///
+/// # Errors
+/// [`ParamsError`] naming the joints when the count or a number is wrong.
+pub fn parse_joints(model: &Model, spec: &str) -> Result<Vec<f64>, ParamsError> {
+    let names = model.chains.iter().map(|c| c.joint_name.clone()).collect();
+    parse_list(model, "--joints", "joints", names, spec)
+}
+
+/// Sensor readings from `R` comma-separated numbers in reading units (SI), in the model's
+/// sensor order.
+///
+/// # Errors
+/// [`ParamsError`] naming the sensors when the count or a number is wrong.
+pub fn parse_readings(model: &Model, spec: &str) -> Result<Vec<f64>, ParamsError> {
+    let names = model.sensors.iter().map(|s| s.name.clone()).collect();
+    parse_list(model, "--readings", "sensors", names, spec)
+}
+
+/// `--params`: a parameter file (a path ending in `.toml`, the `pkm::params_file` format that
+/// `pkmc calibrate --out` writes), else a spec of [`parse_params`].
+///
+/// # Errors
+/// [`ParamsError::File`] for an unreadable file or one of another robot or with other
+/// slots, else those of [`parse_params`].
+pub fn load_params(model: &Model, spec: &str) -> Result<Vec<f64>, ParamsError> {
+    let path = spec.trim();
+    if !path.ends_with(".toml") {
+        return parse_params(model, spec);
+    }
+    let file_error = |message: String| ParamsError::File {
+        path: path.to_owned(),
+        message,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| file_error(e.to_string()))?;
+    pkm::params_file::parse_slots(&text, &model.name, &slot_names(model))
+        .map_err(|e| file_error(e.to_string()))
 }
 
 /// Parameter values from a spec: `nominal` (the model file's values), optionally followed by
