@@ -9,7 +9,7 @@
 //!   [`pkm_codegen::graph::eval`] (IKM, Jacobians, readings, TEJ) and prints JSON;
 //! - [`fkm`]: `pkmc fkm`, the runtime's Newton and redundant FKM on the interpreted graph
 //!   (also `pkmc calibrate`'s FKM);
-//! - [`params`]: parsing of `--pose` and `--params` arguments;
+//! - [`params`]: parsing of the number lists (`--pose`, `--joints`, ...) and of `--params`;
 //! - [`calibrate`]: `pkmc calibrate`, identification of any model file by interpretation of
 //!   its graph (including the parameter Jacobians);
 //! - [`emit_c`]: `pkmc emit-c`, the model printed as C99 by the C back end.

@@ -196,6 +196,11 @@ fn eval_params_overrides() {
         .map(|x| x.as_f64().expect("f64"))
         .collect();
     assert_close("q", &got, q.to_vector().as_slice(), 1e-12);
+    // The same parameters from a parameter file give the same output.
+    let path = format!("{}/eval_params.toml", env!("CARGO_TARGET_TMPDIR"));
+    pkm::params_file::save::<h4::Robot, 4, 1>(&p, std::path::Path::new(&path), "test")
+        .expect("written");
+    assert_eq!(args(&path), v);
 }
 
 #[test]

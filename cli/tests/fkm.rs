@@ -278,7 +278,7 @@ fn wrong_counts_and_non_finite_values_are_json_errors() {
 
 #[test]
 fn joints_no_pose_of_the_model_reaches_are_refused() {
-    // Linear delta: carriages 5 m apart, no closure holds; Newton reports it cannot converge.
+    // Linear delta: one carriage 5 m from the other two, no closure holds; Newton says so.
     let e = refused(
         &robot_path("linear_delta"),
         &["--joints", "0,0,5"],
@@ -346,4 +346,26 @@ fn params_from_a_file_or_overrides() {
         e["message"].as_str().expect("message").contains("h4"),
         "{e}"
     );
+}
+
+#[test]
+fn a_start_at_a_parallel_singularity_is_singular_with_its_condition() {
+    // Delta, arms horizontal (q = 0) and the platform in their plane: the three forearms are
+    // coplanar, so J_x has rank 2 at the start.
+    let delta = robot_path("delta");
+    let e = refused(
+        &delta,
+        &["--joints", "0,0,0", "--start", "0,0,0"],
+        "singular",
+    );
+    assert_eq!(e["condition"], "inf");
+    // 1 nm out of the plane: a finite condition, past the limit 1 / sqrt(eps).
+    let e = refused(
+        &delta,
+        &["--joints", "0,0,0", "--start", "0,0,1e-9"],
+        "singular",
+    );
+    let condition = e["condition"].as_f64().expect("number");
+    assert!(condition > pkm::linalg::singularity_limit::<f64>(), "{e}");
+    assert!(condition.is_finite());
 }
