@@ -139,6 +139,14 @@ fn every_robot_gets_its_pose_back_from_its_joints() {
             );
             assert_close(&format!("{name} redundant pose"), &pose_of(&v), &x, TOL);
             assert_eq!(v["method"], "gauss-newton");
+            // And from the default start.
+            let v = solved(name, &["--joints", &list(&q)]);
+            assert_close(
+                &format!("{name} pose, default start"),
+                &pose_of(&v),
+                &x,
+                TOL,
+            );
             checked += 1;
         }
     }
