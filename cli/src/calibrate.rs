@@ -25,6 +25,7 @@ use pkm_dsl::ir::{Model, PoseKind};
 use pkm_dsl::units::Dim;
 
 use crate::eval::{Evaluator, env, matrix};
+use crate::fkm::check_input;
 use crate::params::slot_names;
 
 /// A compiled model file as a [`CalibrationModel`], by interpretation of its graph.
@@ -64,20 +65,6 @@ impl InterpretedModel {
 
     fn kin(&self) -> &Kinematics {
         self.evaluator.kinematics()
-    }
-
-    fn check(v: &[f64], expected: usize, what: &'static str) -> Result<(), Error> {
-        if v.len() != expected {
-            return Err(Error::Length {
-                what,
-                expected,
-                found: v.len(),
-            });
-        }
-        if !v.iter().all(|x| x.is_finite()) {
-            return Err(Error::NonFinite { what });
-        }
-        Ok(())
     }
 }
 
@@ -128,16 +115,16 @@ impl CalibrationModel for InterpretedModel {
     }
 
     fn ikm(&self, p: &[f64], x: &[f64]) -> Result<Vec<f64>, Error> {
-        Self::check(p, self.model().param_slots, "params")?;
-        Self::check(x, self.kin().n, "pose")?;
+        check_input(p, self.model().param_slots, "params")?;
+        check_input(x, self.kin().n, "pose")?;
         self.evaluator.ikm(p, x)
     }
 
     fn linearise(&self, p: &[f64], x: &[f64], q: &[f64]) -> Result<Linearisation, Error> {
         let (n, r, slots) = (self.kin().n, self.kin().r, self.model().param_slots);
-        Self::check(p, slots, "params")?;
-        Self::check(x, n, "pose")?;
-        Self::check(q, n, "joints")?;
+        check_input(p, slots, "params")?;
+        check_input(x, n, "pose")?;
+        check_input(q, n, "joints")?;
         let values = eval(&self.kin().graph, &self.outputs, &env(p, x, q));
         if !values.iter().all(|v| v.is_finite()) {
             return Err(Error::NonFinite { what: "result" });
