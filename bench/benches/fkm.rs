@@ -89,12 +89,15 @@ fn linear_delta_centres(p: &linear_delta::Params<f64>, q: &Vector3<f64>) -> Cent
     (c, [0, 1, 2].map(|i| p.rod[i] * p.rod[i]))
 }
 
+/// A hand-written FKM of a robot's parameters and joints.
+type ByHand<'a, P> = &'a dyn Fn(&P, &Vector3<f64>) -> Option<Vector3<f64>>;
+
 /// The rows of one robot, after the agreement check.
 fn subject<Rb: ParallelRobot<f64, 3, 1>>(
     name: &str,
     p: &Rb::Params,
     (centre, amplitude): ([f64; 3], [f64; 3]),
-    by_hand: &dyn Fn(&Rb::Params, &Vector3<f64>) -> Option<Vector3<f64>>,
+    by_hand: ByHand<'_, Rb::Params>,
     quick: bool,
 ) -> Vec<(String, (f64, f64))> {
     let (xs, qs, _, _) = pkm_bench::trajectory::<Rb, 3, 1>(p, centre, amplitude);

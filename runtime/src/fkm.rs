@@ -577,7 +577,7 @@ where
 
 /// `OtherAssemblyMode` naming the first pose variable of `x` outside its declared range
 /// ([`ParallelRobot::POSE_RANGES`]), if any.
-fn check_pose_ranges<Rb, T, const N: usize, const R: usize>(
+pub(crate) fn check_pose_ranges<Rb, T, const N: usize, const R: usize>(
     x: &SVector<T, N>,
     iterations: usize,
 ) -> Result<()>

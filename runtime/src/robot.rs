@@ -181,6 +181,16 @@ pub trait ParallelRobot<T: RealField + Copy, const N: usize, const R: usize> {
         None
     }
 
+    /// Whether `q` is, at a pose `x` where the loops close, the joints the IKM gives (its
+    /// working mode), told without the IKM: the sign of each chain's `df_i/dq_i` that its
+    /// fixed root has, and the declared joint ranges; generated with
+    /// [`fkm_spheres`](Self::fkm_spheres) when every chain's root is fixed at build time.
+    /// `false` (the default) means "not known": the caller runs the IKM.
+    fn fkm_in_working_mode(p: &Self::Params, x: &SVector<T, N>, q: &SVector<T, N>) -> bool {
+        let _ = (p, x, q);
+        false
+    }
+
     /// Redundant readings `r = ratio * h(x, q)` (`R`).
     fn rkm(p: &Self::Params, x: &SVector<T, N>, q: &SVector<T, N>) -> SVector<T, R>;
 

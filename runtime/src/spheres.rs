@@ -2,13 +2,9 @@
 //! ...): once the joints are known, each closure is a sphere in the pose, `|x - c_i| = L_i`,
 //! which the compiler recognises (the closure's difference vector is the pose, up to signs,
 //! plus terms without it; the length does not depend on the pose) and emits as
-//! [`crate::ParallelRobot::fkm_spheres`]; [`crate::fkm::fkm`] takes it from there. The pose is where the three spheres meet: trilateration,
-//! at most two points, mirror images through the plane of the centres.
-//!
-//! The frame of the construction: `e_x` from `c_1` to `c_2`, `e_y` towards `c_3` in the plane
-//! of the centres, `e_z = e_x x e_y`. Spheres 1 and 2 meet in a circle in the plane
-//! `x . e_x = a` (from `c_1`), of radius^2 `rho_1^2 - a^2`; the circle meets sphere 3 at
-//! `b` along `e_y` and `+-h` along `e_z`.
+//! [`crate::ParallelRobot::fkm_spheres`]; [`crate::fkm::fkm`] takes it from there. The pose is
+//! where the three spheres meet ([`intersect`]): at most two points, mirror images through the
+//! plane of the centres.
 
 use nalgebra::{RealField, SVector};
 
@@ -25,66 +21,67 @@ pub struct Sphere<T> {
     pub radius_squared: T,
 }
 
-/// The points where the three spheres meet: `[c - h e_z, c + h e_z]` with `e_z` the unit
-/// normal `(c_2 - c_1) x (c_3 - c_1) / |..|` of the plane of the centres and `c` the foot of
-/// the two points in that plane (equal points where the spheres touch).
+/// The points where the three spheres meet: `[c - t n, c + t n]` with `n` the normal
+/// `(c_2 - c_1) x (c_3 - c_1)` of the plane of the centres and `c` the foot of the two points
+/// in that plane (equal points where the spheres touch).
+///
+/// With `u = x - c_1` and `a_k = c_k - c_1`, spheres 1 and k give the planes
+/// `a_k . u = beta_k = (rho_1^2 - rho_k^2 + |a_k|^2) / 2` (k = 2, 3), whose intersection line
+/// is `u_0 + t n` with `u_0 = (beta_2 (a_3 x n) + beta_3 (n x a_2)) / |n|^2` (orthogonal to
+/// `n`), and sphere 1 gives `t^2 |n|^2 = rho_1^2 - |u_0|^2`: one division, one square root.
 ///
 /// # Errors
 /// - [`Error::NonFinite`] `{ what: "result" }` for a non-finite centre or radius;
 /// - [`Error::Singular`] `{ condition }` when the centres are (near) collinear or coincide:
-///   `condition = |c_3 - c_1| / dist(c_3, line c_1 c_2)` (`1 / sin` of the angle at `c_1`;
-///   infinite for coincident centres), refused above [`linalg::singularity_limit`];
+///   `condition = |a_2| |a_3| / |n|` (`1 / sin` of the angle at `c_1`; infinite for
+///   coincident centres), refused above [`linalg::singularity_limit`];
 /// - [`Error::Unreachable`] `{ chain: 2, discriminant }` when spheres 1 and 2 do not meet
-///   (`discriminant` = the circle's radius^2 < 0, m^2), `{ chain: 3, .. }` when their circle
-///   misses sphere 3 (`discriminant = h^2 < 0`, m^2).
+///   (`discriminant` = their circle's radius^2 < 0, m^2), else `{ chain: 3, .. }` when their
+///   circle misses sphere 3 (`discriminant = t^2 |n|^2 < 0`, m^2).
 pub fn intersect<T: RealField + Copy>(spheres: &[Sphere<T>; 3]) -> Result<[SVector<T, 3>; 2]> {
-    let finite = spheres
-        .iter()
-        .all(|s| linalg::all_finite(&s.centre) && s.radius_squared.is_finite());
+    let [s1, s2, s3] = spheres;
+    let c1 = s1.centre;
+    let (a2, a3) = (s2.centre - c1, s3.centre - c1);
+    let n = a2.cross(&a3);
+    let (n2, a22, a33) = (n.norm_squared(), a2.norm_squared(), a3.norm_squared());
+    let half: T = nalgebra::convert(0.5);
+    let r1 = s1.radius_squared;
+    let beta2 = (r1 - s2.radius_squared + a22) * half;
+    let beta3 = (r1 - s3.radius_squared + a33) * half;
+    let finite =
+        linalg::all_finite(&n) & linalg::all_finite(&SVector::<T, 3>::new(beta2, beta3, r1));
     if !finite {
         return Err(Error::NonFinite { what: "result" });
     }
-    let [s1, s2, s3] = spheres;
-    let (c1, two) = (s1.centre, T::one() + T::one());
-    let (e, w) = (s2.centre - c1, s3.centre - c1);
-    let d = e.norm();
-    let singular = |condition: f64| Error::Singular { condition };
-    if d == T::zero() {
-        return Err(singular(f64::INFINITY));
+    // sin^2 of the angle at c_1 is n2 / (a22 a33): refused when 1 / sin exceeds the limit.
+    let limit: T = nalgebra::convert(linalg::singularity_limit::<T>());
+    // All finite here, so no NaN below (an overflow to infinity is refused).
+    if n2 * limit * limit <= a22 * a33 {
+        let condition = if n2 > T::zero() {
+            linalg::to_f64((a22 * a33 / n2).sqrt())
+        } else {
+            f64::INFINITY
+        };
+        return Err(Error::Singular { condition });
     }
-    let ex = e / d;
-    let i = ex.dot(&w);
-    let v = w - ex * i;
-    let j = v.norm();
-    let condition = if j > T::zero() {
-        linalg::to_f64(w.norm() / j)
-    } else {
-        f64::INFINITY
-    };
-    if condition > linalg::singularity_limit::<T>() {
-        return Err(singular(condition));
-    }
-    let (ey, r1) = (v / j, s1.radius_squared);
-    let ez = ex.cross(&ey);
-    let a = (r1 - s2.radius_squared + d * d) / (two * d);
-    let circle = r1 - a * a;
-    if circle < T::zero() {
+    let inv = T::one() / n2;
+    let u0 = (a3.cross(&n) * beta2 + n.cross(&a2) * beta3) * inv;
+    let t2n2 = r1 - u0.norm_squared();
+    if t2n2 < T::zero() {
+        // Spheres 1 and 2 meet iff their circle's radius^2 rho_1^2 - beta_2^2 / |a_2|^2 >= 0.
+        let circle = r1 - beta2 * beta2 / a22;
+        let (chain, discriminant) = if circle < T::zero() {
+            (2, circle)
+        } else {
+            (3, t2n2)
+        };
         return Err(Error::Unreachable {
-            chain: 2,
-            discriminant: linalg::to_f64(circle),
+            chain,
+            discriminant: linalg::to_f64(discriminant),
         });
     }
-    let b = (r1 - s3.radius_squared + i * i + j * j) / (two * j) - i / j * a;
-    let h2 = circle - b * b;
-    if h2 < T::zero() {
-        return Err(Error::Unreachable {
-            chain: 3,
-            discriminant: linalg::to_f64(h2),
-        });
-    }
-    let foot = c1 + ex * a + ey * b;
-    let h = h2.sqrt();
-    Ok([foot - ez * h, foot + ez * h])
+    let (foot, t) = (c1 + u0, (t2n2 * inv).sqrt());
+    Ok([foot - n * t, foot + n * t])
 }
 
 #[cfg(test)]

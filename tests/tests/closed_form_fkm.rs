@@ -125,3 +125,74 @@ fn joints_without_a_pose_are_unreachable() {
         "{e:?}"
     );
 }
+
+/// The generated working-mode test (`fkm_in_working_mode`, the signs of `df_i/dq_i`) against
+/// the IKM: true at `q = IKM(x)`, false once one chain's joint is its other root (found by a
+/// sweep of the closure and bisection), where the IKM does not give back `q`.
+fn working_mode_against_ikm<Rb: ParallelRobot<f64, 3, R>, const R: usize>(
+    seed: u64,
+    sample: fn(&mut Rng) -> Vector3<f64>,
+    sweep: (f64, f64),
+) {
+    let p = Rb::nominal();
+    let mut rng = Rng::new(seed);
+    let (mut done, mut other_roots) = (0, 0);
+    while done < 1000 {
+        let x = sample(&mut rng);
+        let Ok(q) = Rb::ikm(&p, &x) else { continue };
+        assert!(Rb::fkm_in_working_mode(&p, &x, &q), "{}: {x:?}", Rb::NAME);
+        for i in 0..3 {
+            let f = |v: f64| {
+                let mut qi = q;
+                qi[i] = v;
+                Rb::constraints(&p, &x, &qi)[i]
+            };
+            let steps = 4000;
+            let at = |k: usize| sweep.0 + (sweep.1 - sweep.0) * k as f64 / steps as f64;
+            for k in 0..steps {
+                let (mut lo, mut hi) = (at(k), at(k + 1));
+                if f(lo).signum() == f(hi).signum()
+                    || (lo - q[i]).abs() < 1e-3
+                    || (hi - q[i]).abs() < 1e-3
+                {
+                    continue;
+                }
+                for _ in 0..100 {
+                    let mid = 0.5 * (lo + hi);
+                    if f(mid).signum() == f(lo).signum() {
+                        lo = mid
+                    } else {
+                        hi = mid
+                    }
+                }
+                let mut other = q;
+                other[i] = 0.5 * (lo + hi);
+                let ikm_agrees = Rb::ikm(&p, &x).is_ok_and(|back| (back - other).amax() <= 1e-6);
+                assert!(!ikm_agrees, "{}: a second root the IKM gives", Rb::NAME);
+                assert!(
+                    !Rb::fkm_in_working_mode(&p, &x, &other),
+                    "{}: {x:?} chain {i}",
+                    Rb::NAME
+                );
+                other_roots += 1;
+            }
+        }
+        done += 1;
+    }
+    println!(
+        "{}: working-mode test: 1000 poses, {other_roots} other roots refused",
+        Rb::NAME
+    );
+    assert!(
+        other_roots >= 1000,
+        "{}: only {other_roots} other roots found",
+        Rb::NAME
+    );
+}
+
+#[test]
+fn working_mode_test_agrees_with_the_ikm() {
+    let pi = std::f64::consts::PI;
+    working_mode_against_ikm::<delta::Robot, 1>(11, delta_pose, (-pi, pi));
+    working_mode_against_ikm::<linear_delta::Robot, 1>(12, linear_delta_pose, (-1.0, 1.0));
+}

@@ -61,11 +61,14 @@ pub enum Function {
     /// The closures as spheres in the pose at q: per chain the centre (3) then the radius^2
     /// (translational platforms only, [`crate::passes::sphere_fkm`]).
     FkmSpheres,
+    /// The working-mode margins at (x, q), one per chain (with [`Function::FkmSpheres`], when
+    /// every chain's root is fixed at build time).
+    FkmWorkingMode,
 }
 
 impl Function {
     /// Every function, in `OP_COUNTS` order (the fused ones last).
-    pub const ALL: [Function; 18] = [
+    pub const ALL: [Function; 19] = [
         Function::Ikm,
         Function::Constraints,
         Function::ConstraintJacobians,
@@ -84,6 +87,7 @@ impl Function {
         Function::EulerRates,
         Function::FrameOrigin,
         Function::FkmSpheres,
+        Function::FkmWorkingMode,
     ];
 
     /// The name, as in `OP_COUNTS`.
@@ -107,6 +111,7 @@ impl Function {
             Function::EulerRates => "euler_rates",
             Function::FrameOrigin => "frame_origin",
             Function::FkmSpheres => "fkm_spheres",
+            Function::FkmWorkingMode => "fkm_working_mode",
         }
     }
 
@@ -145,7 +150,7 @@ impl Function {
     /// Whether it is the closed-form FKM's (planned, emitted and counted only for a model whose
     /// closures are spheres in the pose).
     pub fn is_sphere_fkm(self) -> bool {
-        self == Function::FkmSpheres
+        matches!(self, Function::FkmSpheres | Function::FkmWorkingMode)
     }
 
     /// Whether its nodes live in the fused graph ([`Plan::fused_graph`]).
@@ -193,7 +198,7 @@ pub struct Plan {
     /// The graph of the dynamics' functions (empty without inertial data).
     pub dynamics_graph: Graph,
     /// Indexed by `Function as usize` (built from [`Function::ALL`], in that order).
-    functions: [PlannedFunction; 18],
+    functions: [PlannedFunction; 19],
     /// Whether the model has an orientation ([`Function::is_frame`]).
     pub has_frame: bool,
     /// The graph of the frame functions (empty without an orientation).
@@ -202,6 +207,8 @@ pub struct Plan {
     pub has_spheres: bool,
     /// The graph of the spheres (empty without them).
     pub sphere_graph: Graph,
+    /// Whether [`Function::FkmWorkingMode`] is planned (spheres, and every root fixed).
+    pub has_working_mode: bool,
 }
 
 impl Plan {
@@ -252,6 +259,11 @@ impl Plan {
             .as_ref()
             .map(|s| s.outputs.clone())
             .unwrap_or_default();
+        let margins = kin
+            .spheres
+            .as_ref()
+            .and_then(|s| s.margins.clone())
+            .unwrap_or_default();
         let functions = Function::ALL.map(|function| {
             let (outputs, g) = match function {
                 Function::ClosureAcceleration => {
@@ -278,6 +290,7 @@ impl Plan {
                     (frame_outputs(kin, FrameNodes::origin_outputs), &frame_graph)
                 }
                 Function::FkmSpheres => (sphere_outputs.clone(), &sphere_graph),
+                Function::FkmWorkingMode => (margins.clone(), &sphere_graph),
             };
             let mut program = schedule(g, &outputs);
             if function.after_ikm() {
@@ -310,6 +323,7 @@ impl Plan {
             has_frame: kin.frame.is_some(),
             frame_graph,
             has_spheres: kin.spheres.is_some(),
+            has_working_mode: kin.spheres.as_ref().is_some_and(|s| s.margins.is_some()),
             sphere_graph,
             functions,
         }
@@ -342,6 +356,7 @@ impl Plan {
                     && (self.has_dynamics || !f.function.is_dynamics())
                     && (self.has_frame || !f.function.is_frame())
                     && (self.has_spheres || !f.function.is_sphere_fkm())
+                    && (self.has_working_mode || f.function != Function::FkmWorkingMode)
             })
             .map(|f| f.ops)
             .collect()

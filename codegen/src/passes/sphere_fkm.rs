@@ -8,12 +8,21 @@
 //! at `x = 0`, a function of `q` and the parameters only. The runtime intersects the three
 //! spheres (`pkm::fkm::intersect`). Recognised from the closures, so it needs no declaration;
 //! on a copy of the graph, so the other functions keep their node numbers.
+//!
+//! A root is the model's pose when the IKM gives back `q` there. With `f_i(x, q) = 0` exact,
+//! that is which of the chain's two roots `q` is, told by the sign of `df_i/dq = -J_q,ii`:
+//! `a cos q + b sin q = c` has `df/dq = -+ sqrt(a^2 + b^2 - c^2)` at its `+` / `-` root, and
+//! `k2 q^2 + k1 q + k0 = 0` has `df/dq = +- k2 (r_max - r_min)` at its larger / smaller root.
+//! So the margins `m_i = jq_ii` (`+`), `-jq_ii` (`-`), `-k2 jq_ii` (larger), `k2 jq_ii`
+//! (smaller), `1` (one root) are all `>= 0` exactly there: the working-mode test without the
+//! IKM (none for a chain whose `branch where` is decided at run time).
 
 use crate::graph::diff;
 use crate::graph::expr::{Graph, NodeId, Terms, Var};
 use crate::graph::substitute::substitute_vars;
 use crate::passes::closures::IrNodes;
-use pkm_dsl::ir::{Chain, Model};
+use crate::passes::ikm::ChainSolution;
+use pkm_dsl::ir::{Branch, Chain, Model};
 
 /// The spheres of a recognised model.
 #[derive(Clone, Debug)]
@@ -22,11 +31,20 @@ pub struct SphereNodes {
     pub graph: Graph,
     /// Per chain: the centre's three pose coordinates (m), then the radius squared (m^2).
     pub outputs: Vec<NodeId>,
+    /// Per chain, the working-mode margin at (x, q) (see the module's documentation), `None`
+    /// when a chain's root is chosen at run time.
+    pub margins: Option<Vec<NodeId>>,
 }
 
 /// The spheres of `model` (its closures in `graph`, built through `nodes`), `None` unless it
-/// has three pose variables and every closure has the shape above.
-pub fn recognise(graph: &Graph, nodes: &mut IrNodes, model: &Model) -> Option<SphereNodes> {
+/// has three pose variables and every closure has the shape above; `ikm` and `jq` (row-major
+/// `J_q`) give the margins.
+pub fn recognise(
+    graph: &Graph,
+    nodes: &mut IrNodes,
+    model: &Model,
+    (ikm, jq): (&[ChainSolution], &[NodeId]),
+) -> Option<SphereNodes> {
     if model.pose.len() != 3 || model.chains.len() != 3 {
         return None;
     }
@@ -35,7 +53,45 @@ pub fn recognise(graph: &Graph, nodes: &mut IrNodes, model: &Model) -> Option<Sp
     for chain in &model.chains {
         outputs.extend(sphere(&mut g, nodes, chain)?);
     }
-    Some(SphereNodes { graph: g, outputs })
+    let n = ikm.len();
+    let margins = ikm
+        .iter()
+        .enumerate()
+        .map(|(i, s)| margin(&mut g, s, *jq.get(i * n + i)?))
+        .collect();
+    Some(SphereNodes {
+        graph: g,
+        outputs,
+        margins,
+    })
+}
+
+/// Chain `solution`'s working-mode margin given its `jq_ii`, `None` for a run-time choice.
+fn margin(g: &mut Graph, solution: &ChainSolution, jq: NodeId) -> Option<NodeId> {
+    Some(match *solution {
+        ChainSolution::Revolute {
+            branch,
+            condition: None,
+            ..
+        } => match branch {
+            Branch::Minus => g.neg(jq),
+            _ => jq,
+        },
+        ChainSolution::Quadratic {
+            k2,
+            branch,
+            condition: None,
+            ..
+        } => {
+            let m = g.mul(k2, jq);
+            match branch {
+                Branch::Min => m,
+                _ => g.neg(m),
+            }
+        }
+        ChainSolution::Linear { .. } => g.one(),
+        _ => return None,
+    })
 }
 
 /// The centre (3) and radius squared of `chain`'s closure, if it is a sphere in the pose.

@@ -4,7 +4,7 @@
 use nalgebra::{RealField, SVector};
 
 use crate::error::{Error, Result};
-use crate::fkm::{FkmConfig, FkmSolution, check_assembly_mode};
+use crate::fkm::{FkmConfig, FkmSolution, check_assembly_mode, check_pose_ranges};
 use crate::linalg;
 use crate::robot::ParallelRobot;
 use crate::spheres::intersect;
@@ -29,11 +29,12 @@ where
     let Some(spheres) = Rb::fkm_spheres(p, q) else {
         return Ok(None);
     };
-    let roots = intersect(&spheres)?;
-    // fkm_spheres is only generated for N = 3; the copy below is total anyway.
-    Ok(Some(roots.map(|r| {
-        SVector::<T, N>::from_fn(|k, _| r.get(k).copied().unwrap_or_else(T::zero))
-    })))
+    Ok(Some(intersect(&spheres)?.map(|r| pose_of::<T, N>(&r))))
+}
+
+/// A root as a pose vector (`fkm_spheres` is only generated for N = 3; total anyway).
+fn pose_of<T: RealField + Copy, const N: usize>(r: &SVector<T, 3>) -> SVector<T, N> {
+    SVector::<T, N>::from_fn(|k, _| r.get(k).copied().unwrap_or_else(T::zero))
 }
 
 /// [`crate::fkm::fkm`] by the closed form: the root that is a pose of the model (every pose
@@ -49,9 +50,9 @@ where
     Rb: ParallelRobot<T, N, R>,
     T: RealField + Copy,
 {
-    let roots = match fkm_roots::<Rb, T, N, R>(p, q) {
-        Ok(Some(roots)) => roots,
-        Ok(None) => return None,
+    let spheres = Rb::fkm_spheres(p, q)?;
+    let roots = match intersect(&spheres) {
+        Ok(roots) => roots.map(|r| pose_of::<T, N>(&r)),
         Err(e) => return Some(Err(e)),
     };
     let [near, far] = if (roots[0] - start).amax() <= (roots[1] - start).amax() {
@@ -59,18 +60,29 @@ where
     } else {
         [roots[1], roots[0]]
     };
-    let solution = |pose: SVector<T, N>| FkmSolution {
-        pose,
-        iterations: 0,
-        residual: Rb::constraints(p, &pose, q).amax(),
+    // |f(x, q)|_inf from the spheres: f_i = |x - c_i|^2 - rho_i^2 is the closure itself.
+    let solution = |pose: SVector<T, N>| {
+        let t = SVector::<T, 3>::from_fn(|k, _| pose.get(k).copied().unwrap_or_else(T::zero));
+        let residual = spheres.iter().fold(T::zero(), |m, s| {
+            m.max(((t - s.centre).norm_squared() - s.radius_squared).abs())
+        });
+        FkmSolution {
+            pose,
+            iterations: 0,
+            residual,
+        }
     };
     let tol = config.branch_tolerance;
-    Some(
-        match check_assembly_mode::<Rb, T, N, R>(p, &near, q, 0, tol) {
-            Ok(()) => Ok(solution(near)),
-            Err(refusal) => check_assembly_mode::<Rb, T, N, R>(p, &far, q, 0, tol)
-                .map(|()| solution(far))
-                .map_err(|_| refusal),
-        },
-    )
+    // The generated sign test accepts without the IKM; the IKM decides everything else.
+    let check = |x: &SVector<T, N>| {
+        if check_pose_ranges::<Rb, T, N, R>(x, 0).is_ok() && Rb::fkm_in_working_mode(p, x, q) {
+            Ok(())
+        } else {
+            check_assembly_mode::<Rb, T, N, R>(p, x, q, 0, tol)
+        }
+    };
+    Some(match check(&near) {
+        Ok(()) => Ok(solution(near)),
+        Err(refusal) => check(&far).map(|()| solution(far)).map_err(|_| refusal),
+    })
 }
