@@ -45,9 +45,9 @@ use crate::robot::{ParallelRobot, SensorInfo, sensor_ratios};
 
 mod chi_square;
 mod closed_form;
-pub use crate::spheres::{Sphere, intersect};
+pub use crate::spheres::{ClosureSpheres, ModeMargin, Sphere, intersect};
 pub use chi_square::chi_square_quantile;
-pub use closed_form::fkm_roots;
+pub use closed_form::{fkm_roots, working_mode_test};
 
 /// The default tail probability of the consistency gate
 /// ([`RedundantFkmConfig::with_chi2_gate`]): a false alarm once in `1e9`

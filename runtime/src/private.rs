@@ -11,7 +11,7 @@ pub use crate::robot::{
     ControlStep, Jacobians, ParallelRobot, SensorInfo, Tej, check_param_jacobian_lengths,
 };
 pub use crate::rotation::{Convention, RobotFrame};
-pub use crate::spheres::Sphere;
+pub use crate::spheres::{ClosureSpheres, ModeMargin, Sphere};
 pub use crate::step::{StepJacobians, tej_error};
 
 /// A model-file literal as the scalar type `T` (exact for f64, rounded for f32).

@@ -172,23 +172,21 @@ pub trait ParallelRobot<T: RealField + Copy, const N: usize, const R: usize> {
         q: &SVector<T, N>,
     ) -> (SMatrix<T, N, N>, SMatrix<T, N, N>);
 
-    /// The closures at the joints `q` as three spheres in the pose (`|x - c_i| = L_i`), when
-    /// the compiler recognised that shape (a translational platform: each closure's difference
-    /// vector is the pose, up to signs, plus terms without it): the input of the closed-form FKM
-    /// ([`crate::spheres::intersect`]). `None` (the default) for every other model.
-    fn fkm_spheres(p: &Self::Params, q: &SVector<T, N>) -> Option<[crate::spheres::Sphere<T>; 3]> {
+    /// Declared range `(lo, hi)` of each joint (rad or m), `None` where the model declares
+    /// none: the IKM refuses a pose needing a joint outside it.
+    const JOINT_LIMITS: [Option<(f64, f64)>; N] = [None; N];
+
+    /// The closures at the joints `q` as three spheres in the pose (`|x - c_i| = L_i`), with
+    /// their working-mode margins, when the compiler recognised that shape (a translational
+    /// platform: each closure's difference vector is the pose, up to signs, plus terms without
+    /// it): the input of the closed-form FKM ([`crate::spheres::intersect`]). `None` (the
+    /// default) for every other model.
+    fn fkm_spheres(
+        p: &Self::Params,
+        q: &SVector<T, N>,
+    ) -> Option<crate::spheres::ClosureSpheres<T>> {
         let _ = (p, q);
         None
-    }
-
-    /// Whether `q` is, at a pose `x` where the loops close, the joints the IKM gives (its
-    /// working mode), told without the IKM: the sign of each chain's `df_i/dq_i` that its
-    /// fixed root has, and the declared joint ranges; generated with
-    /// [`fkm_spheres`](Self::fkm_spheres) when every chain's root is fixed at build time.
-    /// `false` (the default) means "not known": the caller runs the IKM.
-    fn fkm_in_working_mode(p: &Self::Params, x: &SVector<T, N>, q: &SVector<T, N>) -> bool {
-        let _ = (p, x, q);
-        false
     }
 
     /// Redundant readings `r = ratio * h(x, q)` (`R`).

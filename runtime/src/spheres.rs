@@ -21,14 +21,52 @@ pub struct Sphere<T> {
     pub radius_squared: T,
 }
 
+/// One chain's working-mode margin at a pose `x` on its sphere:
+/// `gradient . (x - centre) + offset`, which is `s df/dq` with the sign `s` of the chain's
+/// fixed root (see [`ClosureSpheres`]): `>= 0` exactly when the joint is the root the IKM
+/// takes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModeMargin<T> {
+    /// `2 s dc/dq` (m per joint unit).
+    pub gradient: SVector<T, 3>,
+    /// `s d(rho^2)/dq` (m^2 per joint unit).
+    pub offset: T,
+}
+
+/// What a generated robot's `fkm_spheres` gives at the joints `q`: the three closures as
+/// spheres and, when every chain's root is fixed at build time, their working-mode margins
+/// (so a root can be checked without the IKM).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClosureSpheres<T> {
+    /// Chain i's closure as a sphere.
+    pub spheres: [Sphere<T>; 3],
+    /// Chain i's margin, `None` when a chain's root is chosen at run time.
+    pub margins: Option<[ModeMargin<T>; 3]>,
+}
+
+impl<T: RealField + Copy> ClosureSpheres<T> {
+    /// Whether every chain's margin is `>= 0` at `x` (the joints are the IKM's there), `None`
+    /// without margins.
+    pub fn margins_hold(&self, x: &SVector<T, 3>) -> Option<bool> {
+        let margins = self.margins.as_ref()?;
+        Some(
+            margins
+                .iter()
+                .zip(&self.spheres)
+                .all(|(m, s)| m.gradient.dot(&(x - s.centre)) + m.offset >= T::zero()),
+        )
+    }
+}
+
 /// The points where the three spheres meet: `[c - t n, c + t n]` with `n` the normal
 /// `(c_2 - c_1) x (c_3 - c_1)` of the plane of the centres and `c` the foot of the two points
 /// in that plane (equal points where the spheres touch).
 ///
 /// With `u = x - c_1` and `a_k = c_k - c_1`, spheres 1 and k give the planes
 /// `a_k . u = beta_k = (rho_1^2 - rho_k^2 + |a_k|^2) / 2` (k = 2, 3), whose intersection line
-/// is `u_0 + t n` with `u_0 = (beta_2 (a_3 x n) + beta_3 (n x a_2)) / |n|^2` (orthogonal to
-/// `n`), and sphere 1 gives `t^2 |n|^2 = rho_1^2 - |u_0|^2`: one division, one square root.
+/// is `u_0 + t n` with `u_0` the point of the plane of `a_2`, `a_3` on both (the 2 x 2 Gram
+/// system, determinant `|n|^2`), and sphere 1 gives `t^2 |n|^2 = rho_1^2 - |u_0|^2`: one
+/// division, one square root.
 ///
 /// # Errors
 /// - [`Error::NonFinite`] `{ what: "result" }` for a non-finite centre or radius;
@@ -64,8 +102,10 @@ pub fn intersect<T: RealField + Copy>(spheres: &[Sphere<T>; 3]) -> Result<[SVect
         };
         return Err(Error::Singular { condition });
     }
-    let inv = T::one() / n2;
-    let u0 = (a3.cross(&n) * beta2 + n.cross(&a2) * beta3) * inv;
+    // u_0 = l_2 a_2 + l_3 a_3 from the Gram system, whose determinant is |n|^2 (Lagrange).
+    let (inv, a23) = (T::one() / n2, a2.dot(&a3));
+    let (l2, l3) = ((beta2 * a33 - beta3 * a23) * inv, (beta3 * a22 - beta2 * a23) * inv);
+    let u0 = a2 * l2 + a3 * l3;
     let t2n2 = r1 - u0.norm_squared();
     if t2n2 < T::zero() {
         // Spheres 1 and 2 meet iff their circle's radius^2 rho_1^2 - beta_2^2 / |a_2|^2 >= 0.

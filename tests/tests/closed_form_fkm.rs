@@ -140,7 +140,11 @@ fn working_mode_against_ikm<Rb: ParallelRobot<f64, 3, R>, const R: usize>(
     while done < 1000 {
         let x = sample(&mut rng);
         let Ok(q) = Rb::ikm(&p, &x) else { continue };
-        assert!(Rb::fkm_in_working_mode(&p, &x, &q), "{}: {x:?}", Rb::NAME);
+        assert!(
+            pkm::fkm::working_mode_test::<Rb, f64, 3, R>(&p, &x, &q) == Some(true),
+            "{}: {x:?}",
+            Rb::NAME
+        );
         for i in 0..3 {
             let f = |v: f64| {
                 let mut qi = q;
@@ -170,7 +174,7 @@ fn working_mode_against_ikm<Rb: ParallelRobot<f64, 3, R>, const R: usize>(
                 let ikm_agrees = Rb::ikm(&p, &x).is_ok_and(|back| (back - other).amax() <= 1e-6);
                 assert!(!ikm_agrees, "{}: a second root the IKM gives", Rb::NAME);
                 assert!(
-                    !Rb::fkm_in_working_mode(&p, &x, &other),
+                    pkm::fkm::working_mode_test::<Rb, f64, 3, R>(&p, &x, &other) == Some(false),
                     "{}: {x:?} chain {i}",
                     Rb::NAME
                 );
@@ -195,4 +199,5 @@ fn working_mode_test_agrees_with_the_ikm() {
     let pi = std::f64::consts::PI;
     working_mode_against_ikm::<delta::Robot, 1>(11, delta_pose, (-pi, pi));
     working_mode_against_ikm::<linear_delta::Robot, 1>(12, linear_delta_pose, (-1.0, 1.0));
+    working_mode_against_ikm::<three_upu::Robot, 0>(13, three_upu_pose, (-1.5, 1.5));
 }

@@ -58,17 +58,16 @@ pub enum Function {
     EulerRates,
     /// The pose body's origin `t(x)` then `dt/dx` (row-major 3 x N).
     FrameOrigin,
-    /// The closures as spheres in the pose at q: per chain the centre (3) then the radius^2
-    /// (translational platforms only, [`crate::passes::sphere_fkm`]).
+    /// The closures as spheres in the pose at q: per chain the centre (3) then the radius^2,
+    /// then (when every chain's root is fixed at build time) per chain the working-mode
+    /// margin's gradient (3) and offset (translational platforms only,
+    /// [`crate::passes::sphere_fkm`]).
     FkmSpheres,
-    /// The working-mode margins at (x, q), one per chain (with [`Function::FkmSpheres`], when
-    /// every chain's root is fixed at build time).
-    FkmWorkingMode,
 }
 
 impl Function {
     /// Every function, in `OP_COUNTS` order (the fused ones last).
-    pub const ALL: [Function; 19] = [
+    pub const ALL: [Function; 18] = [
         Function::Ikm,
         Function::Constraints,
         Function::ConstraintJacobians,
@@ -87,7 +86,6 @@ impl Function {
         Function::EulerRates,
         Function::FrameOrigin,
         Function::FkmSpheres,
-        Function::FkmWorkingMode,
     ];
 
     /// The name, as in `OP_COUNTS`.
@@ -111,7 +109,6 @@ impl Function {
             Function::EulerRates => "euler_rates",
             Function::FrameOrigin => "frame_origin",
             Function::FkmSpheres => "fkm_spheres",
-            Function::FkmWorkingMode => "fkm_working_mode",
         }
     }
 
@@ -150,7 +147,7 @@ impl Function {
     /// Whether it is the closed-form FKM's (planned, emitted and counted only for a model whose
     /// closures are spheres in the pose).
     pub fn is_sphere_fkm(self) -> bool {
-        matches!(self, Function::FkmSpheres | Function::FkmWorkingMode)
+        self == Function::FkmSpheres
     }
 
     /// Whether its nodes live in the fused graph ([`Plan::fused_graph`]).
@@ -198,7 +195,7 @@ pub struct Plan {
     /// The graph of the dynamics' functions (empty without inertial data).
     pub dynamics_graph: Graph,
     /// Indexed by `Function as usize` (built from [`Function::ALL`], in that order).
-    functions: [PlannedFunction; 19],
+    functions: [PlannedFunction; 18],
     /// Whether the model has an orientation ([`Function::is_frame`]).
     pub has_frame: bool,
     /// The graph of the frame functions (empty without an orientation).
@@ -207,7 +204,7 @@ pub struct Plan {
     pub has_spheres: bool,
     /// The graph of the spheres (empty without them).
     pub sphere_graph: Graph,
-    /// Whether [`Function::FkmWorkingMode`] is planned (spheres, and every root fixed).
+    /// Whether [`Function::FkmSpheres`] has the working-mode margins (every root fixed).
     pub has_working_mode: bool,
 }
 
@@ -254,15 +251,10 @@ impl Plan {
             .as_ref()
             .map(|s| s.graph.clone())
             .unwrap_or_default();
-        let sphere_outputs = kin
+        let sphere_outputs: Vec<NodeId> = kin
             .spheres
             .as_ref()
-            .map(|s| s.outputs.clone())
-            .unwrap_or_default();
-        let margins = kin
-            .spheres
-            .as_ref()
-            .and_then(|s| s.margins.clone())
+            .map(|s| [s.outputs.clone(), s.margins.clone().unwrap_or_default()].concat())
             .unwrap_or_default();
         let functions = Function::ALL.map(|function| {
             let (outputs, g) = match function {
@@ -290,7 +282,6 @@ impl Plan {
                     (frame_outputs(kin, FrameNodes::origin_outputs), &frame_graph)
                 }
                 Function::FkmSpheres => (sphere_outputs.clone(), &sphere_graph),
-                Function::FkmWorkingMode => (margins.clone(), &sphere_graph),
             };
             let mut program = schedule(g, &outputs);
             if function.after_ikm() {
@@ -356,7 +347,6 @@ impl Plan {
                     && (self.has_dynamics || !f.function.is_dynamics())
                     && (self.has_frame || !f.function.is_frame())
                     && (self.has_spheres || !f.function.is_sphere_fkm())
-                    && (self.has_working_mode || f.function != Function::FkmWorkingMode)
             })
             .map(|f| f.ops)
             .collect()

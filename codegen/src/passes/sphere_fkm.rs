@@ -13,9 +13,12 @@
 //! that is which of the chain's two roots `q` is, told by the sign of `df_i/dq = -J_q,ii`:
 //! `a cos q + b sin q = c` has `df/dq = -+ sqrt(a^2 + b^2 - c^2)` at its `+` / `-` root, and
 //! `k2 q^2 + k1 q + k0 = 0` has `df/dq = +- k2 (r_max - r_min)` at its larger / smaller root.
-//! So the margins `m_i = jq_ii` (`+`), `-jq_ii` (`-`), `-k2 jq_ii` (larger), `k2 jq_ii`
-//! (smaller), `1` (one root) are all `>= 0` exactly there: the working-mode test without the
-//! IKM (none for a chain whose `branch where` is decided at run time).
+//! So the margins `m_i = s_i jq_ii` with `s_i = 1` (`+`), `-1` (`-`), `-k2` (larger), `k2`
+//! (smaller) are all `>= 0` exactly there: the working-mode test without the IKM (none for a
+//! chain whose `branch where` is decided at run time, or whose `k2` depends on the pose). On
+//! the sphere, `jq_ii = 2 (x - c_i) . dc_i/dq_i + d(L_i^2)/dq_i`, so the margin is
+//! `g_i . (x - c_i) + e_i` with `g_i = 2 s_i dc_i/dq_i` and `e_i = s_i d(L_i^2)/dq_i`,
+//! functions of `q` computed with the centres (one program, their sines and cosines shared).
 
 use crate::graph::diff;
 use crate::graph::expr::{Graph, NodeId, Terms, Var};
@@ -31,19 +34,18 @@ pub struct SphereNodes {
     pub graph: Graph,
     /// Per chain: the centre's three pose coordinates (m), then the radius squared (m^2).
     pub outputs: Vec<NodeId>,
-    /// Per chain, the working-mode margin at (x, q) (see the module's documentation), `None`
-    /// when a chain's root is chosen at run time.
+    /// Per chain, the working-mode margin's gradient `g_i` (3) and offset `e_i` (see the
+    /// module's documentation), `None` when a chain's root is chosen at run time.
     pub margins: Option<Vec<NodeId>>,
 }
 
 /// The spheres of `model` (its closures in `graph`, built through `nodes`), `None` unless it
-/// has three pose variables and every closure has the shape above; `ikm` and `jq` (row-major
-/// `J_q`) give the margins.
+/// has three pose variables and every closure has the shape above; `ikm` gives the margins.
 pub fn recognise(
     graph: &Graph,
     nodes: &mut IrNodes,
     model: &Model,
-    (ikm, jq): (&[ChainSolution], &[NodeId]),
+    ikm: &[ChainSolution],
 ) -> Option<SphereNodes> {
     if model.pose.len() != 3 || model.chains.len() != 3 {
         return None;
@@ -53,12 +55,14 @@ pub fn recognise(
     for chain in &model.chains {
         outputs.extend(sphere(&mut g, nodes, chain)?);
     }
-    let n = ikm.len();
-    let margins = ikm
-        .iter()
-        .enumerate()
-        .map(|(i, s)| margin(&mut g, s, *jq.get(i * n + i)?))
-        .collect();
+    let mut margins = Some(Vec::with_capacity(12));
+    for (i, solution) in ikm.iter().enumerate() {
+        let sphere = outputs.get(4 * i..4 * i + 4).unwrap_or_default().to_vec();
+        match (margin(&mut g, solution, i, &sphere), margins.as_mut()) {
+            (Some(m), Some(all)) => all.extend(m),
+            _ => margins = None,
+        }
+    }
     Some(SphereNodes {
         graph: g,
         outputs,
@@ -66,32 +70,46 @@ pub fn recognise(
     })
 }
 
-/// Chain `solution`'s working-mode margin given its `jq_ii`, `None` for a run-time choice.
-fn margin(g: &mut Graph, solution: &ChainSolution, jq: NodeId) -> Option<NodeId> {
-    Some(match *solution {
+/// Chain `i`'s margin gradient and offset from its sphere (centre, radius^2), `None` for a
+/// run-time choice or a pose-dependent `k2`.
+fn margin(
+    g: &mut Graph,
+    solution: &ChainSolution,
+    i: usize,
+    sphere: &[NodeId],
+) -> Option<[NodeId; 4]> {
+    let s = match *solution {
         ChainSolution::Revolute {
             branch,
             condition: None,
             ..
-        } => match branch {
-            Branch::Minus => g.neg(jq),
-            _ => jq,
-        },
+        } => g.constant(if branch == Branch::Minus { -1.0 } else { 1.0 }),
         ChainSolution::Quadratic {
             k2,
             branch,
             condition: None,
             ..
         } => {
-            let m = g.mul(k2, jq);
-            match branch {
-                Branch::Min => m,
-                _ => g.neg(m),
+            if (0..3u16).any(|j| g.depends_on(k2, Var::Pose(j))) {
+                return None;
             }
+            if branch == Branch::Min { k2 } else { g.neg(k2) }
         }
-        ChainSolution::Linear { .. } => g.one(),
+        // One root: the margin 1 (gradient 0).
+        ChainSolution::Linear { .. } => {
+            let (zero, one) = (g.zero(), g.one());
+            return Some([zero, zero, zero, one]);
+        }
         _ => return None,
-    })
+    };
+    let q = Var::Joint(u16::try_from(i).ok()?);
+    let two_s = g.add(s, s);
+    let mut m = [g.zero(); 4];
+    for (k, slot) in m.iter_mut().enumerate() {
+        let d = diff::derivative(g, *sphere.get(k)?, q);
+        *slot = g.mul(if k < 3 { two_s } else { s }, d);
+    }
+    Some(m)
 }
 
 /// The centre (3) and radius squared of `chain`'s closure, if it is a sphere in the pose.

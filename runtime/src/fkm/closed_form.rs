@@ -7,7 +7,7 @@ use crate::error::{Error, Result};
 use crate::fkm::{FkmConfig, FkmSolution, check_assembly_mode, check_pose_ranges};
 use crate::linalg;
 use crate::robot::ParallelRobot;
-use crate::spheres::intersect;
+use crate::spheres::{ClosureSpheres, intersect};
 
 /// Both roots of the closed-form FKM of `Rb` at `q` (see [`intersect`]), `None` when the model
 /// has no closed form ([`ParallelRobot::fkm_spheres`]), each as a pose vector; neither is
@@ -26,7 +26,7 @@ where
     if !linalg::all_finite(q) {
         return Err(Error::NonFinite { what: "joints" });
     }
-    let Some(spheres) = Rb::fkm_spheres(p, q) else {
+    let Some(ClosureSpheres { spheres, .. }) = Rb::fkm_spheres(p, q) else {
         return Ok(None);
     };
     Ok(Some(intersect(&spheres)?.map(|r| pose_of::<T, N>(&r))))
@@ -50,7 +50,8 @@ where
     Rb: ParallelRobot<T, N, R>,
     T: RealField + Copy,
 {
-    let spheres = Rb::fkm_spheres(p, q)?;
+    let closure = Rb::fkm_spheres(p, q)?;
+    let spheres = closure.spheres;
     let roots = match intersect(&spheres) {
         Ok(roots) => roots.map(|r| pose_of::<T, N>(&r)),
         Err(e) => return Some(Err(e)),
@@ -62,7 +63,7 @@ where
     };
     // |f(x, q)|_inf from the spheres: f_i = |x - c_i|^2 - rho_i^2 is the closure itself.
     let solution = |pose: SVector<T, N>| {
-        let t = SVector::<T, 3>::from_fn(|k, _| pose.get(k).copied().unwrap_or_else(T::zero));
+        let t = translation(&pose);
         let residual = spheres.iter().fold(T::zero(), |m, s| {
             m.max(((t - s.centre).norm_squared() - s.radius_squared).abs())
         });
@@ -74,8 +75,10 @@ where
     };
     let tol = config.branch_tolerance;
     // The generated sign test accepts without the IKM; the IKM decides everything else.
+    let joints_in_range = joints_in_range::<Rb, T, N, R>(q);
     let check = |x: &SVector<T, N>| {
-        if check_pose_ranges::<Rb, T, N, R>(x, 0).is_ok() && Rb::fkm_in_working_mode(p, x, q) {
+        let margins = closure.margins_hold(&translation(x)) == Some(true);
+        if margins && joints_in_range && check_pose_ranges::<Rb, T, N, R>(x, 0).is_ok() {
             Ok(())
         } else {
             check_assembly_mode::<Rb, T, N, R>(p, x, q, 0, tol)
@@ -85,4 +88,38 @@ where
         Ok(()) => Ok(solution(near)),
         Err(refusal) => check(&far).map(|()| solution(far)).map_err(|_| refusal),
     })
+}
+
+/// The first three coordinates of `x` (the translation of a model with spheres, N = 3).
+fn translation<T: RealField + Copy, const N: usize>(x: &SVector<T, N>) -> SVector<T, 3> {
+    SVector::<T, 3>::from_fn(|k, _| x.get(k).copied().unwrap_or_else(T::zero))
+}
+
+/// Whether every joint of `q` lies within its declared range (`JOINT_LIMITS`).
+fn joints_in_range<Rb, T, const N: usize, const R: usize>(q: &SVector<T, N>) -> bool
+where
+    Rb: ParallelRobot<T, N, R>,
+    T: RealField + Copy,
+{
+    Rb::JOINT_LIMITS.iter().zip(q.iter()).all(|(limit, v)| {
+        let v = linalg::to_f64(*v);
+        limit.is_none_or(|(lo, hi)| v >= lo && v <= hi)
+    })
+}
+
+/// The closed form's working-mode test at a pose `x` where the loops close with `q`: the
+/// generated margins (the sign of each chain's `df_i/dq_i` that its fixed root has) and the
+/// joint ranges, `None` when the model has no such test (no spheres, or a root chosen at run
+/// time); `Some(true)` exactly when the IKM gives back `q` at `x`.
+pub fn working_mode_test<Rb, T, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    x: &SVector<T, N>,
+    q: &SVector<T, N>,
+) -> Option<bool>
+where
+    Rb: ParallelRobot<T, N, R>,
+    T: RealField + Copy,
+{
+    let margins = Rb::fkm_spheres(p, q)?.margins_hold(&translation(x))?;
+    Some(margins && joints_in_range::<Rb, T, N, R>(q))
 }
