@@ -153,15 +153,9 @@ impl<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize> Subject<Rb, N
         (status, x, iterations)
     }
 
-    // Newton, the algorithm the C prints (the Rust closed form of the translational platforms is
-    // timed in `benches/fkm.rs`).
+    // The same algorithm as the C: the closed form of the translational platforms, else Newton.
     fn rust_fkm(&self, k: usize) -> pkm::Result<pkm::FkmSolution<f64, N>> {
-        pkm::fkm::fkm_newton::<Rb, f64, N, R>(
-            &self.p,
-            &self.qs[k],
-            &self.xs[k - 1],
-            &FkmConfig::default(),
-        )
+        pkm::fkm::<Rb, f64, N, R>(&self.p, &self.qs[k], &self.xs[k - 1], &FkmConfig::default())
     }
 
     /// Asserts C = Rust at every pose (status, outputs, FKM iterations).

@@ -9,9 +9,7 @@
 use c_backend_tests::ffi::{CRobot, Failure, status_of};
 use nalgebra::{SMatrix, SVector};
 use pkm::ParallelRobot;
-// The C back end prints Newton's FKM for every model (the closed form of the translational
-// platforms is Rust-only so far): compared with the Rust Newton, `fkm_newton`.
-use pkm::fkm::{FkmConfig, fkm_newton as fkm};
+use pkm::fkm::{FkmConfig, fkm};
 use pkm_tests::Rng;
 
 /// Poses per robot.

@@ -104,7 +104,10 @@ pub fn intersect<T: RealField + Copy>(spheres: &[Sphere<T>; 3]) -> Result<[SVect
     }
     // u_0 = l_2 a_2 + l_3 a_3 from the Gram system, whose determinant is |n|^2 (Lagrange).
     let (inv, a23) = (T::one() / n2, a2.dot(&a3));
-    let (l2, l3) = ((beta2 * a33 - beta3 * a23) * inv, (beta3 * a22 - beta2 * a23) * inv);
+    let (l2, l3) = (
+        (beta2 * a33 - beta3 * a23) * inv,
+        (beta3 * a22 - beta2 * a23) * inv,
+    );
     let u0 = a2 * l2 + a3 * l3;
     let t2n2 = r1 - u0.norm_squared();
     if t2n2 < T::zero() {

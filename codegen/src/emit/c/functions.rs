@@ -3,11 +3,11 @@
 //! same order, so that the statuses are the Rust errors.
 
 use super::body::{CFunction, STATUS, array, check, copy, leaf, print, try_call};
-use super::dynamics;
 use super::expr::lit;
 use super::solve::{self, Solves};
 use super::tables::{c_string, double};
 use super::{Context, ops};
+use super::{closed_fkm, dynamics};
 use crate::graph::expr::Var;
 use crate::passes::plan::Function;
 
@@ -574,7 +574,12 @@ fn functions(ctx: &Context<'_>) -> Vec<CFunction> {
     out.push(tej(ctx));
     out.push(tej_error(ctx));
     out.push(control_step(ctx));
-    out.push(fkm(ctx));
+    if ctx.plan.has_spheres {
+        out.push(closed_fkm::roots(ctx));
+        out.push(closed_fkm::fkm(ctx, fkm(ctx).signature));
+    } else {
+        out.push(fkm(ctx));
+    }
     if ctx.plan.has_dynamics {
         out.push(dynamics::mass_matrix(ctx));
         out.push(dynamics::inverse_dynamics(ctx));

@@ -7,8 +7,9 @@
 //! - [`expr`]: the operations and scheduled programs as C statements;
 //! - [`solve`]: the closed-form joint solves (a [`crate::passes::closed_form::Backend`] printing C);
 //! - [`header`]: the public declarations (types, tables, prototypes with their docs);
-//! - [`functions`]: the function bodies, with [`body`] (what they are assembled from) and
-//!   [`dynamics`] (the mass matrix and the inverse dynamics);
+//! - [`functions`]: the function bodies, with [`body`] (what they are assembled from),
+//!   [`dynamics`] (the mass matrix and the inverse dynamics) and [`closed_fkm`] (the FKM of
+//!   the translational platforms);
 //! - [`tables`]: the definitions of the name, range and sensor tables and of the parameters.
 //!
 //! The output is C99 and C++ (`extern "C"`), uses only `<math.h>`, `<stdint.h>`,
@@ -16,6 +17,7 @@
 //! variable-length array, and depends only on the model (the same bytes for the same model).
 
 pub mod body;
+pub mod closed_fkm;
 pub mod dynamics;
 pub mod expr;
 pub mod functions;

@@ -908,6 +908,63 @@ static inline pkm_status pkm_tej_error(const pkm_real *jx, const pkm_real *jq_di
     return PKM_OK;
 }
 
+/* The three spheres s (per chain: centre x, y, z, radius^2; m, m^2) meet at roots[0..3] and
+ * roots[3..6] (pkm::spheres::intersect: u = x - c1, a_k = c_k - c1, n = a2 x a3; the planes
+ * a_k . u = beta_k, u0 = l2 a2 + l3 a3 from the Gram system of determinant |n|^2, then
+ * t^2 |n|^2 = rho1^2 - |u0|^2; roots c1 + u0 -+ t n). NON_FINITE "result", SINGULAR
+ * (condition = 1 / sin of the angle at c1), UNREACHABLE (chain 2: spheres 1 and 2 do not meet;
+ * chain 3: their circle misses sphere 3; discriminant in m^2). */
+static inline pkm_status pkm_intersect_spheres(const pkm_real *s, pkm_real *roots,
+                                               pkm_error *err) {
+    pkm_real a2[3], a3[3], n[3], u0[3], b[3];
+    pkm_real n2, a22, a33, a23, r1, limit, inv, l2, l3, t2n2, t;
+    size_t k;
+    for (k = 0; k < 3; ++k) {
+        a2[k] = s[4 + k] - s[k];
+        a3[k] = s[8 + k] - s[k];
+    }
+    n[0] = a2[1] * a3[2] - a2[2] * a3[1];
+    n[1] = a2[2] * a3[0] - a2[0] * a3[2];
+    n[2] = a2[0] * a3[1] - a2[1] * a3[0];
+    n2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    a22 = a2[0] * a2[0] + a2[1] * a2[1] + a2[2] * a2[2];
+    a33 = a3[0] * a3[0] + a3[1] * a3[1] + a3[2] * a3[2];
+    r1 = s[3];
+    b[0] = (r1 - s[7] + a22) * (pkm_real)0.5;
+    b[1] = (r1 - s[11] + a33) * (pkm_real)0.5;
+    b[2] = r1;
+    if (!(pkm_all_finite(n, 3) & pkm_all_finite(b, 3))) {
+        return pkm_non_finite(err, "result");
+    }
+    limit = (pkm_real)pkm_singularity_limit();
+    if (n2 * limit * limit <= a22 * a33) {
+        return pkm_singular(err, n2 > 0 ? (double)PKM_SQRT(a22 * a33 / n2) : INFINITY);
+    }
+    inv = (pkm_real)1 / n2;
+    a23 = a2[0] * a3[0] + a2[1] * a3[1] + a2[2] * a3[2];
+    l2 = (b[0] * a33 - b[1] * a23) * inv;
+    l3 = (b[1] * a22 - b[0] * a23) * inv;
+    for (k = 0; k < 3; ++k) {
+        u0[k] = a2[k] * l2 + a3[k] * l3;
+    }
+    t2n2 = r1 - (u0[0] * u0[0] + u0[1] * u0[1] + u0[2] * u0[2]);
+    if (t2n2 < 0) {
+        pkm_real circle = r1 - b[0] * b[0] / a22;
+        pkm_status st = pkm_fail(err, PKM_UNREACHABLE);
+        if (err != NULL) {
+            err->chain = circle < 0 ? 2 : 3;
+            err->discriminant = (double)(circle < 0 ? circle : t2n2);
+        }
+        return st;
+    }
+    t = PKM_SQRT(t2n2 * inv);
+    for (k = 0; k < 3; ++k) {
+        roots[k] = (s[k] + u0[k]) - n[k] * t;
+        roots[3 + k] = (s[k] + u0[k]) + n[k] * t;
+    }
+    return PKM_OK;
+}
+
 /* dx scaled to max-norm at most max_step (fkm::limit_step). */
 static inline void pkm_limit_step(pkm_real *dx, pkm_real max_step) {
     pkm_real s = pkm_amax(dx, PKM_N);
