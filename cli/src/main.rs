@@ -65,9 +65,11 @@ enum Command {
         #[arg(long)]
         compact: bool,
     },
-    /// Solve the forward kinematics of a model by interpreting its expression graph (Newton on
-    /// the closures, as `pkm::fkm`; with `--readings`, the redundant estimate of
-    /// `pkm::fkm::fkm_redundant`), and print JSON: the pose with its names and SI units, the
+    /// Solve the forward kinematics of a model by interpreting its expression graph, as
+    /// `pkm::fkm`: the closed form where the model has one (the translational platforms: three
+    /// spheres intersected, the root that is the model's pose, both roots printed), else
+    /// Newton on the closures; with `--readings`, the redundant estimate of
+    /// `pkm::fkm::fkm_redundant`. Prints JSON: the pose with its names and SI units, the
     /// method, the iterations, the residual and the assembly-mode verdict. Errors (no pose
     /// reached, another assembly mode, a singular Jacobian, bad input) are printed as a JSON
     /// error object, with exit code 1.
@@ -139,6 +141,10 @@ struct FkmArgs {
     /// from the model is refused (`inconsistent`).
     #[arg(long, requires = "readings")]
     no_gate: bool,
+    /// Newton from the start pose even where the model has a closed form, to compare the two
+    /// (the redundant estimate of `--readings` always starts from Newton).
+    #[arg(long, conflicts_with = "readings")]
+    newton: bool,
     /// Print JSON on one line.
     #[arg(long)]
     compact: bool,
@@ -327,8 +333,12 @@ fn run_fkm(a: &FkmArgs) -> Result<(), ExitCode> {
         None => fkm::default_start(m),
     };
     let p = params::load_params(m, &a.params).map_err(usage)?;
+    let closed = readings.is_none() && !a.newton && ev.kinematics().spheres.is_some();
+    let config = FkmConfig::default();
     let solved = match &readings {
-        None => fkm::newton(&ev, &p, &q, &start, &FkmConfig::default()),
+        None if closed => fkm::closed_form(&ev, &p, &q, &start, &config)
+            .unwrap_or_else(|| fkm::newton(&ev, &p, &q, &start, &config)),
+        None => fkm::newton(&ev, &p, &q, &start, &config),
         Some(r) => {
             let config = RedundantConfig::quantisation(m, a.motor_sigma);
             let config = if a.no_gate {
@@ -342,7 +352,15 @@ fn run_fkm(a: &FkmArgs) -> Result<(), ExitCode> {
     match solved {
         Ok(s) => print_json(&fkm::json(&ev, &q, readings.as_deref(), &s), a.compact),
         Err(e) => {
-            print_json(&error_json(&e), a.compact);
+            let mut v = error_json(&e);
+            // Neither root is the model's: both still shown, as for a solution.
+            if closed
+                && matches!(e, pkm::Error::OtherAssemblyMode { .. })
+                && let Some(Ok(roots)) = fkm::roots(&ev, &p, &q)
+            {
+                v["error"]["roots"] = serde_json::json!(roots);
+            }
+            print_json(&v, a.compact);
             return Err(ExitCode::FAILURE);
         }
     }

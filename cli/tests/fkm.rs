@@ -1,12 +1,12 @@
 //! `pkmc fkm`: the pose comes back from the joints of every robot of `robots/`, the
-//! interpreted solvers agree with the runtime's on the generated robots, and bad input is a
-//! JSON error with exit code 1.
+//! interpreted solvers agree with the runtime's on the generated robots, the translational
+//! platforms take the closed form, and bad input is a JSON error with exit code 1.
 
 mod common;
 
 use std::process::Output;
 
-use common::{Rng, assert_close, pkmc, robot_path, robot_source, uniform_in};
+use common::{Rng, assert_close, pkmc, repo, robot_path, robot_source, uniform_in};
 use pkm::fkm::{FkmConfig, RedundantFkmConfig, fkm, fkm_redundant};
 use pkm::nalgebra::SVector;
 use pkm::robots::{h4, h4_rich};
@@ -63,12 +63,16 @@ fn json(o: &Output) -> Value {
 
 /// `pkmc fkm robots/NAME.robot ARGS --compact`, which must succeed.
 fn solved(name: &str, args: &[&str]) -> Value {
-    let path = robot_path(name);
-    let mut all = vec!["fkm", &path];
+    solved_at(&robot_path(name), args)
+}
+
+/// `pkmc fkm MODEL ARGS --compact`, which must succeed.
+fn solved_at(model: &str, args: &[&str]) -> Value {
+    let mut all = vec!["fkm", model];
     all.extend(args);
     all.push("--compact");
     let o = pkmc(&all);
-    assert_eq!(o.status.code(), Some(0), "{name}: {}", json(&o));
+    assert_eq!(o.status.code(), Some(0), "{model}: {}", json(&o));
     json(&o)
 }
 
@@ -87,8 +91,13 @@ fn refused(model: &str, args: &[&str], kind: &str) -> Value {
 }
 
 fn pose_of(v: &Value) -> Vec<f64> {
-    let pose = v["pose"].as_array().expect("pose");
-    pose.iter().map(|x| x.as_f64().expect("number")).collect()
+    numbers(&v["pose"])
+}
+
+/// A JSON array of numbers.
+fn numbers(v: &Value) -> Vec<f64> {
+    let a = v.as_array().expect("an array");
+    a.iter().map(|x| x.as_f64().expect("number")).collect()
 }
 
 /// A start up to 5 mm / 0.01 rad from `x`.
@@ -116,7 +125,10 @@ fn every_robot_gets_its_pose_back_from_its_joints() {
             let start = perturbed(&ev, &x, &mut rng);
             let v = solved(name, &["--joints", &list(&q), "--start", &list(&start)]);
             assert_close(&format!("{name} pose"), &pose_of(&v), &x, TOL);
-            assert_eq!(v["method"], "newton");
+            // The translational platforms have a closed form; the others keep Newton.
+            let closed = matches!(name, "delta" | "linear_delta");
+            let method = if closed { "closed form" } else { "newton" };
+            assert_eq!(v["method"], method, "{name}");
             assert_eq!(v["robot"], name);
             let mode = &v["assembly_mode"];
             assert!(
@@ -286,21 +298,28 @@ fn wrong_counts_and_non_finite_values_are_json_errors() {
 
 #[test]
 fn joints_no_pose_of_the_model_reaches_are_refused() {
-    // Linear delta: one carriage 5 m from the other two, no closure holds; Newton says so.
-    let e = refused(
-        &robot_path("linear_delta"),
-        &["--joints", "0,0,5"],
-        "not_converged",
-    );
+    // Linear delta: one carriage 5 m from the other two, no closure holds; the closed form
+    // finds that the spheres do not meet, Newton runs out of iterations.
+    let linear = robot_path("linear_delta");
+    let e = refused(&linear, &["--joints", "0,0,5"], "unreachable");
+    assert_eq!(e["chain"], 3, "{e}");
+    assert!(e["discriminant"].as_f64().expect("number") < 0.0, "{e}");
+    let e = refused(&linear, &["--joints", "0,0,5", "--newton"], "not_converged");
     assert_eq!(e["iterations"], 50);
-    // Delta arms turned 3 rad (172 deg): the closures hold at a pose of another working mode,
-    // whose IKM gives other angles.
+    // Delta arms turned 3 rad (172 deg): the closures hold at poses of another working mode,
+    // whose IKM gives other angles; the closed form's refusal shows both.
+    let delta = robot_path("delta");
+    let e = refused(&delta, &["--joints", "3,3,3"], "other_assembly_mode");
+    assert!(e["joint_mismatch"].as_f64().expect("number") > 1.0, "{e}");
+    assert_eq!(e["iterations"], 0, "{e}");
+    assert_eq!(e["roots"].as_array().map(Vec::len), Some(2), "{e}");
     let e = refused(
-        &robot_path("delta"),
-        &["--joints", "3,3,3"],
+        &delta,
+        &["--joints", "3,3,3", "--newton"],
         "other_assembly_mode",
     );
     assert!(e["joint_mismatch"].as_f64().expect("number") > 1.0, "{e}");
+    assert!(e.get("roots").is_none(), "{e}");
     // The generated robot reports the same.
     let gp = <pkm::robots::delta::Robot as ParallelRobot<f64, 3, 1>>::nominal();
     let q = SVector::<f64, 3>::repeat(3.0);
@@ -358,22 +377,198 @@ fn params_from_a_file_or_overrides() {
 
 #[test]
 fn a_start_at_a_parallel_singularity_is_singular_with_its_condition() {
-    // Delta, arms horizontal (q = 0) and the platform in their plane: the three forearms are
-    // coplanar, so J_x has rank 2 at the start.
+    // Delta, arms horizontal (q = 0) and Newton started with the platform in their plane:
+    // the three forearms are coplanar, so J_x has rank 2 at the start.
     let delta = robot_path("delta");
     let e = refused(
         &delta,
-        &["--joints", "0,0,0", "--start", "0,0,0"],
+        &["--joints", "0,0,0", "--start", "0,0,0", "--newton"],
         "singular",
     );
     assert_eq!(e["condition"], "inf");
     // 1 nm out of the plane: a finite condition, past the limit 1 / sqrt(eps).
     let e = refused(
         &delta,
-        &["--joints", "0,0,0", "--start", "0,0,1e-9"],
+        &["--joints", "0,0,0", "--start", "0,0,1e-9", "--newton"],
         "singular",
     );
     let condition = e["condition"].as_f64().expect("number");
     assert!(condition > pkm::linalg::singularity_limit::<f64>(), "{e}");
     assert!(condition.is_finite());
+    // The closed form starts nowhere: the same joints and start give the pose.
+    let v = solved("delta", &["--joints", "0,0,0", "--start", "0,0,0"]);
+    assert_eq!(v["method"], "closed form", "{v}");
+    assert!(pose_of(&v)[2] < -1.0, "{v}");
+}
+
+/// A box of the translational platforms' poses (x, y, z).
+type PoseBox = [(f64, f64); 3];
+
+const DELTA_BOX: PoseBox = [(-0.3, 0.3), (-0.3, 0.3), (-1.1, -0.8)];
+const LINEAR_DELTA_BOX: PoseBox = [(-0.06, 0.06), (-0.06, 0.06), (0.02, 0.2)];
+
+/// The translational platforms (their closures are spheres in the pose): the model file
+/// and a pose box inside the declared ranges.
+fn translational() -> [(String, &'static str, PoseBox); 3] {
+    [
+        (robot_path("delta"), "delta", DELTA_BOX),
+        (robot_path("linear_delta"), "linear_delta", LINEAR_DELTA_BOX),
+        (
+            repo("tests/models/three_upu.robot"),
+            "three_upu",
+            [(-0.15, 0.15), (-0.15, 0.15), (0.2, 0.8)],
+        ),
+    ]
+}
+
+/// `pkmc fkm MODEL --joints q --start START`, which must give `x` by the closed form with
+/// both roots, each a zero of the closures; the pose.
+fn closed_form_from(model: &str, ev: &Evaluator, q: &[f64], x: &[f64], start: &[f64]) -> Vec<f64> {
+    let name = &ev.model().name;
+    let v = solved_at(model, &["--joints", &list(q), "--start", &list(start)]);
+    assert_eq!(v["method"], "closed form", "{name}: {v}");
+    assert_eq!(v["iterations"], 0, "{v}");
+    let pose = pose_of(&v);
+    assert_close(&format!("{name} closed form"), &pose, x, 1e-12);
+    assert!(v["residual"].as_f64().expect("number") <= 1e-12, "{v}");
+    let roots: Vec<Vec<f64>> = v["roots"]
+        .as_array()
+        .expect("roots")
+        .iter()
+        .map(numbers)
+        .collect();
+    assert_eq!(roots.len(), 2, "{v}");
+    assert!(roots.contains(&pose), "{name}: the pose is a root: {v}");
+    for r in &roots {
+        let f = ev.constraints(&ev.nominal(), r, q);
+        assert!(
+            f.iter().all(|f| f.abs() <= 1e-12),
+            "{name}: root {r:?}: {f:?}"
+        );
+    }
+    pose
+}
+
+#[test]
+fn the_translational_platforms_take_the_closed_form() {
+    let mut rng = Rng::new(36);
+    for (model, name, bounds) in translational() {
+        let text = std::fs::read_to_string(&model).expect("model file readable");
+        let ev = Evaluator::from_source(&text, name).expect("model compiles");
+        let p = ev.nominal();
+        let mut checked = 0;
+        while checked < 8 {
+            let x: Vec<f64> = bounds.iter().map(|&(lo, hi)| rng.uniform(lo, hi)).collect();
+            let Ok(q) = ev.ikm(&p, &x) else { continue };
+            // Far starts: the pose mirrored through the base plane, and the other root itself
+            // (the root kept is the model's, not the one nearer the start).
+            let roots = interpreted::roots(&ev, &p, &q)
+                .expect("spheres")
+                .expect("roots");
+            let [a, b] = roots;
+            let distance = |r: &[f64]| {
+                r.iter()
+                    .zip(&x)
+                    .fold(0.0, |m: f64, (u, v)| m.max((u - v).abs()))
+            };
+            let other = if distance(&a) <= distance(&b) { b } else { a };
+            assert!(distance(&other) > 0.1, "{name}: the roots are apart");
+            closed_form_from(&model, &ev, &q, &x, &[x[0], x[1], -x[2]]);
+            let pose = closed_form_from(&model, &ev, &q, &x, &other);
+            // Newton from a near start finds the same pose.
+            let near = perturbed(&ev, &x, &mut rng);
+            let args = ["--joints", &list(&q), "--start", &list(&near), "--newton"];
+            let n = solved_at(&model, &args);
+            assert_eq!(n["method"], "newton", "{n}");
+            assert!(n.get("roots").is_none(), "{n}");
+            assert_close(&format!("{name} newton"), &pose_of(&n), &pose, 1e-12);
+            checked += 1;
+        }
+    }
+}
+
+/// The interpreted closed form is the generated one (`pkm::fkm`, which takes it for these
+/// robots): the same roots and the same choice, from starts anywhere in twice the box.
+fn closed_form_agrees_with_the_runtime<Rb: ParallelRobot<f64, 3, R>, const R: usize>(
+    name: &str,
+    bounds: PoseBox,
+) {
+    let ev = evaluator(name);
+    let (p, gp) = (ev.nominal(), Rb::nominal());
+    let config = FkmConfig::default();
+    let mut rng = Rng::new(9);
+    let mut compared = 0;
+    while compared < 100 {
+        let x = uniform_in(&mut rng, bounds);
+        let Ok(q) = ev.ikm(&p, &x) else { continue };
+        let start = uniform_in(&mut rng, bounds.map(|(lo, hi)| (2.0 * lo, 2.0 * hi)));
+        let (gq, gs) = (SVector::from(q_array(&q)), SVector::from(start));
+        let ours = interpreted::closed_form(&ev, &p, &q, &start, &config).expect("spheres");
+        let theirs = fkm::<Rb, f64, 3, R>(&gp, &gq, &gs, &config);
+        let (ours, theirs) = (ours.expect("interpreted"), theirs.expect("runtime"));
+        assert_close("closed form", &ours.pose, theirs.pose.as_slice(), 1e-12);
+        assert_eq!((ours.method, ours.iterations), (Method::ClosedForm, 0));
+        assert_eq!(theirs.iterations, 0, "{name}: the runtime's closed form");
+        let roots = ours.roots.expect("both roots");
+        let want = pkm::fkm::fkm_roots::<Rb, f64, 3, R>(&gp, &gq)
+            .expect("runtime roots")
+            .expect("runtime closed form");
+        for (a, b) in roots.iter().zip(&want) {
+            assert_close("root", a, b.as_slice(), 1e-12);
+        }
+        compared += 1;
+    }
+}
+
+fn q_array(q: &[f64]) -> [f64; 3] {
+    [q[0], q[1], q[2]]
+}
+
+#[test]
+fn the_interpreted_closed_form_is_the_runtimes() {
+    closed_form_agrees_with_the_runtime::<pkm::robots::delta::Robot, 1>("delta", DELTA_BOX);
+    closed_form_agrees_with_the_runtime::<pkm::robots::linear_delta::Robot, 1>(
+        "linear_delta",
+        LINEAR_DELTA_BOX,
+    );
+}
+
+#[test]
+fn joints_whose_spheres_do_not_meet_or_have_collinear_centres_are_refused() {
+    // 3-UPU: leg 1 (0.2 m) far shorter than legs 2 and 3 (1.1 m), whose spheres it lies in.
+    let upu = repo("tests/models/three_upu.robot");
+    let e = refused(&upu, &["--joints", "0.2,1.1,1.1"], "unreachable");
+    assert_eq!(e["chain"], 2, "{e}");
+    assert!(e["discriminant"].as_f64().expect("number") < 0.0, "{e}");
+    // Delta: the sphere centres are c_i = (d + L cos theta_i) a_i - L sin theta_i e_z with
+    // d = wB - uP. Arms 2 and 3 at t, arm 1 at pi - t: all three centres at one height, and
+    // on one line when d - L cos t = (d + L cos t) / 2 (a_2, a_3 at 30 and 150 deg, a_1 at
+    // -90), i.e. cos t = 3 d / L.
+    let d = 0.567 / (2.0 * 3f64.sqrt()) - 0.076 / 3f64.sqrt();
+    let t = (3.0 * d / 0.524).acos();
+    let joints = list(&[std::f64::consts::PI - t, t, t]);
+    let e = refused(&robot_path("delta"), &["--joints", &joints], "singular");
+    let limit = pkm::linalg::singularity_limit::<f64>();
+    let beyond = e["condition"] == "inf" || e["condition"].as_f64().is_some_and(|c| c > limit);
+    assert!(beyond, "{e}");
+}
+
+#[test]
+fn newton_is_an_option_documented_and_not_with_readings() {
+    let help = pkmc(&["fkm", "--help"]);
+    assert_eq!(help.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&help.stdout);
+    assert!(text.contains("--newton"), "{text}");
+    assert!(text.contains("closed form"), "{text}");
+    let delta = robot_path("delta");
+    let both = [
+        "fkm",
+        &delta,
+        "--joints",
+        "0,0,0",
+        "--readings",
+        "0",
+        "--newton",
+    ];
+    assert_eq!(pkmc(&both).status.code(), Some(2));
 }

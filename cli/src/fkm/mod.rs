@@ -1,8 +1,10 @@
 //! Forward kinematics of a model known only at run time: the runtime's [`pkm::fkm()`] and
-//! [`pkm::fkm::fkm_redundant`] (same stopping rules, step limit, solves, assembly-mode check
-//! and consistency gate) on the graph interpreted by [`Evaluator`], for `pkmc fkm` and
-//! `pkmc calibrate`.
+//! [`pkm::fkm::fkm_redundant`] (same closed form, stopping rules, step limit, solves,
+//! assembly-mode check and consistency gate) on the graph interpreted by [`Evaluator`], for
+//! `pkmc fkm` and `pkmc calibrate`.
 //!
+//! - [`closed_form`] (`closed_form.rs`): the translational platforms' three spheres
+//!   intersected, the root that is the model's pose;
 //! - [`newton`]: Newton on the closures `f(x, q) = 0` from a start pose;
 //! - [`redundant`] (`redundant.rs`): weighted Gauss-Newton on the closures and the redundant
 //!   sensor equations, from the [`newton`] solution;
@@ -18,9 +20,11 @@ use pkm_dsl::ir::Model;
 
 use crate::eval::Evaluator;
 
+mod closed_form;
 mod redundant;
 mod report;
 
+pub use closed_form::{closed_form, roots};
 pub use redundant::{RedundantConfig, redundant};
 pub use report::json;
 
@@ -31,7 +35,7 @@ pub enum Method {
     Newton,
     /// Weighted Gauss-Newton on the closures and the sensors ([`redundant`]).
     GaussNewton,
-    /// A closed-form FKM, for models that derive one.
+    /// The intersection of the closures' spheres ([`closed_form`]).
     ClosedForm,
 }
 
@@ -78,13 +82,17 @@ pub struct Solution {
     pub pose: Vec<f64>,
     /// How it was found.
     pub method: Method,
-    /// Iterations used (Newton and Gauss-Newton together for [`redundant`]).
+    /// Iterations used (Newton and Gauss-Newton together for [`redundant`], 0 for
+    /// [`closed_form`]).
     pub iterations: usize,
-    /// [`newton`]: `|f(x, q)|_inf` (constraint units); [`redundant`]: `sqrt(e^T W e)`
-    /// (standard deviations).
+    /// [`newton`], [`closed_form`]: `|f(x, q)|_inf` (constraint units); [`redundant`]:
+    /// `sqrt(e^T W e)` (standard deviations).
     pub residual: f64,
     /// The assembly and working mode check.
     pub verdict: Verdict,
+    /// [`closed_form`]: both roots (poses whose closures hold, the solution among them);
+    /// `None` for the iterative methods.
+    pub roots: Option<[Vec<f64>; 2]>,
 }
 
 /// The default start pose: the centre of each declared pose range, else that coordinate of
@@ -215,6 +223,7 @@ pub fn newton(
                     joint_mismatch,
                     tolerance: config.branch_tolerance,
                 },
+                roots: None,
             });
         }
     }

@@ -158,6 +158,7 @@ pub fn redundant(
                 iterations: used,
                 residual: chi,
                 verdict,
+                roots: None,
             });
         }
     }

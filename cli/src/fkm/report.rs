@@ -38,7 +38,8 @@ fn verdict(v: &Verdict) -> Value {
 }
 
 /// What `pkmc fkm` prints: the robot, the pose with its names and SI units, the method, the
-/// iterations, the residual and the verdict, and the inputs (joints, readings).
+/// iterations, the residual and the verdict, the inputs (joints, readings), and both roots
+/// of a closed form.
 pub fn json(ev: &Evaluator, q: &[f64], readings: Option<&[f64]>, s: &Solution) -> Value {
     let model = ev.model();
     let residual = match s.verdict {
@@ -67,6 +68,9 @@ pub fn json(ev: &Evaluator, q: &[f64], readings: Option<&[f64]>, s: &Solution) -
                 .collect::<Vec<_>>()
         );
         out["readings"] = json!(r);
+    }
+    if let Some(roots) = &s.roots {
+        out["roots"] = json!(roots);
     }
     out
 }
