@@ -7,8 +7,8 @@
 //!   subexpression elimination, computed the way `pkm_codegen::emit` computes its `OP_COUNTS`;
 //! - [`eval`]: a run-time evaluator of a model that interprets the expression graph with
 //!   [`pkm_codegen::graph::eval`] (IKM, Jacobians, readings, TEJ) and prints JSON;
-//! - [`fkm`]: `pkmc fkm`, the runtime's Newton and redundant FKM on the interpreted graph
-//!   (also `pkmc calibrate`'s FKM);
+//! - [`fkm`]: `pkmc fkm`, the runtime's closed-form, Newton and redundant FKM on the
+//!   interpreted graph (its Newton is also `pkmc calibrate`'s FKM);
 //! - [`params`]: parsing of the number lists (`--pose`, `--joints`, ...) and of `--params`;
 //! - [`calibrate`]: `pkmc calibrate`, identification of any model file by interpretation of
 //!   its graph (including the parameter Jacobians);
