@@ -107,3 +107,67 @@ fn an_unwritable_out_is_a_one_line_error() {
         assert!(!dir.exists());
     }
 }
+
+/// A robot without redundant sensors (the 3-UPU of the tests, whose FKM is the closed form)
+/// compiles warning-free as C99 and C++17 in both scalars: the sensors' runtime is left out
+/// (with R = 0 its loops would compare an unsigned index with 0).
+#[test]
+fn a_robot_without_sensors_compiles_strictly() {
+    let model = format!(
+        "{}/../tests/models/three_upu.robot",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    for scalar in ["double", "float"] {
+        let dir = scratch(&format!("emit_c_no_sensors_{scalar}"));
+        let d = dir.to_string_lossy().into_owned();
+        let out = pkmc(&["emit-c", &model, "--out", &d, "--scalar", scalar]);
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+        let source = dir.join("three_upu.c");
+        let source = source.to_string_lossy();
+        for (compiler, flags) in [
+            (
+                "cc",
+                [
+                    "-std=c99",
+                    "-Wall",
+                    "-Wextra",
+                    "-Wpedantic",
+                    "-Werror",
+                    "-O2",
+                    "-c",
+                ]
+                .as_slice(),
+            ),
+            (
+                "c++",
+                [
+                    "-std=c++17",
+                    "-Wall",
+                    "-Wextra",
+                    "-Werror",
+                    "-x",
+                    "c++",
+                    "-c",
+                ]
+                .as_slice(),
+            ),
+        ] {
+            let object = dir.join(format!("three_upu_{compiler}.o"));
+            let result = std::process::Command::new(compiler)
+                .args(flags)
+                .arg(source.as_ref())
+                .arg("-o")
+                .arg(&object)
+                .output()
+                .expect("a C and a C++ compiler are installed");
+            assert!(
+                result.status.success(),
+                "{compiler} {scalar}: {}",
+                text(&result.stderr)
+            );
+            // The closed-form FKM is there.
+            let c = std::fs::read_to_string(dir.join("three_upu.c")).unwrap_or_default();
+            assert!(c.contains("three_upu_fkm_roots(") && c.contains("pkm_intersect_spheres(sph"));
+        }
+    }
+}

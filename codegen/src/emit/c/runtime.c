@@ -362,6 +362,10 @@ static inline pkm_status pkm_solve_jacobian(const pkm_real *jx, const pkm_real *
     }
 }
 
+/* The redundant sensors' part: compiled only for a robot with sensors (with R = 0 its loops
+ * over the sensors would be comparisons of an unsigned index with 0). */
+#if PKM_R > 0
+
 /* H = hx J + hq (R x N), with the checks of ParallelRobot::sensor_jacobian. */
 static inline pkm_status pkm_total_sensor_jacobian(const pkm_real *hx, const pkm_real *hq,
                                             const pkm_real *j, pkm_real *h, pkm_error *err) {
@@ -907,6 +911,7 @@ static inline pkm_status pkm_tej_error(const pkm_real *jx, const pkm_real *jq_di
     pkm_apply_tej(motor, sensor, eq, er, e);
     return PKM_OK;
 }
+#endif /* PKM_R > 0 */
 
 /* The three spheres s (per chain: centre x, y, z, radius^2; m, m^2) meet at roots[0..3] and
  * roots[3..6] (pkm::spheres::intersect: u = x - c1, a_k = c_k - c1, n = a2 x a3; the planes

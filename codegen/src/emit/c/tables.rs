@@ -112,18 +112,17 @@ pub fn definitions(ctx: &Context<'_>) -> String {
         ));
     }
     // The runtime's copies in the scalar type (one element when there is no sensor).
-    let in_scalar = |f: fn(&pkm_dsl::ir::Sensor) -> f64| {
-        if r == 0 {
-            list([lit(1.0, scalar)])
-        } else {
+    // Only the sensors' code reads them (a robot without sensors has neither).
+    if r > 0 {
+        let in_scalar = |f: fn(&pkm_dsl::ir::Sensor) -> f64| {
             list(model.sensors.iter().map(|x| lit(f(x), scalar)))
-        }
-    };
-    s.push_str(&format!(
-        "static const pkm_real pkm_weights[PKM_R1] = {};\nstatic const pkm_real pkm_ratios[PKM_R1] = {};\n",
-        in_scalar(|x| x.weight),
-        in_scalar(|x| x.ratio)
-    ));
+        };
+        s.push_str(&format!(
+            "static const pkm_real pkm_weights[PKM_R1] = {};\nstatic const pkm_real pkm_ratios[PKM_R1] = {};\n",
+            in_scalar(|x| x.weight),
+            in_scalar(|x| x.ratio)
+        ));
+    }
     let slots = model.param_slots;
     if slots > 0 {
         let names = strings(
