@@ -12,14 +12,23 @@
 //! - `pkm::fkm::fkm_newton` from the previous pose of the trajectory, for reference.
 //!
 //! Before timing, hand and pkm agree at every pose of the trajectory (1e-12 m).
+//!
+//! Newton's own speed (the Gough-Stewart and the H4, warm: from the previous pose of the
+//! trajectory and from 0.1 mm / 0.1 mrad away): `pkm::fkm::fkm` (one program for `f` and `J_x`
+//! per iteration, the certified LU) beside the same Newton written here as it was before
+//! (`constraints` and `constraint_jacobians` separately, `linalg::solve_checked`: the exact
+//! condition number from the explicit inverse), after checking that both give the same
+//! iterations and poses (1e-12).
+//!
 //! `cargo bench -p pkm-bench --bench fkm`; `cargo test --benches` runs the checks once.
 
 use std::hint::black_box;
 
+use nalgebra::SVector;
 use nalgebra::Vector3;
 use pkm::ParallelRobot;
 use pkm::fkm::{FkmConfig, fkm, fkm_newton, fkm_roots};
-use pkm::robots::{delta, linear_delta};
+use pkm::robots::{delta, gough_stewart, h4, linear_delta};
 use pkm_bench::{TRAJECTORY_POSES as K, Variant, interleaved};
 
 mod common;
@@ -150,8 +159,113 @@ fn subject<Rb: ParallelRobot<f64, 3, 1>>(
     variants.into_iter().map(|(n, _)| n).zip(times).collect()
 }
 
+/// Newton as `pkm::fkm::fkm_newton` was before the fused program and the certified LU: the
+/// same iteration, stopping rule and checks, `f` and `J_x` apart, the exact solve.
+fn newton_before<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    q: &SVector<f64, N>,
+    start: &SVector<f64, N>,
+    cfg: &FkmConfig<f64>,
+) -> Option<(SVector<f64, N>, usize)> {
+    let mut x = *start;
+    let mut f = Rb::constraints(p, &x, q);
+    for k in 1..=cfg.max_iterations {
+        let (jx, _) = Rb::constraint_jacobians(p, &x, q);
+        let mut dx = pkm::linalg::solve_checked(&jx, &f).ok()?;
+        let size = dx.amax();
+        if size > cfg.max_step {
+            dx *= cfg.max_step / size;
+        }
+        x -= dx;
+        f = Rb::constraints(p, &x, q);
+        if dx.amax() <= cfg.step_tolerance * (1.0 + x.amax()) && f.amax() <= cfg.residual_tolerance
+        {
+            let in_ranges = Rb::POSE_RANGES
+                .iter()
+                .zip(x.iter())
+                .all(|(r, v)| r.is_none_or(|(lo, hi)| (lo..=hi).contains(v)));
+            let back = Rb::ikm(p, &x).ok()?;
+            return (in_ranges && (back - q).amax() <= cfg.branch_tolerance).then_some((x, k));
+        }
+    }
+    None
+}
+
+/// The Newton rows of one robot (previous pose, and 1e-4 away), after the agreement check.
+fn newton_subject<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+    name: &str,
+    (centre, amplitude): ([f64; N], [f64; N]),
+    quick: bool,
+) -> Vec<(String, (f64, f64))> {
+    let p = Rb::nominal();
+    let (xs, qs, _, _) = pkm_bench::trajectory::<Rb, N, R>(&p, centre, amplitude);
+    let cfg = FkmConfig::<f64>::default();
+    let prev = |k: usize| (k + K - 1) % K;
+    let near: Vec<SVector<f64, N>> = xs
+        .iter()
+        .map(|x| x + SVector::from_fn(|j, _| if j % 2 == 0 { 1e-4 } else { -1e-4 }))
+        .collect();
+    let starts = [("previous pose", xs.clone()), ("1e-4 away", near)];
+    let mut rows = Vec::new();
+    for (label, start) in &starts {
+        let start_of = |k: usize| {
+            if *label == "previous pose" {
+                start[prev(k)]
+            } else {
+                start[k]
+            }
+        };
+        for (k, q) in qs.iter().enumerate() {
+            let now = fkm::<Rb, f64, N, R>(&p, q, &start_of(k), &cfg).expect("pkm Newton");
+            let (x, iterations) =
+                newton_before::<Rb, N, R>(&p, q, &start_of(k), &cfg).expect("before");
+            assert_eq!(now.iterations, iterations, "{name}: pose {k}: iterations");
+            assert!((now.pose - x).amax() <= 1e-12, "{name}: pose {k}");
+        }
+        let mut variants: Vec<Variant<'_>> = vec![
+            (
+                format!("{name} fkm, {label} (now)"),
+                Box::new(|k| {
+                    black_box(
+                        fkm::<Rb, f64, N, R>(black_box(&p), black_box(&qs[k]), &start_of(k), &cfg)
+                            .ok(),
+                    );
+                }),
+            ),
+            (
+                format!("{name} fkm, {label} (before)"),
+                Box::new(|k| {
+                    black_box(newton_before::<Rb, N, R>(
+                        black_box(&p),
+                        black_box(&qs[k]),
+                        &start_of(k),
+                        &cfg,
+                    ));
+                }),
+            ),
+        ];
+        let times = interleaved(quick, ROUNDS, |i| i % K, &mut variants);
+        rows.extend(variants.into_iter().map(|(n, _)| n).zip(times));
+    }
+    rows
+}
+
 fn main() {
     let quick = common::quick();
+    let deg = std::f64::consts::PI / 180.0;
+    let mut newton = newton_subject::<gough_stewart::Robot, 6, 2>(
+        "gough_stewart",
+        (
+            [0.0, 0.0, 0.7, 0.0, 0.0, 0.0],
+            [0.08, 0.08, 0.08, 8.0 * deg, 8.0 * deg, 8.0 * deg],
+        ),
+        quick,
+    );
+    newton.extend(newton_subject::<h4::Robot, 4, 1>(
+        "h4",
+        ([0.0, 0.0, -0.4, 0.0], [0.08, 0.08, 0.04, 25.0 * deg]),
+        quick,
+    ));
     let mut rows = subject::<delta::Robot>(
         "delta",
         &delta::Robot::nominal(),
@@ -173,6 +287,21 @@ fn main() {
     println!("\n{:<52}{:>12}{:>10}", "variant", "median ns", "min ns");
     for (name, (median, min)) in &rows {
         println!("{name:<52}{median:>12.1}{min:>10.1}");
+    }
+    println!(
+        "\n{:<52}{:>12}{:>10}",
+        "Newton (warm)", "median ns", "min ns"
+    );
+    for pair in newton.chunks(2) {
+        let [(a, x), (_, y)] = pair else { continue };
+        println!("{a:<52}{:>12.1}{:>10.1}", x.0, x.1);
+        println!("{:<52}{:>12.1}{:>10.1}", "  before", y.0, y.1);
+        println!(
+            "{:<52}{:>12.2}{:>10.2}",
+            "  now / before",
+            x.0 / y.0,
+            x.1 / y.1
+        );
     }
     println!("\n{:<52}{:>12}{:>10}", "ratio", "median", "min");
     for chunk in rows.chunks(4) {

@@ -200,16 +200,16 @@ where
         return Err(Error::NonFinite { what: "pose" });
     }
     let mut x = *start;
-    let mut f = Rb::constraints(p, &x, q);
+    // f and J_x at each iterate in one program (the last J_x goes unused).
+    let (mut f, mut jx) = Rb::constraints_and_jacobian(p, &x, q);
     if !linalg::all_finite(&f) {
         return Err(Error::NonFinite { what: "result" });
     }
     for k in 1..=config.max_iterations {
-        let (jx, _) = Rb::constraint_jacobians(p, &x, q);
         let dx = solve_vector(&jx, &f)?;
         let dx = limit_step(dx, config.max_step);
         x -= dx;
-        f = Rb::constraints(p, &x, q);
+        (f, jx) = Rb::constraints_and_jacobian(p, &x, q);
         if !linalg::all_finite(&x) || !linalg::all_finite(&f) {
             return Err(Error::NonFinite { what: "result" });
         }
@@ -512,7 +512,11 @@ fn solve_vector<T: RealField + Copy, const N: usize>(
     a: &SMatrix<T, N, N>,
     b: &SVector<T, N>,
 ) -> Result<SVector<T, N>> {
-    linalg::solve_checked(a, b)
+    // The certified LU first (no inverse); the exact path decides whatever it does not.
+    match linalg::bounded_lu::certified_solve(a, b) {
+        Some(x) => Ok(x),
+        None => linalg::solve_checked(a, b),
+    }
 }
 
 /// `g^T diag(w)` (`N x C`) of a `C x N` matrix `g`.

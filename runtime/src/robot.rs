@@ -172,6 +172,20 @@ pub trait ParallelRobot<T: RealField + Copy, const N: usize, const R: usize> {
         q: &SVector<T, N>,
     ) -> (SMatrix<T, N, N>, SMatrix<T, N, N>);
 
+    /// `(f(x, q), J_x)`: [`constraints`](Self::constraints) and the first matrix of
+    /// [`constraint_jacobians`](Self::constraint_jacobians) at once (Newton's iteration;
+    /// generated robots compute both in one program).
+    fn constraints_and_jacobian(
+        p: &Self::Params,
+        x: &SVector<T, N>,
+        q: &SVector<T, N>,
+    ) -> (SVector<T, N>, SMatrix<T, N, N>) {
+        (
+            Self::constraints(p, x, q),
+            Self::constraint_jacobians(p, x, q).0,
+        )
+    }
+
     /// Declared range `(lo, hi)` of each joint (rad or m), `None` where the model declares
     /// none: the IKM refuses a pose needing a joint outside it.
     const JOINT_LIMITS: [Option<(f64, f64)>; N] = [None; N];

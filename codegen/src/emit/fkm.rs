@@ -10,10 +10,11 @@ use crate::passes::plan::Function;
 use proc_macro2::TokenStream;
 use quote::quote;
 
-/// `fkm_spheres_vector`, or nothing.
+/// `constraints_and_jacobian_vector`, and `fkm_spheres_vector` or nothing.
 pub fn items(ctx: &Context<'_>) -> TokenStream {
+    let newton = newton_step(ctx);
     if !ctx.plan.has_spheres {
-        return quote!();
+        return newton;
     }
     let rt = &ctx.rt;
     let leaf = |v: Var| ctx.leaves.tokens(v);
@@ -44,6 +45,7 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
         ops_doc(&ctx.plan.get(Function::FkmSpheres).ops)
     );
     quote! {
+        #newton
         #[doc = #doc]
         #[allow(unused_variables)]
         fn fkm_spheres_vector<T: RealField + Copy>(p: &Params<T>, q: &SVector<T, N>) -> #rt::ClosureSpheres<T> {
@@ -53,13 +55,42 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
     }
 }
 
-/// The trait's `fkm_spheres` and `JOINT_LIMITS`, or nothing.
+/// `f(x, q)` and `J_x` in one program (Newton's iteration).
+fn newton_step(ctx: &Context<'_>) -> TokenStream {
+    let leaf = |v: Var| ctx.leaves.tokens(v);
+    let code = emit_function(ctx.plan, Function::ConstraintsAndJacobian, &leaf, &ctx.rt);
+    let n = ctx.kin.n;
+    let (stmts, out) = (&code.statements, &code.outputs);
+    let (f, jx) = out.split_at(n.min(out.len()));
+    let jx = super::matrix(jx, n, n);
+    let doc = format!(
+        "The closure residuals `f(x, q)` ({n}) and `J_x = df/dx` ({n} x {n}) in one program \
+         (a Newton iteration of the FKM).\n\n{}",
+        ops_doc(&ctx.plan.get(Function::ConstraintsAndJacobian).ops)
+    );
+    quote! {
+        #[doc = #doc]
+        #[allow(unused_variables)]
+        fn constraints_and_jacobian_vector<T: RealField + Copy>(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> (SVector<T, N>, SMatrix<T, N, N>) {
+            #stmts
+            (SVector::<T, N>::from([#(#f),*]), #jx)
+        }
+    }
+}
+
+/// The trait's `constraints_and_jacobian`, and `fkm_spheres` and `JOINT_LIMITS` or nothing.
 pub fn trait_methods(ctx: &Context<'_>) -> TokenStream {
+    let newton = quote! {
+        fn constraints_and_jacobian(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> (SVector<T, N>, SMatrix<T, N, N>) {
+            constraints_and_jacobian_vector(p, x, q)
+        }
+    };
     if !ctx.plan.has_spheres {
-        return quote!();
+        return newton;
     }
     let rt = &ctx.rt;
     quote! {
+        #newton
         const JOINT_LIMITS: [Option<(f64, f64)>; N] = JOINT_LIMITS;
         fn fkm_spheres(p: &Params<T>, q: &SVector<T, N>) -> Option<#rt::ClosureSpheres<T>> {
             Some(fkm_spheres_vector(p, q))

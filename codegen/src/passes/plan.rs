@@ -63,11 +63,13 @@ pub enum Function {
     /// margin's gradient (3) and offset (translational platforms only,
     /// [`crate::passes::sphere_fkm`]).
     FkmSpheres,
+    /// `f(x, q)` then `J_x` (row-major), one program: a Newton iteration of the FKM.
+    ConstraintsAndJacobian,
 }
 
 impl Function {
     /// Every function, in `OP_COUNTS` order (the fused ones last).
-    pub const ALL: [Function; 18] = [
+    pub const ALL: [Function; 19] = [
         Function::Ikm,
         Function::Constraints,
         Function::ConstraintJacobians,
@@ -86,6 +88,7 @@ impl Function {
         Function::EulerRates,
         Function::FrameOrigin,
         Function::FkmSpheres,
+        Function::ConstraintsAndJacobian,
     ];
 
     /// The name, as in `OP_COUNTS`.
@@ -109,16 +112,19 @@ impl Function {
             Function::EulerRates => "euler_rates",
             Function::FrameOrigin => "frame_origin",
             Function::FkmSpheres => "fkm_spheres",
+            Function::ConstraintsAndJacobian => "constraints_and_jacobian",
         }
     }
 
-    /// Whether it is listed in `OP_COUNTS`. The fused IKM + Jacobians and `tej_error` share
+    /// Whether it is listed in `OP_COUNTS`. The fused IKM + Jacobians, `tej_error` and Newton's `f` + `J_x` share
     /// the other functions' steps and are not; `control_step` is, with the steps it adds after
     /// the IKM (the `ikm` row counts the IKM itself).
     pub fn in_op_counts(self) -> bool {
         !matches!(
             self,
-            Function::IkmConstraintJacobians | Function::TejJacobians
+            Function::IkmConstraintJacobians
+                | Function::TejJacobians
+                | Function::ConstraintsAndJacobian
         )
     }
 
@@ -195,7 +201,7 @@ pub struct Plan {
     /// The graph of the dynamics' functions (empty without inertial data).
     pub dynamics_graph: Graph,
     /// Indexed by `Function as usize` (built from [`Function::ALL`], in that order).
-    functions: [PlannedFunction; 18],
+    functions: [PlannedFunction; 19],
     /// Whether the model has an orientation ([`Function::is_frame`]).
     pub has_frame: bool,
     /// The graph of the frame functions (empty without an orientation).
@@ -282,6 +288,9 @@ impl Plan {
                     (frame_outputs(kin, FrameNodes::origin_outputs), &frame_graph)
                 }
                 Function::FkmSpheres => (sphere_outputs.clone(), &sphere_graph),
+                Function::ConstraintsAndJacobian => {
+                    ([kin.constraints.as_slice(), &kin.jx].concat(), &graph)
+                }
             };
             let mut program = schedule(g, &outputs);
             if function.after_ikm() {

@@ -20,6 +20,7 @@ use nalgebra::ComplexField as _;
 
 use crate::error::{Error, Result};
 
+pub(crate) mod bounded_lu;
 pub(crate) mod cofactor;
 #[cfg(feature = "std")]
 mod dynamic;
