@@ -201,3 +201,26 @@ fn working_mode_test_agrees_with_the_ikm() {
     working_mode_against_ikm::<linear_delta::Robot, 1>(12, linear_delta_pose, (-1.0, 1.0));
     working_mode_against_ikm::<three_upu::Robot, 0>(13, three_upu_pose, (-1.5, 1.5));
 }
+
+/// The nozzle on the bed (z = 0, the lower bound of the linear Delta's z range): the root is
+/// computed a rounding error away from the bound, on either side, and put on it; the FKM must
+/// find the pose there as anywhere else (it refused every such pose before the snap).
+#[test]
+fn the_nozzle_on_the_bed_is_found() {
+    let p = linear_delta::Robot::nominal();
+    let cfg = FkmConfig::<f64>::default();
+    let mut rng = Rng::new(5);
+    for _ in 0..1000 {
+        let pose = Vector3::new(rng.uniform(-0.06, 0.06), rng.uniform(-0.06, 0.06), 0.0);
+        let q =
+            <linear_delta::Robot as ParallelRobot<f64, 3, 1>>::ikm(&p, &pose).expect("on the bed");
+        let sol = fkm::<linear_delta::Robot, f64, 3, 1>(&p, &q, &Vector3::new(0.0, 0.0, 0.1), &cfg)
+            .unwrap_or_else(|e| panic!("{pose:?}: {e}"));
+        assert!(
+            (sol.pose - pose).amax() <= 1e-12,
+            "{:?} vs {pose:?}",
+            sol.pose
+        );
+        assert!(sol.pose.z >= 0.0);
+    }
+}

@@ -309,7 +309,8 @@ fn approaching_singularity_reports_singular_before_degrading() {
     assert!(seen_singular.is_some(), "h -> 0 never reported Singular");
 }
 
-/// FKM from starts far from the answer (up to 3 m and 3 rad away): either the true pose or a
+/// Newton's FKM (`fkm_newton`, for every robot: the closed form of the translational platforms
+/// does not depend on the start) from starts far from the answer (up to 3 m and 3 rad away): either the true pose or a
 /// typed error (`NotConverged`, `Singular`, ...), never a wrong pose.
 fn far_start_fkm_is_clean<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>()
 -> (usize, usize) {
@@ -320,7 +321,8 @@ fn far_start_fkm_is_clean<Rb: ParallelRobot<f64, N, R>, const N: usize, const R:
     let (mut solved, mut refused) = (0, 0);
     for _ in 0..300 {
         let start = SVector::<f64, N>::from_fn(|i, _| x0[i] + rng.uniform(-3.0, 3.0));
-        match pkm::fkm::fkm::<Rb, f64, N, R>(&p, &q, &start, &pkm::fkm::FkmConfig::default()) {
+        match pkm::fkm::fkm_newton::<Rb, f64, N, R>(&p, &q, &start, &pkm::fkm::FkmConfig::default())
+        {
             Ok(sol) => {
                 solved += 1;
                 let back = Rb::ikm(&p, &sol.pose).expect("a converged pose is reachable");

@@ -80,8 +80,21 @@ fn choose(
     q: &[f64],
     start: &[f64],
     config: &FkmConfig<f64>,
-    roots: [Vec<f64>; 2],
+    mut roots: [Vec<f64>; 2],
 ) -> Result<Solution, Error> {
+    // A root a rounding error past a declared bound is the pose on it (the runtime's snap).
+    for root in &mut roots {
+        for (v, var) in root.iter_mut().zip(&ev.model().pose) {
+            if let Some((lo, hi)) = var.range {
+                let tol = config.step_tolerance;
+                if *v < lo && lo - *v <= tol * (1.0 + lo.abs()) {
+                    *v = lo;
+                } else if *v > hi && *v - hi <= tol * (1.0 + hi.abs()) {
+                    *v = hi;
+                }
+            }
+        }
+    }
     let distance = |x: &[f64]| amax(&x.iter().zip(start).map(|(a, b)| a - b).collect::<Vec<_>>());
     // Ties go to the first root, as in the generated code.
     let (near, far) = if distance(&roots[0]) <= distance(&roots[1]) {

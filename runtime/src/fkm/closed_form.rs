@@ -32,6 +32,31 @@ where
     Ok(Some(intersect(&spheres)?.map(|r| pose_of::<T, N>(&r))))
 }
 
+/// `x` with each coordinate within `tol (1 + |bound|)` outside a declared bound put on it: a
+/// root computed a rounding error past a bound (the nozzle on the bed, z = 0) is the pose on
+/// the bound, which the IKM takes.
+fn snap_to_ranges<Rb, T, const N: usize, const R: usize>(
+    mut x: SVector<T, N>,
+    tol: T,
+) -> SVector<T, N>
+where
+    Rb: ParallelRobot<T, N, R>,
+    T: RealField + Copy,
+{
+    let tol = linalg::to_f64(tol);
+    for (v, range) in x.iter_mut().zip(Rb::POSE_RANGES.iter()) {
+        if let Some((lo, hi)) = *range {
+            let f = linalg::to_f64(*v);
+            if f < lo && lo - f <= tol * (1.0 + lo.abs()) {
+                *v = nalgebra::convert(lo);
+            } else if f > hi && f - hi <= tol * (1.0 + hi.abs()) {
+                *v = nalgebra::convert(hi);
+            }
+        }
+    }
+    x
+}
+
 /// A root as a pose vector (`fkm_spheres` is only generated for N = 3; total anyway).
 fn pose_of<T: RealField + Copy, const N: usize>(r: &SVector<T, 3>) -> SVector<T, N> {
     SVector::<T, N>::from_fn(|k, _| r.get(k).copied().unwrap_or_else(T::zero))
@@ -53,7 +78,9 @@ where
     let closure = Rb::fkm_spheres(p, q)?;
     let spheres = closure.spheres;
     let roots = match intersect(&spheres) {
-        Ok(roots) => roots.map(|r| pose_of::<T, N>(&r)),
+        Ok(roots) => {
+            roots.map(|r| snap_to_ranges::<Rb, T, N, R>(pose_of(&r), config.step_tolerance))
+        }
         Err(e) => return Some(Err(e)),
     };
     let [near, far] = if (roots[0] - start).amax() <= (roots[1] - start).amax() {

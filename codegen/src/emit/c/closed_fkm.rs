@@ -103,6 +103,21 @@ fn full_test(ctx: &Context<'_>) -> String {
     s
 }
 
+/// Each root's coordinates within `step_tolerance (1 + |bound|)` outside a declared bound put
+/// on it (the Rust `snap_to_ranges`).
+fn snap(ctx: &Context<'_>) -> String {
+    let mut s = String::new();
+    for (k, v) in ctx.model.pose.iter().enumerate() {
+        if let Some((lo, hi)) = v.range {
+            let (lo, hi) = (double(lo), double(hi));
+            s.push_str(&format!(
+                "    for (pass = 0; pass < 2; ++pass) {{\n        const double v = (double)roots[3 * pass + {k}], tol = (double)c->step_tolerance;\n        if (v < {lo} && {lo} - v <= tol * (1.0 + fabs({lo}))) {{\n            roots[3 * pass + {k}] = (pkm_real){lo};\n        }} else if (v > {hi} && v - {hi} <= tol * (1.0 + fabs({hi}))) {{\n            roots[3 * pass + {k}] = (pkm_real){hi};\n        }}\n    }}\n"
+            ));
+        }
+    }
+    s
+}
+
 /// `NAME_fkm` by the closed form, with the signature of the Newton one.
 pub fn fkm(ctx: &Context<'_>, signature: String) -> CFunction {
     let p = ctx.prefix();
@@ -112,7 +127,7 @@ pub fn fkm(ctx: &Context<'_>, signature: String) -> CFunction {
         ""
     };
     let body = format!(
-        "{STATUS}    {p}_fkm_config defaults = {p}_fkm_config_default();\n    const {p}_fkm_config *c = config != NULL ? config : &defaults;\n    pkm_real sph[12]{mar}, roots[6], d0[3], d1[3];\n    pkm_error refusals[2];\n    size_t i, pass, near;\n{}{}{}{}    if ((st = pkm_intersect_spheres(sph, roots, err)) != PKM_OK) {{\n        return st;\n    }}\n    for (i = 0; i < 3; ++i) {{\n        d0[i] = roots[i] - start[i];\n        d1[i] = roots[3 + i] - start[i];\n    }}\n    near = pkm_amax(d0, 3) <= pkm_amax(d1, 3) ? 0 : 1;\n    for (pass = 0; pass < 2; ++pass) {{\n        const pkm_real *x = roots + 3 * (pass == 0 ? near : 1 - near);\n        pkm_error *e = &refusals[pass];\n        bool fast = true;\n{}        if (!fast) {{\n{}        }}\n        if (fast || st == PKM_OK) {{\n            pkm_real residual = 0;\n            for (i = 0; i < 3; ++i) {{\n                const pkm_real *s = sph + 4 * i;\n                const pkm_real dx = x[0] - s[0], dy = x[1] - s[1], dz = x[2] - s[2];\n                residual = pkm_max(residual, PKM_FABS((dx * dx + dy * dy + dz * dz) - s[3]));\n            }}\n{}            if (iterations != NULL) {{\n                *iterations = 0;\n            }}\n            if (residual_out != NULL) {{\n                *residual_out = residual;\n            }}\n            return PKM_OK;\n        }}\n    }}\n    if (err != NULL) {{\n        *err = refusals[0];\n    }}\n    return refusals[0].status;\n",
+        "{STATUS}    {p}_fkm_config defaults = {p}_fkm_config_default();\n    const {p}_fkm_config *c = config != NULL ? config : &defaults;\n    pkm_real sph[12]{mar}, roots[6], d0[3], d1[3];\n    pkm_error refusals[2];\n    size_t i, pass, near;\n{}{}{}{}    if ((st = pkm_intersect_spheres(sph, roots, err)) != PKM_OK) {{\n        return st;\n    }}\n{}    for (i = 0; i < 3; ++i) {{\n        d0[i] = roots[i] - start[i];\n        d1[i] = roots[3 + i] - start[i];\n    }}\n    near = pkm_amax(d0, 3) <= pkm_amax(d1, 3) ? 0 : 1;\n    for (pass = 0; pass < 2; ++pass) {{\n        const pkm_real *x = roots + 3 * (pass == 0 ? near : 1 - near);\n        pkm_error *e = &refusals[pass];\n        bool fast = true;\n{}        if (!fast) {{\n{}        }}\n        if (fast || st == PKM_OK) {{\n            pkm_real residual = 0;\n            for (i = 0; i < 3; ++i) {{\n                const pkm_real *s = sph + 4 * i;\n                const pkm_real dx = x[0] - s[0], dy = x[1] - s[1], dz = x[2] - s[2];\n                residual = pkm_max(residual, PKM_FABS((dx * dx + dy * dy + dz * dz) - s[3]));\n            }}\n{}            if (iterations != NULL) {{\n                *iterations = 0;\n            }}\n            if (residual_out != NULL) {{\n                *residual_out = residual;\n            }}\n            return PKM_OK;\n        }}\n    }}\n    if (err != NULL) {{\n        *err = refusals[0];\n    }}\n    return refusals[0].status;\n",
         check("joints", "q", 3),
         check("pose", "start", 3),
         spheres_block(ctx),
@@ -121,6 +136,7 @@ pub fn fkm(ctx: &Context<'_>, signature: String) -> CFunction {
         } else {
             "    (void)mar;\n"
         },
+        snap(ctx),
         fast_test(ctx),
         full_test(ctx),
         copy("            x_out", "x", 3).replace("                x_out", "            x_out"),
