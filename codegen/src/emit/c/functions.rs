@@ -2,7 +2,7 @@
 //! checks and the runtime calls the Rust module and `pkm`'s defaults wrap around it, in the
 //! same order, so that the statuses are the Rust errors.
 
-use super::body::{CFunction, STATUS, array, check, copy, leaf, print, try_call};
+use super::body::{CFunction, STATUS, array, block, check, copy, leaf, print, try_call};
 use super::expr::lit;
 use super::solve::{self, Solves};
 use super::tables::{c_string, double};
@@ -502,14 +502,21 @@ fn fkm(ctx: &Context<'_>) -> CFunction {
             ));
         }
     }
+    // f and J_x at each iterate in one program (Function::ConstraintsAndJacobian), printed once.
+    let newton = block(
+        &print(ctx, Function::ConstraintsAndJacobian, &leaf(ctx)),
+        &[("f", n), ("jx", nn)],
+    )
+    .lines()
+    .map(|l| format!("    {l}\n"))
+    .collect::<String>();
     let body = format!(
-        "{STATUS}    {p}_fkm_config defaults = {p}_fkm_config_default();\n    const {p}_fkm_config *c = config != NULL ? config : &defaults;\n    pkm_real x[{n}], f[{n}];\n    size_t i, k;\n{}{}\
-         {}    {p}_constraints(p, x, q, f);\n{}\
-         for (k = 1; k <= c->max_iterations; ++k) {{\n        pkm_real jx[{nn}], jq[{nn}], dx[{n}];\n        pkm_real residual;\n        {p}_constraint_jacobians(p, x, q, jx, jq);\n        if ((st = pkm_solve_checked(jx, f, 1, dx, err)) != PKM_OK) {{\n            return st;\n        }}\n        pkm_limit_step(dx, c->max_step);\n        for (i = 0; i < {n}; ++i) {{\n            x[i] -= dx[i];\n        }}\n        {p}_constraints(p, x, q, f);\n        if (!pkm_all_finite(x, {n}) || !pkm_all_finite(f, {n})) {{\n            return pkm_non_finite(err, \"result\");\n        }}\n        residual = pkm_amax(f, {n});\n        if (pkm_amax(dx, {n}) <= c->step_tolerance * ((pkm_real)1 + pkm_amax(x, {n})) && residual <= c->residual_tolerance) {{\n            pkm_real qx[{n}], d[{n}];\n            double mismatch;\n{ranges}            if ({p}_ikm(p, x, qx, NULL) == PKM_OK) {{\n                for (i = 0; i < {n}; ++i) {{\n                    d[i] = qx[i] - q[i];\n                }}\n                if (pkm_amax(d, {n}) <= c->branch_tolerance) {{\n{}                    if (iterations != NULL) {{\n                        *iterations = k;\n                    }}\n                    if (residual_out != NULL) {{\n                        *residual_out = residual;\n                    }}\n                    return PKM_OK;\n                }}\n                mismatch = (double)pkm_amax(d, {n});\n            }} else {{\n                mismatch = INFINITY;\n            }}\n            st = pkm_fail(err, PKM_OTHER_ASSEMBLY_MODE);\n            if (err != NULL) {{\n                err->iterations = k;\n                err->joint_mismatch = mismatch;\n            }}\n            return st;\n        }}\n    }}\n    st = pkm_fail(err, PKM_NOT_CONVERGED);\n    if (err != NULL) {{\n        err->iterations = c->max_iterations;\n        err->residual = (double)pkm_amax(f, {n});\n    }}\n    return st;\n",
+        "{STATUS}    {p}_fkm_config defaults = {p}_fkm_config_default();\n    const {p}_fkm_config *c = config != NULL ? config : &defaults;\n    pkm_real x[{n}], f[{n}], jx[{nn}], dx[{n}];\n    size_t i, k;\n{}{}\
+         {}    for (k = 0; k <= c->max_iterations; ++k) {{\n        pkm_real residual;\n        if (k > 0) {{\n            /* The certified LU first; the exact solve decides whatever it does not. */\n            if (!pkm_certified_solve(jx, f, dx) && (st = pkm_solve_checked(jx, f, 1, dx, err)) != PKM_OK) {{\n                return st;\n            }}\n            pkm_limit_step(dx, c->max_step);\n            for (i = 0; i < {n}; ++i) {{\n                x[i] -= dx[i];\n            }}\n        }}\n{newton}        if (k == 0) {{\n    {}            continue;\n        }}\n        if (!pkm_all_finite(x, {n}) || !pkm_all_finite(f, {n})) {{\n            return pkm_non_finite(err, \"result\");\n        }}\n        residual = pkm_amax(f, {n});\n        if (pkm_amax(dx, {n}) <= c->step_tolerance * ((pkm_real)1 + pkm_amax(x, {n})) && residual <= c->residual_tolerance) {{\n            pkm_real qx[{n}], d[{n}];\n            double mismatch;\n{ranges}            if ({p}_ikm(p, x, qx, NULL) == PKM_OK) {{\n                for (i = 0; i < {n}; ++i) {{\n                    d[i] = qx[i] - q[i];\n                }}\n                if (pkm_amax(d, {n}) <= c->branch_tolerance) {{\n{}                    if (iterations != NULL) {{\n                        *iterations = k;\n                    }}\n                    if (residual_out != NULL) {{\n                        *residual_out = residual;\n                    }}\n                    return PKM_OK;\n                }}\n                mismatch = (double)pkm_amax(d, {n});\n            }} else {{\n                mismatch = INFINITY;\n            }}\n            st = pkm_fail(err, PKM_OTHER_ASSEMBLY_MODE);\n            if (err != NULL) {{\n                err->iterations = k;\n                err->joint_mismatch = mismatch;\n            }}\n            return st;\n        }}\n    }}\n    st = pkm_fail(err, PKM_NOT_CONVERGED);\n    if (err != NULL) {{\n        err->iterations = c->max_iterations;\n        err->residual = (double)pkm_amax(f, {n});\n    }}\n    return st;\n",
         check("joints", "q", n),
         check("pose", "start", n),
         copy("x", "start", n),
-        check("result", "f", n),
+        check("result", "f", n).replace("\n    ", "\n        "),
         copy("                    x_out", "x", n)
             .replace("                        x_out", "                    x_out"),
     );

@@ -362,6 +362,157 @@ static inline pkm_status pkm_solve_jacobian(const pkm_real *jx, const pkm_real *
     }
 }
 
+/* Row equilibration A_s = D^-1 a (linalg::cofactor::equilibrated_rows: 1 / D_ii in scale) and
+ * ||A_s||_1; false for a zero row. */
+static inline bool pkm_equilibrate(const pkm_real *a, pkm_real m[PKM_N][PKM_N],
+                                   pkm_real scale[PKM_N], pkm_real *norm_out) {
+    pkm_real norm = 0;
+    size_t i, j;
+    PKM_UNROLL
+    for (i = 0; i < PKM_N; ++i) {
+        pkm_real d = 0;
+        PKM_UNROLL
+        for (j = 0; j < PKM_N; ++j) {
+            d = pkm_max(d, PKM_FABS(a[i * PKM_N + j]));
+        }
+        if (d == 0) {
+            return false;
+        }
+        scale[i] = (pkm_real)1 / d;
+        PKM_UNROLL
+        for (j = 0; j < PKM_N; ++j) {
+            m[i][j] = a[i * PKM_N + j] * scale[i];
+        }
+    }
+    PKM_UNROLL
+    for (j = 0; j < PKM_N; ++j) {
+        pkm_real c = 0;
+        PKM_UNROLL
+        for (i = 0; i < PKM_N; ++i) {
+            c += PKM_FABS(m[i][j]);
+        }
+        norm = pkm_max(norm, c);
+    }
+    *norm_out = norm;
+    return true;
+}
+
+/* P A_s = L U of the equilibrated m in place (partial pivoting; U on and above the diagonal,
+ * L's multipliers below), with the bound ||A_s||_1 ||M(U)^-1||_1 ||M(L)^-1||_1 of its
+ * condition number (linalg::bounded_lu); false for a zero pivot. */
+static inline bool pkm_bounded_lu(pkm_real m[PKM_N][PKM_N], pkm_real norm, size_t perm[PKM_N],
+                                  pkm_real inv_pivot[PKM_N], pkm_real *bound) {
+    pkm_real z[PKM_N], u_norm = 0, l_norm = 0;
+    size_t i, j, k;
+    PKM_UNROLL
+    for (i = 0; i < PKM_N; ++i) {
+        perm[i] = i;
+    }
+    PKM_UNROLL
+    for (k = 0; k < PKM_N; ++k) {
+        size_t p = k;
+        pkm_real best = PKM_FABS(m[k][k]), r;
+        PKM_UNROLL
+        for (i = k + 1; i < PKM_N; ++i) {
+            if (PKM_FABS(m[i][k]) > best) {
+                best = PKM_FABS(m[i][k]);
+                p = i;
+            }
+        }
+        if (p != k) {
+            size_t t = perm[k];
+            PKM_UNROLL
+            for (j = 0; j < PKM_N; ++j) {
+                pkm_real v = m[k][j];
+                m[k][j] = m[p][j];
+                m[p][j] = v;
+            }
+            perm[k] = perm[p];
+            perm[p] = t;
+        }
+        if (m[k][k] == 0) {
+            return false;
+        }
+        r = (pkm_real)1 / m[k][k];
+        inv_pivot[k] = r;
+        PKM_UNROLL
+        for (i = k + 1; i < PKM_N; ++i) {
+            pkm_real l = m[i][k] * r;
+            m[i][k] = l;
+            PKM_UNROLL
+            for (j = k + 1; j < PKM_N; ++j) {
+                m[i][j] -= l * m[k][j];
+            }
+        }
+    }
+    /* ||M(U)^-1||_1: M(U)^T z = 1 forward; ||M(L)^-1||_1: M(L)^T z = 1 backward. */
+    PKM_UNROLL
+    for (k = 0; k < PKM_N; ++k) {
+        pkm_real s = 1;
+        PKM_UNROLL
+        for (i = 0; i < k; ++i) {
+            s += PKM_FABS(m[i][k]) * z[i];
+        }
+        z[k] = s * PKM_FABS(inv_pivot[k]);
+        u_norm = pkm_max(u_norm, z[k]);
+    }
+    PKM_UNROLL
+    for (k = PKM_N; k-- > 0;) {
+        pkm_real s = 1;
+        PKM_UNROLL
+        for (i = k + 1; i < PKM_N; ++i) {
+            s += PKM_FABS(m[i][k]) * z[i];
+        }
+        z[k] = s;
+        l_norm = pkm_max(l_norm, s);
+    }
+    *bound = norm * u_norm * l_norm;
+    return true;
+}
+
+/* a x = b (N) by the certified LU (linalg::bounded_lu::certified_solve): false (x untouched)
+ * for non-finite input, a zero row or pivot, a bound past 63/64 of the singularity limit or
+ * a non-finite result; then the exact path (pkm_solve_checked) decides. */
+static inline bool pkm_certified_solve(const pkm_real *a, const pkm_real *b, pkm_real *x) {
+    pkm_real m[PKM_N][PKM_N], scale[PKM_N], inv_pivot[PKM_N], y[PKM_N], out[PKM_N], norm, bound;
+    size_t perm[PKM_N], i, j, k;
+    if (!(pkm_all_finite(a, PKM_N * PKM_N) & pkm_all_finite(b, PKM_N))) {
+        return false;
+    }
+    if (!pkm_equilibrate(a, m, scale, &norm) || !pkm_bounded_lu(m, norm, perm, inv_pivot, &bound)) {
+        return false;
+    }
+    if (!(bound <= (pkm_real)(pkm_singularity_limit() * (63.0 / 64.0)) && isfinite(bound))) {
+        return false;
+    }
+    /* L y = P D^-1 b, then U x = y. */
+    PKM_UNROLL
+    for (i = 0; i < PKM_N; ++i) {
+        pkm_real s = b[perm[i]] * scale[perm[i]];
+        PKM_UNROLL
+        for (k = 0; k < i; ++k) {
+            s -= m[i][k] * y[k];
+        }
+        y[i] = s;
+    }
+    PKM_UNROLL
+    for (k = PKM_N; k-- > 0;) {
+        pkm_real s = y[k];
+        PKM_UNROLL
+        for (j = k + 1; j < PKM_N; ++j) {
+            s -= m[k][j] * out[j];
+        }
+        out[k] = s * inv_pivot[k];
+    }
+    if (!pkm_all_finite(out, PKM_N)) {
+        return false;
+    }
+    for (i = 0; i < PKM_N; ++i) {
+        x[i] = out[i];
+    }
+    return true;
+}
+
 /* The redundant sensors' part: compiled only for a robot with sensors (with R = 0 its loops
  * over the sensors would be comparisons of an unsigned index with 0). */
 #if PKM_R > 0
@@ -585,30 +736,8 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
         return false;
     }
 #endif
-    PKM_UNROLL
-    for (i = 0; i < PKM_N; ++i) {
-        pkm_real d = 0;
-        PKM_UNROLL
-        for (j = 0; j < PKM_N; ++j) {
-            d = pkm_max(d, PKM_FABS(jx[i * PKM_N + j]));
-        }
-        if (d == 0) {
-            return false;
-        }
-        scale[i] = (pkm_real)1 / d;
-        PKM_UNROLL
-        for (j = 0; j < PKM_N; ++j) {
-            m[i][j] = jx[i * PKM_N + j] * scale[i];
-        }
-    }
-    PKM_UNROLL
-    for (j = 0; j < PKM_N; ++j) {
-        pkm_real c = 0;
-        PKM_UNROLL
-        for (i = 0; i < PKM_N; ++i) {
-            c += PKM_FABS(m[i][j]);
-        }
-        norm = pkm_max(norm, c);
+    if (!pkm_equilibrate(jx, m, scale, &norm)) {
+        return false;
     }
 #if PKM_N == 3 || PKM_N == 4
     /* N = 3, 4: the cofactors C of A_s, A_s^-T = C / det, with the certified bound of
@@ -658,71 +787,11 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
         }
     }
 #else
-    pkm_real inv_pivot[PKM_N], z[PKM_N], u_norm = 0, l_norm = 0, bound;
+    pkm_real inv_pivot[PKM_N], bound;
     size_t perm[PKM_N];
-    PKM_UNROLL
-    for (i = 0; i < PKM_N; ++i) {
-        perm[i] = i;
+    if (!pkm_bounded_lu(m, norm, perm, inv_pivot, &bound)) {
+        return false;
     }
-    PKM_UNROLL
-    for (k = 0; k < PKM_N; ++k) {
-        size_t p = k;
-        pkm_real best = PKM_FABS(m[k][k]), r;
-        PKM_UNROLL
-        for (i = k + 1; i < PKM_N; ++i) {
-            if (PKM_FABS(m[i][k]) > best) {
-                best = PKM_FABS(m[i][k]);
-                p = i;
-            }
-        }
-        if (p != k) {
-            size_t t = perm[k];
-            PKM_UNROLL
-            for (j = 0; j < PKM_N; ++j) {
-                pkm_real v = m[k][j];
-                m[k][j] = m[p][j];
-                m[p][j] = v;
-            }
-            perm[k] = perm[p];
-            perm[p] = t;
-        }
-        if (m[k][k] == 0) {
-            return false;
-        }
-        r = (pkm_real)1 / m[k][k];
-        inv_pivot[k] = r;
-        PKM_UNROLL
-        for (i = k + 1; i < PKM_N; ++i) {
-            pkm_real l = m[i][k] * r;
-            m[i][k] = l;
-            PKM_UNROLL
-            for (j = k + 1; j < PKM_N; ++j) {
-                m[i][j] -= l * m[k][j];
-            }
-        }
-    }
-    /* ||M(U)^-1||_1: M(U)^T z = 1 forward; ||M(L)^-1||_1: M(L)^T z = 1 backward. */
-    PKM_UNROLL
-    for (k = 0; k < PKM_N; ++k) {
-        pkm_real s = 1;
-        PKM_UNROLL
-        for (i = 0; i < k; ++i) {
-            s += PKM_FABS(m[i][k]) * z[i];
-        }
-        z[k] = s * PKM_FABS(inv_pivot[k]);
-        u_norm = pkm_max(u_norm, z[k]);
-    }
-    PKM_UNROLL
-    for (k = PKM_N; k-- > 0;) {
-        pkm_real s = 1;
-        PKM_UNROLL
-        for (i = k + 1; i < PKM_N; ++i) {
-            s += PKM_FABS(m[i][k]) * z[i];
-        }
-        z[k] = s;
-        l_norm = pkm_max(l_norm, s);
-    }
-    bound = norm * u_norm * l_norm;
     if (!(bound <= (pkm_real)(pkm_singularity_limit() * (63.0 / 64.0)) && isfinite(bound))) {
         return false;
     }
