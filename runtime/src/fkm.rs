@@ -144,14 +144,23 @@ where
     Rb: ParallelRobot<T, N, R>,
     T: RealField + Copy,
 {
+    check_inputs(q, start)?;
+    closed_form::closed_form::<Rb, T, N, R>(p, q, start, config)
+        .unwrap_or_else(|| fkm_newton::<Rb, T, N, R>(p, q, start, config))
+}
+
+/// `NonFinite` for non-finite joints (`"joints"`) or start pose (`"pose"`).
+fn check_inputs<T: RealField + Copy, const N: usize>(
+    q: &SVector<T, N>,
+    start: &SVector<T, N>,
+) -> Result<()> {
     if !linalg::all_finite(q) {
         return Err(Error::NonFinite { what: "joints" });
     }
     if !linalg::all_finite(start) {
         return Err(Error::NonFinite { what: "pose" });
     }
-    closed_form::closed_form::<Rb, T, N, R>(p, q, start, config)
-        .unwrap_or_else(|| fkm_newton::<Rb, T, N, R>(p, q, start, config))
+    Ok(())
 }
 
 /// Forward kinematics by Newton's method on the closure equations.
@@ -193,12 +202,7 @@ where
     Rb: ParallelRobot<T, N, R>,
     T: RealField + Copy,
 {
-    if !linalg::all_finite(q) {
-        return Err(Error::NonFinite { what: "joints" });
-    }
-    if !linalg::all_finite(start) {
-        return Err(Error::NonFinite { what: "pose" });
-    }
+    check_inputs(q, start)?;
     let mut x = *start;
     // f and J_x at each iterate in one program (the last J_x goes unused).
     let (mut f, mut jx) = Rb::constraints_and_jacobian(p, &x, q);
