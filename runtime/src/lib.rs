@@ -12,7 +12,7 @@
 //! - [`linalg`], allocation-free linear algebra: Jacobian solves with a
 //!   conditioning check and the TEJ (pseudo-inverse of the extended Jacobian
 //!   `[I; H]`) for redundant sensing;
-//! - [`fkm`], the forward kinematics (Newton, the redundant estimate, and the closed form of
+//! - [`fkm`](mod@fkm), the forward kinematics (Newton, the redundant estimate, and the closed form of
 //!   the translational platforms through [`spheres`]);
 //! - [`Error`], returned instead of panicking on any bad input;
 //! - [`calibration`], offline geometric calibration of the parameter slots
