@@ -13,6 +13,8 @@
 //!
 //! Before timing, hand and pkm agree at every pose of the trajectory (1e-12 m).
 //!
+//! The H4 with its gripper encoder's theta (`pkm::fkm::fkm_measured`) beside Newton.
+//!
 //! Newton's own speed (the Gough-Stewart and the H4, warm: from the previous pose of the
 //! trajectory and from 0.1 mm / 0.1 mrad away): `pkm::fkm::fkm` (one program for `f` and `J_x`
 //! per iteration, the certified LU) beside the same Newton written here as it was before
@@ -250,9 +252,70 @@ fn newton_subject<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
     rows
 }
 
+/// The H4 with the gripper's theta measured (`fkm_measured`: theta from the reading, the
+/// translation from three spheres) beside Newton from the previous pose, after checking that
+/// the closed form gives the trajectory's poses (1e-12).
+fn h4_measured(quick: bool) -> Vec<(String, (f64, f64))> {
+    let deg = std::f64::consts::PI / 180.0;
+    let p = h4::Robot::nominal();
+    let (xs, qs, _, _) = pkm_bench::trajectory::<h4::Robot, 4, 1>(
+        &p,
+        [0.0, 0.0, -0.4, 0.0],
+        [0.08, 0.08, 0.04, 25.0 * deg],
+    );
+    let rs: Vec<SVector<f64, 1>> = xs
+        .iter()
+        .zip(&qs)
+        .map(|(x, q)| h4::Robot::rkm(&p, x, q))
+        .collect();
+    let cfg = FkmConfig::<f64>::default();
+    let prev = |k: usize| (k + K - 1) % K;
+    for k in 0..K {
+        let m =
+            pkm::fkm::fkm_measured::<h4::Robot, f64, 4, 1>(&p, &qs[k], &rs[k], &xs[prev(k)], &cfg)
+                .expect("h4 measured");
+        assert_eq!(m.iterations, 0, "h4: the closed form is taken");
+        assert!((m.pose - xs[k]).amax() <= 1e-12, "h4: pose {k}");
+    }
+    let mut variants: Vec<Variant<'_>> = vec![
+        (
+            "h4 fkm_measured (theta read, closed form)".to_owned(),
+            Box::new(|k| {
+                black_box(
+                    pkm::fkm::fkm_measured::<h4::Robot, f64, 4, 1>(
+                        black_box(&p),
+                        black_box(&qs[k]),
+                        black_box(&rs[k]),
+                        &xs[prev(k)],
+                        &cfg,
+                    )
+                    .ok(),
+                );
+            }),
+        ),
+        (
+            "h4 fkm (Newton, previous pose)".to_owned(),
+            Box::new(|k| {
+                black_box(
+                    fkm::<h4::Robot, f64, 4, 1>(
+                        black_box(&p),
+                        black_box(&qs[k]),
+                        &xs[prev(k)],
+                        &cfg,
+                    )
+                    .ok(),
+                );
+            }),
+        ),
+    ];
+    let times = interleaved(quick, ROUNDS, |i| i % K, &mut variants);
+    variants.into_iter().map(|(n, _)| n).zip(times).collect()
+}
+
 fn main() {
     let quick = common::quick();
     let deg = std::f64::consts::PI / 180.0;
+    let measured = h4_measured(quick);
     let mut newton = newton_subject::<gough_stewart::Robot, 6, 2>(
         "gough_stewart",
         (
@@ -287,6 +350,21 @@ fn main() {
     println!("\n{:<52}{:>12}{:>10}", "variant", "median ns", "min ns");
     for (name, (median, min)) in &rows {
         println!("{name:<52}{median:>12.1}{min:>10.1}");
+    }
+    println!(
+        "\n{:<52}{:>12}{:>10}",
+        "H4, theta measured", "median ns", "min ns"
+    );
+    for (name, (median, min)) in &measured {
+        println!("{name:<52}{median:>12.1}{min:>10.1}");
+    }
+    if let [(_, m), (_, n)] = measured.as_slice() {
+        println!(
+            "{:<52}{:>12.2}{:>10.2}",
+            "  measured / Newton",
+            m.0 / n.0,
+            m.1 / n.1
+        );
     }
     println!(
         "\n{:<52}{:>12}{:>10}",

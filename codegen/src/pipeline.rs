@@ -98,7 +98,7 @@ pub fn kinematics(model: &Model) -> Result<Kinematics, Vec<Diagnostic>> {
     // On a copy of the graph, so that the kinematic functions keep their node numbers.
     kin.dynamics = dynamics::derive(kin.graph.clone(), &mut nodes, model, &kin.constraints);
     // The closed-form FKM of the translational platforms (on its own copy too).
-    kin.spheres = sphere_fkm::recognise(&kin.graph, &mut nodes, model, &kin.ikm);
+    kin.spheres = sphere_fkm::recognise(&kin.graph, &mut nodes, model, (&kin.ikm, &kin.sensors));
     Ok(kin)
 }
 

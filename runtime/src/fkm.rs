@@ -47,7 +47,7 @@ mod chi_square;
 mod closed_form;
 pub use crate::spheres::{ClosureSpheres, ModeMargin, Sphere, intersect};
 pub use chi_square::chi_square_quantile;
-pub use closed_form::{fkm_roots, working_mode_test};
+pub use closed_form::{fkm_measured, fkm_roots, working_mode_test};
 
 /// The default tail probability of the consistency gate
 /// ([`RedundantFkmConfig::with_chi2_gate`]): a false alarm once in `1e9`
@@ -150,7 +150,7 @@ where
 }
 
 /// `NonFinite` for non-finite joints (`"joints"`) or start pose (`"pose"`).
-fn check_inputs<T: RealField + Copy, const N: usize>(
+pub(crate) fn check_inputs<T: RealField + Copy, const N: usize>(
     q: &SVector<T, N>,
     start: &SVector<T, N>,
 ) -> Result<()> {

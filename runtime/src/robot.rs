@@ -190,16 +190,28 @@ pub trait ParallelRobot<T: RealField + Copy, const N: usize, const R: usize> {
     /// none: the IKM refuses a pose needing a joint outside it.
     const JOINT_LIMITS: [Option<(f64, f64)>; N] = [None; N];
 
-    /// The closures at the joints `q` as three spheres in the pose (`|x - c_i| = L_i`), with
-    /// their working-mode margins, when the compiler recognised that shape (a translational
-    /// platform: each closure's difference vector is the pose, up to signs, plus terms without
-    /// it): the input of the closed-form FKM ([`crate::spheres::intersect`]). `None` (the
-    /// default) for every other model.
+    /// The pose coordinates of the closed form's spheres ([`fkm_spheres`](Self::fkm_spheres)),
+    /// in pose order; `None` without them.
+    const FKM_SPHERE_COORDINATES: Option<[usize; 3]> = None;
+
+    /// The other pose coordinates, each measured exactly by a redundant sensor
+    /// (`(coordinate, sensor)`): known from the readings before the spheres
+    /// ([`crate::fkm::fkm_measured`]). Empty when the joints alone give the spheres.
+    const FKM_MEASURED: &'static [(usize, usize)] = &[];
+
+    /// The closures at the joints `q` as spheres in the coordinates
+    /// [`FKM_SPHERE_COORDINATES`](Self::FKM_SPHERE_COORDINATES) (`|x - c_i| = L_i`), with
+    /// their working-mode margins, when the compiler recognised that shape (each closure's
+    /// difference vector is those coordinates, up to signs, plus terms without them): the input
+    /// of the closed-form FKM ([`crate::spheres::intersect`]). `x` supplies the measured
+    /// coordinates ([`FKM_MEASURED`](Self::FKM_MEASURED)); its others are not read. `None`
+    /// (the default) for every other model.
     fn fkm_spheres(
         p: &Self::Params,
+        x: &SVector<T, N>,
         q: &SVector<T, N>,
-    ) -> Option<crate::spheres::ClosureSpheres<T>> {
-        let _ = (p, q);
+    ) -> Option<crate::spheres::ClosureSpheres<T, N>> {
+        let _ = (p, x, q);
         None
     }
 

@@ -33,18 +33,18 @@ pub struct ModeMargin<T> {
     pub offset: T,
 }
 
-/// What a generated robot's `fkm_spheres` gives at the joints `q`: the three closures as
-/// spheres and, when every chain's root is fixed at build time, their working-mode margins
-/// (so a root can be checked without the IKM).
+/// What a generated robot's `fkm_spheres` gives at the joints `q`: its `M` closures as spheres
+/// and, when every chain's root is fixed at build time, their working-mode margins (so a root
+/// can be checked without the IKM).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ClosureSpheres<T> {
+pub struct ClosureSpheres<T, const M: usize> {
     /// Chain i's closure as a sphere.
-    pub spheres: [Sphere<T>; 3],
+    pub spheres: [Sphere<T>; M],
     /// Chain i's margin, `None` when a chain's root is chosen at run time.
-    pub margins: Option<[ModeMargin<T>; 3]>,
+    pub margins: Option<[ModeMargin<T>; M]>,
 }
 
-impl<T: RealField + Copy> ClosureSpheres<T> {
+impl<T: RealField + Copy, const M: usize> ClosureSpheres<T, M> {
     /// Whether every chain's margin is `>= 0` at `x` (the joints are the IKM's there), `None`
     /// without margins.
     pub fn margins_hold(&self, x: &SVector<T, 3>) -> Option<bool> {

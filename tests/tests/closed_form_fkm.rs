@@ -224,3 +224,61 @@ fn the_nozzle_on_the_bed_is_found() {
         assert!(sol.pose.z >= 0.0);
     }
 }
+
+/// The H4 with the gripper encoder's theta (`pkm::fkm::fkm_measured`): theta from the reading,
+/// the translation from three of the four chains' spheres. From exact readings, the drawn pose
+/// within 1e-12 at 10 000 poses (the registry's Table 2 box), from a fixed far start; against
+/// Newton from 10 mm / 5 deg within 1e-12; the fourth chain's closure in the residual.
+#[test]
+fn h4_with_the_measured_theta() {
+    use pkm::robots::h4;
+    type H4 = h4::Robot;
+    assert_eq!(<H4 as ParallelRobot<f64, 4, 1>>::FKM_MEASURED, &[(3, 0)]);
+    assert_eq!(
+        <H4 as ParallelRobot<f64, 4, 1>>::FKM_SPHERE_COORDINATES,
+        Some([0, 1, 2])
+    );
+    let (p, cfg) = (H4::nominal(), FkmConfig::<f64>::default());
+    let mut rng = Rng::new(0x4e4);
+    let fixed = nalgebra::Vector4::new(0.0, 0.0, -0.9, 0.0);
+    let (mut worst, mut worst_newton, mut worst_residual) = (0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..POSES {
+        let x = pkm_tests::registry::h4_pose(&mut rng);
+        let Ok(q) = <H4 as ParallelRobot<f64, 4, 1>>::ikm(&p, &x) else {
+            continue;
+        };
+        let r = <H4 as ParallelRobot<f64, 4, 1>>::rkm(&p, &x, &q);
+        // The sign test accepts the IKM's joints without the IKM.
+        assert_eq!(
+            pkm::fkm::working_mode_test::<H4, f64, 4, 1>(&p, &x, &q),
+            Some(true),
+            "{x:?}"
+        );
+        let sol = pkm::fkm::fkm_measured::<H4, f64, 4, 1>(&p, &q, &r, &fixed, &cfg)
+            .unwrap_or_else(|e| panic!("{x:?}: {e}"));
+        assert_eq!(sol.iterations, 0, "the closed form");
+        worst = worst.max((sol.pose - x).amax());
+        worst_residual = worst_residual.max(sol.residual);
+        let near = x
+            + rng.direction(&[true, true, true, false], 0.010)
+            + rng.direction(&[false, false, false, true], 5f64.to_radians());
+        if let Ok(newton) = fkm_newton::<H4, f64, 4, 1>(&p, &q, &near, &cfg) {
+            worst_newton = worst_newton.max((newton.pose - sol.pose).amax());
+        }
+    }
+    println!(
+        "h4: measured theta, {POSES} poses: vs drawn pose {worst:.2e}, vs Newton {worst_newton:.2e}, \
+         residual (the fourth chain) {worst_residual:.2e} m^2"
+    );
+    assert!(worst <= 1e-12, "{worst:e}");
+    assert!(worst_newton <= 1e-12, "{worst_newton:e}");
+    assert!(worst_residual <= 1e-12, "{worst_residual:e}");
+    // A wrong reading: the translation from three chains, the fourth's mismatch reported.
+    let x = nalgebra::Vector4::new(0.02, -0.03, -0.42, 0.1);
+    let q = <H4 as ParallelRobot<f64, 4, 1>>::ikm(&p, &x).expect("reachable");
+    let r = <H4 as ParallelRobot<f64, 4, 1>>::rkm(&p, &x, &q) + SVector::<f64, 1>::new(4e-3);
+    match pkm::fkm::fkm_measured::<H4, f64, 4, 1>(&p, &q, &r, &fixed, &cfg) {
+        Ok(sol) => assert!(sol.residual > 1e-6, "{}", sol.residual),
+        Err(e) => assert!(matches!(e, pkm::Error::OtherAssemblyMode { .. }), "{e:?}"),
+    }
+}

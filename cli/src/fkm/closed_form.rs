@@ -21,7 +21,12 @@ use crate::eval::{Evaluator, env};
 /// [`intersect`]: `NonFinite` `"result"`, `Singular { condition }` for (near) collinear
 /// centres, `Unreachable { chain, discriminant }` when the spheres do not meet.
 pub fn roots(ev: &Evaluator, p: &[f64], q: &[f64]) -> Option<Result<[Vec<f64>; 2], Error>> {
-    let spheres = ev.kinematics().spheres.as_ref()?;
+    // The closed form from the joints alone (a measured coordinate needs the readings).
+    let spheres = ev
+        .kinematics()
+        .spheres
+        .as_ref()
+        .filter(|s| s.measured.is_empty())?;
     let check = check_input(p, ev.model().param_slots, "params")
         .and_then(|()| check_input(q, ev.n(), "joints"));
     if let Err(e) = check {
@@ -61,7 +66,10 @@ pub fn closed_form(
     start: &[f64],
     config: &FkmConfig<f64>,
 ) -> Option<Result<Solution, Error>> {
-    ev.kinematics().spheres.as_ref()?;
+    ev.kinematics()
+        .spheres
+        .as_ref()
+        .filter(|s| s.measured.is_empty())?;
     // The inputs checked in Newton's order, before the spheres.
     let checked = check_input(p, ev.model().param_slots, "params")
         .and_then(|()| check_input(q, ev.n(), "joints"))

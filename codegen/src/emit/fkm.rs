@@ -13,15 +13,15 @@ use quote::quote;
 /// `constraints_and_jacobian_vector`, and `fkm_spheres_vector` or nothing.
 pub fn items(ctx: &Context<'_>) -> TokenStream {
     let newton = newton_step(ctx);
-    if !ctx.plan.has_spheres {
+    let Some(spheres) = &ctx.kin.spheres else {
         return newton;
-    }
-    let rt = &ctx.rt;
+    };
+    let (rt, n) = (&ctx.rt, ctx.kin.n);
     let leaf = |v: Var| ctx.leaves.tokens(v);
     let code = emit_function(ctx.plan, Function::FkmSpheres, &leaf, rt);
     let stmts = &code.statements;
-    let (spheres, margins) = code.outputs.split_at(12.min(code.outputs.len()));
-    let spheres = spheres.chunks(4).map(|s| {
+    let (chains, margins) = code.outputs.split_at((4 * n).min(code.outputs.len()));
+    let chains = chains.chunks(4).map(|s| {
         let (c, r2) = (s.get(..3).unwrap_or_default(), s.get(3));
         quote!(#rt::Sphere { centre: SVector::<T, 3>::from([#(#c),*]), radius_squared: #r2 })
     });
@@ -34,23 +34,41 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
     } else {
         quote!(None)
     };
+    let names: Vec<&str> = spheres
+        .free
+        .iter()
+        .filter_map(|&k| ctx.model.pose.get(usize::from(k)).map(|v| v.name.as_str()))
+        .collect();
+    let measured: Vec<&str> = spheres
+        .measured
+        .iter()
+        .filter_map(|&(k, _)| ctx.model.pose.get(usize::from(k)).map(|v| v.name.as_str()))
+        .collect();
+    let given = if measured.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " once `{}` (read from `x`: measured by a sensor) is known",
+            measured.join("`, `")
+        )
+    };
     let doc = format!(
-        "The closures at the joints `q` as spheres in the pose: chain i's closure \
-         `|A_i - B_i| = L_i` is `|x - c_i| = L_i` with the centre `c_i` (m, `A_i - B_i` at \
-         `x = 0`, up to the signs of its pose variables) and the radius squared `L_i^2` \
-         (m^2); with, when every chain's root is fixed at build time, the working-mode margin \
-         `g_i . (x - c_i) + e_i = s_i df_i/dq_i` (`s_i` the sign of the chain's root): \
-         functions of `q` and the parameters only, one program. The input of the closed-form \
-         FKM (`pkm::fkm::intersect`).\n\n{}",
+        "The closures at the joints `q` as spheres in ({}){given}: chain i's closure \
+         `|A_i - B_i| = L_i` is `|t - c_i| = L_i` with the centre `c_i` (m, `A_i - B_i` at \
+         `t = 0`, up to the signs of its coordinates) and the radius squared `L_i^2` (m^2); \
+         with, when every chain's root is fixed at build time, the working-mode margin \
+         `g_i . (t - c_i) + e_i = s_i df_i/dq_i` (`s_i` the sign of the chain's root): one \
+         program. The input of the closed-form FKM (`pkm::fkm::intersect`).\n\n{}",
+        names.join(", "),
         ops_doc(&ctx.plan.get(Function::FkmSpheres).ops)
     );
     quote! {
         #newton
         #[doc = #doc]
         #[allow(unused_variables)]
-        fn fkm_spheres_vector<T: RealField + Copy>(p: &Params<T>, q: &SVector<T, N>) -> #rt::ClosureSpheres<T> {
+        fn fkm_spheres_vector<T: RealField + Copy>(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> #rt::ClosureSpheres<T, N> {
             #stmts
-            #rt::ClosureSpheres { spheres: [#(#spheres),*], margins: #margins }
+            #rt::ClosureSpheres { spheres: [#(#chains),*], margins: #margins }
         }
     }
 }
@@ -78,22 +96,30 @@ fn newton_step(ctx: &Context<'_>) -> TokenStream {
     }
 }
 
-/// The trait's `constraints_and_jacobian`, and `fkm_spheres` and `JOINT_LIMITS` or nothing.
+/// The trait's `constraints_and_jacobian`, and `fkm_spheres`, its layout and `JOINT_LIMITS` or
+/// nothing.
 pub fn trait_methods(ctx: &Context<'_>) -> TokenStream {
     let newton = quote! {
         fn constraints_and_jacobian(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> (SVector<T, N>, SMatrix<T, N, N>) {
             constraints_and_jacobian_vector(p, x, q)
         }
     };
-    if !ctx.plan.has_spheres {
+    let Some(spheres) = &ctx.kin.spheres else {
         return newton;
-    }
+    };
     let rt = &ctx.rt;
+    let free = spheres.free.map(usize::from);
+    let measured = spheres.measured.iter().map(|&(k, s)| {
+        let k = usize::from(k);
+        quote!((#k, #s))
+    });
     quote! {
         #newton
         const JOINT_LIMITS: [Option<(f64, f64)>; N] = JOINT_LIMITS;
-        fn fkm_spheres(p: &Params<T>, q: &SVector<T, N>) -> Option<#rt::ClosureSpheres<T>> {
-            Some(fkm_spheres_vector(p, q))
+        const FKM_SPHERE_COORDINATES: Option<[usize; 3]> = Some([#(#free),*]);
+        const FKM_MEASURED: &'static [(usize, usize)] = &[#(#measured),*];
+        fn fkm_spheres(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> Option<#rt::ClosureSpheres<T, N>> {
+            Some(fkm_spheres_vector(p, x, q))
         }
     }
 }

@@ -9,6 +9,12 @@
 //! spheres (`pkm::fkm::intersect`). Recognised from the closures, so it needs no declaration;
 //! on a copy of the graph, so the other functions keep their node numbers.
 //!
+//! With more than three pose coordinates, those a redundant sensor measures exactly
+//! (`measures theta;`, as the H4's gripper encoder does) are known from the readings; when
+//! three coordinates are left and every closure is a sphere in them (its centre may depend on
+//! the measured ones), the FKM with the readings (`pkm::fkm::fkm_measured`) intersects three
+//! of the spheres and checks the rest.
+//!
 //! A root is the model's pose when the IKM gives back `q` there. With `f_i(x, q) = 0` exact,
 //! that is which of the chain's two roots `q` is, told by the sign of `df_i/dq = -J_q,ii`:
 //! `a cos q + b sin q = c` has `df/dq = -+ sqrt(a^2 + b^2 - c^2)` at its `+` / `-` root, and
@@ -21,7 +27,7 @@
 //! functions of `q` computed with the centres (one program, their sines and cosines shared).
 
 use crate::graph::diff;
-use crate::graph::expr::{Graph, NodeId, Terms, Var};
+use crate::graph::expr::{Graph, Node, NodeId, Terms, Var};
 use crate::graph::substitute::substitute_vars;
 use crate::passes::closures::IrNodes;
 use crate::passes::ikm::ChainSolution;
@@ -37,23 +43,45 @@ pub struct SphereNodes {
     /// Per chain, the working-mode margin's gradient `g_i` (3) and offset `e_i` (see the
     /// module's documentation), `None` when a chain's root is chosen at run time.
     pub margins: Option<Vec<NodeId>>,
+    /// The three pose coordinates the spheres live in, in pose order.
+    pub free: [u16; 3],
+    /// The other pose coordinates, each measured exactly by a redundant sensor (`measures x`):
+    /// `(pose coordinate, sensor)`; the centres may depend on them.
+    pub measured: Vec<(u16, usize)>,
 }
 
-/// The spheres of `model` (its closures in `graph`, built through `nodes`), `None` unless it
-/// has three pose variables and every closure has the shape above; `ikm` gives the margins.
+/// The spheres of `model` (its closures in `graph`, built through `nodes`), `None` unless
+/// three pose coordinates are left once those a sensor measures exactly are known (`sensors`:
+/// the measured quantities' nodes) and every closure has the shape above in them; `ikm` gives
+/// the margins. A model of three pose coordinates uses all three.
 pub fn recognise(
     graph: &Graph,
     nodes: &mut IrNodes,
     model: &Model,
-    ikm: &[ChainSolution],
+    (ikm, sensors): (&[ChainSolution], &[NodeId]),
 ) -> Option<SphereNodes> {
-    if model.pose.len() != 3 || model.chains.len() != 3 {
+    let n = model.pose.len();
+    let mut measured: Vec<(u16, usize)> = Vec::new();
+    if n > 3 {
+        for (s, &h) in sensors.iter().enumerate() {
+            if let Node::Var(Var::Pose(k)) = graph.node(h)
+                && !measured.iter().any(|(m, _)| *m == k)
+            {
+                measured.push((k, s));
+            }
+        }
+    }
+    let free: Vec<u16> = (0..u16::try_from(n).ok()?)
+        .filter(|k| !measured.iter().any(|(m, _)| m == k))
+        .collect();
+    let free: [u16; 3] = free.try_into().ok()?;
+    if model.chains.len() != n {
         return None;
     }
     let mut g = graph.clone();
-    let mut outputs = Vec::with_capacity(12);
+    let mut outputs = Vec::with_capacity(4 * n);
     for chain in &model.chains {
-        outputs.extend(sphere(&mut g, nodes, chain)?);
+        outputs.extend(sphere(&mut g, nodes, chain, free)?);
     }
     let mut margins = Some(Vec::with_capacity(12));
     for (i, solution) in ikm.iter().enumerate() {
@@ -67,6 +95,8 @@ pub fn recognise(
         graph: g,
         outputs,
         margins,
+        free,
+        measured,
     })
 }
 
@@ -90,7 +120,7 @@ fn margin(
             condition: None,
             ..
         } => {
-            if (0..3u16).any(|j| g.depends_on(k2, Var::Pose(j))) {
+            if g.vars_of(k2).iter().any(|v| matches!(v, Var::Pose(_))) {
                 return None;
             }
             if branch == Branch::Min { k2 } else { g.neg(k2) }
@@ -112,9 +142,15 @@ fn margin(
     Some(m)
 }
 
-/// The centre (3) and radius squared of `chain`'s closure, if it is a sphere in the pose.
-fn sphere(g: &mut Graph, nodes: &mut IrNodes, chain: &Chain) -> Option<[NodeId; 4]> {
-    let pose: [Var; 3] = [Var::Pose(0), Var::Pose(1), Var::Pose(2)];
+/// The centre (3, in the order of `free`) and radius squared of `chain`'s closure, if it is a
+/// sphere in the pose coordinates `free`.
+fn sphere(
+    g: &mut Graph,
+    nodes: &mut IrNodes,
+    chain: &Chain,
+    free: [u16; 3],
+) -> Option<[NodeId; 4]> {
+    let pose: [Var; 3] = free.map(Var::Pose);
     let length = nodes.graph_of(g, &chain.closure_length);
     if pose.iter().any(|&v| g.depends_on(length, v)) {
         return None;
@@ -135,8 +171,9 @@ fn sphere(g: &mut Graph, nodes: &mut IrNodes, chain: &Chain) -> Option<[NodeId; 
             }
         }
         let (j, s) = found?;
-        let at_origin =
-            substitute_vars(g, &[d], &|g, v| matches!(v, Var::Pose(_)).then(|| g.zero()));
+        let at_origin = substitute_vars(g, &[d], &|g, v| {
+            matches!(v, Var::Pose(k) if free.contains(&k)).then(|| g.zero())
+        });
         let m = *at_origin.first()?;
         let slot = centre.get_mut(j)?;
         if slot.is_some() {

@@ -1,17 +1,19 @@
-//! [`fkm`](crate::fkm::fkm) by the closed form, where the model has one: both roots of the
-//! sphere intersection ([`crate::spheres`]), then the one that is a pose of the model.
+//! [`fkm`](crate::fkm::fkm) and [`fkm_measured`] by the closed form, where the model has one:
+//! the roots of the sphere intersection ([`crate::spheres`]), then the one that is a pose of
+//! the model.
 
 use nalgebra::{RealField, SVector};
 
 use crate::error::{Error, Result};
-use crate::fkm::{FkmConfig, FkmSolution, check_assembly_mode, check_pose_ranges};
+use crate::fkm::{FkmConfig, FkmSolution, check_assembly_mode, check_inputs, check_pose_ranges};
 use crate::linalg;
 use crate::robot::ParallelRobot;
-use crate::spheres::{ClosureSpheres, intersect};
+use crate::spheres::{ClosureSpheres, Sphere, intersect};
 
 /// Both roots of the closed-form FKM of `Rb` at `q` (see [`intersect`]), `None` when the model
-/// has no closed form ([`ParallelRobot::fkm_spheres`]), each as a pose vector; neither is
-/// checked against the declared ranges or the IKM's working mode.
+/// has no closed form from the joints alone ([`ParallelRobot::fkm_spheres`] with no measured
+/// coordinate), each as a pose vector; neither is checked against the declared ranges or the
+/// IKM's working mode.
 ///
 /// # Errors
 /// [`Error::NonFinite`] `{ what: "joints" }` for non-finite `q`, else those of [`intersect`].
@@ -26,10 +28,19 @@ where
     if !linalg::all_finite(q) {
         return Err(Error::NonFinite { what: "joints" });
     }
-    let Some(ClosureSpheres { spheres, .. }) = Rb::fkm_spheres(p, q) else {
+    if !Rb::FKM_MEASURED.is_empty() {
+        return Ok(None);
+    }
+    let (Some(free), Some(closure)) = (
+        Rb::FKM_SPHERE_COORDINATES,
+        Rb::fkm_spheres(p, &SVector::zeros(), q),
+    ) else {
         return Ok(None);
     };
-    Ok(Some(intersect(&spheres)?.map(|r| pose_of::<T, N>(&r))))
+    let x0 = SVector::<T, N>::zeros();
+    let triple = best_triple(&closure.spheres)?;
+    let roots = intersect(&triple.map(|i| closure.spheres[i]))?;
+    Ok(Some(roots.map(|r| with_translation(&x0, free, &r))))
 }
 
 /// `x` with each coordinate within `tol (1 + |bound|)` outside a declared bound put on it: a
@@ -57,32 +68,88 @@ where
     x
 }
 
-/// A root as a pose vector (`fkm_spheres` is only generated for N = 3; total anyway).
-fn pose_of<T: RealField + Copy, const N: usize>(r: &SVector<T, 3>) -> SVector<T, N> {
-    SVector::<T, N>::from_fn(|k, _| r.get(k).copied().unwrap_or_else(T::zero))
+/// `x` with its coordinates `free` set to `t`.
+fn with_translation<T: RealField + Copy, const N: usize>(
+    x: &SVector<T, N>,
+    free: [usize; 3],
+    t: &SVector<T, 3>,
+) -> SVector<T, N> {
+    let mut out = *x;
+    for (k, v) in free.iter().zip(t.iter()) {
+        if let Some(slot) = out.get_mut(*k) {
+            *slot = *v;
+        }
+    }
+    out
 }
 
-/// [`crate::fkm::fkm`] by the closed form: the root that is a pose of the model (every pose
-/// variable within its declared range and `IKM(root) = q` within `branch_tolerance`), the
-/// one nearer `start` (max-norm) when both are; `None` without a closed form.
-pub(crate) fn closed_form<Rb, T, const N: usize, const R: usize>(
+/// The coordinates `free` of `x`.
+fn translation<T: RealField + Copy, const N: usize>(
+    x: &SVector<T, N>,
+    free: [usize; 3],
+) -> SVector<T, 3> {
+    SVector::<T, 3>::from_fn(|k, _| x.get(free[k]).copied().unwrap_or_else(T::zero))
+}
+
+/// Three spheres whose centres are far from collinear: all of them for three chains; else the
+/// first triple (in chain order) whose angle at its first centre has a sine of at least 1/2
+/// (the intersection's condition at most 2), or the best triple when none has.
+///
+/// # Errors
+/// [`Error::Singular`] `{ condition: inf }` for fewer than three spheres.
+fn best_triple<T: RealField + Copy, const M: usize>(
+    spheres: &[Sphere<T>; M],
+) -> Result<[usize; 3]> {
+    if M == 3 {
+        return Ok([0, 1, 2]);
+    }
+    // (triple, |n|^2, |a_2|^2 |a_3|^2): sin^2 = |n|^2 / (|a_2|^2 |a_3|^2), compared without
+    // dividing.
+    let mut best: Option<([usize; 3], T, T)> = None;
+    let four: T = nalgebra::convert(4.0);
+    for i in 0..M {
+        for j in (i + 1)..M {
+            for k in (j + 1)..M {
+                let (a2, a3) = (
+                    spheres[j].centre - spheres[i].centre,
+                    spheres[k].centre - spheres[i].centre,
+                );
+                let (n2, d2) = (
+                    a2.cross(&a3).norm_squared(),
+                    a2.norm_squared() * a3.norm_squared(),
+                );
+                if four * n2 >= d2 {
+                    return Ok([i, j, k]);
+                }
+                if best.is_none_or(|(_, bn, bd)| n2 * bd > bn * d2) {
+                    best = Some(([i, j, k], n2, d2));
+                }
+            }
+        }
+    }
+    best.map(|(t, _, _)| t).ok_or(Error::Singular {
+        condition: f64::INFINITY,
+    })
+}
+
+/// The root of the spheres of `closure` that is a pose of the model (every pose variable
+/// within its declared range and the IKM's working mode), the one nearer `start` when both
+/// are; the pose's other coordinates those of `x0`. The residual is `|f|_inf` over every chain.
+fn solve<Rb, T, const N: usize, const R: usize>(
     p: &Rb::Params,
     q: &SVector<T, N>,
+    (x0, free, closure): (&SVector<T, N>, [usize; 3], &ClosureSpheres<T, N>),
     start: &SVector<T, N>,
     config: &FkmConfig<T>,
-) -> Option<Result<FkmSolution<T, N>>>
+) -> Result<FkmSolution<T, N>>
 where
     Rb: ParallelRobot<T, N, R>,
     T: RealField + Copy,
 {
-    let closure = Rb::fkm_spheres(p, q)?;
-    let spheres = closure.spheres;
-    let roots = match intersect(&spheres) {
-        Ok(roots) => {
-            roots.map(|r| snap_to_ranges::<Rb, T, N, R>(pose_of(&r), config.step_tolerance))
-        }
-        Err(e) => return Some(Err(e)),
-    };
+    let triple = best_triple(&closure.spheres)?;
+    let roots = intersect(&triple.map(|i| closure.spheres[i]))?.map(|r| {
+        snap_to_ranges::<Rb, T, N, R>(with_translation(x0, free, &r), config.step_tolerance)
+    });
     let [near, far] = if (roots[0] - start).amax() <= (roots[1] - start).amax() {
         roots
     } else {
@@ -90,8 +157,8 @@ where
     };
     // |f(x, q)|_inf from the spheres: f_i = |x - c_i|^2 - rho_i^2 is the closure itself.
     let solution = |pose: SVector<T, N>| {
-        let t = translation(&pose);
-        let residual = spheres.iter().fold(T::zero(), |m, s| {
+        let t = translation(&pose, free);
+        let residual = closure.spheres.iter().fold(T::zero(), |m, s| {
             m.max(((t - s.centre).norm_squared() - s.radius_squared).abs())
         });
         FkmSolution {
@@ -104,22 +171,85 @@ where
     // The generated sign test accepts without the IKM; the IKM decides everything else.
     let joints_in_range = joints_in_range::<Rb, T, N, R>(q);
     let check = |x: &SVector<T, N>| {
-        let margins = closure.margins_hold(&translation(x)) == Some(true);
+        let margins = closure.margins_hold(&translation(x, free)) == Some(true);
         if margins && joints_in_range && check_pose_ranges::<Rb, T, N, R>(x, 0).is_ok() {
             Ok(())
         } else {
             check_assembly_mode::<Rb, T, N, R>(p, x, q, 0, tol)
         }
     };
-    Some(match check(&near) {
+    match check(&near) {
         Ok(()) => Ok(solution(near)),
         Err(refusal) => check(&far).map(|()| solution(far)).map_err(|_| refusal),
-    })
+    }
 }
 
-/// The first three coordinates of `x` (the translation of a model with spheres, N = 3).
-fn translation<T: RealField + Copy, const N: usize>(x: &SVector<T, N>) -> SVector<T, 3> {
-    SVector::<T, 3>::from_fn(|k, _| x.get(k).copied().unwrap_or_else(T::zero))
+/// [`crate::fkm::fkm`] by the closed form from the joints alone; `None` without one.
+pub(crate) fn closed_form<Rb, T, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    q: &SVector<T, N>,
+    start: &SVector<T, N>,
+    config: &FkmConfig<T>,
+) -> Option<Result<FkmSolution<T, N>>>
+where
+    Rb: ParallelRobot<T, N, R>,
+    T: RealField + Copy,
+{
+    if !Rb::FKM_MEASURED.is_empty() {
+        return None;
+    }
+    let free = Rb::FKM_SPHERE_COORDINATES?;
+    let x0 = SVector::<T, N>::zeros();
+    let closure = Rb::fkm_spheres(p, &x0, q)?;
+    Some(solve::<Rb, T, N, R>(
+        p,
+        q,
+        (&x0, free, &closure),
+        start,
+        config,
+    ))
+}
+
+/// Forward kinematics with the pose coordinates the redundant sensors measure exactly
+/// (`measures theta;`: the H4's gripper encoder), where the model has that closed form
+/// ([`ParallelRobot::FKM_MEASURED`]): those coordinates from the readings
+/// (`reading / ratio`), the other three from the intersection of three of the closures'
+/// spheres (the best-conditioned three; the others' mismatch is in `residual`, `|f|_inf` over
+/// every chain), the root chosen as [`crate::fkm::fkm`] chooses it. Without that closed form,
+/// [`crate::fkm::fkm`] on the joints alone.
+///
+/// # Errors
+/// [`Error::NonFinite`] `{ what: "readings" }` for non-finite readings, else those of
+/// [`crate::fkm::fkm`].
+pub fn fkm_measured<Rb, T, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    q: &SVector<T, N>,
+    readings: &SVector<T, R>,
+    start: &SVector<T, N>,
+    config: &FkmConfig<T>,
+) -> Result<FkmSolution<T, N>>
+where
+    Rb: ParallelRobot<T, N, R>,
+    T: RealField + Copy,
+{
+    let (Some(free), false) = (Rb::FKM_SPHERE_COORDINATES, Rb::FKM_MEASURED.is_empty()) else {
+        return crate::fkm::fkm::<Rb, T, N, R>(p, q, start, config);
+    };
+    check_inputs(q, start)?;
+    if !linalg::all_finite(readings) {
+        return Err(Error::NonFinite { what: "readings" });
+    }
+    let mut x0 = *start;
+    for &(k, s) in Rb::FKM_MEASURED {
+        let ratio: T = nalgebra::convert(Rb::SENSORS.get(s).map_or(1.0, |info| info.ratio));
+        if let (Some(slot), Some(r)) = (x0.get_mut(k), readings.get(s)) {
+            *slot = *r / ratio;
+        }
+    }
+    let Some(closure) = Rb::fkm_spheres(p, &x0, q) else {
+        return crate::fkm::fkm::<Rb, T, N, R>(p, q, start, config);
+    };
+    solve::<Rb, T, N, R>(p, q, (&x0, free, &closure), start, config)
 }
 
 /// Whether every joint of `q` lies within its declared range (`JOINT_LIMITS`).
@@ -147,6 +277,7 @@ where
     Rb: ParallelRobot<T, N, R>,
     T: RealField + Copy,
 {
-    let margins = Rb::fkm_spheres(p, q)?.margins_hold(&translation(x))?;
+    let free = Rb::FKM_SPHERE_COORDINATES?;
+    let margins = Rb::fkm_spheres(p, x, q)?.margins_hold(&translation(x, free))?;
     Some(margins && joints_in_range::<Rb, T, N, R>(q))
 }

@@ -581,7 +581,13 @@ fn functions(ctx: &Context<'_>) -> Vec<CFunction> {
     out.push(tej(ctx));
     out.push(tej_error(ctx));
     out.push(control_step(ctx));
-    if ctx.plan.has_spheres {
+    // The closed form from the joints alone (a measured coordinate needs the readings).
+    if ctx
+        .kin
+        .spheres
+        .as_ref()
+        .is_some_and(|s| s.measured.is_empty())
+    {
         out.push(closed_fkm::roots(ctx));
         out.push(closed_fkm::fkm(ctx, fkm(ctx).signature));
     } else {
