@@ -187,7 +187,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 eprintln!("{d}");
                 ExitCode::FAILURE
             })?;
-            println!("{}", summary(&src, &m, &kin));
+            print_out(&format!("{}\n", summary(&src, &m, &kin)));
         }
         Command::Expand {
             model,
@@ -204,7 +204,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                     eprintln!("error: cannot write `{}`: {e}", path.display());
                     ExitCode::FAILURE
                 })?,
-                None => print!("{code}"),
+                None => print_out(&code.to_string()),
             }
         }
         Command::Ops { model, json } => {
@@ -215,9 +215,9 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             })?;
             let counts = ops::op_counts(&m, &kin);
             if json {
-                println!("{:#}", ops::json(&m.name, &counts));
+                print_out(&format!("{:#}\n", ops::json(&m.name, &counts)));
             } else {
-                print!("{}", ops::table(&m.name, &counts));
+                print_out(&ops::table(&m.name, &counts).to_string());
             }
         }
         Command::Eval {
@@ -251,9 +251,9 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 write_whole(path, text)
                     .map_err(|e| failed(&format!("cannot write `{}`: {e}", path.display())))?;
             }
-            print!("{report}");
+            print_out(&format!("{report}"));
             if let Some((path, _)) = output {
-                println!("wrote {}", path.display());
+                print_out(&format!("wrote {}\n", path.display()));
             }
         }
         Command::EmitC {
@@ -270,18 +270,36 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             let src = load(&model, None)?;
             let (prefix, files) = emit_c::emit(&src, scalar, prefix.as_deref()).map_err(fail)?;
             let [h, c] = emit_c::write(&out, &prefix, &files).map_err(fail)?;
-            println!("wrote {} and {}", h.display(), c.display());
+            print_out(&format!("wrote {} and {}\n", h.display(), c.display()));
         }
     }
     Ok(())
 }
 
+/// `text` on standard output. A reader that closed the pipe (`pkmc expand ... | head`) ends the
+/// program quietly with exit code 0 instead of `print!`'s panic; another write error is one
+/// line on standard error and exit code 1.
+fn print_out(text: &str) {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    if let Err(e) = stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+    {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: cannot write to standard output: {e}");
+        std::process::exit(1);
+    }
+}
+
 /// Print `v` as `pkmc eval` and `pkmc fkm` print their JSON.
 fn print_json(v: &serde_json::Value, compact: bool) {
     if compact {
-        println!("{v}");
+        print_out(&format!("{v}\n"));
     } else {
-        println!("{v:#}");
+        print_out(&format!("{v:#}\n"));
     }
 }
 

@@ -230,3 +230,32 @@ fn expand_prints_formatted_rust_and_ops_prints_counts() {
     let cols: Vec<&str> = line.split_whitespace().collect();
     assert_eq!((cols[5], cols[10]), ("108", "457"), "{line}");
 }
+
+/// A reader that closes the pipe early (`pkmc expand ... | head`) ends pkmc quietly: exit code
+/// 0, nothing on standard error (`print!` panicked with "failed printing to stdout").
+#[test]
+fn a_closed_pipe_is_not_a_panic() {
+    use std::io::Read;
+    use std::process::{Command, Stdio};
+    for args in [
+        vec!["expand".to_owned(), robot_path("gough_stewart")],
+        vec!["ops".to_owned(), robot_path("h4")],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_pkmc"))
+            .args(&args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("pkmc runs");
+        // Close the reading end before pkmc writes.
+        drop(child.stdout.take());
+        let mut stderr = String::new();
+        if let Some(mut e) = child.stderr.take() {
+            e.read_to_string(&mut stderr).expect("stderr readable");
+        }
+        let status = child.wait().expect("pkmc ends");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        assert!(stderr.is_empty(), "{args:?}: {stderr}");
+        assert_eq!(status.code(), Some(0), "{args:?}");
+    }
+}
