@@ -251,7 +251,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 write_whole(path, text)
                     .map_err(|e| failed(&format!("cannot write `{}`: {e}", path.display())))?;
             }
-            print_out(&format!("{report}"));
+            print_out(&report.to_string());
             if let Some((path, _)) = output {
                 print_out(&format!("wrote {}\n", path.display()));
             }
