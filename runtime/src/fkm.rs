@@ -146,7 +146,7 @@ where
 {
     check_inputs(q, start)?;
     closed_form::closed_form::<Rb, T, N, R>(p, q, start, config)
-        .unwrap_or_else(|| fkm_newton::<Rb, T, N, R>(p, q, start, config))
+        .unwrap_or_else(|| newton::<Rb, T, N, R>(p, q, start, config))
 }
 
 /// `NonFinite` for non-finite joints (`"joints"`) or start pose (`"pose"`).
@@ -171,8 +171,10 @@ pub(crate) fn check_inputs<T: RealField + Copy, const N: usize>(
 /// `x_{k+1} = x_k - s_k J_x(x_k, q)^-1 f(x_k, q)`, `J_x = df/dx` (`N x N`),
 ///
 /// where `s_k <= 1` is the step limit of [`FkmConfig`] and the stopping rule
-/// is that of [`FkmConfig`]. The solve uses [`linalg::solve_jacobian`]
-/// (row-equilibrated elimination with a conditioning check).
+/// is that of [`FkmConfig`]. `f` and `J_x` come from one generated program
+/// ([`ParallelRobot::constraints_and_jacobian`]); the solve is the certified LU,
+/// with [`linalg::solve_checked`] (row-equilibrated elimination, exact condition
+/// number) deciding whatever the LU's bound does not.
 ///
 /// After convergence the pose is checked (see the module's "Assembly modes"): it
 /// must lie within every declared pose range ([`ParallelRobot::POSE_RANGES`])
@@ -203,6 +205,20 @@ where
     T: RealField + Copy,
 {
     check_inputs(q, start)?;
+    newton::<Rb, T, N, R>(p, q, start, config)
+}
+
+/// [`fkm_newton`] on checked inputs.
+fn newton<Rb, T, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    q: &SVector<T, N>,
+    start: &SVector<T, N>,
+    config: &FkmConfig<T>,
+) -> Result<FkmSolution<T, N>>
+where
+    Rb: ParallelRobot<T, N, R>,
+    T: RealField + Copy,
+{
     let mut x = *start;
     // f and J_x at each iterate in one program (the last J_x goes unused).
     let (mut f, mut jx) = Rb::constraints_and_jacobian(p, &x, q);

@@ -23,9 +23,9 @@
 use nalgebra::{Cholesky, RealField, SMatrix, SVector};
 
 use crate::error::Result;
-use crate::linalg::bounded_lu::BoundedLu;
+use crate::linalg::all_finite;
+use crate::linalg::bounded_lu::{BoundedLu, guard_limit, within_limit};
 use crate::linalg::cofactor::{self, CofactorInverse};
-use crate::linalg::{self, all_finite};
 use crate::robot::{ParallelRobot, exact_tej_error, sensor_weights};
 
 /// The constraint and sensor Jacobians of one configuration, as the fused step computes them.
@@ -132,20 +132,6 @@ fn fast_tej_error<T: RealField + Copy, const N: usize, const R: usize>(
     all_finite(&e).then_some(e)
 }
 
-/// What the fast path's bound must not exceed: 63/64 of the singularity limit (the margin
-/// keeps the poses whose exact figure the separate calls could round across the limit on the
-/// exact path).
-#[inline(always)]
-fn guard_limit<T: RealField + Copy>() -> T {
-    nalgebra::convert(linalg::singularity_limit::<T>() * (63.0 / 64.0))
-}
-
-/// Whether `bound` passes the guard: finite and at most [`guard_limit`].
-#[inline(always)]
-fn within_limit<T: RealField + Copy>(bound: T) -> bool {
-    bound <= guard_limit() && bound.is_finite()
-}
-
 /// `(den H^T, den)` from the cofactors of `A_s = D^-1 J_x`: `J_x^-T = D^-1 C / det`, so
 /// `y = D^-1 C b` over `den = det`.
 #[inline(always)]
@@ -223,6 +209,7 @@ fn weighted_solve<T: RealField + Copy, const N: usize, const R: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linalg;
     use crate::rng::Rng;
     use nalgebra::{Matrix4, Vector4};
 

@@ -168,6 +168,19 @@ impl<T: RealField + Copy, const N: usize> BoundedLu<T, N> {
     }
 }
 
+/// What a fast path's bound must not exceed: 63/64 of the singularity limit (the margin
+/// keeps the matrices whose exact figure the exact path could round across the limit there).
+#[inline(always)]
+pub(crate) fn guard_limit<T: RealField + Copy>() -> T {
+    nalgebra::convert(super::singularity_limit::<T>() * (63.0 / 64.0))
+}
+
+/// Whether `bound` passes the guard: finite and at most [`guard_limit`].
+#[inline(always)]
+pub(crate) fn within_limit<T: RealField + Copy>(bound: T) -> bool {
+    bound <= guard_limit() && bound.is_finite()
+}
+
 /// `a^-1 b` when the LU's bound certifies `a` within 63/64 of the singularity limit (so the
 /// exact condition of [`super::solve_checked`] is within the limit too), `None` otherwise
 /// (non-finite input, a zero row or pivot, the bound, a non-finite result): then the exact
@@ -181,8 +194,7 @@ pub(crate) fn certified_solve<T: RealField + Copy, const N: usize>(
         return None;
     }
     let lu = BoundedLu::new(a)?;
-    let limit: T = nalgebra::convert(super::singularity_limit::<T>() * (63.0 / 64.0));
-    if lu.condition_bound > limit || !lu.condition_bound.is_finite() {
+    if !within_limit(lu.condition_bound) {
         return None;
     }
     let x = lu.solve(b);

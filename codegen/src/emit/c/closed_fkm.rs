@@ -20,23 +20,25 @@ fn spheres_block(ctx: &Context<'_>) -> String {
     }
 }
 
+/// The margins' array in a declaration list (`, mar[12]`, empty without margins) and the
+/// statement marking it used where a function only fills it.
+fn margins_decl(ctx: &Context<'_>) -> (&'static str, &'static str) {
+    if ctx.plan.has_working_mode {
+        (", mar[12]", "    (void)mar;\n")
+    } else {
+        ("", "")
+    }
+}
+
 /// `NAME_fkm_roots`: both roots, unchecked.
 pub fn roots(ctx: &Context<'_>) -> CFunction {
     let p = ctx.prefix();
-    let mar = if ctx.plan.has_working_mode {
-        ", mar[12]"
-    } else {
-        ""
-    };
+    let (mar, mar_unused) = margins_decl(ctx);
     let body = format!(
         "{STATUS}    pkm_real sph[12]{mar}, r[6];\n{}{}{}    if ((st = pkm_intersect_spheres(sph, r, err)) != PKM_OK) {{\n        return st;\n    }}\n{}    return PKM_OK;\n",
         check("joints", "q", 3),
         spheres_block(ctx),
-        if mar.is_empty() {
-            ""
-        } else {
-            "    (void)mar;\n"
-        },
+        mar_unused,
         copy("roots", "r", 6),
     );
     CFunction {
@@ -121,21 +123,13 @@ fn snap(ctx: &Context<'_>) -> String {
 /// `NAME_fkm` by the closed form, with the signature of the Newton one.
 pub fn fkm(ctx: &Context<'_>, signature: String) -> CFunction {
     let p = ctx.prefix();
-    let mar = if ctx.plan.has_working_mode {
-        ", mar[12]"
-    } else {
-        ""
-    };
+    let (mar, mar_unused) = margins_decl(ctx);
     let body = format!(
         "{STATUS}    {p}_fkm_config defaults = {p}_fkm_config_default();\n    const {p}_fkm_config *c = config != NULL ? config : &defaults;\n    pkm_real sph[12]{mar}, roots[6], d0[3], d1[3];\n    pkm_error refusals[2];\n    size_t i, pass, near;\n{}{}{}{}    if ((st = pkm_intersect_spheres(sph, roots, err)) != PKM_OK) {{\n        return st;\n    }}\n{}    for (i = 0; i < 3; ++i) {{\n        d0[i] = roots[i] - start[i];\n        d1[i] = roots[3 + i] - start[i];\n    }}\n    near = pkm_amax(d0, 3) <= pkm_amax(d1, 3) ? 0 : 1;\n    for (pass = 0; pass < 2; ++pass) {{\n        const pkm_real *x = roots + 3 * (pass == 0 ? near : 1 - near);\n        pkm_error *e = &refusals[pass];\n        bool fast = true;\n{}        if (!fast) {{\n{}        }}\n        if (fast || st == PKM_OK) {{\n            pkm_real residual = 0;\n            for (i = 0; i < 3; ++i) {{\n                const pkm_real *s = sph + 4 * i;\n                const pkm_real dx = x[0] - s[0], dy = x[1] - s[1], dz = x[2] - s[2];\n                residual = pkm_max(residual, PKM_FABS((dx * dx + dy * dy + dz * dz) - s[3]));\n            }}\n{}            if (iterations != NULL) {{\n                *iterations = 0;\n            }}\n            if (residual_out != NULL) {{\n                *residual_out = residual;\n            }}\n            return PKM_OK;\n        }}\n    }}\n    if (err != NULL) {{\n        *err = refusals[0];\n    }}\n    return refusals[0].status;\n",
         check("joints", "q", 3),
         check("pose", "start", 3),
         spheres_block(ctx),
-        if mar.is_empty() {
-            ""
-        } else {
-            "    (void)mar;\n"
-        },
+        mar_unused,
         snap(ctx),
         fast_test(ctx),
         full_test(ctx),

@@ -362,6 +362,12 @@ static inline pkm_status pkm_solve_jacobian(const pkm_real *jx, const pkm_real *
     }
 }
 
+/* Whether a fast path's bound is finite and within 63/64 of the singularity limit
+ * (linalg::bounded_lu::within_limit). */
+static inline bool pkm_within_guard(pkm_real bound) {
+    return bound <= (pkm_real)(pkm_singularity_limit() * (63.0 / 64.0)) && isfinite(bound);
+}
+
 /* Row equilibration A_s = D^-1 a (linalg::cofactor::equilibrated_rows: 1 / D_ii in scale) and
  * ||A_s||_1; false for a zero row. */
 static inline bool pkm_equilibrate(const pkm_real *a, pkm_real m[PKM_N][PKM_N],
@@ -482,7 +488,7 @@ static inline bool pkm_certified_solve(const pkm_real *a, const pkm_real *b, pkm
     if (!pkm_equilibrate(a, m, scale, &norm) || !pkm_bounded_lu(m, norm, perm, inv_pivot, &bound)) {
         return false;
     }
-    if (!(bound <= (pkm_real)(pkm_singularity_limit() * (63.0 / 64.0)) && isfinite(bound))) {
+    if (!pkm_within_guard(bound)) {
         return false;
     }
     /* L y = P D^-1 b, then U x = y. */
@@ -792,7 +798,7 @@ static inline bool pkm_fast_tej_error(const pkm_real *jx, const pkm_real *jq, co
     if (!pkm_bounded_lu(m, norm, perm, inv_pivot, &bound)) {
         return false;
     }
-    if (!(bound <= (pkm_real)(pkm_singularity_limit() * (63.0 / 64.0)) && isfinite(bound))) {
+    if (!pkm_within_guard(bound)) {
         return false;
     }
     /* Column k of H^T: jq_ii y_i + dh/dq_ki with jx^T y = dh/dx row k (U^T, L^T, P^T, D^-1). */
