@@ -245,6 +245,55 @@ fn agrees_with_the_runtime<Rb: ParallelRobot<f64, 4, R>, const R: usize>(name: &
     );
 }
 
+/// The interpreted measured-theta closed form is the runtime's `fkm_measured` on the H4 and
+/// h4_rich, with noisy motors and readings (the fourth chain then misses, the margins decide).
+fn measured_agrees_with_the_runtime<Rb: ParallelRobot<f64, 4, R>, const R: usize>(name: &str) {
+    let ev = evaluator(name);
+    let (p, gp) = (ev.nominal(), Rb::nominal());
+    let mut rng = Rng::new(5);
+    let t = 30f64.to_radians();
+    let mut compared = 0;
+    for _ in 0..100 {
+        let x = uniform_in(
+            &mut rng,
+            [(-0.1, 0.1), (-0.1, 0.1), (-0.45, -0.35), (-t, t)],
+        );
+        let Ok(q) = ev.ikm(&p, &x) else { continue };
+        let q: Vec<f64> = q.iter().map(|v| v + rng.uniform(-2e-4, 2e-4)).collect();
+        let r: Vec<f64> = ev
+            .readings(&p, &x, &q)
+            .iter()
+            .map(|v| v + rng.uniform(-1e-4, 1e-4))
+            .collect();
+        let start: Vec<f64> = x.iter().map(|v| v + 2e-3).collect();
+        let ours = interpreted::measured(&ev, &p, &q, &r, &start, &FkmConfig::default())
+            .expect("the H4 has the measured closed form");
+        let theirs = pkm::fkm::fkm_measured::<Rb, f64, 4, R>(
+            &gp,
+            &SVector::from_column_slice(&q),
+            &SVector::from_column_slice(&r),
+            &SVector::from_column_slice(&start),
+            &FkmConfig::default(),
+        );
+        match (ours, theirs) {
+            (Ok(a), Ok(b)) => {
+                assert_close("measured pose", &a.pose, b.pose.as_slice(), 1e-12);
+                assert_close("residual", &[a.residual], &[b.residual], 1e-12);
+                assert_eq!((a.method, a.iterations), (Method::ClosedForm, 0));
+                compared += 1;
+            }
+            (a, b) => assert_eq!(a.map(|s| s.pose).err(), b.map(|s| s.pose).err()),
+        }
+    }
+    assert!(compared > 60, "{name}: only {compared} poses compared");
+}
+
+#[test]
+fn the_interpreted_measured_closed_form_is_the_runtime_s() {
+    measured_agrees_with_the_runtime::<h4::Robot, 1>("h4");
+    measured_agrees_with_the_runtime::<h4_rich::Robot, 4>("h4_rich");
+}
+
 #[test]
 fn interpreted_solvers_agree_with_the_runtime() {
     agrees_with_the_runtime::<h4::Robot, 1>("h4");

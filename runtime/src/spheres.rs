@@ -48,14 +48,21 @@ impl<T: RealField + Copy, const M: usize> ClosureSpheres<T, M> {
     /// Whether every chain's margin is `>= 0` at `x` (the joints are the IKM's there), `None`
     /// without margins.
     pub fn margins_hold(&self, x: &SVector<T, 3>) -> Option<bool> {
-        let margins = self.margins.as_ref()?;
-        Some(
-            margins
-                .iter()
-                .zip(&self.spheres)
-                .all(|(m, s)| m.gradient.dot(&(x - s.centre)) + m.offset >= T::zero()),
-        )
+        Some(margins_hold(&self.spheres, self.margins.as_ref()?, x))
     }
+}
+
+/// Whether chain i's margin `margins[i]` is `>= 0` at `x` for every chain of `spheres`.
+#[inline(always)]
+pub fn margins_hold<T: RealField + Copy>(
+    spheres: &[Sphere<T>],
+    margins: &[ModeMargin<T>],
+    x: &SVector<T, 3>,
+) -> bool {
+    margins
+        .iter()
+        .zip(spheres)
+        .all(|(m, s)| m.gradient.dot(&(x - s.centre)) + m.offset >= T::zero())
 }
 
 /// The points where the three spheres meet: `[c - t n, c + t n]` with `n` the normal
@@ -78,6 +85,18 @@ impl<T: RealField + Copy, const M: usize> ClosureSpheres<T, M> {
 ///   circle misses sphere 3 (`discriminant = t^2 |n|^2 < 0`, m^2).
 pub fn intersect<T: RealField + Copy>(spheres: &[Sphere<T>; 3]) -> Result<[SVector<T, 3>; 2]> {
     let [s1, s2, s3] = spheres;
+    let (foot, tn) = intersect_three(s1, s2, s3)?;
+    Ok([foot - tn, foot + tn])
+}
+
+/// [`intersect`] of three spheres given apart (chosen from more, not copied into an array), as
+/// the foot `c` and the half chord `t n`: the roots are `c -+ t n`.
+#[inline(always)]
+fn intersect_three<T: RealField + Copy>(
+    s1: &Sphere<T>,
+    s2: &Sphere<T>,
+    s3: &Sphere<T>,
+) -> Result<(SVector<T, 3>, SVector<T, 3>)> {
     let c1 = s1.centre;
     let (a2, a3) = (s2.centre - c1, s3.centre - c1);
     let n = a2.cross(&a3);
@@ -111,20 +130,83 @@ pub fn intersect<T: RealField + Copy>(spheres: &[Sphere<T>; 3]) -> Result<[SVect
     let u0 = a2 * l2 + a3 * l3;
     let t2n2 = r1 - u0.norm_squared();
     if t2n2 < T::zero() {
-        // Spheres 1 and 2 meet iff their circle's radius^2 rho_1^2 - beta_2^2 / |a_2|^2 >= 0.
-        let circle = r1 - beta2 * beta2 / a22;
-        let (chain, discriminant) = if circle < T::zero() {
-            (2, circle)
-        } else {
-            (3, t2n2)
-        };
-        return Err(Error::Unreachable {
-            chain,
-            discriminant: linalg::to_f64(discriminant),
-        });
+        return Err(unreachable(r1, beta2, a22, t2n2));
     }
-    let (foot, t) = (c1 + u0, (t2n2 * inv).sqrt());
-    Ok([foot - n * t, foot + n * t])
+    Ok((c1 + u0, n * (t2n2 * inv).sqrt()))
+}
+
+/// Which sphere the others miss: spheres 1 and 2 meet iff their circle's radius^2
+/// `rho_1^2 - beta_2^2 / |a_2|^2 >= 0`, else sphere 3 misses their circle (`t^2 |n|^2 < 0`).
+#[cold]
+fn unreachable<T: RealField + Copy>(r1: T, beta2: T, a22: T, t2n2: T) -> Error {
+    let circle = r1 - beta2 * beta2 / a22;
+    let (chain, discriminant) = if circle < T::zero() {
+        (2, circle)
+    } else {
+        (3, t2n2)
+    };
+    Error::Unreachable {
+        chain,
+        discriminant: linalg::to_f64(discriminant),
+    }
+}
+
+/// The foot and half chord ([`intersect`]) of the best-conditioned three of `spheres`
+/// ([`best_triple`]): the roots are `foot -+ tn`.
+///
+/// # Errors
+/// Those of [`best_triple`] and [`intersect`].
+#[inline(always)]
+pub fn intersect_triple<T: RealField + Copy>(
+    spheres: &[Sphere<T>],
+) -> Result<(SVector<T, 3>, SVector<T, 3>)> {
+    let [i, j, k] = best_triple(spheres)?;
+    match (spheres.get(i), spheres.get(j), spheres.get(k)) {
+        (Some(a), Some(b), Some(c)) => intersect_three(a, b, c),
+        _ => Err(Error::Singular {
+            condition: f64::INFINITY,
+        }),
+    }
+}
+
+/// Three spheres whose centres are far from collinear: all of them for three chains; else the
+/// first triple (in chain order) whose angle at its first centre has a sine of at least 1/2
+/// (the intersection's condition at most 2), or the best triple when none has.
+///
+/// # Errors
+/// [`Error::Singular`] `{ condition: inf }` for fewer than three spheres.
+pub fn best_triple<T: RealField + Copy>(spheres: &[Sphere<T>]) -> Result<[usize; 3]> {
+    let m = spheres.len();
+    if m == 3 {
+        return Ok([0, 1, 2]);
+    }
+    // (triple, |n|^2, |a_2|^2 |a_3|^2): sin^2 = |n|^2 / (|a_2|^2 |a_3|^2), compared without
+    // dividing.
+    let mut best: Option<([usize; 3], T, T)> = None;
+    let four: T = nalgebra::convert(4.0);
+    for i in 0..m {
+        for j in (i + 1)..m {
+            for k in (j + 1)..m {
+                let (a2, a3) = (
+                    spheres[j].centre - spheres[i].centre,
+                    spheres[k].centre - spheres[i].centre,
+                );
+                let (n2, d2) = (
+                    a2.cross(&a3).norm_squared(),
+                    a2.norm_squared() * a3.norm_squared(),
+                );
+                if four * n2 >= d2 {
+                    return Ok([i, j, k]);
+                }
+                if best.is_none_or(|(_, bn, bd)| n2 * bd > bn * d2) {
+                    best = Some(([i, j, k], n2, d2));
+                }
+            }
+        }
+    }
+    best.map(|(t, _, _)| t).ok_or(Error::Singular {
+        condition: f64::INFINITY,
+    })
 }
 
 #[cfg(test)]

@@ -6,8 +6,10 @@
 //! - [`closed_form`] (`closed_form.rs`): the translational platforms' three spheres
 //!   intersected, the root that is the model's pose;
 //! - [`newton`]: Newton on the closures `f(x, q) = 0` from a start pose;
+//! - [`measured`] (`closed_form.rs`): the pose coordinates the sensors measure exactly from
+//!   the readings, the rest from the spheres (the H4's theta);
 //! - [`redundant`] (`redundant.rs`): weighted Gauss-Newton on the closures and the redundant
-//!   sensor equations, from the [`newton`] solution;
+//!   sensor equations, from the [`measured`], [`closed_form`] or [`newton`] solution;
 //! - [`json`] (`report.rs`): what `pkmc fkm` prints.
 //!
 //! Errors are the runtime's ([`pkm::Error`]), with its kinds and fields, so that
@@ -24,7 +26,7 @@ mod closed_form;
 mod redundant;
 mod report;
 
-pub use closed_form::{closed_form, roots};
+pub use closed_form::{closed_form, measured, roots};
 pub use redundant::{RedundantConfig, redundant};
 pub use report::json;
 

@@ -66,6 +66,7 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
         #newton
         #[doc = #doc]
         #[allow(unused_variables)]
+        #[inline(always)]
         fn fkm_spheres_vector<T: RealField + Copy>(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> #rt::ClosureSpheres<T, N> {
             #stmts
             #rt::ClosureSpheres { spheres: [#(#chains),*], margins: #margins }
@@ -118,6 +119,7 @@ pub fn trait_methods(ctx: &Context<'_>) -> TokenStream {
         const JOINT_LIMITS: [Option<(f64, f64)>; N] = JOINT_LIMITS;
         const FKM_SPHERE_COORDINATES: Option<[usize; 3]> = Some([#(#free),*]);
         const FKM_MEASURED: &'static [(usize, usize)] = &[#(#measured),*];
+        #[inline(always)]
         fn fkm_spheres(p: &Params<T>, x: &SVector<T, N>, q: &SVector<T, N>) -> Option<#rt::ClosureSpheres<T, N>> {
             Some(fkm_spheres_vector(p, x, q))
         }

@@ -8,15 +8,15 @@ use crate::error::{Error, Result};
 use crate::fkm::{FkmConfig, FkmSolution, check_assembly_mode, check_inputs, check_pose_ranges};
 use crate::linalg;
 use crate::robot::ParallelRobot;
-use crate::spheres::{ClosureSpheres, Sphere, intersect};
+use crate::spheres::{ClosureSpheres, intersect_triple};
 
-/// Both roots of the closed-form FKM of `Rb` at `q` (see [`intersect`]), `None` when the model
+/// Both roots of the closed-form FKM of `Rb` at `q` (see [`intersect`](crate::spheres::intersect)), `None` when the model
 /// has no closed form from the joints alone ([`ParallelRobot::fkm_spheres`] with no measured
 /// coordinate), each as a pose vector; neither is checked against the declared ranges or the
 /// IKM's working mode.
 ///
 /// # Errors
-/// [`Error::NonFinite`] `{ what: "joints" }` for non-finite `q`, else those of [`intersect`].
+/// [`Error::NonFinite`] `{ what: "joints" }` for non-finite `q`, else those of [`intersect`](crate::spheres::intersect).
 pub fn fkm_roots<Rb, T, const N: usize, const R: usize>(
     p: &Rb::Params,
     q: &SVector<T, N>,
@@ -38,9 +38,12 @@ where
         return Ok(None);
     };
     let x0 = SVector::<T, N>::zeros();
-    let triple = best_triple(&closure.spheres)?;
-    let roots = intersect(&triple.map(|i| closure.spheres[i]))?;
-    Ok(Some(roots.map(|r| with_translation(&x0, free, &r))))
+    let (foot, tn) = intersect_triple(&closure.spheres)?;
+    let (r0, r1) = (foot - tn, foot + tn);
+    Ok(Some([
+        with_translation(&x0, free, &r0),
+        with_translation(&x0, free, &r1),
+    ]))
 }
 
 /// `x` with each coordinate within `tol (1 + |bound|)` outside a declared bound put on it: a
@@ -91,47 +94,6 @@ fn translation<T: RealField + Copy, const N: usize>(
     SVector::<T, 3>::from_fn(|k, _| x.get(free[k]).copied().unwrap_or_else(T::zero))
 }
 
-/// Three spheres whose centres are far from collinear: all of them for three chains; else the
-/// first triple (in chain order) whose angle at its first centre has a sine of at least 1/2
-/// (the intersection's condition at most 2), or the best triple when none has.
-///
-/// # Errors
-/// [`Error::Singular`] `{ condition: inf }` for fewer than three spheres.
-fn best_triple<T: RealField + Copy, const M: usize>(
-    spheres: &[Sphere<T>; M],
-) -> Result<[usize; 3]> {
-    if M == 3 {
-        return Ok([0, 1, 2]);
-    }
-    // (triple, |n|^2, |a_2|^2 |a_3|^2): sin^2 = |n|^2 / (|a_2|^2 |a_3|^2), compared without
-    // dividing.
-    let mut best: Option<([usize; 3], T, T)> = None;
-    let four: T = nalgebra::convert(4.0);
-    for i in 0..M {
-        for j in (i + 1)..M {
-            for k in (j + 1)..M {
-                let (a2, a3) = (
-                    spheres[j].centre - spheres[i].centre,
-                    spheres[k].centre - spheres[i].centre,
-                );
-                let (n2, d2) = (
-                    a2.cross(&a3).norm_squared(),
-                    a2.norm_squared() * a3.norm_squared(),
-                );
-                if four * n2 >= d2 {
-                    return Ok([i, j, k]);
-                }
-                if best.is_none_or(|(_, bn, bd)| n2 * bd > bn * d2) {
-                    best = Some(([i, j, k], n2, d2));
-                }
-            }
-        }
-    }
-    best.map(|(t, _, _)| t).ok_or(Error::Singular {
-        condition: f64::INFINITY,
-    })
-}
-
 /// The root of the spheres of `closure` that is a pose of the model (every pose variable
 /// within its declared range and the IKM's working mode), the one nearer `start` when both
 /// are; the pose's other coordinates those of `x0`. The residual is `|f|_inf` over every chain.
@@ -146,42 +108,71 @@ where
     Rb: ParallelRobot<T, N, R>,
     T: RealField + Copy,
 {
-    let triple = best_triple(&closure.spheres)?;
-    let roots = intersect(&triple.map(|i| closure.spheres[i]))?.map(|r| {
-        snap_to_ranges::<Rb, T, N, R>(with_translation(x0, free, &r), config.step_tolerance)
-    });
-    let [near, far] = if (roots[0] - start).amax() <= (roots[1] - start).amax() {
-        roots
+    let (foot, tn) = intersect_triple(&closure.spheres)?;
+    // |start - foot -+ tn|^2 differ by -+ 4 tn . (start - foot): the sign picks the nearer.
+    let toward = tn.dot(&(translation(start, free) - foot)) > T::zero();
+    let (near, far) = if toward {
+        (foot + tn, foot - tn)
     } else {
-        [roots[1], roots[0]]
+        (foot - tn, foot + tn)
     };
-    // |f(x, q)|_inf from the spheres: f_i = |x - c_i|^2 - rho_i^2 is the closure itself.
-    let solution = |pose: SVector<T, N>| {
-        let t = translation(&pose, free);
-        let residual = closure.spheres.iter().fold(T::zero(), |m, s| {
-            m.max(((t - s.centre).norm_squared() - s.radius_squared).abs())
-        });
-        FkmSolution {
-            pose,
-            iterations: 0,
-            residual,
-        }
-    };
-    let tol = config.branch_tolerance;
-    // The generated sign test accepts without the IKM; the IKM decides everything else.
     let joints_in_range = joints_in_range::<Rb, T, N, R>(q);
-    let check = |x: &SVector<T, N>| {
-        let margins = closure.margins_hold(&translation(x, free)) == Some(true);
-        if margins && joints_in_range && check_pose_ranges::<Rb, T, N, R>(x, 0).is_ok() {
-            Ok(())
+    // The generated sign test accepts without the IKM.
+    let fast = |x: &SVector<T, N>| {
+        closure.margins_hold(&translation(x, free)) == Some(true)
+            && joints_in_range
+            && check_pose_ranges::<Rb, T, N, R>(x, 0).is_ok()
+    };
+    let near = with_translation(x0, free, &near);
+    let pose = if fast(&near) {
+        Ok(near)
+    } else {
+        choose_slowly::<Rb, T, N, R>(
+            p,
+            q,
+            [near, with_translation(x0, free, &far)],
+            &fast,
+            config,
+        )
+    }?;
+    // |f(x, q)|_inf from the spheres: f_i = |x - c_i|^2 - rho_i^2 is the closure itself.
+    let t = translation(&pose, free);
+    let residual = closure.spheres.iter().fold(T::zero(), |m, s| {
+        m.max(((t - s.centre).norm_squared() - s.radius_squared).abs())
+    });
+    Ok(FkmSolution {
+        pose,
+        iterations: 0,
+        residual,
+    })
+}
+
+/// The roots `[near, far]` where the near one failed the fast test: each put on the declared
+/// bounds it misses by a rounding error, then the fast test or the IKM, near first; the
+/// near one's refusal when neither is a pose of the model.
+#[cold]
+#[inline(never)]
+fn choose_slowly<Rb, T, const N: usize, const R: usize>(
+    p: &Rb::Params,
+    q: &SVector<T, N>,
+    roots: [SVector<T, N>; 2],
+    fast: &dyn Fn(&SVector<T, N>) -> bool,
+    config: &FkmConfig<T>,
+) -> Result<SVector<T, N>>
+where
+    Rb: ParallelRobot<T, N, R>,
+    T: RealField + Copy,
+{
+    let check = |root: &SVector<T, N>| {
+        let x = snap_to_ranges::<Rb, T, N, R>(*root, config.step_tolerance);
+        if fast(&x) {
+            Ok(x)
         } else {
-            check_assembly_mode::<Rb, T, N, R>(p, x, q, 0, tol)
+            check_assembly_mode::<Rb, T, N, R>(p, &x, q, 0, config.branch_tolerance).map(|()| x)
         }
     };
-    match check(&near) {
-        Ok(()) => Ok(solution(near)),
-        Err(refusal) => check(&far).map(|()| solution(far)).map_err(|_| refusal),
-    }
+    let [near, far] = roots;
+    check(&near).or_else(|refusal| check(&far).map_err(|_| refusal))
 }
 
 /// [`crate::fkm::fkm`] by the closed form from the joints alone; `None` without one.

@@ -35,11 +35,10 @@ pub fn roots(ctx: &Context<'_>) -> CFunction {
     let p = ctx.prefix();
     let (mar, mar_unused) = margins_decl(ctx);
     let body = format!(
-        "{STATUS}    pkm_real sph[12]{mar}, r[6];\n{}{}{}    if ((st = pkm_intersect_spheres(sph, r, err)) != PKM_OK) {{\n        return st;\n    }}\n{}    return PKM_OK;\n",
+        "{STATUS}    pkm_real sph[12]{mar}, ft[6];\n    size_t i;\n{}{}{}    if ((st = pkm_intersect_spheres(sph, ft, err)) != PKM_OK) {{\n        return st;\n    }}\n    for (i = 0; i < 3; ++i) {{\n        roots[i] = ft[i] - ft[3 + i];\n        roots[3 + i] = ft[i] + ft[3 + i];\n    }}\n    return PKM_OK;\n",
         check("joints", "q", 3),
         spheres_block(ctx),
         mar_unused,
-        copy("roots", "r", 6),
     );
     CFunction {
         doc: vec![
@@ -125,7 +124,7 @@ pub fn fkm(ctx: &Context<'_>, signature: String) -> CFunction {
     let p = ctx.prefix();
     let (mar, mar_unused) = margins_decl(ctx);
     let body = format!(
-        "{STATUS}    {p}_fkm_config defaults = {p}_fkm_config_default();\n    const {p}_fkm_config *c = config != NULL ? config : &defaults;\n    pkm_real sph[12]{mar}, roots[6], d0[3], d1[3];\n    pkm_error refusals[2];\n    size_t i, pass, near;\n{}{}{}{}    if ((st = pkm_intersect_spheres(sph, roots, err)) != PKM_OK) {{\n        return st;\n    }}\n{}    for (i = 0; i < 3; ++i) {{\n        d0[i] = roots[i] - start[i];\n        d1[i] = roots[3 + i] - start[i];\n    }}\n    near = pkm_amax(d0, 3) <= pkm_amax(d1, 3) ? 0 : 1;\n    for (pass = 0; pass < 2; ++pass) {{\n        const pkm_real *x = roots + 3 * (pass == 0 ? near : 1 - near);\n        pkm_error *e = &refusals[pass];\n        bool fast = true;\n{}        if (!fast) {{\n{}        }}\n        if (fast || st == PKM_OK) {{\n            pkm_real residual = 0;\n            for (i = 0; i < 3; ++i) {{\n                const pkm_real *s = sph + 4 * i;\n                const pkm_real dx = x[0] - s[0], dy = x[1] - s[1], dz = x[2] - s[2];\n                residual = pkm_max(residual, PKM_FABS((dx * dx + dy * dy + dz * dz) - s[3]));\n            }}\n{}            if (iterations != NULL) {{\n                *iterations = 0;\n            }}\n            if (residual_out != NULL) {{\n                *residual_out = residual;\n            }}\n            return PKM_OK;\n        }}\n    }}\n    if (err != NULL) {{\n        *err = refusals[0];\n    }}\n    return refusals[0].status;\n",
+        "{STATUS}    {p}_fkm_config defaults = {p}_fkm_config_default();\n    const {p}_fkm_config *c = config != NULL ? config : &defaults;\n    pkm_real sph[12]{mar}, ft[6], roots[6], toward = 0;\n    pkm_error refusals[2];\n    size_t i, pass, near;\n{}{}{}{}    if ((st = pkm_intersect_spheres(sph, ft, err)) != PKM_OK) {{\n        return st;\n    }}\n    for (i = 0; i < 3; ++i) {{\n        roots[i] = ft[i] - ft[3 + i];\n        roots[3 + i] = ft[i] + ft[3 + i];\n        toward += ft[3 + i] * (start[i] - ft[i]);\n    }}\n{}    /* |start - foot -+ tn|^2 differ by -+ 4 tn . (start - foot): the sign picks the nearer. */\n    near = toward > 0 ? 1 : 0;\n    for (pass = 0; pass < 2; ++pass) {{\n        const pkm_real *x = roots + 3 * (pass == 0 ? near : 1 - near);\n        pkm_error *e = &refusals[pass];\n        bool fast = true;\n{}        if (!fast) {{\n{}        }}\n        if (fast || st == PKM_OK) {{\n            pkm_real residual = 0;\n            for (i = 0; i < 3; ++i) {{\n                const pkm_real *s = sph + 4 * i;\n                const pkm_real dx = x[0] - s[0], dy = x[1] - s[1], dz = x[2] - s[2];\n                residual = pkm_max(residual, PKM_FABS((dx * dx + dy * dy + dz * dz) - s[3]));\n            }}\n{}            if (iterations != NULL) {{\n                *iterations = 0;\n            }}\n            if (residual_out != NULL) {{\n                *residual_out = residual;\n            }}\n            return PKM_OK;\n        }}\n    }}\n    if (err != NULL) {{\n        *err = refusals[0];\n    }}\n    return refusals[0].status;\n",
         check("joints", "q", 3),
         check("pose", "start", 3),
         spheres_block(ctx),

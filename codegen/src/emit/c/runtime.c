@@ -988,13 +988,13 @@ static inline pkm_status pkm_tej_error(const pkm_real *jx, const pkm_real *jq_di
 }
 #endif /* PKM_R > 0 */
 
-/* The three spheres s (per chain: centre x, y, z, radius^2; m, m^2) meet at roots[0..3] and
- * roots[3..6] (pkm::spheres::intersect: u = x - c1, a_k = c_k - c1, n = a2 x a3; the planes
- * a_k . u = beta_k, u0 = l2 a2 + l3 a3 from the Gram system of determinant |n|^2, then
- * t^2 |n|^2 = rho1^2 - |u0|^2; roots c1 + u0 -+ t n). NON_FINITE "result", SINGULAR
- * (condition = 1 / sin of the angle at c1), UNREACHABLE (chain 2: spheres 1 and 2 do not meet;
- * chain 3: their circle misses sphere 3; discriminant in m^2). */
-static inline pkm_status pkm_intersect_spheres(const pkm_real *s, pkm_real *roots,
+/* The three spheres s (per chain: centre x, y, z, radius^2; m, m^2) meet at foot -+ tn, written
+ * to ft[0..3] (the foot) and ft[3..6] (the half chord tn) (pkm::spheres::intersect: u = x - c1,
+ * a_k = c_k - c1, n = a2 x a3; the planes a_k . u = beta_k, u0 = l2 a2 + l3 a3 from the Gram
+ * system of determinant |n|^2, then t^2 |n|^2 = rho1^2 - |u0|^2; foot c1 + u0, tn = t n).
+ * NON_FINITE "result", SINGULAR (condition = 1 / sin of the angle at c1), UNREACHABLE (chain 2:
+ * spheres 1 and 2 do not meet; chain 3: their circle misses sphere 3; discriminant in m^2). */
+static inline pkm_status pkm_intersect_spheres(const pkm_real *s, pkm_real *ft,
                                                pkm_error *err) {
     pkm_real a2[3], a3[3], n[3], u0[3], b[3];
     pkm_real n2, a22, a33, a23, r1, limit, inv, l2, l3, t2n2, t;
@@ -1039,8 +1039,8 @@ static inline pkm_status pkm_intersect_spheres(const pkm_real *s, pkm_real *root
     }
     t = PKM_SQRT(t2n2 * inv);
     for (k = 0; k < 3; ++k) {
-        roots[k] = (s[k] + u0[k]) - n[k] * t;
-        roots[3 + k] = (s[k] + u0[k]) + n[k] * t;
+        ft[k] = s[k] + u0[k];
+        ft[3 + k] = n[k] * t;
     }
     return PKM_OK;
 }
