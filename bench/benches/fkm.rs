@@ -2,7 +2,8 @@
 //! in one process (interleaved rounds, medians): for the Delta and the linear Delta,
 //!
 //! - `pkm::fkm::fkm`: the generated sphere centres, the trilateration of `pkm::spheres` and the
-//!   choice of the root (declared ranges, the IKM's working mode: one IKM call per root tried);
+//!   choice of the root (the nearer one first; declared ranges and the generated working-mode
+//!   margins, the IKM only where those do not accept it);
 //! - `pkm::fkm::fkm_roots`: the generated centres and the trilateration only (both roots);
 //! - by hand, from the literature (R. L. Williams II, "The Delta Parallel Robot: Kinematics
 //!   Solutions", 2016, three-spheres intersection: the two plane equations from the sphere
@@ -13,7 +14,9 @@
 //!
 //! Before timing, hand and pkm agree at every pose of the trajectory (1e-12 m).
 //!
-//! The H4 with its gripper encoder's theta (`pkm::fkm::fkm_measured`) beside Newton.
+//! The H4 with its gripper encoder's theta (`pkm::fkm::fkm_measured`) beside Newton, and the
+//! redundant FKM (`pkm::fkm::fkm_redundant`, the Cartesian law's estimator, which starts from
+//! `fkm_measured`) on exact readings.
 //!
 //! Newton's own speed (the Gough-Stewart and the H4, warm: from the previous pose of the
 //! trajectory and from 0.1 mm / 0.1 mrad away): `pkm::fkm::fkm` (one program for `f` and `J_x`
@@ -269,6 +272,7 @@ fn h4_measured(quick: bool) -> Vec<(String, (f64, f64))> {
         .map(|(x, q)| h4::Robot::rkm(&p, x, q))
         .collect();
     let cfg = FkmConfig::<f64>::default();
+    let redundant = pkm::fkm::RedundantFkmConfig::quantisation::<h4::Robot>(1e-4);
     let prev = |k: usize| (k + K - 1) % K;
     for k in 0..K {
         let m =
@@ -276,6 +280,15 @@ fn h4_measured(quick: bool) -> Vec<(String, (f64, f64))> {
                 .expect("h4 measured");
         assert_eq!(m.iterations, 0, "h4: the closed form is taken");
         assert!((m.pose - xs[k]).amax() <= 1e-12, "h4: pose {k}");
+        let e = pkm::fkm::fkm_redundant::<h4::Robot, f64, 4, 1>(
+            &p,
+            &qs[k],
+            &rs[k],
+            &xs[prev(k)],
+            &redundant,
+        )
+        .expect("h4 redundant");
+        assert!((e.pose - xs[k]).amax() <= 1e-12, "h4: redundant pose {k}");
     }
     let mut variants: Vec<Variant<'_>> = vec![
         (
@@ -288,6 +301,21 @@ fn h4_measured(quick: bool) -> Vec<(String, (f64, f64))> {
                         black_box(&rs[k]),
                         &xs[prev(k)],
                         &cfg,
+                    )
+                    .ok(),
+                );
+            }),
+        ),
+        (
+            "h4 fkm_redundant (exact readings, previous pose)".to_owned(),
+            Box::new(|k| {
+                black_box(
+                    pkm::fkm::fkm_redundant::<h4::Robot, f64, 4, 1>(
+                        black_box(&p),
+                        black_box(&qs[k]),
+                        black_box(&rs[k]),
+                        &xs[prev(k)],
+                        &redundant,
                     )
                     .ok(),
                 );
@@ -358,7 +386,7 @@ fn main() {
     for (name, (median, min)) in &measured {
         println!("{name:<52}{median:>12.1}{min:>10.1}");
     }
-    if let [(_, m), (_, n)] = measured.as_slice() {
+    if let [(_, m), _, (_, n)] = measured.as_slice() {
         println!(
             "{:<52}{:>12.2}{:>10.2}",
             "  measured / Newton",

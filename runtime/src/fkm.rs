@@ -353,8 +353,10 @@ pub fn quantisation_sigma(s: &SensorInfo) -> f64 {
 /// `e_q^T W_q e_q + e_r^T W_r e_r`, the first-order maximum-likelihood pose.
 /// A very small `motor_sigma` (a "hard" closure) gives back [`fkm`].
 ///
-/// **Iteration.** From the [`fkm`] solution for `q` (started at `start`,
-/// which also fixes the working mode), with `G_q = J_q^-1 J_x` (`N x N`) and
+/// **Iteration.** From [`fkm_measured`] (the coordinates a sensor measures
+/// exactly from `r`, the rest in closed form: the H4's theta and translation)
+/// or, without that form or when it refuses the readings, the [`fkm`]
+/// solution for `q` (started at `start`, which also fixes the working mode), with `G_q = J_q^-1 J_x` (`N x N`) and
 /// `G_r = dh/dx + dh/dq G_q` (`R x N`):
 ///
 /// `(G_q^T W_q G_q + G_r^T W_r G_r) dx = -(G_q^T W_q e_q + G_r^T W_r e_r)`,
@@ -391,7 +393,7 @@ pub fn quantisation_sigma(s: &SensorInfo) -> f64 {
 /// - [`Error::OtherAssemblyMode`] `{ outside: Some(..), .. }` when the
 ///   converged estimate has a pose variable outside its declared range. The
 ///   estimate is not held to `IKM(x) = q` (the motors are measurements with
-///   noise); its working mode is that of the initial [`fkm`] solve.
+///   noise); its working mode is that of the initial solve.
 /// - [`Error::Inconsistent`] `{ what: "chi2", value: chi^2, bound }` above the
 ///   gate, `{ what: "motors", value, bound: sqrt(bound) }` when the IKM of the
 ///   estimate misses a motor (in motor sigmas, less `branch_tolerance`), and
@@ -420,7 +422,11 @@ where
     let ratio = sensor_ratios::<Rb, T, N, R>();
     let target = SVector::<T, R>::from_fn(|k, _| r[k] / ratio[k]);
 
-    let plain = fkm::<Rb, T, N, R>(p, q, start, &config.newton)?;
+    // The start: the pose coordinates the sensors measure exactly from the readings and the
+    // rest in closed form (the H4's theta), else (no such form, or a reading that it cannot
+    // take: a gross error) the joints alone.
+    let plain = closed_form::fkm_measured::<Rb, T, N, R>(p, q, r, start, &config.newton)
+        .or_else(|_| fkm::<Rb, T, N, R>(p, q, start, &config.newton))?;
     let mut x = plain.pose;
     let mut used = plain.iterations;
     let mut chi = T::zero();

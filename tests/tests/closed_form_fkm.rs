@@ -282,3 +282,38 @@ fn h4_with_the_measured_theta() {
         Err(e) => assert!(matches!(e, pkm::Error::OtherAssemblyMode { .. }), "{e:?}"),
     }
 }
+
+/// The redundant FKM (the Cartesian law's estimator) starts from the measured-theta closed
+/// form: with exact readings from a start far away, one Gauss-Newton step (no Newton
+/// iteration) gives the pose; a reading 1 rad off, which the closed form cannot take, still
+/// starts from the joints and is refused by the chi-square gate.
+#[test]
+fn the_redundant_fkm_starts_from_the_measured_closed_form() {
+    use pkm::fkm::{RedundantFkmConfig, fkm_redundant};
+    use pkm::robots::h4;
+    type H4 = h4::Robot;
+    let p = H4::nominal();
+    let gated = RedundantFkmConfig::quantisation::<H4>(1e-4);
+    let far = nalgebra::Vector4::new(0.0, 0.0, -0.9, 0.0);
+    let mut rng = Rng::new(0x5e4);
+    let mut checked = 0;
+    for _ in 0..200 {
+        let x = pkm_tests::registry::h4_pose(&mut rng);
+        let Ok(q) = <H4 as ParallelRobot<f64, 4, 1>>::ikm(&p, &x) else {
+            continue;
+        };
+        let r = <H4 as ParallelRobot<f64, 4, 1>>::rkm(&p, &x, &q);
+        let sol = fkm_redundant::<H4, f64, 4, 1>(&p, &q, &r, &far, &gated)
+            .unwrap_or_else(|e| panic!("{x:?}: {e}"));
+        assert_eq!(sol.iterations, 1, "{x:?}");
+        assert!((sol.pose - x).amax() <= 1e-12, "{x:?}");
+        let off = r + SVector::<f64, 1>::new(1.0);
+        let got = fkm_redundant::<H4, f64, 4, 1>(&p, &q, &off, &far, &gated);
+        assert!(
+            matches!(got, Err(pkm::Error::Inconsistent { what: "chi2", .. })),
+            "{x:?}: {got:?}"
+        );
+        checked += 1;
+    }
+    assert!(checked > 150, "{checked}");
+}

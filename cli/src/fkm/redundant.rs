@@ -78,8 +78,9 @@ fn weighted_square(e: &[f64], w: &[f64]) -> f64 {
 }
 
 /// Best pose from the motors `q` and the readings `r` (reading units), step for step the
-/// runtime's [`pkm::fkm::fkm_redundant`]: [`newton`] from `start` (which fixes the working
-/// mode), then Gauss-Newton on `e_q = J_q^-1 f(x, q)` (weights `1 / motor_sigma^2`) and
+/// runtime's [`pkm::fkm::fkm_redundant`]: from [`super::measured`] or, without it or when it
+/// refuses the readings, [`super::closed_form`] or [`newton`] from `start` (which fixes the
+/// working mode), then Gauss-Newton on `e_q = J_q^-1 f(x, q)` (weights `1 / motor_sigma^2`) and
 /// `e_r = h(x, q + e_q) - r / ratio` (weights `1 / sensor_sigma^2`) until the step is small;
 /// the estimate must lie within the declared pose ranges, have an IKM, and pass the gate.
 ///
@@ -111,7 +112,13 @@ pub fn redundant(
     let ratio: Vec<f64> = ev.model().sensors.iter().map(|s| s.ratio).collect();
     let target: Vec<f64> = r.iter().zip(&ratio).map(|(r, k)| r / k).collect();
 
-    let plain = newton(ev, p, q, start, &config.newton)?;
+    // The runtime's start: the measured closed form, else (none, or it refuses the readings)
+    // the joints alone.
+    let plain = match super::measured(ev, p, q, r, start, &config.newton) {
+        Some(Ok(s)) => s,
+        _ => super::closed_form(ev, p, q, start, &config.newton)
+            .unwrap_or_else(|| newton(ev, p, q, start, &config.newton))?,
+    };
     let mut x = DVector::from_vec(plain.pose);
     let mut used = plain.iterations;
     let mut chi = 0.0;
