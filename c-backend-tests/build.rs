@@ -56,6 +56,9 @@ fn main() {
                 (kin.n, kin.r, model.param_slots),
                 file,
             );
+            if kin.spheres.as_ref().is_some_and(|s| !s.measured.is_empty()) {
+                measured(&mut ffi, &prefix);
+            }
             if plan.has_dynamics {
                 dynamics(&mut ffi, &prefix);
             }
@@ -120,6 +123,25 @@ pub mod {prefix} {{
         {prefix}_param_jacobians, {prefix}_tej, {prefix}_tej_error, {prefix}_control_step,
         {prefix}_fkm, {prefix}_inverse_jacobian
     ]);
+}}
+"#
+    );
+}
+
+/// `NAME_fkm_measured` of `prefix` (a pose coordinate measured by a sensor) and its
+/// `CMeasuredFkm` impl.
+fn measured(s: &mut String, prefix: &str) {
+    let _ = write!(
+        s,
+        r#"
+/// The measured-coordinate FKM of `{prefix}`.
+pub mod {prefix}_measured {{
+    use crate::ffi::{{Error, Status}};
+    use super::{prefix}::{{Real, N, R, SLOTS}};
+    unsafe extern "C" {{
+        pub fn {prefix}_fkm_measured(p: *const Real, q: *const Real, r: *const Real, start: *const Real, config: *const core::ffi::c_void, x: *mut Real, iterations: *mut usize, residual: *mut Real, err: *mut Error) -> Status;
+    }}
+    crate::ffi::c_measured!(super::{prefix}::Robot, Real, N, R, SLOTS, {prefix}_fkm_measured);
 }}
 "#
     );

@@ -503,6 +503,58 @@ macro_rules! c_robot {
 }
 pub use c_robot;
 
+/// The FKM of a robot whose sensors measure a pose coordinate exactly.
+pub trait CMeasuredFkm: CRobot {
+    /// `_fkm_measured` with the default configuration: `[x]`, the iterations, the residual.
+    fn fkm_measured(
+        p: &[Self::Real],
+        q: &[Self::Real],
+        r: &[Self::Real],
+        start: &[Self::Real],
+    ) -> Result<FkmOutput<Self::Real>, Failure>;
+}
+
+/// Implements [`CMeasuredFkm`] for `$robot` from the emitted `_fkm_measured`.
+#[macro_export]
+macro_rules! c_measured {
+    ($robot:path, $real:ty, $n:ident, $r:ident, $slots:ident, $fkm:ident) => {
+        impl $crate::ffi::CMeasuredFkm for $robot {
+            fn fkm_measured(
+                p: &[$real],
+                q: &[$real],
+                r: &[$real],
+                start: &[$real],
+            ) -> Result<(Vec<$real>, usize, $real), $crate::ffi::Failure> {
+                assert!(p.len() == $slots && q.len() == $n && r.len() == $r && start.len() == $n);
+                let mut iterations = 0usize;
+                let mut residual: $real = 0.0;
+                // SAFETY: every pointer addresses a buffer of the size the prototype declares;
+                // the configuration NULL selects the defaults.
+                let out =
+                    $crate::ffi::call($crate::ffi::SENTINEL as $real, &[$n], |o, e| unsafe {
+                        $fkm(
+                            p.as_ptr(),
+                            q.as_ptr(),
+                            r.as_ptr(),
+                            start.as_ptr(),
+                            core::ptr::null(),
+                            o[0].as_mut_ptr(),
+                            &mut iterations,
+                            &mut residual,
+                            e,
+                        )
+                    })?;
+                Ok((
+                    out.into_iter().next().unwrap_or_default(),
+                    iterations,
+                    residual,
+                ))
+            }
+        }
+    };
+}
+pub use c_measured;
+
 /// The dynamics' functions of a robot with inertial data.
 pub trait CDynamics: CRobot {
     /// `_mass_matrix`: `[M]`.

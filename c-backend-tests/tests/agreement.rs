@@ -6,10 +6,10 @@
 //! Errors are normwise relative: `max_i |c_i - rust_i| / max_i |rust_i|` per output array, so
 //! an entry that cancels to ~0 in both is judged at the scale of its matrix.
 
-use c_backend_tests::ffi::{CRobot, Failure, status_of};
+use c_backend_tests::ffi::{CMeasuredFkm, CRobot, Failure, status_of};
 use nalgebra::{SMatrix, SVector};
 use pkm::ParallelRobot;
-use pkm::fkm::{FkmConfig, fkm};
+use pkm::fkm::{FkmConfig, fkm, fkm_measured};
 use pkm_tests::Rng;
 
 /// Poses per robot.
@@ -578,5 +578,68 @@ mod dynamics {
         2,
         pkm_tests::registry::GOUGH_STEWART.sample,
         c_backend_tests::robots::gough_stewart_d::Robot
+    );
+}
+
+/// `NAME_fkm_measured` (theta from the gripper reading, the translation from three chains)
+/// against `pkm::fkm::fkm_measured`, double against f64 at 10 000 poses of `Rb`, with noisy
+/// motors and readings so that the fourth chain misses and the margins decide; then a NaN
+/// reading and joints no pose has, with the Rust statuses.
+fn measured_agrees<Rb, Cd, const R: usize>(name: &str)
+where
+    Rb: ParallelRobot<f64, 4, R>,
+    Cd: CMeasuredFkm<Real = f64>,
+{
+    let p = Rb::nominal();
+    let ps: Vec<f64> = (0..Rb::PARAM_NAMES.len())
+        .map(|k| Rb::param(&p, k).unwrap_or(0.0))
+        .collect();
+    let cfg = FkmConfig::default();
+    let mut rng = Rng::new(0x3ea5);
+    let (mut worst_x, mut worst_residual, mut compared) = (0.0f64, 0.0f64, 0);
+    for _ in 0..POSES {
+        let x = pkm_tests::registry::h4_pose(&mut rng);
+        let Ok(q) = Rb::ikm(&p, &x) else { continue };
+        let q = q + SVector::<f64, 4>::from_fn(|_, _| rng.uniform(-2e-4, 2e-4));
+        let r = Rb::rkm(&p, &x, &q) + SVector::<f64, R>::from_fn(|_, _| rng.uniform(-1e-4, 1e-4));
+        let start = x + SVector::<f64, 4>::from_fn(|_, _| 0.01 * rng.uniform(-1.0, 1.0));
+        let sol = fkm_measured::<Rb, f64, 4, R>(&p, &q, &r, &start, &cfg);
+        let c = Cd::fkm_measured(&ps, q.as_slice(), r.as_slice(), start.as_slice());
+        same_status(name, "fkm_measured", &sol, &c);
+        if let (Ok(s), Ok((cx, iterations, residual))) = (&sol, &c) {
+            assert_eq!(*iterations, 0, "{name}: the closed form");
+            worst_x = worst_x.max(rel(cx, &s.pose));
+            worst_residual = worst_residual.max((s.residual - residual).abs());
+            compared += 1;
+        }
+    }
+    println!(
+        "{name} fkm_measured: {compared} poses, pose {worst_x:.2e} (relative), residual {worst_residual:.2e} (abs)"
+    );
+    assert!(compared > POSES / 2, "{name}: {compared} poses compared");
+    assert!(worst_x <= 1e-12, "{name}: pose {worst_x:e}");
+    assert!(
+        worst_residual <= 1e-12,
+        "{name}: residual {worst_residual:e}"
+    );
+    let x = nalgebra::Vector4::new(0.02, -0.03, -0.42, 0.1);
+    let q = Rb::ikm(&p, &x).expect("reachable");
+    let r = Rb::rkm(&p, &x, &q);
+    let mut nan = r;
+    nan[0] = f64::NAN;
+    let far = q.map(|v| v + 3.0);
+    for (what, q, r) in [("NaN reading", q, nan), ("joints no pose has", far, r)] {
+        let sol = fkm_measured::<Rb, f64, 4, R>(&p, &q, &r, &x, &cfg);
+        let c = Cd::fkm_measured(&ps, q.as_slice(), r.as_slice(), x.as_slice());
+        assert!(sol.is_err(), "{name} {what}: {sol:?}");
+        same_status(name, what, &sol, &c);
+    }
+}
+
+#[test]
+fn h4_measured_theta_agrees_with_the_rust() {
+    measured_agrees::<pkm::robots::h4::Robot, c_backend_tests::robots::h4_d::Robot, 1>("h4");
+    measured_agrees::<pkm::robots::h4_rich::Robot, c_backend_tests::robots::h4_rich_d::Robot, 4>(
+        "h4_rich",
     );
 }

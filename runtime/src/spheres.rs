@@ -175,6 +175,7 @@ pub fn intersect_triple<T: RealField + Copy>(
 ///
 /// # Errors
 /// [`Error::Singular`] `{ condition: inf }` for fewer than three spheres.
+#[inline]
 pub fn best_triple<T: RealField + Copy>(spheres: &[Sphere<T>]) -> Result<[usize; 3]> {
     let m = spheres.len();
     if m == 3 {

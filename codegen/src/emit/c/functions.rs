@@ -593,6 +593,7 @@ fn functions(ctx: &Context<'_>) -> Vec<CFunction> {
     } else {
         out.push(fkm(ctx));
     }
+    out.extend(closed_fkm::measured(ctx));
     if ctx.plan.has_dynamics {
         out.push(dynamics::mass_matrix(ctx));
         out.push(dynamics::inverse_dynamics(ctx));

@@ -1045,6 +1045,48 @@ static inline pkm_status pkm_intersect_spheres(const pkm_real *s, pkm_real *ft,
     return PKM_OK;
 }
 
+/* The first three of the m spheres s (4 values each) whose centres make an angle with a sine of
+ * at least 1/2 at the first one (in chain order), else the best-conditioned three, into best
+ * (pkm::spheres::best_triple); SINGULAR (condition inf) for fewer than three spheres. */
+static inline pkm_status pkm_best_triple(const pkm_real *s, size_t m, size_t *best,
+                                         pkm_error *err) {
+    pkm_real bn = 0, bd = 0;
+    bool found = false;
+    size_t i, j, k, l;
+    for (i = 0; i < m; ++i) {
+        for (j = i + 1; j < m; ++j) {
+            for (k = j + 1; k < m; ++k) {
+                pkm_real a2[3], a3[3], n[3], n2, d2;
+                for (l = 0; l < 3; ++l) {
+                    a2[l] = s[4 * j + l] - s[4 * i + l];
+                    a3[l] = s[4 * k + l] - s[4 * i + l];
+                }
+                n[0] = a2[1] * a3[2] - a2[2] * a3[1];
+                n[1] = a2[2] * a3[0] - a2[0] * a3[2];
+                n[2] = a2[0] * a3[1] - a2[1] * a3[0];
+                n2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+                d2 = (a2[0] * a2[0] + a2[1] * a2[1] + a2[2] * a2[2]) *
+                     (a3[0] * a3[0] + a3[1] * a3[1] + a3[2] * a3[2]);
+                if ((pkm_real)4 * n2 >= d2) {
+                    best[0] = i;
+                    best[1] = j;
+                    best[2] = k;
+                    return PKM_OK;
+                }
+                if (!found || n2 * bd > bn * d2) {
+                    found = true;
+                    bn = n2;
+                    bd = d2;
+                    best[0] = i;
+                    best[1] = j;
+                    best[2] = k;
+                }
+            }
+        }
+    }
+    return found ? PKM_OK : pkm_singular(err, INFINITY);
+}
+
 /* dx scaled to max-norm at most max_step (fkm::limit_step). */
 static inline void pkm_limit_step(pkm_real *dx, pkm_real max_step) {
     pkm_real s = pkm_amax(dx, PKM_N);
