@@ -643,3 +643,41 @@ fn h4_measured_theta_agrees_with_the_rust() {
         "h4_rich",
     );
 }
+
+/// Newton at poses on a declared bound (the H4's theta at +-45 deg): it converges a rounding
+/// error off the bound on either side, and both the Rust and the C put such a coordinate on
+/// the bound before the range check, so every pose is found, the same in both.
+#[test]
+fn h4_newton_on_a_bound_agrees_with_the_rust() {
+    type Rb = pkm::robots::h4::Robot;
+    type Cd = c_backend_tests::robots::h4_d::Robot;
+    let p = <Rb as ParallelRobot<f64, 4, 1>>::nominal();
+    let ps: Vec<f64> = (0..<Rb as ParallelRobot<f64, 4, 1>>::PARAM_NAMES.len())
+        .map(|k| <Rb as ParallelRobot<f64, 4, 1>>::param(&p, k).unwrap_or(0.0))
+        .collect();
+    let mut rng = Rng::new(0xb0d);
+    let bound = 45f64.to_radians();
+    let mut found = 0;
+    for k in 0..500 {
+        let theta = if k % 2 == 0 { bound } else { -bound };
+        let x = nalgebra::Vector4::new(
+            rng.uniform(-0.05, 0.05),
+            rng.uniform(-0.05, 0.05),
+            rng.uniform(-0.45, -0.35),
+            theta,
+        );
+        let Ok(q) = <Rb as ParallelRobot<f64, 4, 1>>::ikm(&p, &x) else {
+            continue;
+        };
+        let start = x + SVector::<f64, 4>::from_fn(|_, _| 0.005 * rng.uniform(-1.0, 1.0));
+        let sol = fkm::<Rb, f64, 4, 1>(&p, &q, &start, &FkmConfig::default())
+            .unwrap_or_else(|e| panic!("{x:?}: {e}"));
+        assert!((sol.pose - x).amax() <= 1e-12 && sol.pose[3].abs() <= bound);
+        let (cx, iterations, _) =
+            Cd::fkm(&ps, q.as_slice(), start.as_slice()).unwrap_or_else(|f| panic!("{x:?}: {f:?}"));
+        assert_eq!(iterations, sol.iterations);
+        assert!(rel(&cx, &sol.pose) <= 1e-12);
+        found += 1;
+    }
+    assert!(found > 400, "{found}");
+}

@@ -621,3 +621,21 @@ fn newton_is_an_option_documented_and_not_with_readings() {
     ];
     assert_eq!(pkmc(&both).status.code(), Some(2));
 }
+
+/// The interpreted Newton finds the nozzle on the bed as the runtime's does (a coordinate a
+/// rounding error past a bound put on it): the linear Delta at z = 0, every pose.
+#[test]
+fn the_interpreted_newton_finds_the_nozzle_on_the_bed() {
+    let ev = evaluator("linear_delta");
+    let p = ev.nominal();
+    let mut rng = Rng::new(5);
+    for _ in 0..200 {
+        let x = [rng.uniform(-0.06, 0.06), rng.uniform(-0.06, 0.06), 0.0];
+        let q = ev.ikm(&p, &x).expect("on the bed");
+        let start = [x[0] + 0.001, x[1] + 0.001, 0.01];
+        let sol = interpreted::newton(&ev, &p, &q, &start, &FkmConfig::default())
+            .unwrap_or_else(|e| panic!("{x:?}: {e}"));
+        assert_close("pose", &sol.pose, &x, 1e-12);
+        assert!(sol.pose[2] >= 0.0, "{:?}", sol.pose);
+    }
+}

@@ -176,7 +176,10 @@ pub(crate) fn check_inputs<T: RealField + Copy, const N: usize>(
 /// with [`linalg::solve_checked`] (row-equilibrated elimination, exact condition
 /// number) deciding whatever the LU's bound does not.
 ///
-/// After convergence the pose is checked (see the module's "Assembly modes"): it
+/// After convergence the pose is checked (see the module's "Assembly modes"),
+/// once a coordinate a rounding error (`step_tolerance (1 + |bound|)`) past a
+/// declared bound is put on it (a pose on the bound, the nozzle on the bed, converges
+/// on either side; `residual` stays the last iterate's): it
 /// must lie within every declared pose range ([`ParallelRobot::POSE_RANGES`])
 /// and `IKM(x)` must reproduce `q` within `branch_tolerance`; otherwise it is
 /// a pose of another assembly or working mode and is refused.
@@ -235,6 +238,8 @@ where
         }
         let residual = f.amax();
         if small_step(&dx, &x, config.step_tolerance) && residual <= config.residual_tolerance {
+            // A pose on a bound (the nozzle on the bed) converges a rounding error off it.
+            let x = snap_to_ranges::<Rb, T, N, R>(x, config.step_tolerance);
             check_assembly_mode::<Rb, T, N, R>(p, &x, q, k, config.branch_tolerance)?;
             return Ok(FkmSolution {
                 pose: x,
@@ -463,6 +468,7 @@ where
             return Err(Error::NonFinite { what: "result" });
         }
         if small_step(&dx, &x, config.newton.step_tolerance) {
+            let x = snap_to_ranges::<Rb, T, N, R>(x, config.newton.step_tolerance);
             check_pose_ranges::<Rb, T, N, R>(&x, used)?;
             check_consistency::<Rb, T, N, R>(p, &x, q, chi, config)?;
             return Ok(FkmSolution {
@@ -603,6 +609,31 @@ where
         outside: None,
         joint_mismatch: mismatch,
     })
+}
+
+/// `x` with each coordinate within `tol (1 + |bound|)` outside a declared bound put on it: a
+/// root computed a rounding error past a bound (the nozzle on the bed, z = 0) is the pose on
+/// the bound, which the IKM takes.
+pub(crate) fn snap_to_ranges<Rb, T, const N: usize, const R: usize>(
+    mut x: SVector<T, N>,
+    tol: T,
+) -> SVector<T, N>
+where
+    Rb: ParallelRobot<T, N, R>,
+    T: RealField + Copy,
+{
+    let tol = linalg::to_f64(tol);
+    for (v, range) in x.iter_mut().zip(Rb::POSE_RANGES.iter()) {
+        if let Some((lo, hi)) = *range {
+            let f = linalg::to_f64(*v);
+            if f < lo && lo - f <= tol * (1.0 + lo.abs()) {
+                *v = nalgebra::convert(lo);
+            } else if f > hi && f - hi <= tol * (1.0 + hi.abs()) {
+                *v = nalgebra::convert(hi);
+            }
+        }
+    }
+    x
 }
 
 /// `OtherAssemblyMode` naming the first pose variable of `x` outside its declared range

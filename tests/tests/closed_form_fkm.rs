@@ -317,3 +317,24 @@ fn the_redundant_fkm_starts_from_the_measured_closed_form() {
     }
     assert!(checked > 150, "{checked}");
 }
+
+/// Newton too finds the nozzle on the bed: it converges a rounding error from z = 0 on either
+/// side, and a coordinate that close past a bound is put on it before the range check (half
+/// of these poses were refused as outside the z range before).
+#[test]
+fn newton_finds_the_nozzle_on_the_bed() {
+    let p = linear_delta::Robot::nominal();
+    let cfg = FkmConfig::<f64>::default();
+    let mut rng = Rng::new(5);
+    for _ in 0..1000 {
+        let pose = Vector3::new(rng.uniform(-0.06, 0.06), rng.uniform(-0.06, 0.06), 0.0);
+        let q =
+            <linear_delta::Robot as ParallelRobot<f64, 3, 1>>::ikm(&p, &pose).expect("on the bed");
+        let start = pose + Vector3::new(0.001, 0.001, 0.01);
+        let sol = fkm_newton::<linear_delta::Robot, f64, 3, 1>(&p, &q, &start, &cfg)
+            .unwrap_or_else(|e| panic!("{pose:?}: {e}"));
+        assert!(sol.iterations > 0);
+        assert!((sol.pose - pose).amax() <= 1e-12, "{:?}", sol.pose);
+        assert!(sol.pose.z >= 0.0);
+    }
+}

@@ -13,7 +13,7 @@ use pkm::spheres::{ModeMargin, Sphere, intersect_triple, margins_hold};
 use pkm_codegen::graph::eval::eval;
 use pkm_codegen::passes::sphere_fkm::SphereNodes;
 
-use super::{Method, Solution, Verdict, all_finite, amax, check_input, check_mode};
+use super::{Method, Solution, Verdict, all_finite, amax, check_input, check_mode, snap_to_ranges};
 use crate::eval::{Evaluator, env};
 
 /// The closures as spheres at one configuration, with their working-mode margins.
@@ -245,20 +245,4 @@ fn choose(
         },
         roots: Some(roots),
     })
-}
-
-/// `x` with each coordinate within `tol (1 + |bound|)` outside a declared bound put on it
-/// (the runtime's snap: a root a rounding error past a bound is the pose on it).
-fn snap_to_ranges(ev: &Evaluator, x: &[f64], tol: f64) -> Vec<f64> {
-    let mut x = x.to_vec();
-    for (v, var) in x.iter_mut().zip(&ev.model().pose) {
-        if let Some((lo, hi)) = var.range {
-            if *v < lo && lo - *v <= tol * (1.0 + lo.abs()) {
-                *v = lo;
-            } else if *v > hi && *v - hi <= tol * (1.0 + hi.abs()) {
-                *v = hi;
-            }
-        }
-    }
-    x
 }

@@ -160,6 +160,22 @@ fn small_step(dx: &DVector<f64>, x: &DVector<f64>, tol: f64) -> bool {
     dx.amax() <= tol * (1.0 + x.amax())
 }
 
+/// `x` with each coordinate within `tol (1 + |bound|)` outside a declared bound put on it
+/// (the runtime's snap: a root a rounding error past a bound is the pose on it).
+pub(crate) fn snap_to_ranges(ev: &Evaluator, x: &[f64], tol: f64) -> Vec<f64> {
+    let mut x = x.to_vec();
+    for (v, var) in x.iter_mut().zip(&ev.model().pose) {
+        if let Some((lo, hi)) = var.range {
+            if *v < lo && lo - *v <= tol * (1.0 + lo.abs()) {
+                *v = lo;
+            } else if *v > hi && *v - hi <= tol * (1.0 + hi.abs()) {
+                *v = hi;
+            }
+        }
+    }
+    x
+}
+
 /// `OtherAssemblyMode` naming the first pose variable of `x` outside its declared range.
 fn check_pose_ranges(model: &Model, x: &[f64], iterations: usize) -> Result<(), Error> {
     for (v, value) in model.pose.iter().zip(x) {
@@ -215,9 +231,10 @@ pub fn newton(
         }
         let residual = amax(&f);
         if small_step(&dx, &x, config.step_tolerance) && residual <= config.residual_tolerance {
-            let joint_mismatch = check_mode(ev, p, x.as_slice(), q, k, config)?;
+            let x = snap_to_ranges(ev, x.as_slice(), config.step_tolerance);
+            let joint_mismatch = check_mode(ev, p, &x, q, k, config)?;
             return Ok(Solution {
-                pose: x.as_slice().to_vec(),
+                pose: x,
                 method: Method::Newton,
                 iterations: k,
                 residual,

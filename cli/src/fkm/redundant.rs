@@ -157,10 +157,11 @@ pub fn redundant(
             return Err(Error::NonFinite { what: "result" });
         }
         if small_step(&dx, &x, config.newton.step_tolerance) {
-            check_pose_ranges(ev.model(), x.as_slice(), used)?;
-            let verdict = check_consistency(ev, p, x.as_slice(), q, chi, config)?;
+            let x = super::snap_to_ranges(ev, x.as_slice(), config.newton.step_tolerance);
+            check_pose_ranges(ev.model(), &x, used)?;
+            let verdict = check_consistency(ev, p, &x, q, chi, config)?;
             return Ok(Solution {
-                pose: x.as_slice().to_vec(),
+                pose: x,
                 method: Method::GaussNewton,
                 iterations: used,
                 residual: chi,

@@ -5,7 +5,9 @@
 use nalgebra::{RealField, SVector};
 
 use crate::error::{Error, Result};
-use crate::fkm::{FkmConfig, FkmSolution, check_assembly_mode, check_inputs, check_pose_ranges};
+use crate::fkm::{
+    FkmConfig, FkmSolution, check_assembly_mode, check_inputs, check_pose_ranges, snap_to_ranges,
+};
 use crate::linalg;
 use crate::robot::ParallelRobot;
 use crate::spheres::{ClosureSpheres, intersect_triple};
@@ -44,31 +46,6 @@ where
         with_translation(&x0, free, &r0),
         with_translation(&x0, free, &r1),
     ]))
-}
-
-/// `x` with each coordinate within `tol (1 + |bound|)` outside a declared bound put on it: a
-/// root computed a rounding error past a bound (the nozzle on the bed, z = 0) is the pose on
-/// the bound, which the IKM takes.
-fn snap_to_ranges<Rb, T, const N: usize, const R: usize>(
-    mut x: SVector<T, N>,
-    tol: T,
-) -> SVector<T, N>
-where
-    Rb: ParallelRobot<T, N, R>,
-    T: RealField + Copy,
-{
-    let tol = linalg::to_f64(tol);
-    for (v, range) in x.iter_mut().zip(Rb::POSE_RANGES.iter()) {
-        if let Some((lo, hi)) = *range {
-            let f = linalg::to_f64(*v);
-            if f < lo && lo - f <= tol * (1.0 + lo.abs()) {
-                *v = nalgebra::convert(lo);
-            } else if f > hi && f - hi <= tol * (1.0 + hi.abs()) {
-                *v = nalgebra::convert(hi);
-            }
-        }
-    }
-    x
 }
 
 /// `x` with its coordinates `free` set to `t`.

@@ -496,6 +496,15 @@ fn fkm(ctx: &Context<'_>) -> CFunction {
     let mut ranges = String::new();
     for (k, v) in ctx.model.pose.iter().enumerate() {
         if let Some((lo, hi)) = v.range {
+            // A pose on a bound converges a rounding error off it (the Rust snap_to_ranges).
+            let (l, h) = (double(lo), double(hi));
+            ranges.push_str(&format!(
+                "        {{\n            const double v = (double)x[{k}], tol = (double)c->step_tolerance;\n            if (v < {l} && {l} - v <= tol * (1.0 + fabs({l}))) {{\n                x[{k}] = (pkm_real){l};\n            }} else if (v > {h} && v - {h} <= tol * (1.0 + fabs({h}))) {{\n                x[{k}] = (pkm_real){h};\n            }}\n        }}\n"
+            ));
+        }
+    }
+    for (k, v) in ctx.model.pose.iter().enumerate() {
+        if let Some((lo, hi)) = v.range {
             ranges.push_str(&format!(
                 "        {{\n            const double v = (double)x[{k}];\n            if (!(v >= {} && v <= {})) {{\n                pkm_status s = pkm_fail(err, PKM_OTHER_ASSEMBLY_MODE);\n                if (err != NULL) {{\n                    err->iterations = k;\n                    err->outside_variable = {};\n                    err->outside_value = v;\n                    err->joint_mismatch = INFINITY;\n                }}\n                return s;\n            }}\n        }}\n",
                 double(lo), double(hi), c_string(&v.name)
@@ -525,7 +534,8 @@ fn fkm(ctx: &Context<'_>) -> CFunction {
             format!("Forward kinematics by Newton's method on f(x, q) = 0 from `start` ({n}, SI): x_out ({n}),"),
             "*iterations and *residual_out = |f|_inf (NULL accepted), with pkm::fkm::fkm's stopping rules".to_owned(),
             format!("(config NULL: {p}_fkm_config_default()) and its assembly-mode check: the pose must lie"),
-            "in the declared ranges and give back q through the IKM.".to_owned(),
+            "in the declared ranges (a coordinate a rounding error past a bound put on it) and give back".to_owned(),
+            "q through the IKM.".to_owned(),
             "Statuses: NON_FINITE (\"joints\", \"pose\", \"result\", \"jacobian\"), SINGULAR, NOT_CONVERGED".to_owned(),
             "(iterations, residual), OTHER_ASSEMBLY_MODE (iterations, outside_variable, outside_value,".to_owned(),
             "joint_mismatch).".to_owned(),
