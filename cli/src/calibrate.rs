@@ -155,11 +155,14 @@ impl CalibrationModel for InterpretedModel {
         })
     }
 
-    /// [`crate::fkm::newton`]: the runtime's [`pkm::fkm()`] (its [`FkmConfig`] defaults) on
-    /// the interpreted closures, so a pose of another assembly mode is refused, as the
+    /// The runtime's [`pkm::fkm()`] (its [`FkmConfig`] defaults) on the interpreted model: the
+    /// closed form where the compiler recognised the spheres ([`crate::fkm::closed_form`]),
+    /// else [`crate::fkm::newton`]; a pose of another assembly mode is refused, as the
     /// generated robots' FKM refuses it.
     fn fkm(&self, p: &[f64], q: &[f64], start: &[f64]) -> Result<Vec<f64>, Error> {
-        let solution = crate::fkm::newton(&self.evaluator, p, q, start, &FkmConfig::default())?;
+        let (ev, config) = (&self.evaluator, FkmConfig::default());
+        let solution = crate::fkm::closed_form(ev, p, q, start, &config)
+            .unwrap_or_else(|| crate::fkm::newton(ev, p, q, start, &config))?;
         Ok(solution.pose)
     }
 }
