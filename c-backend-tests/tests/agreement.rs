@@ -681,3 +681,35 @@ fn h4_newton_on_a_bound_agrees_with_the_rust() {
     }
     assert!(found > 400, "{found}");
 }
+
+/// The float C `NAME_fkm_measured` against the Rust f32 at 1 000 exact H4 poses: the same
+/// statuses, the pose within 1e-6 (relative), the bound of the other float programs.
+#[test]
+fn h4_float_measured_theta_agrees_with_f32() {
+    type Rb = pkm::robots::h4::Robot;
+    type Cf = c_backend_tests::robots::h4_f::Robot;
+    let p = <Rb as ParallelRobot<f32, 4, 1>>::nominal();
+    let ps: Vec<f32> = (0..<Rb as ParallelRobot<f32, 4, 1>>::PARAM_NAMES.len())
+        .map(|k| <Rb as ParallelRobot<f32, 4, 1>>::param(&p, k).unwrap_or(0.0))
+        .collect();
+    let cfg = FkmConfig::<f32>::default();
+    let mut rng = Rng::new(0xf4);
+    let (mut worst, mut compared) = (0.0f64, 0);
+    for _ in 0..POSES / 10 {
+        let x: SVector<f32, 4> = pkm_tests::registry::h4_pose(&mut rng).cast();
+        let Ok(q) = <Rb as ParallelRobot<f32, 4, 1>>::ikm(&p, &x) else {
+            continue;
+        };
+        let r = <Rb as ParallelRobot<f32, 4, 1>>::rkm(&p, &x, &q);
+        let sol = fkm_measured::<Rb, f32, 4, 1>(&p, &q, &r, &x, &cfg);
+        let c = Cf::fkm_measured(&ps, q.as_slice(), r.as_slice(), x.as_slice());
+        same_status("h4 f32", "fkm_measured", &sol, &c);
+        if let (Ok(s), Ok((cx, _, _))) = (&sol, &c) {
+            worst = worst.max(rel(cx, &s.pose));
+            compared += 1;
+        }
+    }
+    println!("h4 f32 fkm_measured: {compared} poses, pose {worst:.2e} (relative)");
+    assert!(compared > POSES / 20, "{compared}");
+    assert!(worst <= 1e-6, "{worst:e}");
+}
