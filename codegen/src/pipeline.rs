@@ -66,7 +66,7 @@ pub fn front_end(source: &str, display: &str) -> Result<(Model, Kinematics), Str
 
 /// Derive the closures, solve the IKM, decide the `branch where` roots, differentiate and run
 /// the `check ikm` cases. IKM shapes the solver cannot handle are reported, one diagnostic per
-/// chain.
+/// chain, the copies of one template line merged into one.
 ///
 /// # Errors
 /// The chains whose closure has no closed-form solve, then the branch conditions that do not
@@ -84,11 +84,11 @@ pub fn kinematics(model: &Model) -> Result<Kinematics, Vec<Diagnostic>> {
         constraints.push(f);
         match ikm::solve(&mut graph, model, k, f) {
             Ok(s) => solutions.push(s),
-            Err(d) => errors.push(d),
+            Err(d) => errors.push((k, d)),
         }
     }
     if !errors.is_empty() {
-        return Err(errors);
+        return Err(once_per_template_line(model, errors));
     }
     // `branch where`: the root each condition selects, decided before anything reads it.
     branch_choice::resolve_branches(&mut graph, &mut nodes, model, &mut solutions)?;
@@ -100,6 +100,40 @@ pub fn kinematics(model: &Model) -> Result<Kinematics, Vec<Diagnostic>> {
     // The closed-form FKM of the translational platforms (on its own copy too).
     kin.spheres = sphere_fkm::recognise(&kin.graph, &mut nodes, model, (&kin.ikm, &kin.sensors));
     Ok(kin)
+}
+
+/// The chains' IKM errors with the copies of one template line merged: the first chain's
+/// diagnostic, naming the others (`chain i in 1..3` fails the same way in every copy).
+fn once_per_template_line(model: &Model, errors: Vec<(usize, Diagnostic)>) -> Vec<Diagnostic> {
+    let mut merged: Vec<(Diagnostic, Vec<usize>)> = Vec::new();
+    for (k, d) in errors {
+        let number = model.chains.get(k).map_or(0, |c| c.number);
+        match merged
+            .iter_mut()
+            .find(|(first, _)| first.span == d.span && first.hint == d.hint)
+        {
+            Some((_, others)) => others.push(number),
+            None => merged.push((d, Vec::new())),
+        }
+    }
+    merged
+        .into_iter()
+        .map(|(mut d, others)| {
+            if let Some((last, rest)) = others.split_last() {
+                let list = if rest.is_empty() {
+                    format!("chain {last}")
+                } else {
+                    let rest: Vec<String> = rest.iter().map(usize::to_string).collect();
+                    format!("chains {} and {last}", rest.join(", "))
+                };
+                d.message = format!(
+                    "{} (the same in {list}: copies of one template line)",
+                    d.message
+                );
+            }
+            d
+        })
+        .collect()
 }
 
 /// The fuse stage: the constraint Jacobians with sin q / cos q of each revolute chain as leaves.

@@ -85,3 +85,29 @@ fn shifted_argument_is_accepted() {
     ))
     .expect("circle with a phase");
 }
+
+/// A template line that fails in every copy is reported once, naming the other chains.
+#[test]
+fn a_template_line_is_reported_once() {
+    let src = "robot r;\npose { x: length; y: length; z: length; }\nchain i in 1..3 {\n    actuator q revolute;\n    let B = [0.1 m * sqrt(q / 1 rad), 0 m, 0 m];\n    closure distance([x, y, z], B) = 0.5 m;\n    branch +;\n}\n";
+    let e = compile(src).expect_err("refused");
+    assert_eq!(e.matches("the IKM solver cannot handle").count(), 1, "{e}");
+    assert!(
+        e.contains(
+            "chain 1: `q1` appears inside a square root (the same in chains 2 and 3: copies of one template line)"
+        ),
+        "{e}"
+    );
+    // Chains written one by one keep one diagnostic each (their lines differ).
+    let apart: String = (1..=3)
+        .map(|k| {
+            format!("chain {k} {{\n    actuator q revolute;\n    let B = [0.1 m * sqrt(q / 1 rad), 0 m, 0 m];\n    closure distance([x, y, z], B) = 0.5 m;\n    branch +;\n}}\n")
+        })
+        .collect();
+    let e = compile(&format!(
+        "robot r;\npose {{ x: length; y: length; z: length; }}\n{apart}"
+    ))
+    .expect_err("refused");
+    assert_eq!(e.matches("the IKM solver cannot handle").count(), 3, "{e}");
+    assert!(!e.contains("copies of one template line"), "{e}");
+}
