@@ -10,13 +10,16 @@ use core::fmt;
 #[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Error {
-    /// The pose is outside the workspace of chain `chain` (1-based): the
-    /// closure equation has no real root. `discriminant` < 0 says by how much
-    /// (in the solver's units).
+    /// The pose is outside the workspace of chain `chain` (1-based): its
+    /// closure equation has no real root, or its root lies outside the joint's
+    /// declared range. `discriminant` < 0 says by how much: the equation's
+    /// discriminant (in the solver's units), or minus the joint's distance
+    /// outside its range (m or rad).
     Unreachable {
-        /// The kinematic chain (1-based) whose closure equation has no real root.
+        /// The kinematic chain (1-based) that cannot reach the pose.
         chain: usize,
-        /// The (negative) discriminant of that equation, in the solver's units.
+        /// The (negative) discriminant of its equation, or minus the joint's
+        /// distance outside its range.
         discriminant: f64,
     },
     /// A matrix that must be inverted is (near) singular. `condition` is the
@@ -125,8 +128,9 @@ impl fmt::Display for Error {
                 discriminant,
             } => write!(
                 f,
-                "pose is outside the workspace: the closure equation of chain {chain} \
-                 has no real root (discriminant {discriminant:e})"
+                "pose is outside the workspace: chain {chain} cannot reach it (its closure \
+                 equation has no real root, or the root is outside the joint's declared range; \
+                 discriminant {discriminant:e})"
             ),
             Error::Singular { condition } => write!(
                 f,
