@@ -49,7 +49,8 @@ enum Command {
     },
     /// Evaluate a model at a pose by interpreting its expression graph, and print JSON: q, the
     /// Jacobians J_x, J_q, J, the readings, H and the TEJ. Errors (an unreachable pose, a
-    /// singular Jacobian) are printed as a JSON error object, with exit code 1.
+    /// singular Jacobian) are printed as a JSON error object, with exit code 1; when the IKM
+    /// succeeded (a singular Jacobian), with the joints `q` beside it.
     Eval {
         /// The model file (`.robot`).
         model: PathBuf,
@@ -329,7 +330,19 @@ fn eval(model: &std::path::Path, pose: &str, spec: &str, compact: bool) -> Resul
     match ev.evaluate(&p, &x) {
         Ok(e) => print_json(&ev.to_json(&e), compact),
         Err(e) => {
-            print_json(&error_json(&e), compact);
+            let mut out = error_json(&e);
+            // A failure after the IKM (a singular J): the joints are known, print them too.
+            if let (Ok(q), Some(obj)) = (ev.ikm(&p, &x), out.as_object_mut()) {
+                let names: Vec<&str> = ev
+                    .model()
+                    .chains
+                    .iter()
+                    .map(|c| c.joint_name.as_str())
+                    .collect();
+                obj.insert("joint_names".to_owned(), serde_json::json!(names));
+                obj.insert("q".to_owned(), serde_json::json!(q));
+            }
+            print_json(&out, compact);
             return Err(ExitCode::FAILURE);
         }
     }

@@ -266,3 +266,29 @@ fn every_error_kind_has_its_own_json() {
     assert_eq!(v["error"]["outside"]["variable"], "theta");
     assert_eq!(v["error"]["joint_mismatch"], "inf");
 }
+
+/// A failure after the IKM (J singular at the pose) prints the joints beside the error; a pose
+/// the IKM refuses prints none.
+#[test]
+fn a_singular_jacobian_is_printed_with_the_joints() {
+    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("singular.robot");
+    // J_x = 2 x vanishes at x = 0, where q = 0.5 m.
+    std::fs::write(
+        &path,
+        "robot s;\npose { x: length; }\nchain 1 {\n    actuator q prismatic;\n    closure distance([x, 0 m, 0 m], [0 m, q, 0 m]) = 0.5 m;\n    branch max;\n}\n",
+    )
+    .expect("scratch");
+    let model = path.to_string_lossy().into_owned();
+    let run = |pose: &str| {
+        let out = common::pkmc(&["eval", &model, &format!("--pose={pose}"), "--compact"]);
+        assert_eq!(out.status.code(), Some(1), "{out:?}");
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).expect("JSON")
+    };
+    let v = run("0");
+    assert_eq!(v["error"]["kind"], "singular", "{v}");
+    assert_eq!(v["joint_names"], serde_json::json!(["q1"]), "{v}");
+    assert_eq!(v["q"], serde_json::json!([0.5]), "{v}");
+    let v = run("0.6");
+    assert_eq!(v["error"]["kind"], "unreachable", "{v}");
+    assert!(v.get("q").is_none(), "{v}");
+}
