@@ -32,14 +32,23 @@ fn check_chain_count(model: &Model, errors: &mut Vec<Diagnostic>) {
         errors.push(
             Diagnostic::new(
                 format!(
-                    "the pose has {} degrees of freedom but the model has {} chains",
+                    "the pose has {} degree{} of freedom but the model has {} chain{}",
                     model.pose.len(),
-                    model.chains.len()
+                    if model.pose.len() == 1 { "" } else { "s" },
+                    model.chains.len(),
+                    if model.chains.len() == 1 { "" } else { "s" },
                 ),
                 Span::new(pose.start, pose.start + 4),
             )
             .label("pose declared here")
-            .hint("declare one actuated chain per pose variable"),
+            .hint(if model.chains.len() > model.pose.len() {
+                "actuation redundancy (more actuated chains than degrees of freedom) is not \
+                 supported: declare one actuated chain per pose variable; what an extra chain \
+                 would measure can be declared as a redundant sensor (`sensor NAME { measures \
+                 ...; }`, or a `sensor` inside a chain)"
+            } else {
+                "declare one actuated chain per pose variable"
+            }),
         );
     }
 }
