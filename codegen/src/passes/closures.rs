@@ -1,8 +1,9 @@
 //! Stage "derive the closures": IR expressions -> nodes of the expression graph, and each
 //! chain's closure constraint `f(x, q) = |A - B|^2 - L^2`.
 
-use crate::graph::expr::{Graph, NodeId, Terms, Var};
+use crate::graph::expr::{Graph, Node, NodeId, Terms, Var};
 use pkm_dsl::ir::{Chain, Expr};
+use pkm_dsl::op::Op;
 use std::collections::HashMap;
 use std::rc::Rc;
 
@@ -80,6 +81,12 @@ pub fn constraint(g: &mut Graph, nodes: &mut IrNodes, chain: &Chain) -> NodeId {
         squared_distance = g.add(squared_distance, d2);
     }
     let length = nodes.graph_of(g, &chain.closure_length);
-    let length2 = g.mul(length, length);
+    // A length written sqrt(u) closes as |A - B|^2 = u: the same zeros (for u < 0 neither
+    // form has one), and the form the IKM recognises (an elbow-actuated chain's natural
+    // `sqrt(l1^2 + l2^2 + 2 l1 l2 cos q)` is then linear in cos q).
+    let length2 = match g.node(length) {
+        Node::Unary(Op::Sqrt, u) => u,
+        _ => g.mul(length, length),
+    };
     g.sub(squared_distance, length2)
 }

@@ -182,6 +182,10 @@ pub fn solve(
 fn shape_error(model: &Model, k: usize, s: Shape) -> Diagnostic {
     let chain = &model.chains[k];
     let (what, hint) = match (s, chain.actuator) {
+        (Shape::Outside(f), ActuatorKind::Revolute) if f == "a square root" => (
+            format!("`{}` appears inside {f}", chain.joint_name),
+            "a revolute joint may only appear as cos(q) and sin(q) (or of q plus a constant); a closure length written as one square root of such terms, `= sqrt(a^2 + b^2 + 2 * a * b * cos(q))`, is squared back and solved (the length may depend on the joint and the pose)",
+        ),
         (Shape::Outside(f), ActuatorKind::Revolute) => (
             format!("`{}` appears inside {f}", chain.joint_name),
             "a revolute joint may only appear as cos(q) and sin(q) (or of q plus a constant)",
