@@ -430,8 +430,13 @@ where
     // The start: the pose coordinates the sensors measure exactly from the readings and the
     // rest in closed form (the H4's theta), else (no such form, or a reading that it cannot
     // take: a gross error) the joints alone.
-    let plain = closed_form::fkm_measured::<Rb, T, N, R>(p, q, r, start, &config.newton)
-        .or_else(|_| fkm::<Rb, T, N, R>(p, q, start, &config.newton))?;
+    let plain = if Rb::FKM_MEASURED.is_empty() {
+        // fkm_measured would be fkm itself: no second try of the same solve on a failure.
+        fkm::<Rb, T, N, R>(p, q, start, &config.newton)
+    } else {
+        closed_form::fkm_measured::<Rb, T, N, R>(p, q, r, start, &config.newton)
+            .or_else(|_| fkm::<Rb, T, N, R>(p, q, start, &config.newton))
+    }?;
     let mut x = plain.pose;
     let mut used = plain.iterations;
     let mut chi = T::zero();
