@@ -142,6 +142,13 @@ pub trait ParallelRobot<T: RealField + Copy, const N: usize, const R: usize> {
     /// (calibration, error draws) can address parameters without knowing the robot.
     const PARAM_NAMES: &'static [&'static str] = &[];
 
+    /// Declared tolerance of each parameter slot, `PARAM_NAMES` order: `Some((lo, hi))`, the
+    /// range (SI, offsets from the nominal value, `lo < hi`) in which the real value is
+    /// expected (`tolerance 0.2 mm` is `(-0.0002, 0.0002)`), `None` where the model declares
+    /// none. Calibration reads it as a prior; the simulation draws geometric errors in it.
+    /// Empty when the robot declares no tolerance at all.
+    const PARAM_TOLERANCES: &'static [Option<(f64, f64)>] = &[];
+
     /// Value of parameter slot `slot` (SI), `None` past the last slot.
     fn param(p: &Self::Params, slot: usize) -> Option<T> {
         let _ = (p, slot);
