@@ -33,6 +33,10 @@ pose {
 // with c_i = 310, 50, 70, 170, 190, 290 deg, each coordinate the f64 that the model computed
 // before (0.5 and 0.3 times the f64 cosine and sine of the angle in rad, deg = pi / 180),
 // printed with the shortest representation that reads back as the same f64.
+// Tolerances: every joint coordinate and leg offset off by up to 1 mm. The range is this
+// project's choice for its simulations: the paper's simulation ranges (section 4 of Marquet et
+// al., ICRA 2002) are for H4 (robots/h4.robot). pkm-sim draws the real robot's errors in them;
+// calibration reads them as priors (docs/calibration.md).
 
 /// Base joint b_i, in the base frame.
 param b[6] = [
@@ -42,7 +46,7 @@ param b[6] = [
     [-0.3213938048432697 m,  0.383022221559489 m,    0 m],   // 130 deg
     [-0.32139380484326974 m, -0.38302222155948895 m, 0 m],   // 230 deg
     [-0.17101007166283427 m, -0.4698463103929542 m,  0 m]    // 250 deg
-];
+] tolerance 1 mm;
 /// Platform joint p_i, in the platform frame.
 param p[6] = [
     [0.19283628290596178 m, -0.22981333293569342 m, 0 m],   // 310 deg
@@ -51,10 +55,10 @@ param p[6] = [
     [-0.2954423259036624 m, 0.05209445330007908 m,  0 m],   // 170 deg
     [-0.2954423259036624 m, -0.05209445330007914 m, 0 m],   // 190 deg
     [0.1026060429977007 m,  -0.2819077862357725 m,  0 m]    // 290 deg
-];
+] tolerance 1 mm;
 /// Leg length offset: the leg's length between its joints is its joint value plus this
 /// (the encoder's zero).
-param l0[6] = 0 mm;
+param l0[6] = 0 mm tolerance 1 mm;
 
 body platform = frame([x, y, z], rot_z(yaw) * rot_y(pitch) * rot_x(roll));
 

@@ -14,14 +14,18 @@ pose {
     theta: angle in -45 deg .. 45 deg;
 }
 
+// Tolerances: the paper's simulation ranges of the geometric errors (section 4 of Marquet et
+// al., ICRA 2002), per chain; none on h. The paper calls the 550 mm parallelograms L_i "arms"
+// and the 300 mm motor links l_i "fore arms" (docs/h4.md section 2.7, item 7). pkm-sim draws
+// the real robot's errors in them; calibration reads them as priors (docs/calibration.md).
 /// Arm length l_i: the motor-driven link P_i -> B_i.
-param l[4] = 300 mm;
+param l[4] = 300 mm tolerance -0.4 mm .. 0.6 mm;
 /// Forearm length L_i: the parallelogram A_i -> B_i.
-param L[4] = 550 mm;
+param L[4] = 550 mm tolerance -3 mm .. 10 mm;
 /// Motor radius R_i: distance of motor i from the z axis along a_i (R_1,2 = R + h, R_3,4 = R).
-param R[4] = [260 mm, 260 mm, 200 mm, 200 mm];
+param R[4] = [260 mm, 260 mm, 200 mm, 200 mm] tolerance 0.5 mm;
 /// Pivot-to-attachment distance d_i: from C_k to A_i along a_i.
-param d[4] = 50 mm;
+param d[4] = 50 mm tolerance 0.1 mm;
 /// Nacelle half-length h: from D to C1 and to C2.
 param h = 60 mm;
 

@@ -14,7 +14,7 @@ use pkm::calibration::{
     CalibrationConfig, CalibrationModel, Measured, Observation, RobotModel, identify, select_poses,
 };
 use pkm::robots::h4;
-use pkm_sim::errors::{ErrorDraw, PAPER_RANGES};
+use pkm_sim::errors::ErrorDraw;
 use pkm_sim::plant::quantise;
 use pkm_sim::rng::Rng;
 
@@ -76,11 +76,13 @@ fn main() {
     )
     .expect("selection");
     let poses: Vec<[f64; 4]> = chosen.iter().map(|&i| grid[i]).collect();
-    let draw = ErrorDraw::sample::<H4, 4, 1>(&PAPER_RANGES, &mut Rng::new(1));
+    let draw = ErrorDraw::sample::<H4, 4, 1>(&mut Rng::new(1));
     let truth = Model::slots(&draw.apply::<H4, 4, 1>(&H4::nominal()));
     let observations = campaign(&truth, &poses, true, &mut Rng::new(2));
+    // Least squares, as the figures in docs/calibration.md were measured (no priors).
     let config = CalibrationConfig {
         motor_sigma: vec![MOTOR_COUNT / 12f64.sqrt(); 4],
+        priors: false,
         ..CalibrationConfig::default()
     };
     let once = identify(&model, &nominal, &observations, &config).expect("identification");

@@ -11,17 +11,18 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::DVector;
 use pkm::Error;
+use pkm::calibration::data::distances::read_distances;
 use pkm::calibration::data::{Columns, DataError, read_rows};
 use pkm::calibration::{
-    Calibration, CalibrationConfig, CalibrationError, CalibrationModel, Linearisation, SensorSpec,
-    identify,
+    Calibration, CalibrationConfig, CalibrationError, CalibrationModel, CrossValidation, Distance,
+    Linearisation, Measurements, Observation, SensorSpec, cross_validate, identify,
 };
 use pkm::fkm::FkmConfig;
 use pkm::params_file::{ParamsFileError, format_slots, parse_slots};
 use pkm_codegen::graph::eval::eval;
 use pkm_codegen::graph::expr::NodeId;
 use pkm_codegen::passes::differentiate::Kinematics;
-use pkm_dsl::ir::{Model, PoseKind};
+use pkm_dsl::ir::{ActuatorKind, Model, PoseKind};
 use pkm_dsl::units::Dim;
 
 use crate::eval::{Evaluator, env, matrix};
@@ -114,6 +115,23 @@ impl CalibrationModel for InterpretedModel {
         self.evaluator.nominal()
     }
 
+    fn tolerances(&self) -> Vec<Option<(f64, f64)>> {
+        let model = self.model();
+        let mut out = vec![None; model.param_slots];
+        for p in &model.params {
+            for (k, t) in p.tolerance.iter().enumerate() {
+                if let Some(slot) = out.get_mut(p.first_slot + k) {
+                    *slot = *t;
+                }
+            }
+        }
+        if out.iter().all(Option::is_none) {
+            Vec::new()
+        } else {
+            out
+        }
+    }
+
     fn ikm(&self, p: &[f64], x: &[f64]) -> Result<Vec<f64>, Error> {
         check_input(p, self.model().param_slots, "params")?;
         check_input(x, self.kin().n, "pose")?;
@@ -180,6 +198,12 @@ pub struct Request {
     pub start: Option<PathBuf>,
     /// Slots held at their starting values.
     pub fixed: Vec<String>,
+    /// Distances between observations (CSV), if any.
+    pub distances: Option<PathBuf>,
+    /// Folds of the held-out check (0: no check).
+    pub folds: usize,
+    /// Ignore the model's tolerances (plain least squares).
+    pub no_priors: bool,
 }
 
 /// Why `pkmc calibrate` failed.
@@ -214,15 +238,25 @@ pub enum CalibrateError {
         /// Its error (with its line).
         source: DataError,
     },
+    /// The distances file.
+    #[error("{}: {source}", path.display())]
+    Distances {
+        /// The file.
+        path: PathBuf,
+        /// Its error (with its line).
+        source: DataError,
+    },
     /// The identification; `line` is the data file's line of the observation it names.
-    #[error("{}", locate(.source, .data, *.line))]
+    #[error("{}{}", locate(.source, .data, *.line), hint.as_deref().map(|h| format!("\nhint: {h}")).unwrap_or_default())]
     Identification {
         /// The data file.
         data: PathBuf,
         /// The line of the failing observation, if one failed.
         line: Option<usize>,
         /// The library's error.
-        source: CalibrationError,
+        source: Box<CalibrationError>,
+        /// What the data suggest is wrong (values in the wrong unit).
+        hint: Option<String>,
     },
     /// The identified parameters cannot be written as a parameter file.
     #[error("cannot write the parameters: {0}")]
@@ -291,26 +325,57 @@ pub fn run(request: &Request) -> Result<(String, Option<(PathBuf, String)>), Cal
         path: request.data.clone(),
         source,
     })?;
+    let distances: Vec<Distance> = match &request.distances {
+        Some(path) => {
+            let text = read_text(path, "distances file")?;
+            read_distances(&text, &rows)
+                .map_err(|source| CalibrateError::Distances {
+                    path: path.clone(),
+                    source,
+                })?
+                .into_iter()
+                .map(|r| r.distance)
+                .collect()
+        }
+        None => Vec::new(),
+    };
     let lines: Vec<usize> = rows.iter().map(|r| r.line).collect();
     let observations: Vec<_> = rows.into_iter().map(|r| r.observation).collect();
     let config = CalibrationConfig {
         fixed: request.fixed.clone(),
+        priors: !request.no_priors,
         ..CalibrationConfig::default()
     };
-    let calibration = identify(&robot, &start, &observations, &config).map_err(|source| {
-        CalibrateError::Identification {
-            data: request.data.clone(),
-            line: observation_of(&source).and_then(|o| lines.get(o).copied()),
-            source,
+    let data = Measurements::new(&observations, &distances);
+    let failed = |source: CalibrationError| CalibrateError::Identification {
+        data: request.data.clone(),
+        line: observation_of(&source).and_then(|o| lines.get(o).copied()),
+        hint: unit_hint(robot.model(), &observations, &distances),
+        source: Box::new(source),
+    };
+    let calibration = identify(&robot, &start, data, &config).map_err(failed)?;
+    let check = if request.folds >= 2 {
+        match cross_validate(&robot, &start, data, &config, request.folds) {
+            Ok(check) if !check.improves() => {
+                return Err(failed(CalibrationError::NoHeldOutImprovement {
+                    start: check.start_rms,
+                    fitted: check.fitted_rms,
+                    folds: check.folds,
+                }));
+            }
+            Ok(check) => Checked::Passed(check),
+            Err(e) => Checked::NotPossible(e.to_string()),
         }
-    })?;
+    } else {
+        Checked::Skipped
+    };
     let report = render(
         &robot,
         &request.data,
-        observations.len(),
-        &nominal,
-        &start,
+        (observations.len(), distances.len()),
+        (&nominal, &start),
         &calibration,
+        &check,
     );
     let output = match &request.out {
         Some(path) => {
@@ -329,6 +394,70 @@ pub fn run(request: &Request) -> Result<(String, Option<(PathBuf, String)>), Cal
     Ok((report, output))
 }
 
+/// The held-out check's outcome, as reported.
+enum Checked {
+    Passed(CrossValidation),
+    NotPossible(String),
+    Skipped,
+}
+
+/// A length above which a value in a data file is taken for millimetres (m).
+const IMPLAUSIBLE_LENGTH: f64 = 20.0;
+/// An angle above which a value is taken for degrees (rad): two turns.
+const IMPLAUSIBLE_ANGLE: f64 = 4.0 * std::f64::consts::PI;
+
+/// A hint when the data hold lengths or angles no robot has: a file in millimetres or
+/// degrees (the data are SI: m, rad).
+fn unit_hint(
+    model: &Model,
+    observations: &[Observation],
+    distances: &[Distance],
+) -> Option<String> {
+    let largest =
+        |values: &mut dyn Iterator<Item = f64>| values.fold(0.0f64, |m, v| m.max(v.abs()));
+    let pose_angle: Vec<bool> = model
+        .pose
+        .iter()
+        .map(|v| v.kind == PoseKind::Angle)
+        .collect();
+    let joint_angle: Vec<bool> = model
+        .chains
+        .iter()
+        .map(|c| c.actuator == ActuatorKind::Revolute)
+        .collect();
+    let values = |angle: bool| {
+        let mut all = observations.iter().flat_map(|o| {
+            let pose = o
+                .pose
+                .iter()
+                .zip(&pose_angle)
+                .filter(move |(_, a)| **a == angle)
+                .filter_map(|(m, _)| m.map(|m| m.value));
+            let joints =
+                o.q.iter()
+                    .zip(&joint_angle)
+                    .filter(move |(_, a)| **a == angle)
+                    .map(|(q, _)| *q);
+            pose.chain(joints)
+        });
+        largest(&mut all)
+    };
+    let length = values(false).max(largest(&mut distances.iter().map(|d| d.value)));
+    let angle = values(true);
+    let mut hints = Vec::new();
+    if length > IMPLAUSIBLE_LENGTH {
+        hints.push(format!(
+            "the data hold lengths up to {length} m: data files are in SI units; if they are in millimetres, divide the lengths by 1000"
+        ));
+    }
+    if angle > IMPLAUSIBLE_ANGLE {
+        hints.push(format!(
+            "the data hold angles up to {angle} rad: data files are in radians; if they are in degrees, multiply by pi/180"
+        ));
+    }
+    (!hints.is_empty()).then(|| hints.join("; "))
+}
+
 /// A value in the display unit of its dimension: lengths in mm, angles in deg.
 fn display_unit(dim: Dim) -> (&'static str, f64) {
     if dim == Dim::LENGTH {
@@ -344,10 +473,10 @@ fn display_unit(dim: Dim) -> (&'static str, f64) {
 fn render(
     robot: &InterpretedModel,
     data: &Path,
-    observations: usize,
-    nominal: &[f64],
-    start: &[f64],
+    (observations, distances): (usize, usize),
+    (nominal, start): (&[f64], &[f64]),
     c: &Calibration,
+    check: &Checked,
 ) -> String {
     let model = robot.model();
     let names = robot.param_names();
@@ -359,22 +488,34 @@ fn render(
             }
         }
     }
+    let unit_of = |slot: usize| display_unit(dims.get(slot).copied().unwrap_or(Dim::NONE));
+    let tolerances = robot.tolerances();
     let show_start = start != nominal;
     let mut out = String::new();
-    let _ = writeln!(
+    let _ = write!(
         out,
-        "robot `{}`: {} observations from {}\n",
+        "robot `{}`: {} observations from {}",
         robot.name(),
         observations,
         data.display()
     );
-    let _ = writeln!(out, "{}\n", c.identifiability);
+    if distances > 0 {
+        let _ = write!(out, ", {distances} distances");
+    }
+    let by_name = |name: &str| {
+        let (unit, k) = unit_of(names.iter().position(|n| n == name).unwrap_or(usize::MAX));
+        (unit.to_owned(), k)
+    };
+    let _ = writeln!(out, "\n\n{}\n", c.identifiability.render(&by_name));
     let _ = writeln!(
         out,
         "parameters (lengths in mm, angles in deg; change = identified - {}):",
         if show_start { "start" } else { "nominal" }
     );
-    let _ = write!(out, "  {:<8} {:>8} {:>14}", "name", "unit", "nominal");
+    let _ = write!(out, "  {:<10} {:>6} {:>14}", "name", "unit", "nominal");
+    if !tolerances.is_empty() {
+        let _ = write!(out, " {:>20}", "tolerance");
+    }
     if show_start {
         let _ = write!(out, " {:>14}", "start");
     }
@@ -384,9 +525,19 @@ fn render(
         "identified", "sigma", "change"
     );
     for (slot, name) in names.iter().enumerate() {
-        let (unit, k) = display_unit(dims.get(slot).copied().unwrap_or(Dim::NONE));
+        let (unit, k) = unit_of(slot);
         let at = |v: &[f64]| v.get(slot).copied().unwrap_or(f64::NAN);
-        let _ = write!(out, "  {name:<8} {unit:>8} {:>14.6}", at(nominal) * k);
+        let _ = write!(out, "  {name:<10} {unit:>6} {:>14.6}", at(nominal) * k);
+        if !tolerances.is_empty() {
+            let text = match tolerances.get(slot).copied().flatten() {
+                Some((lo, hi)) if (lo + hi).abs() <= 1e-12 * (hi - lo) => {
+                    format!("+-{:.4}", hi * k)
+                }
+                Some((lo, hi)) => format!("{:+.4} .. {:+.4}", lo * k, hi * k),
+                None => "-".to_owned(),
+            };
+            let _ = write!(out, " {text:>20}");
+        }
         if show_start {
             let _ = write!(out, " {:>14.6}", at(start) * k);
         }
@@ -405,6 +556,12 @@ fn render(
             (at(&c.params) - at(start)) * k
         );
     }
+    if !c.identifiability.priors.is_empty() {
+        let _ = writeln!(
+            out,
+            "  (sigma: the posterior standard deviation, data and priors together)"
+        );
+    }
     let _ = writeln!(
         out,
         "\nresiduals before (start parameters):\n{}",
@@ -415,5 +572,14 @@ fn render(
         "residuals after ({} iterations):\n{}",
         c.iterations, c.residuals_after
     );
+    let _ = match check {
+        Checked::Passed(v) => writeln!(
+            out,
+            "\nheld-out check ({}-fold cross-validation over {} values): weighted rms {:.4} with the fitted parameters, {:.4} with the start ones",
+            v.folds, v.held_out, v.fitted_rms, v.start_rms
+        ),
+        Checked::NotPossible(why) => writeln!(out, "\nheld-out check: not possible ({why})"),
+        Checked::Skipped => writeln!(out, "\nheld-out check: skipped (--folds 0)"),
+    };
     out
 }

@@ -9,6 +9,7 @@
 //!   [`pkm_codegen::graph::eval`] (IKM, Jacobians, readings, TEJ) and prints JSON;
 //! - [`fkm`]: `pkmc fkm`, the runtime's closed-form, Newton and redundant FKM on the
 //!   interpreted graph (its Newton is also `pkmc calibrate`'s FKM);
+//! - [`param_table`]: the parameter lines of `pkmc check` (nominal value, tolerance);
 //! - [`params`]: parsing of the number lists (`--pose`, `--joints`, ...) and of `--params`;
 //! - [`calibrate`]: `pkmc calibrate`, identification of any model file by interpretation of
 //!   its graph (including the parameter Jacobians);
@@ -20,4 +21,5 @@ pub mod eval;
 pub mod fkm;
 pub mod model;
 pub mod ops;
+pub mod param_table;
 pub mod params;

@@ -9,6 +9,7 @@ use pkm::fkm::FkmConfig;
 use pkmc::eval::{Evaluator, error_json};
 use pkmc::fkm::RedundantConfig;
 use pkmc::model::{Source, summary};
+use pkmc::param_table::parameter_lines;
 use pkmc::{calibrate, emit_c, fkm, ops, params};
 
 /// The pkm compiler's command line: the same pipeline as `pkm::parallel_robot!`.
@@ -22,7 +23,7 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Compile a model and report its diagnostics exactly as the macro does (exit code 1 on
-    /// error), or a one-line summary.
+    /// error), or a one-line summary and one line per parameter (nominal value, tolerance).
     Check {
         /// The model file (`.robot`).
         model: PathBuf,
@@ -95,6 +96,17 @@ enum Command {
         /// Parameter slots held at their starting values, comma-separated (`h,L[1]`).
         #[arg(long, value_delimiter = ',')]
         fixed: Vec<String>,
+        /// Distances measured between observations (CSV: `a,b,distance[,sigma]`, the
+        /// observations by the data file's `id` column or 1-based row number; m).
+        #[arg(long)]
+        distances: Option<PathBuf>,
+        /// Folds of the held-out check (cross-validation); a fit that does not predict the
+        /// held-out measurements better than the start is refused. 0: no check.
+        #[arg(long, default_value_t = 10)]
+        folds: usize,
+        /// Ignore the model's declared tolerances (no priors: plain weighted least squares).
+        #[arg(long)]
+        no_priors: bool,
     },
     /// Print a model as C99 (`NAME.h`, `NAME.c`: the same derivation as the Rust, a second
     /// printer, and a small C runtime), into DIR. A broken model: `check`'s diagnostics, exit
@@ -188,7 +200,11 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 eprintln!("{d}");
                 ExitCode::FAILURE
             })?;
-            print_out(&format!("{}\n", summary(&src, &m, &kin)));
+            let mut text = format!("{}\n", summary(&src, &m, &kin));
+            for line in parameter_lines(&m) {
+                text.push_str(&format!("  {line}\n"));
+            }
+            print_out(&text);
         }
         Command::Expand {
             model,
@@ -234,6 +250,9 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             out,
             start,
             fixed,
+            distances,
+            folds,
+            no_priors,
         } => {
             let failed = |message: &dyn std::fmt::Display| {
                 eprintln!("error: {message}");
@@ -245,6 +264,9 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 out,
                 start,
                 fixed,
+                distances,
+                folds,
+                no_priors,
             };
             let (report, output) = calibrate::run(&request).map_err(|e| failed(&e))?;
             // Written before anything is printed, so that a failed write prints only its error.

@@ -160,9 +160,13 @@ fn bad_data_files_exit_2_with_the_line_and_write_nothing() {
         ),
     ];
     for (file, expected) in cases {
+        // Too few and too alike poses are least squares' refusals: with the priors of the
+        // tolerances the same data calibrate (and the held-out check judges the fit).
+        let least_squares = ["two_observations.csv", "rank_deficient.csv"].contains(&file);
+        let extra: &[&str] = if least_squares { &["--no-priors"] } else { &[] };
         refused(
             &bad_file(file),
-            &[],
+            extra,
             &format!("{}: {expected}", bad_file(file)),
         );
     }
@@ -228,10 +232,12 @@ fn the_example_identifies_the_simulated_h4() {
     let stdout = succeeded(&calibrate_h4(&data, Some(&out), &[]));
     for part in [
         "robot `h4`: 50 observations",
-        "numerical rank 13",
-        "R[1] and d[1] enter only through R[1] - d[1]",
-        "name         unit        nominal     identified      sigma     change",
-        "held",
+        "numerical rank 17",
+        "priors (declared tolerances) on 16 slots",
+        "4 directions the data see no better than the priors",
+        "no pose coordinate or distance would see it",
+        "name         unit        nominal            tolerance     identified      sigma     change",
+        "-3.0000 .. +10.0000",
         "residuals before (start parameters):",
         "residuals after (",
         "pose translation",
@@ -416,6 +422,9 @@ fn another_model_calibrates_through_the_command_too() {
         out: Some(out.clone()),
         start: None,
         fixed: Vec::new(),
+        distances: None,
+        folds: 10,
+        no_priors: false,
     })
     .expect("calibrates");
     assert!(

@@ -62,8 +62,17 @@ fn check_summarises_a_good_model() {
     let out = pkmc(&["check", &robot_path("h4")]);
     assert_eq!(out.status.code(), Some(0));
     let s = stdout(&out);
-    assert_eq!(s.lines().count(), 1);
+    // The summary, then one line per parameter.
+    assert_eq!(s.lines().count(), 6, "{s}");
     assert!(s.contains("robot `h4`, 4 dof (x, y, z, theta)"), "{s}");
+    assert!(
+        s.contains("\n  param `L[4]`: nominal 550 mm, tolerance -3 .. +10 mm\n"),
+        "{s}"
+    );
+    assert!(
+        s.ends_with("\n  param `h`: nominal 60 mm, tolerance -\n"),
+        "{s}"
+    );
 }
 
 #[test]

@@ -35,6 +35,12 @@ fn writes_the_header_and_the_source_with_the_prefix_and_scalar() {
     assert!(header.contains("typedef float arm_real;"));
     assert!(header.contains("arm_status arm_control_step("));
     assert!(source.contains("#include \"arm.h\""));
+    // The declared tolerances (SI offsets), beside the slot names: L[1] is -3 mm .. 10 mm, h
+    // (the last slot) has none.
+    assert!(header.contains("extern const double arm_param_tolerances[ARM_PARAM_SLOTS][2];"));
+    assert!(source.contains("const bool arm_param_has_tolerance[17] = {true, "));
+    assert!(source.contains(", false};\nconst double arm_param_tolerances[17][2] = {"));
+    assert!(source.contains("{(-0.003), 0.01}, {(-0.0005), 0.0005}"));
     assert!(text(&out.stdout).starts_with("wrote "));
     // The default prefix is the robot's name; the same model gives the same bytes.
     let again = scratch("emit_c_again");

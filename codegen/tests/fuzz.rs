@@ -7,8 +7,25 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use pkm_rng::Rng;
 
-const SNIPPETS: [&str; 16] = [
-    "{", "}", "(", ")", "[", "]", ";", ",", "..", "^", "-", "1e308", "0", "q", "theta", "\u{e9}",
+const SNIPPETS: [&str; 18] = [
+    "{",
+    "}",
+    "(",
+    ")",
+    "[",
+    "]",
+    ";",
+    ",",
+    "..",
+    "^",
+    "-",
+    "+",
+    "1e308",
+    "0",
+    "q",
+    "theta",
+    "\u{e9}",
+    "tolerance",
 ];
 
 fn mutate(src: &[u8], rng: &mut Rng) -> Vec<u8> {

@@ -84,10 +84,13 @@ fn a_point_parameter_through_a_constant_keeps_its_shape() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/gough_stewart.robot");
     let original = std::fs::read_to_string(path).expect("model text");
     let start = original.find("param b[6] = [").expect("b[6] written out");
-    let end = start + original[start..].find("];").expect("its end") + 2;
-    let list = &original[start + "param b[6] = ".len()..end - 1];
+    // The list, then its tolerance clause up to the `;` (kept on the param).
+    let close = start + original[start..].find("\n]").expect("its end") + 2;
+    let end = close + original[close..].find(';').expect("its `;`") + 1;
+    let list = &original[start + "param b[6] = ".len()..close];
+    let clause = &original[close..end - 1];
     let source = format!(
-        "{}const B6 = {list};\nparam b[6] = B6;{}",
+        "{}const B6 = {list};\nparam b[6] = B6{clause};{}",
         &original[..start],
         &original[end..]
     );

@@ -43,6 +43,34 @@ pub struct PoseDecl {
     pub range: Option<(Expr, Expr)>,
 }
 
+/// A parameter's `tolerance` clause: where its real value is expected, as offsets from the
+/// nominal value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tolerance {
+    /// One bound for every element, or one per element of an array.
+    pub kind: ToleranceKind,
+    /// From the `tolerance` keyword to the end of the clause.
+    pub span: Span,
+}
+
+/// The forms of a `tolerance` clause.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ToleranceKind {
+    /// `tolerance 0.2 mm` or `tolerance -3 mm .. 10 mm`: the same for every element.
+    Each(ToleranceBound),
+    /// `tolerance [0.1 mm, -1 mm .. 2 mm, ...]`: one per element of an array.
+    PerElement(Vec<ToleranceBound>),
+}
+
+/// One tolerance: symmetric or a range of offsets.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ToleranceBound {
+    /// `T`: offsets from -T to T.
+    Symmetric(Expr),
+    /// `LO .. HI`: offsets from LO to HI.
+    Range(Expr, Expr),
+}
+
 /// The kinds of statement.
 #[derive(Clone, Debug, PartialEq)]
 pub enum StmtKind {
@@ -58,7 +86,7 @@ pub enum StmtKind {
         /// The variables, in declaration order.
         vars: Vec<PoseDecl>,
     },
-    /// `param NAME[LEN] = VALUE;` (calibratable, a runtime field of `Params`).
+    /// `param NAME[LEN] = VALUE [tolerance T];` (calibratable, a runtime field of `Params`).
     Param {
         /// Name.
         name: Ident,
@@ -66,6 +94,8 @@ pub enum StmtKind {
         len: Option<(f64, Span)>,
         /// Nominal value: a scalar or a list of LEN scalars.
         value: Expr,
+        /// The declared tolerance, if any.
+        tolerance: Option<Tolerance>,
     },
     /// `const NAME = VALUE;` (structural, folded at compile time).
     Const {

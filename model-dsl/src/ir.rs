@@ -334,6 +334,10 @@ pub struct Param {
     pub element: ParamElement,
     /// Nominal values in SI, one per slot: elements in order, a point's x, y, z together.
     pub nominal: Vec<f64>,
+    /// Declared tolerance of each slot (same order as `nominal`): `(lo, hi)`, offsets from the
+    /// nominal value in SI, finite with `lo < hi` (`tolerance 0.2 mm` is `(-0.0002, 0.0002)`);
+    /// `None` where none is declared. A point element's tolerance is that of each coordinate.
+    pub tolerance: Vec<Option<(f64, f64)>>,
     /// First slot in the flat parameter vector.
     pub first_slot: usize,
     /// Declaration.

@@ -146,7 +146,8 @@ pub trait ParallelRobot<T: RealField + Copy, const N: usize, const R: usize> {
     /// range (SI, offsets from the nominal value, `lo < hi`) in which the real value is
     /// expected (`tolerance 0.2 mm` is `(-0.0002, 0.0002)`), `None` where the model declares
     /// none. Calibration reads it as a prior; the simulation draws geometric errors in it.
-    /// Empty when the robot declares no tolerance at all.
+    /// Empty by default (a hand-written robot declaring none); a generated robot lists every
+    /// slot, `None` throughout when its model declares no tolerance.
     const PARAM_TOLERANCES: &'static [Option<(f64, f64)>] = &[];
 
     /// Value of parameter slot `slot` (SI), `None` past the last slot.

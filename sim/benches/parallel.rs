@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 use criterion::Criterion;
 use pkm::robots::h4;
-use pkm_sim::errors::{ErrorDraw, PAPER_RANGES};
+use pkm_sim::errors::ErrorDraw;
 use pkm_sim::experiment::{Measurement, MonteCarlo, h4_estimators, monte_carlo, table2_grid};
 use pkm_sim::progress::Progress;
 use pkm_sim::rng::Rng;
@@ -33,7 +33,7 @@ fn main() {
     let quick = !std::env::args().any(|a| a == "--bench");
     let mut rng = Rng::new(2002);
     let draws: Vec<ErrorDraw> = (0..if quick { 1 } else { 4 })
-        .map(|_| ErrorDraw::sample::<h4::Robot, 4, 1>(&PAPER_RANGES, &mut rng))
+        .map(|_| ErrorDraw::sample::<h4::Robot, 4, 1>(&mut rng))
         .collect();
     let grid = table2_grid();
     let grid = if quick { &grid[..50] } else { &grid[..] };

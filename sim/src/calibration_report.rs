@@ -85,7 +85,11 @@ fn source_block(s: &mut String, title: &str, result: &Result<Calibrated, StudyEr
             let _ = writeln!(
                 s,
                 "```text\n{}\nresiduals before: {}\nresiduals after:  {}\niterations: {}\n```\n",
-                cal.identifiability, cal.residuals_before, cal.residuals_after, cal.iterations
+                // Every slot of H4 is a length: spreads in mm.
+                cal.identifiability.render(&|_| ("mm".to_owned(), 1e3)),
+                cal.residuals_before,
+                cal.residuals_after,
+                cal.iterations
             );
         }
         Err(e) => {

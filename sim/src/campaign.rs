@@ -7,7 +7,8 @@
 //! `pkm-sim campaign [--seed N] [--poses K] [--out FILE.csv]` makes
 //! `examples/calibration/h4_tracker.csv` and `h4_tracker_true.toml` for H4;
 //! `--robot gough_stewart` makes the same for the Gough-Stewart platform, its 36 joint
-//! coordinates and 6 leg offsets off by up to 1 mm ([`JOINT_RANGES`]).
+//! coordinates and 6 leg offsets off by up to 1 mm (the tolerances of
+//! robots/gough_stewart.robot).
 
 use nalgebra::SVector;
 use pkm::ParallelRobot;
@@ -15,7 +16,7 @@ use pkm::calibration::data::{Columns, write_observations};
 use pkm::calibration::{Measured, Observation, RobotModel};
 use pkm::params_file::format_slots;
 
-use crate::errors::{ErrorDraw, ErrorRange, JOINT_RANGES, PAPER_RANGES};
+use crate::errors::ErrorDraw;
 use crate::plant::quantise;
 use crate::rng::Rng;
 
@@ -113,28 +114,14 @@ pub enum CampaignError {
     },
 }
 
-/// Run a campaign on robot `Rb`, the poses drawn without replacement from `candidates`.
+/// Run a campaign on robot `Rb`: its geometric errors drawn in its declared tolerances
+/// ([`ErrorDraw::sample`]), the poses drawn without replacement from `candidates`.
 ///
 /// # Errors
 /// [`CampaignError::TooFewCandidates`], or [`CampaignError::Unreachable`] when the erroneous
 /// robot cannot reach a candidate.
 pub fn run<Rb, const N: usize, const R: usize>(
     config: &CampaignConfig,
-    candidates: &[SVector<f64, N>],
-) -> Result<Campaign, CampaignError>
-where
-    Rb: ParallelRobot<f64, N, R>,
-{
-    run_with_errors::<Rb, N, R>(config, &PAPER_RANGES, candidates)
-}
-
-/// [`run`] with the geometric errors drawn in `ranges`.
-///
-/// # Errors
-/// As [`run`].
-pub fn run_with_errors<Rb, const N: usize, const R: usize>(
-    config: &CampaignConfig,
-    ranges: &[ErrorRange],
     candidates: &[SVector<f64, N>],
 ) -> Result<Campaign, CampaignError>
 where
@@ -147,7 +134,7 @@ where
         });
     }
     let mut rng = Rng::new(config.seed);
-    let draw = ErrorDraw::sample::<Rb, N, R>(ranges, &mut rng);
+    let draw = ErrorDraw::sample::<Rb, N, R>(&mut rng);
     let real = draw.apply::<Rb, N, R>(&Rb::nominal());
     // Partial Fisher-Yates: the first `poses` entries of a random permutation.
     let mut order: Vec<usize> = (0..candidates.len()).collect();
@@ -193,7 +180,7 @@ impl Campaign {
     where
         Rb: ParallelRobot<f64, N, R>,
     {
-        let setup = "Geometric errors drawn in the paper's ranges (sim/src/errors.rs PAPER_RANGES), true parameters in the _true.toml file beside this one.\n\
+        let setup = "Geometric errors drawn in the paper's ranges (the tolerances of robots/h4.robot), true parameters in the _true.toml file beside this one.\n\
                      Poses from the Table 2 grid; motors q = ikm(true, x) quantised to";
         self.csv_described::<Rb, N, R>(config, "", setup, "rad")
     }
@@ -294,7 +281,7 @@ pub fn main(args: &[String]) -> Result<(), CampaignError> {
     Ok(())
 }
 
-/// The Gough-Stewart campaign: joint errors of up to 1 mm ([`JOINT_RANGES`]), poses from the
+/// The Gough-Stewart campaign: joint errors of up to 1 mm (its tolerances), poses from the
 /// 729-pose grid around its home pose (3 values per pose variable: +-50 mm, +-10 deg), linear
 /// encoders of 1 um. The CSV and the true parameters' TOML text.
 fn gough_stewart_campaign(config: &mut CampaignConfig) -> Result<(String, String), CampaignError> {
@@ -303,8 +290,8 @@ fn gough_stewart_campaign(config: &mut CampaignConfig) -> Result<(String, String
     let nominal = Gs::nominal();
     let home = crate::workspace::home::<Gs, 6, 2>(&nominal).ok_or(CampaignError::NoHome)?;
     let grid = crate::workspace::grid::<Gs, 6, 2>(&nominal, &home, 3, 729);
-    let campaign = run_with_errors::<Gs, 6, 2>(config, &JOINT_RANGES, &grid)?;
-    let setup = "Joint coordinates and leg offsets off by up to 1 mm (sim/src/errors.rs JOINT_RANGES), true parameters in the _true.toml file beside this one.\n\
+    let campaign = run::<Gs, 6, 2>(config, &grid)?;
+    let setup = "Joint coordinates and leg offsets off by up to 1 mm (the tolerances of robots/gough_stewart.robot), true parameters in the _true.toml file beside this one.\n\
                  Poses from the 729-pose grid around the home pose (+-50 mm, +-10 deg); motors q = ikm(true, x) quantised to";
     let csv = campaign.csv_described::<Gs, 6, 2>(config, " --robot gough_stewart", setup, "m");
     Ok((csv, campaign.true_params_toml::<Gs, 6, 2>(config)?))

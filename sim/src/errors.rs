@@ -1,77 +1,10 @@
-//! Geometric errors of the "real" robot: per-slot uniform draws in stated ranges, applied to
-//! the nominal parameters by slot name, so the same draw serves every model of one geometry.
+//! Geometric errors of the "real" robot: per-slot uniform draws in the tolerances the model
+//! declares (`ParallelRobot::PARAM_TOLERANCES`: robots/h4.robot states the paper's ranges),
+//! applied to the nominal parameters by slot name, so the same draw serves every model of one
+//! geometry.
 
 use crate::rng::Rng;
 use pkm::ParallelRobot;
-
-/// A uniform error range for every parameter slot whose name starts with `name` + `[` (the
-/// elements of an array, and every coordinate of an array of points: `b[1].x`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ErrorRange {
-    /// Parameter name (the slots `name[1]`, `name[2]`, ... are drawn independently).
-    pub name: &'static str,
-    /// Lower bound (m).
-    pub lo: f64,
-    /// Upper bound (m).
-    pub hi: f64,
-    /// What the paper calls it.
-    pub paper_name: &'static str,
-}
-
-/// The paper's simulation ranges (section 4), in this project's names. The paper calls the
-/// 550 mm parallelogram links "arms" (L_i) and the 300 mm motor links "fore arms" (l_i), the
-/// reverse of the usual names (docs/h4.md section 2.7, item 7); the ranges follow the paper's
-/// links.
-pub const PAPER_RANGES: [ErrorRange; 4] = [
-    ErrorRange {
-        name: "L",
-        lo: -3e-3,
-        hi: 10e-3,
-        paper_name: "arms L_i (the 550 mm parallelograms)",
-    },
-    ErrorRange {
-        name: "l",
-        lo: -0.4e-3,
-        hi: 0.6e-3,
-        paper_name: "fore arms l_i (the 300 mm motor links)",
-    },
-    ErrorRange {
-        name: "R",
-        lo: -0.5e-3,
-        hi: 0.5e-3,
-        paper_name: "radius R_i (motor positions)",
-    },
-    ErrorRange {
-        name: "d",
-        lo: -0.1e-3,
-        hi: 0.1e-3,
-        paper_name: "nacelle sizes d_i",
-    },
-];
-
-/// Joint errors of a Gough-Stewart platform (robots/gough_stewart.robot): every coordinate of
-/// its base joints `b[i]` and platform joints `p[i]`, and every leg offset `l0[i]`, off by up
-/// to 1 mm.
-pub const JOINT_RANGES: [ErrorRange; 3] = [
-    ErrorRange {
-        name: "b",
-        lo: -1e-3,
-        hi: 1e-3,
-        paper_name: "base joint coordinates b[i].x, .y, .z",
-    },
-    ErrorRange {
-        name: "p",
-        lo: -1e-3,
-        hi: 1e-3,
-        paper_name: "platform joint coordinates p[i].x, .y, .z",
-    },
-    ErrorRange {
-        name: "l0",
-        lo: -1e-3,
-        hi: 1e-3,
-        paper_name: "leg offsets l0[i]",
-    },
-];
 
 /// One draw: an error (m) for each parameter slot, by slot name (`L[1]`, ...).
 #[derive(Clone, Debug, PartialEq)]
@@ -81,16 +14,16 @@ pub struct ErrorDraw {
 }
 
 impl ErrorDraw {
-    /// Draw the errors of `ranges` for the slots of robot `Rb`.
+    /// Draw an error for each slot of robot `Rb` with a declared tolerance `(lo, hi)`, uniform
+    /// in it, one after the other in `PARAM_NAMES` order; a slot without one is not drawn
+    /// (it keeps its nominal value).
     pub fn sample<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
-        ranges: &[ErrorRange],
         rng: &mut Rng,
     ) -> Self {
         let mut errors = Vec::new();
-        for name in Rb::PARAM_NAMES {
-            let base = name.split('[').next().unwrap_or(name);
-            if let Some(r) = ranges.iter().find(|r| r.name == base) {
-                errors.push((name.to_string(), rng.uniform(r.lo, r.hi)));
+        for (name, tolerance) in Rb::PARAM_NAMES.iter().zip(Rb::PARAM_TOLERANCES) {
+            if let Some((lo, hi)) = *tolerance {
+                errors.push((name.to_string(), rng.uniform(lo, hi)));
             }
         }
         ErrorDraw { errors }
@@ -118,5 +51,50 @@ impl ErrorDraw {
             .iter()
             .map(|(n, e)| format!("{n} {:+.3} mm", e * 1e3))
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pkm::robots::{gough_stewart, h4};
+
+    /// The draw of the tables this replaced (`PAPER_RANGES`: errors by parameter name, drawn in
+    /// `PARAM_NAMES` order), so that the model's tolerances keep every number of the reports.
+    fn by_name<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize>(
+        ranges: &[(&str, f64, f64)],
+        rng: &mut Rng,
+    ) -> Vec<(String, f64)> {
+        let mut errors = Vec::new();
+        for name in Rb::PARAM_NAMES {
+            let base = name.split('[').next().unwrap_or(name);
+            if let Some((_, lo, hi)) = ranges.iter().find(|r| r.0 == base) {
+                errors.push((name.to_string(), rng.uniform(*lo, *hi)));
+            }
+        }
+        errors
+    }
+
+    #[test]
+    fn the_draws_from_the_tolerances_are_those_of_the_papers_tables() {
+        let paper = [
+            ("L", -3e-3, 10e-3),
+            ("l", -0.4e-3, 0.6e-3),
+            ("R", -0.5e-3, 0.5e-3),
+            ("d", -0.1e-3, 0.1e-3),
+        ];
+        let joints = [("b", -1e-3, 1e-3), ("p", -1e-3, 1e-3), ("l0", -1e-3, 1e-3)];
+        for seed in [1, 7, 2002] {
+            let (mut a, mut b) = (Rng::new(seed), Rng::new(seed));
+            for _ in 0..3 {
+                let draw = ErrorDraw::sample::<h4::Robot, 4, 1>(&mut a);
+                assert_eq!(draw.errors, by_name::<h4::Robot, 4, 1>(&paper, &mut b));
+                assert_eq!(draw.errors.len(), 16, "every slot but h");
+            }
+            let draw = ErrorDraw::sample::<gough_stewart::Robot, 6, 2>(&mut a);
+            let old = by_name::<gough_stewart::Robot, 6, 2>(&joints, &mut b);
+            assert_eq!(draw.errors, old);
+            assert_eq!(draw.errors.len(), 42);
+        }
     }
 }

@@ -8,9 +8,10 @@
 //! (quasi-static rest poses of each law), [`scenario`] (time runs: Figures 11-13), [`experiment`]
 //! (Tables 2-3 and Monte Carlo), [`stats`], [`svg`] (plots, through `plotters`), [`report`]
 //! (markdown, CSV, SVG), [`tracking`] (computed torque vs PID on one move), [`workspace`] (home
-//! pose and grid of any robot), [`progress`] (stderr) and [`parallel`] (the thread pool);
-//! [`campaign`] simulates calibration measurements (the example data file), [`calibration_study`]
-//! and [`calibration_report`] the report's calibration section.
+//! pose and grid of any robot), [`progress`] (stderr), [`parallel`] (the thread pool) and
+//! [`parameters`] (the parameter lines of `pkm-sim summary`); [`campaign`] simulates
+//! calibration measurements (the example data file), [`calibration_study`] and
+//! [`calibration_report`] the report's calibration section.
 
 pub mod calibration_report;
 pub mod calibration_study;
@@ -23,6 +24,7 @@ pub mod experiment;
 pub mod generic;
 pub mod lumped;
 pub mod parallel;
+pub mod parameters;
 pub mod plant;
 pub mod progress;
 pub mod report;

@@ -12,12 +12,13 @@ use pkm::robots::{h4, h4_rich};
 use pkm_sim::calibration_report;
 use pkm_sim::calibration_study::{StudyConfig, StudyError, run_h4_study};
 use pkm_sim::equilibrium::Law;
-use pkm_sim::errors::{ErrorDraw, PAPER_RANGES};
+use pkm_sim::errors::ErrorDraw;
 use pkm_sim::experiment::{
     LawAccuracy, Measurement, MonteCarlo, accuracy, h4_estimators, monte_carlo, table2_grid,
 };
 use pkm_sim::generic::{RunError, run};
 use pkm_sim::parallel::PoolError;
+use pkm_sim::parameters::length_parameter_lines;
 use pkm_sim::plant::SensorModel;
 use pkm_sim::progress::Progress;
 use pkm_sim::report::{
@@ -230,6 +231,10 @@ fn summary() -> Result<(), pkm::Error> {
             s.name, s.ratio, s.resolution, s.unit
         );
     }
+    // H4's parameters are all lengths (robots/h4.robot).
+    for line in length_parameter_lines::<h4::Robot, 4, 1>() {
+        println!("  {line}");
+    }
     for (name, after, before) in h4::OP_COUNTS {
         println!("  {name:<22} ops after CSE {after:?}, before {before:?} (add, mul, div, call)");
     }
@@ -276,7 +281,7 @@ impl H4Setup {
         let (est, est_rich) = h4_estimators();
         let mut rng = Rng::new(o.seed);
         let draws: Vec<ErrorDraw> = (0..o.draws.max(1))
-            .map(|_| ErrorDraw::sample::<h4::Robot, 4, 1>(&PAPER_RANGES, &mut rng))
+            .map(|_| ErrorDraw::sample::<h4::Robot, 4, 1>(&mut rng))
             .collect();
         let real = draws[0].apply::<h4::Robot, 4, 1>(&nominal);
         Self {
@@ -324,6 +329,17 @@ fn reproduce(o: &Options) -> Result<(), Error> {
     Ok(())
 }
 
+/// What the paper calls H4's parameters with a tolerance, in the order of its section 4. It
+/// calls the 550 mm parallelogram links "arms" (L_i) and the 300 mm motor links "fore arms"
+/// (l_i), the reverse of the usual names (docs/h4.md section 2.7, item 7); the ranges follow
+/// the paper's links.
+const PAPER_NAMES: [(&str, &str); 4] = [
+    ("L", "arms L_i (the 550 mm parallelograms)"),
+    ("l", "fore arms l_i (the 300 mm motor links)"),
+    ("R", "radius R_i (motor positions)"),
+    ("d", "nacelle sizes d_i"),
+];
+
 /// Run parameters: seed, timing, error ranges, dynamics, sensors and measurement noise.
 fn run_parameters(rep: &mut Report, s: &H4Setup) {
     let H4Setup {
@@ -361,15 +377,21 @@ fn run_parameters(rep: &mut Report, s: &H4Setup) {
         params,
         "- geometric errors, uniform per chain (the paper's ranges, section 4):"
     );
-    for r in &PAPER_RANGES {
-        let _ = writeln!(
-            params,
-            "  - `{}[i]` {:+.1} .. {:+.1} mm: the paper's {}",
-            r.name,
-            r.lo * 1e3,
-            r.hi * 1e3,
-            r.paper_name
-        );
+    for (name, paper_name) in PAPER_NAMES {
+        // The ranges are robots/h4.robot's tolerances, the same for every chain.
+        let first = format!("{name}[1]");
+        let tolerance = h4::PARAM_NAMES
+            .iter()
+            .position(|n| *n == first)
+            .and_then(|slot| h4::PARAM_TOLERANCES.get(slot).copied().flatten());
+        if let Some((lo, hi)) = tolerance {
+            let _ = writeln!(
+                params,
+                "  - `{name}[i]` {:+.1} .. {:+.1} mm: the paper's {paper_name}",
+                lo * 1e3,
+                hi * 1e3,
+            );
+        }
     }
     let _ = writeln!(
         params,

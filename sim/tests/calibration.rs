@@ -2,7 +2,7 @@
 
 use pkm::robots::h4;
 use pkm_sim::calibration_study::{StudyConfig, run_h4_study, theta_rms};
-use pkm_sim::errors::{ErrorDraw, PAPER_RANGES};
+use pkm_sim::errors::ErrorDraw;
 use pkm_sim::experiment::table2_grid;
 use pkm_sim::progress::Progress;
 use pkm_sim::rng::Rng;
@@ -11,7 +11,7 @@ use pkm_sim::rng::Rng;
 fn tracker_calibration_reaches_a_tenth_of_a_millimetre_on_the_table2_grid() {
     let mut rng = Rng::new(2002);
     let draws: Vec<ErrorDraw> = (0..4)
-        .map(|_| ErrorDraw::sample::<h4::Robot, 4, 1>(&PAPER_RANGES, &mut rng))
+        .map(|_| ErrorDraw::sample::<h4::Robot, 4, 1>(&mut rng))
         .collect();
     let grid = table2_grid();
     let study = StudyConfig::default();

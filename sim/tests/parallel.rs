@@ -3,7 +3,7 @@
 use pkm::robots::{delta, h4};
 use pkm_sim::calibration_study::{StudyConfig, run_h4_study};
 use pkm_sim::equilibrium::Law;
-use pkm_sim::errors::{ErrorDraw, PAPER_RANGES};
+use pkm_sim::errors::ErrorDraw;
 use pkm_sim::experiment::{Measurement, accuracy, h4_estimators, monte_carlo, table2_grid};
 use pkm_sim::parallel::with_threads;
 use pkm_sim::progress::Progress;
@@ -12,7 +12,7 @@ use pkm_sim::rng::Rng;
 fn draws(n: usize) -> Vec<ErrorDraw> {
     let mut rng = Rng::new(2002);
     (0..n)
-        .map(|_| ErrorDraw::sample::<h4::Robot, 4, 1>(&PAPER_RANGES, &mut rng))
+        .map(|_| ErrorDraw::sample::<h4::Robot, 4, 1>(&mut rng))
         .collect()
 }
 

@@ -6,7 +6,7 @@ use pkm::ParallelRobot;
 use pkm::fkm::RedundantFkmConfig;
 use pkm::robots::{h4, h4_rich};
 use pkm_sim::equilibrium::{Law, equilibrium};
-use pkm_sim::errors::{ErrorDraw, PAPER_RANGES};
+use pkm_sim::errors::ErrorDraw;
 use pkm_sim::experiment::{Measurement, accuracy, table2_grid};
 use pkm_sim::plant::SensorModel;
 use pkm_sim::rng::Rng;
@@ -20,8 +20,7 @@ fn estimator() -> RedundantFkmConfig<f64, 4, 1> {
 
 fn erroneous(seed: u64) -> h4::Params<f64> {
     let mut rng = Rng::new(seed);
-    ErrorDraw::sample::<h4::Robot, 4, 1>(&PAPER_RANGES, &mut rng)
-        .apply::<h4::Robot, 4, 1>(&h4::Params::nominal())
+    ErrorDraw::sample::<h4::Robot, 4, 1>(&mut rng).apply::<h4::Robot, 4, 1>(&h4::Params::nominal())
 }
 
 /// Scenario-1 simulation of H4 with its generated dynamics, default timing and estimator.
@@ -220,7 +219,7 @@ fn table3_analogue_on_the_full_grid() {
 #[test]
 fn report_table3_xyz_within_10_percent() {
     let mut rng = Rng::new(2002);
-    let draw = ErrorDraw::sample::<h4::Robot, 4, 1>(&PAPER_RANGES, &mut rng);
+    let draw = ErrorDraw::sample::<h4::Robot, 4, 1>(&mut rng);
     let nominal = h4::Params::nominal();
     let real = draw.apply::<h4::Robot, 4, 1>(&nominal);
     let mut mrng = Rng::new(2002 ^ 0x7ab1e3);
@@ -258,7 +257,7 @@ fn report_table3_xyz_within_10_percent() {
 #[test]
 fn richer_sensor_set_reduces_the_xyz_norm() {
     let mut rng = Rng::new(3);
-    let draw = ErrorDraw::sample::<h4::Robot, 4, 1>(&PAPER_RANGES, &mut rng);
+    let draw = ErrorDraw::sample::<h4::Robot, 4, 1>(&mut rng);
     let grid: Vec<V4> = table2_grid().into_iter().step_by(25).collect();
     let m = Measurement::default();
     let a = accuracy::<h4::Robot, 1>(

@@ -1,7 +1,8 @@
-//! Issue 11, item 2: `pkm::calibration` on the H4 with the paper's error draws
-//! (`pkm_sim::errors::PAPER_RANGES`): noise-free recovery, 3-sigma coverage over 100 noisy
-//! draws, static accuracy over the Table 2 grid after calibration, the named unidentifiable
-//! combinations (H4's `R[i] - d[i]`, a test model's sum), pose selection, and typed errors.
+//! Issue 11, item 2: `pkm::calibration` on the H4 with the paper's error draws (in the
+//! tolerances of robots/h4.robot, `pkm_sim::errors::ErrorDraw`): noise-free recovery, 3-sigma
+//! coverage over 100 noisy draws, static accuracy over the Table 2 grid after calibration, the
+//! named unidentifiable combinations (H4's `R[i] - d[i]`, a test model's sum), pose selection,
+//! and typed errors.
 
 use pkm::ParallelRobot;
 use pkm::calibration::{
@@ -9,7 +10,7 @@ use pkm::calibration::{
     RobotModel, identify, observability, select_poses,
 };
 use pkm::robots::h4;
-use pkm_sim::errors::{ErrorDraw, PAPER_RANGES};
+use pkm_sim::errors::ErrorDraw;
 use pkm_sim::plant::quantise;
 use pkm_sim::rng::Rng;
 
@@ -34,7 +35,7 @@ fn table2_grid() -> Vec<[f64; 4]> {
 
 /// True parameter slots of draw `seed`: nominal plus the paper's uniform errors.
 fn true_slots(seed: u64) -> Vec<f64> {
-    let draw = ErrorDraw::sample::<H4, 4, 1>(&PAPER_RANGES, &mut Rng::new(seed));
+    let draw = ErrorDraw::sample::<H4, 4, 1>(&mut Rng::new(seed));
     Model::slots(&draw.apply::<H4, 4, 1>(&H4::nominal()))
 }
 
@@ -100,6 +101,15 @@ fn campaign(truth: &[f64], poses: &[[f64; 4]], noise: Noise, rng: &mut Rng) -> V
         .collect()
 }
 
+/// Weighted least squares without the priors of the declared tolerances: what these tests
+/// examine is what the data alone identify (the priors are tested in `with_the_priors_...`).
+fn least_squares() -> CalibrationConfig {
+    CalibrationConfig {
+        priors: false,
+        ..CalibrationConfig::default()
+    }
+}
+
 fn config(noise: Noise) -> CalibrationConfig {
     CalibrationConfig {
         motor_sigma: if noise.quantised {
@@ -107,7 +117,7 @@ fn config(noise: Noise) -> CalibrationConfig {
         } else {
             Vec::new()
         },
-        ..CalibrationConfig::default()
+        ..least_squares()
     }
 }
 
@@ -167,14 +177,7 @@ fn selected_poses(k: usize) -> Vec<[f64; 4]> {
     let nominal = model.nominal();
     let grid = table2_grid();
     let candidates = grid_candidates(&nominal, &grid);
-    let chosen = select_poses(
-        &model,
-        &nominal,
-        &candidates,
-        k,
-        &CalibrationConfig::default(),
-    )
-    .unwrap();
+    let chosen = select_poses(&model, &nominal, &candidates, k, &least_squares()).unwrap();
     chosen.iter().map(|&i| grid[i]).collect()
 }
 
@@ -187,7 +190,7 @@ fn noise_free_data_recover_the_identifiable_set_to_1e_9_and_name_r_minus_d() {
     for seed in [1, 2, 3] {
         let truth = true_slots(seed);
         let obs = campaign(&truth, &poses, NOISE_FREE, &mut Rng::new(seed));
-        let cal = identify(&model, &nominal, &obs, &CalibrationConfig::default()).unwrap();
+        let cal = identify(&model, &nominal, &obs, &least_squares()).unwrap();
         let report = &cal.identifiability;
         assert_eq!(report.rank, 13, "{report}");
         assert_eq!(report.null_directions.len(), 4, "{report}");
@@ -235,7 +238,7 @@ fn noise_free_data_recover_the_identifiable_set_to_1e_9_and_name_r_minus_d() {
             &model,
             &nominal,
             &campaign(&true_slots(1), &poses, NOISE_FREE, &mut Rng::new(1)),
-            &CalibrationConfig::default()
+            &least_squares()
         )
         .unwrap()
         .identifiability
@@ -368,7 +371,7 @@ fn a_sum_only_pair_is_named_and_the_rest_is_identified() {
             });
         }
     }
-    let cal = identify(&model, &nominal, &obs, &CalibrationConfig::default()).unwrap();
+    let cal = identify(&model, &nominal, &obs, &least_squares()).unwrap();
     let report = &cal.identifiability;
     println!("{report}");
     assert_eq!(report.rank, 4);
@@ -395,7 +398,7 @@ fn selected_poses_are_more_observable_than_random_ones() {
     let nominal = model.nominal();
     let grid = table2_grid();
     let candidates = grid_candidates(&nominal, &grid);
-    let cfg = CalibrationConfig::default();
+    let cfg = least_squares();
     let chosen = select_poses(&model, &nominal, &candidates, K, &cfg).unwrap();
     assert_eq!(chosen.len(), K);
     let selected = observability(&model, &nominal, &candidates, &chosen, &cfg).unwrap();
@@ -422,7 +425,7 @@ fn bad_inputs_are_typed_errors() {
     let nominal = model.nominal();
     let poses = selected_poses(20);
     let good = campaign(&nominal, &poses, NOISE_FREE, &mut Rng::new(3));
-    let cfg = CalibrationConfig::default();
+    let cfg = least_squares();
     let run = |obs: &[Observation], cfg: &CalibrationConfig| identify(&model, &nominal, obs, cfg);
 
     let e = run(&good[..2], &cfg).unwrap_err();
@@ -534,7 +537,7 @@ fn fixed_slots_stay_and_partial_pose_measurements_work() {
     }
     let cfg = CalibrationConfig {
         fixed: vec!["l[1]".into()],
-        ..CalibrationConfig::default()
+        ..least_squares()
     };
     let cal = identify(&model, &nominal, &obs, &cfg).unwrap();
     println!(
@@ -587,10 +590,10 @@ fn self_calibration_from_the_redundant_readings_of_h4_rich() {
     let cfg = CalibrationConfig {
         motor_sigma: vec![MOTOR_COUNT / 12f64.sqrt(); 4],
         start_pose: grid[312].to_vec(),
-        ..CalibrationConfig::default()
+        ..least_squares()
     };
     let chosen = select_poses(&model, &nominal, &candidates, 50, &cfg).unwrap();
-    let draw = ErrorDraw::sample::<h4_rich::Robot, 4, 4>(&PAPER_RANGES, &mut Rng::new(77));
+    let draw = ErrorDraw::sample::<h4_rich::Robot, 4, 4>(&mut Rng::new(77));
     let truth = Rich::slots(&draw.apply::<h4_rich::Robot, 4, 4>(&h4_rich::Robot::nominal()));
     // Measured along a path: each FKM starts at the previous pose.
     let mut poses: Vec<[f64; 4]> = chosen.iter().map(|&i| grid[i]).collect();

@@ -341,8 +341,11 @@ fn pose_error(used: &[f64], truth: &[f64], poses: &[V6]) -> (f64, f64) {
 fn calibrate(truth: &[f64], tracker: (usize, f64)) -> Calibration {
     let poses: Vec<V6> = draw(0xca1, 60, gough_stewart_pose).collect();
     let observations = tracker_campaign(truth, &poses, tracker, &mut Rng::new(0x5e));
+    // Without the tolerances' priors: what the tracker alone identifies (exact data give the
+    // truth to rounding only without a prior pulling towards the nominal geometry).
     let config = CalibrationConfig {
         start_pose: vec![0.0, 0.0, 0.7, 0.0, 0.0, 0.0],
+        priors: false,
         ..CalibrationConfig::default()
     };
     let model = Model::new();

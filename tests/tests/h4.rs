@@ -609,3 +609,31 @@ fn robot_items_without_generic_parameters() {
         <h4::Robot as ParallelRobot<f64, 4, 1>>::ikm(&p, &x).expect("reachable")
     );
 }
+
+/// The model's tolerances are the paper's simulation ranges (section 4) for L, l, R and d,
+/// none for h: in SI, one per slot in `PARAM_NAMES` order, the same through the trait.
+#[test]
+fn param_tolerances_are_the_papers_ranges() {
+    assert_eq!(h4::PARAM_TOLERANCES.len(), h4::PARAM_SLOTS);
+    for (name, tolerance) in h4::PARAM_NAMES.iter().zip(h4::PARAM_TOLERANCES) {
+        let want = match name.split('[').next() {
+            Some("L") => Some((-3e-3, 10e-3)),
+            Some("l") => Some((-0.4e-3, 0.6e-3)),
+            Some("R") => Some((-0.5e-3, 0.5e-3)),
+            Some("d") => Some((-0.1e-3, 0.1e-3)),
+            _ => None,
+        };
+        assert_eq!(tolerance, want, "{name}");
+    }
+    assert_eq!(h4::PARAM_TOLERANCES[16], None, "h");
+    assert_eq!(
+        <H4 as ParallelRobot<f64, 4, 1>>::PARAM_TOLERANCES,
+        &h4::PARAM_TOLERANCES[..]
+    );
+    assert_eq!(h4::Robot::PARAM_TOLERANCES, &h4::PARAM_TOLERANCES[..]);
+    // A robot that declares none has a `None` per slot.
+    assert_eq!(
+        pkm::robots::delta::PARAM_TOLERANCES,
+        [None; pkm::robots::delta::PARAM_SLOTS]
+    );
+}

@@ -261,6 +261,24 @@ pub fn pose_ranges(model: &Model) -> Vec<Option<(TokenStream, TokenStream)>> {
     signed_ranges(model.pose.iter().map(|v| v.range))
 }
 
+/// `Some((lo, hi))` or `None`, for the tables of declared ranges.
+pub fn optional_pair(range: Option<(TokenStream, TokenStream)>) -> TokenStream {
+    match range {
+        Some((lo, hi)) => quote!(Some((#lo, #hi))),
+        None => quote!(None),
+    }
+}
+
+/// Each parameter slot's declared tolerance, in slot order, as two signed `f64` literals.
+pub fn param_tolerances(model: &Model) -> Vec<Option<(TokenStream, TokenStream)>> {
+    signed_ranges(
+        model
+            .params
+            .iter()
+            .flat_map(|p| p.tolerance.iter().copied()),
+    )
+}
+
 fn signed_ranges(
     ranges: impl Iterator<Item = Option<(f64, f64)>>,
 ) -> Vec<Option<(TokenStream, TokenStream)>> {

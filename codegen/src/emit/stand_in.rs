@@ -49,7 +49,9 @@ pub fn shape_of(source: &str) -> Shape {
                         .map(|v| (v.name.name.clone(), v.kind.name == "angle")),
                 );
             }
-            StmtKind::Param { name, len, value } => {
+            StmtKind::Param {
+                name, len, value, ..
+            } => {
                 let len = len.and_then(|(n, _)| whole(n));
                 let value = match &value.kind {
                     ExprKind::Name(named) => consts

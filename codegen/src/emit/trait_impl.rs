@@ -38,6 +38,7 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
             const SENSORS: [#rt::SensorInfo; R] = SENSORS;
             fn nominal() -> Params<T> { Params::nominal() }
             const PARAM_NAMES: &'static [&'static str] = &PARAM_NAMES;
+            const PARAM_TOLERANCES: &'static [Option<(f64, f64)>] = &PARAM_TOLERANCES;
             fn param(p: &Params<T>, slot: usize) -> Option<T> {
                 p.to_array().get(slot).copied()
             }
@@ -164,6 +165,9 @@ fn robot_type(ctx: &Context<'_>) -> TokenStream {
             pub const SENSORS: [#rt::SensorInfo; R] = SENSORS;
             /// Names of the parameter slots.
             pub const PARAM_NAMES: &'static [&'static str] = &PARAM_NAMES;
+            /// Declared tolerances of the parameter slots (SI offsets from the nominal
+            /// values), `None` where there is none.
+            pub const PARAM_TOLERANCES: &'static [Option<(f64, f64)>] = &PARAM_TOLERANCES;
             /// Nominal parameters from the model file, in `f64`.
             pub fn nominal() -> Params<f64> { Params::nominal() }
         }

@@ -1,7 +1,9 @@
 //! The module's constants and data types: `N`, `R`, the names, joint ranges, sensors and
 //! `OP_COUNTS`, then `Params`, `Pose`, `Joints` and `Readings`.
 
-use super::{Context, joint_limits, pose_ranges, positive_or_negative};
+use super::{
+    Context, joint_limits, optional_pair, param_tolerances, pose_ranges, positive_or_negative,
+};
 use pkm_dsl::ir::{ActuatorKind, Model, Param, ParamElement, PoseKind};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -13,12 +15,8 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
     let (n, r) = (model.pose.len(), model.sensors.len());
     let pose_names: Vec<&str> = model.pose.iter().map(|v| v.name.as_str()).collect();
     let joint_names: Vec<&str> = model.chains.iter().map(|c| c.joint_name.as_str()).collect();
-    let optional = |l: Option<(TokenStream, TokenStream)>| match l {
-        Some((lo, hi)) => quote!(Some((#lo, #hi))),
-        None => quote!(None),
-    };
-    let limits: Vec<TokenStream> = joint_limits(model).into_iter().map(optional).collect();
-    let ranges: Vec<TokenStream> = pose_ranges(model).into_iter().map(optional).collect();
+    let limits: Vec<TokenStream> = joint_limits(model).into_iter().map(optional_pair).collect();
+    let ranges: Vec<TokenStream> = pose_ranges(model).into_iter().map(optional_pair).collect();
     let sensor_infos = model.sensors.iter().map(|s| {
         let (name, res, w, unit) = (
             &s.name,
@@ -237,6 +235,7 @@ fn params_struct(model: &Model, rt: &TokenStream) -> TokenStream {
         }
     }
     let slots = model.param_slots;
+    let tolerances = param_tolerances(model).into_iter().map(optional_pair);
     // The point wording only where there are points: the other robots' docs stay as they were.
     let has_points = model
         .params
@@ -276,6 +275,11 @@ fn params_struct(model: &Model, rt: &TokenStream) -> TokenStream {
         pub const PARAM_SLOTS: usize = #slots;
         #[doc = #names_doc]
         pub const PARAM_NAMES: [&str; PARAM_SLOTS] = [#(#names),*];
+        /// Declared tolerances of the parameter slots, in [`PARAM_NAMES`] order: `Some((lo,
+        /// hi))`, the offsets from the nominal value (SI: m, rad; `lo < hi`) within which the
+        /// real value is expected, `None` where the model declares none. Calibration reads
+        /// them as priors; the simulation draws geometric errors in them.
+        pub const PARAM_TOLERANCES: [Option<(f64, f64)>; PARAM_SLOTS] = [#(#tolerances),*];
 
         impl<T: RealField + Copy> Params<T> {
             /// The nominal values of the model file.

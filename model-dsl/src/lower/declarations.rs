@@ -1,9 +1,11 @@
-//! Top-level declarations: the robot, the pose, parameters, constants and `let` / `body` bindings.
+//! Top-level declarations: the robot, the pose, parameters, constants and `let` / `body` bindings
+//! (a parameter's tolerance: `tolerances`).
 
 use super::Lowerer;
 use super::once::OnceOnly;
 use super::scope::{Binding, Origin, is_rust_ident};
-use super::values::{Value, is_constant};
+use super::tolerances::ParamShape;
+use super::values::{Value, is_constant, mentions_a_variable};
 use crate::ast;
 use crate::diagnostic::{Diagnostic, Span};
 use crate::fold;
@@ -161,9 +163,10 @@ impl Lowerer<'_> {
         name: &ast::Ident,
         len: Option<(f64, Span)>,
         value: &ast::Expr,
+        tolerance: Option<&ast::Tolerance>,
     ) {
         let before = self.errors.len();
-        self.param_inner(stmt, name, len, value);
+        self.param_inner(stmt, name, len, value, tolerance);
         if self.errors.len() > before && self.lookup(&name.name).is_none() {
             let b = Binding {
                 value: Value::Error,
@@ -180,6 +183,7 @@ impl Lowerer<'_> {
         name: &ast::Ident,
         len: Option<(f64, Span)>,
         value: &ast::Expr,
+        tolerance: Option<&ast::Tolerance>,
     ) {
         if !self.check_field_name(name, "parameter") {
             return;
@@ -204,6 +208,16 @@ impl Lowerer<'_> {
         let before = self.errors.len();
         self.bind(name, bound, Origin::Param);
         if self.errors.len() == before {
+            let shape = ParamShape {
+                name,
+                dim,
+                len,
+                element,
+            };
+            // A bad tolerance is reported (so the model fails) and dropped.
+            let tolerance = tolerance
+                .and_then(|t| self.param_tolerance(&shape, t))
+                .unwrap_or_else(|| vec![None; nominal.len()]);
             self.model.param_slots += nominal.len();
             self.model.params.push(Param {
                 name: name.name.clone(),
@@ -212,6 +226,7 @@ impl Lowerer<'_> {
                 len,
                 element,
                 nominal,
+                tolerance,
                 first_slot,
                 span: name.span,
             });
@@ -419,13 +434,6 @@ impl Lowerer<'_> {
         }
         self.bind(name, v, Origin::Let);
     }
-}
-
-/// Whether `e` mentions a pose variable, a joint or a parameter.
-fn mentions_a_variable(e: &ir::Expr) -> bool {
-    let mut found = false;
-    e.for_each_leaf(&mut |leaf| found |= !matches!(leaf, ir::Expr::Num(_)));
-    found
 }
 
 /// `param l[n] = [...]` with a wrong number of `items` (a three-scalar list: `[]`).

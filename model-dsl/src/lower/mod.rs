@@ -5,7 +5,7 @@
 //!
 //! One file per noun: `scope` (names and bindings), `values` (what an expression
 //! evaluates to), `builtins` (the built-in function table), `expressions`, `declarations`
-//! (robot, pose, param, const, let), `chains`, `sensors`, `once` (statements allowed
+//! (robot, pose, param, const, let), `tolerances` (a param's tolerance clause), `chains`, `sensors`, `once` (statements allowed
 //! once) and `pose_frames` (the bodies the pose describes, for the orientation). Whole-model rules are not run here but by the driver ([`crate::compile`]), on the IR
 //! alone.
 
@@ -21,6 +21,7 @@ mod pose_frames;
 mod scope;
 mod sensors;
 mod suggest;
+mod tolerances;
 mod values;
 
 use crate::ast::{self, StmtKind};
@@ -97,7 +98,12 @@ impl Lowerer<'_> {
         match &stmt.kind {
             StmtKind::Robot { name, description } => self.robot(stmt, name, description),
             StmtKind::Pose { vars } => self.pose(stmt.span, vars),
-            StmtKind::Param { name, len, value } => self.param(stmt, name, *len, value),
+            StmtKind::Param {
+                name,
+                len,
+                value,
+                tolerance,
+            } => self.param(stmt, name, *len, value, tolerance.as_ref()),
             StmtKind::Const { name, value } => self.constant(name, value),
             StmtKind::Let {
                 name,

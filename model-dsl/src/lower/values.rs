@@ -123,6 +123,13 @@ impl Rotation {
     }
 }
 
+/// Whether `e` mentions a pose variable, a joint or a parameter.
+pub(super) fn mentions_a_variable(e: &crate::ir::Expr) -> bool {
+    let mut found = false;
+    e.for_each_leaf(&mut |leaf| found |= !matches!(leaf, crate::ir::Expr::Num(_)));
+    found
+}
+
 pub(super) fn is_constant(v: &Value) -> bool {
     match v {
         Value::Scalar(e, _) => fold::as_num(e).is_some(),

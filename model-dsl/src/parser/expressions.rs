@@ -176,7 +176,10 @@ impl Parser<'_, '_> {
         let e = match t.tok {
             Tok::Number(n) => {
                 self.bump();
-                if let Tok::Ident(u) = &self.peek().tok {
+                // `2 tolerance 0.1`: the clause's word, not a unit.
+                if let Tok::Ident(u) = &self.peek().tok
+                    && u != super::tolerances::TOLERANCE
+                {
                     let u = u.clone();
                     let us = self.bump().span;
                     if crate::units::lookup_simple(&u).is_none() {

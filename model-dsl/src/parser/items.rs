@@ -1,4 +1,5 @@
-//! Top-level items: robot, pose, param, const / let / body and sensor statements.
+//! Top-level items: robot, pose, param, const / let / body and sensor statements (a param's
+//! `tolerance` clause: `tolerances`).
 
 use super::{Parser, poisoned_let, poisoned_param};
 use crate::ast::*;
@@ -124,10 +125,21 @@ impl Parser<'_, '_> {
             return poisoned_param(name);
         }
         let value = self.expr(0);
-        if self.end_stmt(value.kind != ExprKind::Error) {
-            StmtKind::Param { name, len, value }
-        } else {
-            poisoned_param(name)
+        if value.kind == ExprKind::Error {
+            self.recover();
+            return poisoned_param(name);
+        }
+        let Some(tolerance) = self.tolerance_clause() else {
+            self.recover();
+            return poisoned_param(name);
+        };
+        // A missing `;` is reported, the parameter kept.
+        self.end_stmt(true);
+        StmtKind::Param {
+            name,
+            len,
+            value,
+            tolerance,
         }
     }
 
@@ -140,7 +152,10 @@ impl Parser<'_, '_> {
             return poisoned_let(name);
         }
         let value = self.expr(0);
-        if !self.end_stmt(value.kind != ExprKind::Error) {
+        // Reported, and the statement kept: only a param is calibrated.
+        let clause_ok =
+            value.kind == ExprKind::Error || !self.at_tolerance() || self.refuse_tolerance(word);
+        if !self.end_stmt(value.kind != ExprKind::Error && clause_ok) {
             return poisoned_let(name);
         }
         if word == "const" {

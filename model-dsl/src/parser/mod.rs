@@ -10,6 +10,7 @@ mod checks;
 mod expressions;
 mod inertia;
 mod items;
+mod tolerances;
 
 /// Statement keywords, for hints.
 const STATEMENTS: &str = "robot, pose, param, const, let, body, chain, actuator, closure, branch, sensor, check, gravity, mass, link, friction";
@@ -333,6 +334,7 @@ fn poisoned_param(name: Ident) -> StmtKind {
             kind: ExprKind::Error,
             span,
         },
+        tolerance: None,
     }
 }
 

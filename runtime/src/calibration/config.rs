@@ -1,4 +1,4 @@
-//! The settings of an identification: noise model, held slots and stopping rules.
+//! The settings of an identification: noise model, priors, held slots and stopping rules.
 
 /// Noise model, held slots and stopping rules of [`identify`](super::identify()).
 #[derive(Clone, Debug, PartialEq)]
@@ -27,6 +27,15 @@ pub struct CalibrationConfig {
     /// Convergence: every parameter step `|dp_j| <= step_tolerance (1 + |p_j|)` (default
     /// `1e-12`), or no step can lower the cost by a relative `1e-14`.
     pub step_tolerance: f64,
+    /// Default standard deviation of a measured [`Distance`](super::Distance) (m); default
+    /// `2e-5` (calipers, 0.02 mm).
+    pub distance_sigma: f64,
+    /// Use the model's declared tolerances ([`CalibrationModel::tolerances`](super::CalibrationModel::tolerances))
+    /// as the prior: maximum a posteriori instead of least squares (default `true`). A
+    /// tolerance `(lo, hi)` about the nominal value is a range the true value lies in; its
+    /// prior is the normal distribution with the mean and variance of the uniform one over it
+    /// (mean at the centre, standard deviation the half-width over `sqrt(3)`).
+    pub priors: bool,
     /// Starting pose for the FKM of the first observation where a pose coordinate is not
     /// measured (`N`; empty: zeros); later observations start from the previous solution.
     pub start_pose: Vec<f64>,
@@ -44,6 +53,8 @@ impl Default for CalibrationConfig {
             max_iterations: 100,
             step_tolerance: 1e-12,
             start_pose: Vec::new(),
+            distance_sigma: 2e-5,
+            priors: true,
         }
     }
 }

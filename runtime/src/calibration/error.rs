@@ -50,6 +50,34 @@ pub enum CalibrationError {
         /// The name given.
         name: String,
     },
+    /// A distance names an observation that does not exist.
+    UnknownObservation {
+        /// The distance (0-based index into the distances).
+        distance: usize,
+        /// The index it names.
+        observation: usize,
+        /// How many observations there are.
+        observations: usize,
+    },
+    /// A distance that cannot be a measurement (the same observation twice, a negative or
+    /// non-finite value).
+    BadDistance {
+        /// The distance (0-based index into the distances).
+        distance: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The held-out check refused the fit: on the measurements left out of each fold's fit,
+    /// the fitted parameters predict no better than the starting ones (the fit follows the
+    /// noise, or the model cannot represent the robot).
+    NoHeldOutImprovement {
+        /// Weighted rms of the held-out residuals at the starting parameters.
+        start: f64,
+        /// Weighted rms of the held-out residuals at each fold's fitted parameters.
+        fitted: f64,
+        /// Folds.
+        folds: usize,
+    },
     /// The FKM finds no pose for these motors in the working mode (with the current
     /// parameters): the motors cannot reach a pose, or a singularity is in the way.
     Unreachable {
@@ -129,6 +157,29 @@ impl fmt::Display for CalibrationError {
             Self::UnknownParameter { name } => {
                 write!(f, "unknown parameter `{name}` in the fixed set")
             }
+            Self::UnknownObservation {
+                distance,
+                observation,
+                observations,
+            } => write!(
+                f,
+                "distance {distance}: observation {observation} does not exist (there are {observations} observations, 0-based)"
+            ),
+            Self::BadDistance { distance, reason } => {
+                write!(f, "distance {distance}: {reason}")
+            }
+            Self::NoHeldOutImprovement {
+                start,
+                fitted,
+                folds,
+            } => write!(
+                f,
+                "the fit does not improve the held-out residuals ({folds}-fold cross-validation: \
+                 weighted rms {fitted:.4} with the fitted parameters against {start:.4} with the \
+                 starting ones): the start predicts the measurements left out as well, so the fit \
+                 follows the noise or there is nothing to correct; add measurements, or declare \
+                 tolerances (priors) for the weakly seen parameters"
+            ),
             Self::Unreachable { observation, cause } => write!(
                 f,
                 "observation {observation}: the motors do not reach a pose of the working mode ({cause})"

@@ -4,12 +4,12 @@
 //! see, named from the null-space vectors.
 
 use core::fmt;
+use core::fmt::Write as _;
 
 use nalgebra::DMatrix;
 
-/// Coefficients below this fraction of a null vector's largest coefficient (in parameter
-/// units) are dropped when naming it: they are rounding, not structure.
-pub const COEFFICIENT_CUTOFF: f64 = 1e-3;
+pub use super::terms::COEFFICIENT_CUTOFF;
+use super::terms::linear_combination;
 
 /// One direction in parameter space that the data cannot see: moving the parameters along it
 /// leaves every residual unchanged (to first order).
@@ -22,6 +22,9 @@ pub struct NullDirection {
     /// `b p_i - a p_j` scaled so its first coefficient is 1 (e.g. `"R[1] - d[1]"` for the
     /// direction `dR[1] = dd[1]`); `None` for directions with more terms.
     pub seen: Option<String>,
+    /// The whole-frame motion it is, if it is one (a gauge freedom: e.g. `"a rotation of the
+    /// whole frame about z"`).
+    pub gauge: Option<String>,
 }
 
 impl NullDirection {
@@ -51,12 +54,73 @@ impl fmt::Display for NullDirection {
     }
 }
 
+/// One parameter combination the data determine no better than the prior.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WeakDirection {
+    /// `(slot name, coefficient)` in parameter units, the largest coefficient 1 (small ones
+    /// dropped, see [`COEFFICIENT_CUTOFF`]).
+    pub terms: Vec<(String, f64)>,
+    /// The slot of the largest coefficient, in whose units the spreads are given.
+    pub slot: String,
+    /// Standard deviation of that slot's move along the direction under the prior alone (SI).
+    pub prior_spread: f64,
+    /// The same after the data (SI): `prior_spread / sqrt(1 + information)`.
+    pub posterior_spread: f64,
+    /// The data's information along the direction relative to the prior's (`lambda`).
+    pub information: f64,
+    /// The extra measurement that would see it best, if one would take at least a tenth off
+    /// its spread.
+    pub recommendation: Option<Recommendation>,
+}
+
+impl WeakDirection {
+    /// The direction as text, e.g. `"darm[1] + darm[2] - 0.93 dradius"`.
+    pub fn direction(&self) -> String {
+        linear_combination(self.terms.iter().map(|(n, c)| (format!("d{n}"), *c)))
+    }
+}
+
+/// A measurement that would resolve a weak direction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Recommendation {
+    /// What to measure, e.g. `"a distance between observations 2 and 5 (140.0 mm apart)"`.
+    pub measurement: String,
+    /// The posterior spread of the direction's slot with it added (SI).
+    pub posterior_spread: f64,
+}
+
+/// A whole-frame motion that the parameters can make and no measurement sees.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gauge {
+    /// The motion, e.g. `"a rotation of the whole frame about z"`.
+    pub motion: String,
+    /// The parameter move that makes it, `(slot name, coefficient)` in parameter units, the
+    /// largest (in prior units) 1.
+    pub terms: Vec<(String, f64)>,
+}
+
+impl Gauge {
+    /// The parameter move as text, e.g. `"dangle[1] + dangle[2] + dangle[3]"`.
+    pub fn direction(&self) -> String {
+        linear_combination(self.terms.iter().map(|(n, c)| (format!("d{n}"), *c)))
+    }
+}
+
+/// A spread with four significant digits: fixed-point from 0.001, else scientific.
+fn readable(v: f64) -> String {
+    if v.abs() >= 1e-3 && v.abs() < 1e4 {
+        format!("{v:.4}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
 /// What one data set can identify (computed before solving, at the starting parameters).
 #[derive(Clone, Debug, PartialEq)]
 pub struct IdentifiabilityReport {
     /// Parameter slots considered (all slots minus the ones fixed by the configuration).
     pub parameters: usize,
-    /// Weighted residuals (rows of the identification Jacobian).
+    /// Weighted residuals of the measurements (the priors add one row per slot with one).
     pub residuals: usize,
     /// Singular values of the column-scaled, weighted Jacobian of the considered slots,
     /// largest first.
@@ -81,10 +145,111 @@ pub struct IdentifiabilityReport {
     pub fixed: Vec<String>,
     /// The invisible directions (one per held slot), sparse after row reduction.
     pub null_directions: Vec<NullDirection>,
+    /// Slots with a prior (a declared tolerance, see
+    /// [`CalibrationConfig::priors`](super::CalibrationConfig::priors)): the rank, condition
+    /// and held set above are those of the data and the priors together.
+    pub priors: Vec<String>,
+    /// Directions among the slots with a prior that the data determine no better than the
+    /// prior (they stay near the tolerance centres), weakest first.
+    pub weak_directions: Vec<WeakDirection>,
+    /// Whole-frame motions the slots with a prior can make and no measurement sees (gauge
+    /// freedoms); the priors fix each at their centre.
+    pub gauges: Vec<Gauge>,
+}
+
+impl IdentifiabilityReport {
+    /// The report as text, each spread in the display unit of its slot: `unit(slot)` gives
+    /// the unit's name and the factor from SI (the [`Display`](fmt::Display) form is SI).
+    pub fn render(&self, unit: &dyn Fn(&str) -> (String, f64)) -> String {
+        let mut out = String::new();
+        let _ = self.write_core(&mut out);
+        let _ = self.write_weak(&mut out, unit);
+        let _ = write!(out, "  identified: {}", self.identified.join(", "));
+        out
+    }
+
+    fn write_weak(&self, f: &mut String, unit: &dyn Fn(&str) -> (String, f64)) -> fmt::Result {
+        if self.priors.is_empty() {
+            return Ok(());
+        }
+        writeln!(
+            f,
+            "  priors (declared tolerances) on {} slots: {}",
+            self.priors.len(),
+            self.priors.join(", ")
+        )?;
+        // Coefficients in display units: d(slot) per d(reference slot).
+        let shown = |terms: &[(String, f64)]| {
+            let k_ref = terms
+                .iter()
+                .find(|(_, c)| (*c - 1.0).abs() < 1e-12)
+                .map_or(1.0, |(n, _)| unit(n).1);
+            linear_combination(
+                terms
+                    .iter()
+                    .map(|(n, c)| (format!("d{n}"), c * unit(n).1 / k_ref)),
+            )
+        };
+        for g in &self.gauges {
+            writeln!(
+                f,
+                "  no measurement sees {} ({}): a gauge freedom, fixed by the convention that \
+                 the estimate does not move along it from the priors' centre",
+                g.motion,
+                shown(&g.terms)
+            )?;
+        }
+        if self.weak_directions.is_empty() {
+            return writeln!(
+                f,
+                "  the data see every other direction better than the priors do"
+            );
+        }
+        writeln!(
+            f,
+            "  {} direction{} the data see no better than the priors (they stay near the tolerance centres):",
+            self.weak_directions.len(),
+            if self.weak_directions.len() == 1 {
+                ""
+            } else {
+                "s"
+            }
+        )?;
+        for w in &self.weak_directions {
+            let (name, k) = unit(&w.slot);
+            writeln!(
+                f,
+                "    {}: spread of {} along it {} {name} by the prior, {} {name} with the data",
+                shown(&w.terms),
+                w.slot,
+                readable(w.prior_spread * k),
+                readable(w.posterior_spread * k)
+            )?;
+            match &w.recommendation {
+                Some(r) => writeln!(
+                    f,
+                    "      to resolve it, measure {}: spread {} {name}",
+                    r.measurement,
+                    readable(r.posterior_spread * k)
+                )?,
+                None => writeln!(
+                    f,
+                    "      no pose coordinate or distance would see it: it hardly moves the tool"
+                )?,
+            }
+        }
+        Ok(())
+    }
 }
 
 impl fmt::Display for IdentifiabilityReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.render(&|_| ("(SI: m or rad)".to_owned(), 1.0)))
+    }
+}
+
+impl IdentifiabilityReport {
+    fn write_core(&self, f: &mut String) -> fmt::Result {
         writeln!(
             f,
             "identifiability: {} parameters, {} weighted residuals",
@@ -118,6 +283,12 @@ impl fmt::Display for IdentifiabilityReport {
             )?;
             for d in &self.null_directions {
                 writeln!(f, "    {d}")?;
+                if let Some(g) = &d.gauge {
+                    writeln!(
+                        f,
+                        "      no measurement sees it: it is {g} (a gauge freedom); fixed by the convention that the held slot keeps its value"
+                    )?;
+                }
             }
             writeln!(
                 f,
@@ -125,7 +296,7 @@ impl fmt::Display for IdentifiabilityReport {
                 self.held.join(", ")
             )?;
         }
-        write!(f, "  identified: {}", self.identified.join(", "))
+        Ok(())
     }
 }
 
@@ -192,6 +363,9 @@ pub fn analyse(
         held: pick(&held),
         fixed: Vec::new(),
         null_directions: directions,
+        priors: Vec::new(),
+        weak_directions: Vec::new(),
+        gauges: Vec::new(),
     };
     (report, identified_sorted)
 }
@@ -344,28 +518,11 @@ fn name_direction(row: &[f64], names: &[String]) -> NullDirection {
         ])),
         _ => None,
     };
-    NullDirection { terms, seen }
-}
-
-/// `c1 n1 + c2 n2 ...` with unit coefficients shown as signs only, e.g. `R[1] - d[1]`.
-fn linear_combination(terms: impl IntoIterator<Item = (String, f64)>) -> String {
-    let mut out = String::new();
-    for (i, (name, c)) in terms.into_iter().enumerate() {
-        let magnitude = c.abs();
-        let sign = if c < 0.0 { "-" } else { "+" };
-        if i == 0 {
-            if c < 0.0 {
-                out.push('-');
-            }
-        } else {
-            out.push_str(&format!(" {sign} "));
-        }
-        if (magnitude - 1.0).abs() > 1e-9 {
-            out.push_str(&format!("{magnitude:.4} "));
-        }
-        out.push_str(&name);
+    NullDirection {
+        terms,
+        seen,
+        gauge: None,
     }
-    out
 }
 
 #[cfg(test)]

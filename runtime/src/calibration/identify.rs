@@ -4,12 +4,13 @@
 
 use nalgebra::DVector;
 
+use super::analysis::{analysed_at, analysed_from};
 use super::config::CalibrationConfig;
 use super::error::CalibrationError;
 use super::identifiability::IdentifiabilityReport;
 use super::model::CalibrationModel;
-use super::observation::Observation;
-use super::problem::{Problem, scaled_columns};
+use super::observation::Measurements;
+use super::problem::scaled_columns;
 use super::residuals::ResidualSummary;
 
 /// The result of [`identify`].
@@ -46,13 +47,24 @@ pub struct Calibration {
 ///
 /// # Errors
 /// See [`CalibrationError`]: bad input is reported before any solve.
-pub fn identify(
+pub fn identify<'a>(
     model: &dyn CalibrationModel,
     start: &[f64],
-    observations: &[Observation],
+    data: impl Into<Measurements<'a>>,
     config: &CalibrationConfig,
 ) -> Result<Calibration, CalibrationError> {
-    let (problem, first, analysis) = Problem::analysed_at(model, observations, config, start)?;
+    identify_from(model, start, data.into(), config, None)
+}
+
+/// [`identify`] with the first evaluation's FKM started at `starts` when given.
+pub(crate) fn identify_from(
+    model: &dyn CalibrationModel,
+    start: &[f64],
+    data: Measurements<'_>,
+    config: &CalibrationConfig,
+    starts: Option<Vec<Vec<f64>>>,
+) -> Result<Calibration, CalibrationError> {
+    let (problem, first, analysis) = analysed_from(model, data, config, start, starts)?;
     let residuals_before = problem.summary(&first);
     let scales = analysis.scales.clone();
     let solved = analysis.identified.clone();
@@ -138,20 +150,20 @@ pub fn identify(
 ///
 /// # Errors
 /// Those of [`identify`] before its solve.
-pub fn identifiability(
+pub fn identifiability<'a>(
     model: &dyn CalibrationModel,
     p: &[f64],
-    observations: &[Observation],
+    data: impl Into<Measurements<'a>>,
     config: &CalibrationConfig,
 ) -> Result<IdentifiabilityReport, CalibrationError> {
-    let (_, _, analysis) = Problem::analysed_at(model, observations, config, p)?;
+    let (_, _, analysis) = analysed_at(model, data.into(), config, p)?;
     Ok(analysis.report)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::calibration::{Linearisation, Measured, SensorSpec};
+    use crate::calibration::{Linearisation, Measured, Observation, SensorSpec};
     use crate::error::Error;
     use nalgebra::DMatrix;
 

@@ -62,6 +62,11 @@ pub trait CalibrationModel {
     fn sensors(&self) -> Vec<SensorSpec>;
     /// The nominal parameter slots (`P`).
     fn nominal(&self) -> Vec<f64>;
+    /// The declared tolerance of each slot (`P`, SI offsets `(lo, hi)` from the nominal
+    /// value, `None` where undeclared), or empty when the model declares none.
+    fn tolerances(&self) -> Vec<Option<(f64, f64)>> {
+        Vec::new()
+    }
     /// `q = IKM(x; p)`.
     ///
     /// # Errors
@@ -214,6 +219,10 @@ impl<Rb: ParallelRobot<f64, N, R>, const N: usize, const R: usize> CalibrationMo
 
     fn nominal(&self) -> Vec<f64> {
         Self::slots(&Rb::nominal())
+    }
+
+    fn tolerances(&self) -> Vec<Option<(f64, f64)>> {
+        Rb::PARAM_TOLERANCES.to_vec()
     }
 
     fn ikm(&self, p: &[f64], x: &[f64]) -> Result<Vec<f64>, Error> {

@@ -55,3 +55,59 @@ impl Observation {
         self.pose.iter().flatten().count() + self.readings.iter().flatten().count()
     }
 }
+
+/// A distance measured between the tool positions of two observations (calipers across a
+/// printed artefact, a ballbar): the Euclidean distance over the pose's translation
+/// coordinates (those that are not angles), so that it sees no whole-frame motion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Distance {
+    /// The first observation (0-based index into the observations).
+    pub a: usize,
+    /// The second observation.
+    pub b: usize,
+    /// The measured distance (m).
+    pub value: f64,
+    /// Its standard deviation (m), or `None` for
+    /// [`CalibrationConfig::distance_sigma`](super::CalibrationConfig::distance_sigma).
+    pub sigma: Option<f64>,
+}
+
+/// Everything measured in one campaign: the observations and the distances between them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Measurements<'a> {
+    /// One entry per calibration pose.
+    pub observations: &'a [Observation],
+    /// Distances between pairs of those poses.
+    pub distances: &'a [Distance],
+}
+
+impl<'a> Measurements<'a> {
+    /// Observations and distances.
+    pub fn new(observations: &'a [Observation], distances: &'a [Distance]) -> Self {
+        Self {
+            observations,
+            distances,
+        }
+    }
+
+    /// Number of measured values: pose coordinates, readings and distances.
+    pub fn measured_count(&self) -> usize {
+        self.observations
+            .iter()
+            .map(Observation::measured_count)
+            .sum::<usize>()
+            + self.distances.len()
+    }
+}
+
+impl<'a> From<&'a [Observation]> for Measurements<'a> {
+    fn from(observations: &'a [Observation]) -> Self {
+        Self::new(observations, &[])
+    }
+}
+
+impl<'a> From<&'a Vec<Observation>> for Measurements<'a> {
+    fn from(observations: &'a Vec<Observation>) -> Self {
+        Self::new(observations, &[])
+    }
+}

@@ -8,8 +8,9 @@ use super::config::CalibrationConfig;
 use super::error::CalibrationError;
 use super::identifiability::{IdentifiabilityReport, analyse, conditioning};
 use super::model::{CalibrationModel, Linearisation, SensorSpec};
-use super::observation::Observation;
+use super::observation::{Distance, Measurements, Observation};
 use super::residuals::{ResidualKind, ResidualSummary};
+use super::validation::{check_config, check_distance, check_observation, priors};
 use crate::error::Error;
 
 /// Columns `cols` of `jacobian`, column `c` divided by `scales[c]`.
@@ -25,15 +26,20 @@ pub(crate) fn scaled_columns(
     a
 }
 
-/// Which kind a raw residual is: pose translation, pose rotation, or sensor `k`.
+/// Which kind a raw residual is: pose translation, pose rotation, sensor `k`, a distance, or
+/// the prior of a slot.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Kind {
     Translation,
     Rotation,
     Sensor(usize),
+    Distance,
+    Prior,
 }
 
-/// Whitened residuals and Jacobian (all `P` slots) of every observation at one parameter set.
+/// Whitened residuals and Jacobian (all `P` slots) of every measurement at one parameter
+/// set: the observations' blocks, then one row per distance (the data rows), then one row per
+/// slot with a prior.
 pub(crate) struct Evaluation {
     /// Whitened residuals (`M`).
     pub residual: DVector<f64>,
@@ -43,13 +49,22 @@ pub(crate) struct Evaluation {
     pub raw: Vec<(Kind, f64)>,
     /// The first row of each observation's block (`observations + 1` entries).
     pub offsets: Vec<usize>,
+    /// Rows that are measurements (the rest are priors).
+    pub data_rows: usize,
     /// FKM pose of each observation.
     pub poses: Vec<Vec<f64>>,
+    /// `dx/dp` (`N x P`) of each observation at its pose.
+    pub sensitivities: Vec<DMatrix<f64>>,
 }
 
 impl Evaluation {
     pub(crate) fn cost(&self) -> f64 {
         self.residual.norm_squared()
+    }
+
+    /// The whitened Jacobian rows of the measurements alone (`data_rows x P`).
+    pub(crate) fn data_jacobian(&self) -> DMatrix<f64> {
+        self.jacobian.rows(0, self.data_rows).into_owned()
     }
 }
 
@@ -66,22 +81,49 @@ pub(crate) struct Analysis {
 pub(crate) struct Problem<'a> {
     pub model: &'a dyn CalibrationModel,
     pub observations: &'a [Observation],
+    pub distances: &'a [Distance],
     pub config: &'a CalibrationConfig,
     pose_names: Vec<String>,
     pose_is_angle: Vec<bool>,
     sensors: Vec<SensorSpec>,
-    param_names: Vec<String>,
+    pub param_names: Vec<String>,
     /// Slots analysed (not fixed by the configuration).
-    free: Vec<usize>,
+    pub free: Vec<usize>,
+    /// FKM starting poses of the first evaluation, when known better than the measured
+    /// coordinates tell (the held-out check's folds start from the whole data's poses).
+    pub starts: Option<Vec<Vec<f64>>>,
+    /// `(mean, sigma)` of the prior of each slot (`P`; `None`: no prior, or fixed).
+    pub prior: Vec<Option<(f64, f64)>>,
 }
 
 impl<'a> Problem<'a> {
-    /// Validate everything that does not need the model evaluated.
+    /// Validate everything that does not need the model evaluated, and that the data (with
+    /// the priors) are at least as many values as the slots to identify.
     pub fn new(
         model: &'a dyn CalibrationModel,
-        observations: &'a [Observation],
+        data: Measurements<'a>,
         config: &'a CalibrationConfig,
     ) -> Result<Self, CalibrationError> {
+        let problem = Self::unchecked_count(model, data, config)?;
+        let measured = data.measured_count();
+        let priors = problem.prior.iter().flatten().count();
+        if data.observations.is_empty() || measured + priors < problem.free.len() {
+            return Err(CalibrationError::TooFewObservations {
+                observations: data.observations.len(),
+                measured,
+                parameters: problem.free.len(),
+            });
+        }
+        Ok(problem)
+    }
+
+    /// [`new`](Self::new) without the count of values (to evaluate residuals only).
+    pub fn unchecked_count(
+        model: &'a dyn CalibrationModel,
+        data: Measurements<'a>,
+        config: &'a CalibrationConfig,
+    ) -> Result<Self, CalibrationError> {
+        let observations = data.observations;
         let pose_names = model.pose_names();
         let joint_names = model.joint_names();
         let sensors = model.sensors();
@@ -101,39 +143,27 @@ impl<'a> Problem<'a> {
         for (o, obs) in observations.iter().enumerate() {
             check_observation(o, obs, &joint_names, &pose_names, &sensors)?;
         }
-        let measured: usize = observations.iter().map(Observation::measured_count).sum();
-        if observations.is_empty() || measured < free.len() {
-            return Err(CalibrationError::TooFewObservations {
-                observations: observations.len(),
-                measured,
-                parameters: free.len(),
-            });
+        for (d, distance) in data.distances.iter().enumerate() {
+            check_distance(d, distance, observations.len())?;
         }
+        let prior = if config.priors {
+            priors(model, &param_names, &free)?
+        } else {
+            vec![None; param_names.len()]
+        };
         Ok(Self {
             model,
             observations,
+            distances: data.distances,
             config,
+            prior,
             pose_is_angle: model.pose_is_angle(),
             pose_names,
             sensors,
             param_names,
             free,
+            starts: None,
         })
-    }
-
-    /// [`new`](Self::new), [`check_start`](Self::check_start) of `p`, the first evaluation at
-    /// `p` and its [`analyse`](Self::analyse): how every calibration entry point begins.
-    pub fn analysed_at(
-        model: &'a dyn CalibrationModel,
-        observations: &'a [Observation],
-        config: &'a CalibrationConfig,
-        p: &[f64],
-    ) -> Result<(Self, Evaluation, Analysis), CalibrationError> {
-        let problem = Self::new(model, observations, config)?;
-        problem.check_start(p)?;
-        let first = problem.evaluate_first(p)?;
-        let analysis = problem.analyse(&first)?;
-        Ok((problem, first, analysis))
     }
 
     /// `start` must have one finite value per slot.
@@ -158,6 +188,9 @@ impl<'a> Problem<'a> {
     /// FKM starting poses: the measured coordinates, the rest from the previous observation
     /// (the configured start pose for the first).
     pub fn initial_starts(&self) -> Vec<Vec<f64>> {
+        if let Some(starts) = &self.starts {
+            return starts.clone();
+        }
         let n = self.pose_names.len();
         let mut previous: Vec<f64> = if self.config.start_pose.len() == n {
             self.config.start_pose.clone()
@@ -206,9 +239,13 @@ impl<'a> Problem<'a> {
         let mut raw = Vec::new();
         let mut offsets = vec![0];
         let mut poses: Vec<Vec<f64>> = Vec::with_capacity(self.observations.len());
+        let mut sensitivities = Vec::with_capacity(self.observations.len());
         for (o, obs) in self.observations.iter().enumerate() {
             let mut start = starts.get(o).cloned().unwrap_or_default();
-            if chain_unmeasured && let Some(previous) = poses.last() {
+            if chain_unmeasured
+                && self.starts.is_none()
+                && let Some(previous) = poses.last()
+            {
                 for (j, value) in start.iter_mut().enumerate() {
                     if obs.pose.get(j).copied().flatten().is_none() {
                         *value = previous.get(j).copied().unwrap_or(*value);
@@ -227,6 +264,21 @@ impl<'a> Problem<'a> {
             raw.extend(block.raw);
             offsets.push(residual.len());
             poses.push(x);
+            sensitivities.push(block.dxdp);
+        }
+        for distance in self.distances {
+            let (e, sigma, row) = self.distance_row(distance, &poses, &sensitivities);
+            residual.push(e / sigma);
+            rows.extend(row.iter().map(|v| v / sigma));
+            raw.push((Kind::Distance, e));
+        }
+        let data_rows = residual.len();
+        for (slot, prior) in self.prior.iter().enumerate() {
+            let Some((mean, sigma)) = prior else { continue };
+            let e = p[slot] - mean;
+            residual.push(e / sigma);
+            rows.extend((0..slots).map(|c| if c == slot { 1.0 / sigma } else { 0.0 }));
+            raw.push((Kind::Prior, e));
         }
         let m = residual.len();
         Ok(Evaluation {
@@ -234,8 +286,61 @@ impl<'a> Problem<'a> {
             jacobian: DMatrix::from_row_slice(m, slots, &rows),
             raw,
             offsets,
+            data_rows,
             poses,
+            sensitivities,
         })
+    }
+
+    /// The pose coordinate names.
+    pub fn pose_names(&self) -> &[String] {
+        &self.pose_names
+    }
+
+    /// Which pose coordinates are angles.
+    pub fn pose_angles(&self) -> &[bool] {
+        &self.pose_is_angle
+    }
+
+    /// The pose coordinates that are translations (the distance's coordinates).
+    pub fn translations(&self) -> Vec<usize> {
+        (0..self.pose_names.len())
+            .filter(|&j| !self.pose_is_angle.get(j).copied().unwrap_or(false))
+            .collect()
+    }
+
+    /// One distance's residual (model minus measured, m), sigma and unweighted Jacobian row
+    /// (`P`): `e = |t_a - t_b| - d`, `de/dp = u^T (dt_a/dp - dt_b/dp)` with `u` the unit vector
+    /// from `b` to `a` (zero when the two coincide).
+    fn distance_row(
+        &self,
+        d: &Distance,
+        poses: &[Vec<f64>],
+        sensitivities: &[DMatrix<f64>],
+    ) -> (f64, f64, Vec<f64>) {
+        let slots = self.param_names.len();
+        let sigma = d.sigma.unwrap_or(self.config.distance_sigma);
+        let t = self.translations();
+        let (Some(xa), Some(xb), Some(sa), Some(sb)) = (
+            poses.get(d.a),
+            poses.get(d.b),
+            sensitivities.get(d.a),
+            sensitivities.get(d.b),
+        ) else {
+            return (0.0, sigma, vec![0.0; slots]);
+        };
+        let delta: Vec<f64> = t.iter().map(|&j| xa[j] - xb[j]).collect();
+        let length = delta.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let mut row = vec![0.0; slots];
+        if length > 0.0 {
+            for (k, &j) in t.iter().enumerate() {
+                let u = delta[k] / length;
+                for (c, value) in row.iter_mut().enumerate() {
+                    *value += u * (sa[(j, c)] - sb[(j, c)]);
+                }
+            }
+        }
+        (length - d.value, sigma, row)
     }
 
     /// The whitened residuals and Jacobian of one observation at its FKM pose `x`.
@@ -355,6 +460,7 @@ impl<'a> Problem<'a> {
             residual,
             jacobian,
             raw,
+            dxdp,
         })
     }
 
@@ -407,6 +513,7 @@ impl<'a> Problem<'a> {
             .collect();
         let a = scaled_columns(&first.jacobian, &self.free, &unit);
         let (mut report, identified) = analyse(&a, &norms, &names, self.config.rank_tolerance);
+        report.residuals = first.data_rows;
         report.fixed = self
             .config
             .fixed
@@ -423,7 +530,7 @@ impl<'a> Problem<'a> {
             });
         }
         let scales = identified.iter().map(|&c| unit[c]).collect();
-        let identified = identified.iter().map(|&c| self.free[c]).collect();
+        let identified: Vec<usize> = identified.iter().map(|&c| self.free[c]).collect();
         Ok(Analysis {
             report,
             identified,
@@ -474,6 +581,7 @@ impl<'a> Problem<'a> {
         };
         push("pose translation".into(), "m".into(), Kind::Translation);
         push("pose rotation".into(), "rad".into(), Kind::Rotation);
+        push("distance".into(), "m".into(), Kind::Distance);
         for (k, s) in self.sensors.iter().enumerate() {
             push(
                 format!("sensor {}", s.name),
@@ -481,11 +589,11 @@ impl<'a> Problem<'a> {
                 Kind::Sensor(k),
             );
         }
-        let count = at.residual.len();
+        let count = at.data_rows;
         let weighted_rms = if count == 0 {
             0.0
         } else {
-            (at.cost() / count as f64).sqrt()
+            (at.residual.rows(0, count).norm_squared() / count as f64).sqrt()
         };
         ResidualSummary {
             kinds,
@@ -520,6 +628,8 @@ pub(crate) struct Block {
     pub residual: DVector<f64>,
     pub jacobian: DMatrix<f64>,
     pub raw: Vec<(Kind, f64)>,
+    /// `dx/dp` (`N x P`) at the observation's pose.
+    pub dxdp: DMatrix<f64>,
 }
 
 /// Rows (each `1 x cols`) stacked.
@@ -536,124 +646,4 @@ fn wrap_angle(e: f64) -> f64 {
     } else {
         w
     }
-}
-
-fn check_config(
-    config: &CalibrationConfig,
-    n: usize,
-    joint_names: &[String],
-) -> Result<(), CalibrationError> {
-    for (what, sigma) in [
-        ("the default translation", config.translation_sigma),
-        ("the default rotation", config.rotation_sigma),
-    ] {
-        if !(sigma.is_finite() && sigma > 0.0) {
-            return Err(CalibrationError::BadSigma {
-                observation: None,
-                what: what.into(),
-                sigma,
-            });
-        }
-    }
-    check_optional_length("motor_sigma", config.motor_sigma.len(), n)?;
-    for (j, s) in config.motor_sigma.iter().enumerate() {
-        if !(s.is_finite() && *s >= 0.0) {
-            return Err(CalibrationError::BadSigma {
-                observation: None,
-                what: format!("motor {}", joint_names.get(j).map_or("?", |s| s.as_str())),
-                sigma: *s,
-            });
-        }
-    }
-    check_optional_length("start_pose", config.start_pose.len(), n)?;
-    if !(config.rank_tolerance.is_finite()
-        && config.rank_tolerance > 0.0
-        && config.rank_tolerance < 1.0)
-    {
-        return Err(CalibrationError::BadSigma {
-            observation: None,
-            what: "the rank tolerance".into(),
-            sigma: config.rank_tolerance,
-        });
-    }
-    Ok(())
-}
-
-/// `Length` unless an optional per-joint setting is empty (unused) or has `n` entries.
-fn check_optional_length(
-    what: &'static str,
-    found: usize,
-    n: usize,
-) -> Result<(), CalibrationError> {
-    if found == 0 || found == n {
-        Ok(())
-    } else {
-        Err(CalibrationError::Length {
-            observation: None,
-            what,
-            expected: n,
-            found,
-        })
-    }
-}
-
-fn check_observation(
-    o: usize,
-    obs: &Observation,
-    joint_names: &[String],
-    pose_names: &[String],
-    sensors: &[SensorSpec],
-) -> Result<(), CalibrationError> {
-    let n = joint_names.len();
-    let length = |what, expected, found| CalibrationError::Length {
-        observation: Some(o),
-        what,
-        expected,
-        found,
-    };
-    if obs.q.len() != n {
-        return Err(length("q", n, obs.q.len()));
-    }
-    if obs.pose.len() != pose_names.len() {
-        return Err(length("pose", pose_names.len(), obs.pose.len()));
-    }
-    if obs.readings.len() != sensors.len() {
-        return Err(length("readings", sensors.len(), obs.readings.len()));
-    }
-    let non_finite = |what: String| CalibrationError::NonFinite {
-        observation: Some(o),
-        what,
-    };
-    for (j, v) in obs.q.iter().enumerate() {
-        if !v.is_finite() {
-            return Err(non_finite(joint_names[j].clone()));
-        }
-    }
-    let entries = obs
-        .pose
-        .iter()
-        .zip(pose_names)
-        .map(|(m, name)| (m, format!("pose {name}")))
-        .chain(
-            obs.readings
-                .iter()
-                .zip(sensors)
-                .map(|(m, s)| (m, format!("reading {}", s.name))),
-        );
-    for (m, what) in entries {
-        let Some(m) = m else { continue };
-        if !m.value.is_finite() {
-            return Err(non_finite(what));
-        }
-        if let Some(sigma) = m.sigma
-            && !(sigma.is_finite() && sigma > 0.0)
-        {
-            return Err(CalibrationError::BadSigma {
-                observation: Some(o),
-                what,
-                sigma,
-            });
-        }
-    }
-    Ok(())
 }

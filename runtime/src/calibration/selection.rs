@@ -3,6 +3,7 @@
 
 use nalgebra::DMatrix;
 
+use super::analysis::analysed_at;
 use super::config::CalibrationConfig;
 use super::error::CalibrationError;
 use super::model::CalibrationModel;
@@ -44,7 +45,8 @@ pub fn select_poses(
             parameters: k,
         });
     }
-    let (_, all, analysis) = Problem::analysed_at(model, candidates, config, p)?;
+    let data_only = without_priors(config);
+    let (_, all, analysis) = analysed_at(model, candidates.into(), &data_only, p)?;
     let cols = analysis.identified;
     let blocks = candidate_blocks(&all.jacobian, &all.offsets, &cols);
     Ok(greedy_d_optimal(&blocks, k))
@@ -72,6 +74,16 @@ fn candidate_blocks(
             b
         })
         .collect()
+}
+
+/// `config` without priors: the design maximises what the measurements themselves see (with
+/// the priors every slot counts as identified, and a pair the data see only together, like
+/// H4's `R[i]` and `d[i]`, would make the information singular).
+fn without_priors(config: &CalibrationConfig) -> CalibrationConfig {
+    CalibrationConfig {
+        priors: false,
+        ..config.clone()
+    }
 }
 
 /// Greedy maximisation of the scale-free log-determinant of the accumulated information.
@@ -126,7 +138,8 @@ pub fn observability(
     chosen: &[usize],
     config: &CalibrationConfig,
 ) -> Result<f64, CalibrationError> {
-    let (_, all, analysis) = Problem::analysed_at(model, candidates, config, p)?;
+    let data_only = without_priors(config);
+    let (_, all, analysis) = analysed_at(model, candidates.into(), &data_only, p)?;
     let blocks: Vec<DMatrix<f64>> = all
         .offsets
         .windows(2)

@@ -218,7 +218,10 @@ pub fn header(ctx: &Context<'_>) -> String {
     }
     if slots > 0 {
         s.push_str(&format!(
-            "/* Parameter slot names (arrays 1-based, points .x .y .z). */\nextern const char *const {p}_param_names[{u}_PARAM_SLOTS];\n"
+            "/* Parameter slot names (arrays 1-based, points .x .y .z); the declared tolerance of each\n * slot, (lo, hi) offsets from the nominal value (SI), where {p}_param_has_tolerance says\n * there is one. */\n\
+             extern const char *const {p}_param_names[{u}_PARAM_SLOTS];\n\
+             extern const bool {p}_param_has_tolerance[{u}_PARAM_SLOTS];\n\
+             extern const double {p}_param_tolerances[{u}_PARAM_SLOTS][2];\n"
         ));
     }
     s.push('\n');

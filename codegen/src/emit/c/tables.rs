@@ -1,5 +1,6 @@
-//! The definitions of the robot's constant tables (names, ranges, sensors), its nominal
-//! parameters, the slot conversions and the sensor weights and ratios the runtime reads.
+//! The definitions of the robot's constant tables (names, ranges, sensors, parameter
+//! tolerances), its nominal parameters, the slot conversions and the sensor weights and ratios
+//! the runtime reads.
 
 use super::expr::lit;
 use super::{Context, Scalar};
@@ -132,8 +133,16 @@ pub fn definitions(ctx: &Context<'_>) -> String {
                 .flat_map(|p| (0..p.nominal.len()).map(|k| p.slot_name(k)))
                 .collect(),
         );
+        let (tolerances, has_tolerance) = ranges(
+            model
+                .params
+                .iter()
+                .flat_map(|p| p.tolerance.iter().copied()),
+        );
         s.push_str(&format!(
-            "const char *const {prefix}_param_names[{slots}] = {names};\n"
+            "const char *const {prefix}_param_names[{slots}] = {names};\n\
+             const bool {prefix}_param_has_tolerance[{slots}] = {has_tolerance};\n\
+             const double {prefix}_param_tolerances[{slots}][2] = {tolerances};\n"
         ));
     }
     // Nominal parameters, and the conversions to and from the slot array.

@@ -18,6 +18,10 @@
 //!   in the API. Fields are trimmed and may be quoted (RFC 4180, read by the `csv` crate).
 //! - An empty pose or sensor field means "not measured at this pose"; joint fields are
 //!   always required.
+//! - An optional column `id` names each observation (for the distances file, see
+//!   [`distances`]); without it, an observation's id is its 1-based data row number.
+//! - Fields are separated by commas; a header written with `;` (a spreadsheet's export in
+//!   some locales) is named as such.
 //!
 //! Every error carries the 1-based line and, where there is one, the column name.
 
@@ -27,8 +31,13 @@ use std::fmt::Write as _;
 use super::model::CalibrationModel;
 use super::observation::{Measured, Observation};
 
+pub mod distances;
+
 /// Prefix of a standard-deviation column: `sigma_x` is the sigma of column `x`.
 pub const SIGMA_PREFIX: &str = "sigma_";
+
+/// The column that names observations.
+pub const ID_COLUMN: &str = "id";
 
 /// The column names a data file may use, from the model.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -51,7 +60,7 @@ impl Columns {
         }
     }
 
-    /// Every name a header may hold, in model order (joints, pose, sensors, then sigmas).
+    /// Every name a header may hold, in model order (joints, pose, sensors, sigmas, then id).
     fn all(&self) -> Vec<String> {
         let measured = self.pose.iter().chain(&self.sensors);
         self.joints
@@ -59,6 +68,7 @@ impl Columns {
             .chain(measured.clone())
             .cloned()
             .chain(measured.map(|n| format!("{SIGMA_PREFIX}{n}")))
+            .chain(core::iter::once(ID_COLUMN.to_owned()))
             .collect()
     }
 }
@@ -113,6 +123,31 @@ pub enum DataErrorKind {
     },
     /// A sigma given where its value is not measured.
     SigmaWithoutValue,
+    /// The header is one field holding semicolons: the file is separated by `;`.
+    Semicolons,
+    /// A required column of the distances file is missing.
+    MissingColumn,
+    /// A required field of the distances file is empty.
+    MissingValue,
+    /// Two observations with the same id.
+    DuplicateId {
+        /// The id.
+        id: String,
+        /// 1-based line of its first use.
+        first: usize,
+    },
+    /// A distance row names an observation id that no data row has.
+    UnknownObservation {
+        /// The id given.
+        id: String,
+    },
+    /// A distance row names the same observation twice.
+    SameObservation,
+    /// A negative distance.
+    NegativeDistance {
+        /// The value.
+        value: f64,
+    },
     /// Text the CSV reader rejects (not expected: the input is UTF-8 and rows may have any
     /// length, which [`FieldCount`](Self::FieldCount) checks; kept so no reader error is lost).
     Malformed {
@@ -167,6 +202,29 @@ impl fmt::Display for DataError {
                 write!(f, "standard deviation must be positive, got {value}")
             }
             DataErrorKind::SigmaWithoutValue => f.write_str("a sigma for a value not measured"),
+            DataErrorKind::Semicolons => f.write_str(
+                "the header is one field with `;` in it: fields must be separated by commas \
+                 (hint: a spreadsheet exported with `;`; write it with `,`, and `.` as the \
+                 decimal point, e.g. `tr ';' ','` if no field holds a decimal comma)",
+            ),
+            DataErrorKind::DuplicateId { id, first } => {
+                write!(
+                    f,
+                    "observation id `{id}` given twice (first on line {first})"
+                )
+            }
+            DataErrorKind::UnknownObservation { id } => write!(
+                f,
+                "no observation has id `{id}` (ids are the data file's `id` column, or its 1-based row numbers without one)"
+            ),
+            DataErrorKind::MissingColumn => f.write_str("this column is required"),
+            DataErrorKind::MissingValue => f.write_str("empty field (a value is required)"),
+            DataErrorKind::SameObservation => {
+                f.write_str("a distance between an observation and itself")
+            }
+            DataErrorKind::NegativeDistance { value } => {
+                write!(f, "a distance must not be negative, got {value}")
+            }
             DataErrorKind::Malformed { message } => write!(f, "malformed CSV: {message}"),
         }
     }
@@ -177,6 +235,7 @@ impl std::error::Error for DataError {}
 /// What a header column holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Target {
+    Id,
     Joint(usize),
     Pose(usize),
     Sensor(usize),
@@ -184,7 +243,7 @@ enum Target {
     SensorSigma(usize),
 }
 
-fn error(line: usize, column: Option<&str>, kind: DataErrorKind) -> DataError {
+pub(crate) fn error(line: usize, column: Option<&str>, kind: DataErrorKind) -> DataError {
     DataError {
         line,
         column: column.map(str::to_owned),
@@ -194,7 +253,9 @@ fn error(line: usize, column: Option<&str>, kind: DataErrorKind) -> DataError {
 
 /// The records that hold data (not blank, not comments), with their 1-based lines. Comment
 /// lines start with `#`, after any blanks.
-fn records(text: &str) -> impl Iterator<Item = Result<(usize, csv::StringRecord), DataError>> {
+pub(crate) fn records(
+    text: &str,
+) -> impl Iterator<Item = Result<(usize, csv::StringRecord), DataError>> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let reader = csv::ReaderBuilder::new()
         .has_headers(false)
@@ -239,6 +300,9 @@ fn parse_header(
     columns: &Columns,
 ) -> Result<Vec<Target>, DataError> {
     let position = |names: &[String], n: &str| names.iter().position(|m| m == n);
+    if header.len() == 1 && header.get(0).is_some_and(|h| h.contains(';')) {
+        return Err(error(line, None, DataErrorKind::Semicolons));
+    }
     let mut targets = Vec::new();
     let mut names: Vec<&str> = Vec::new();
     for (k, name) in header.iter().enumerate() {
@@ -257,7 +321,9 @@ fn parse_header(
             ));
         }
         let sigma_of = name.strip_prefix(SIGMA_PREFIX);
-        let target = if let Some(j) = position(&columns.joints, name) {
+        let target = if name == ID_COLUMN {
+            Target::Id
+        } else if let Some(j) = position(&columns.joints, name) {
             Target::Joint(j)
         } else if let Some(j) = position(&columns.pose, name) {
             Target::Pose(j)
@@ -298,7 +364,7 @@ fn parse_header(
 }
 
 /// The number in a field, `None` for an empty one.
-fn number(line: usize, column: &str, field: &str) -> Result<Option<f64>, DataError> {
+pub(crate) fn number(line: usize, column: &str, field: &str) -> Result<Option<f64>, DataError> {
     if field.is_empty() {
         return Ok(None);
     }
@@ -322,6 +388,8 @@ fn number(line: usize, column: &str, field: &str) -> Result<Option<f64>, DataErr
 pub struct Row {
     /// 1-based line of the file.
     pub line: usize,
+    /// Its id: the `id` column, or the 1-based data row number without one.
+    pub id: String,
     /// The row's measurements.
     pub observation: Observation,
 }
@@ -371,9 +439,28 @@ pub fn read_rows(text: &str, columns: &Columns) -> Result<Vec<Row>, DataError> {
         let mut obs = Observation::motors(Vec::new(), n, r);
         let mut pose_sigma: Vec<Option<(f64, &str)>> = vec![None; n];
         let mut sensor_sigma: Vec<Option<(f64, &str)>> = vec![None; r];
+        let mut id = (observations.len() + 1).to_string();
         for ((target, name), field) in targets.iter().zip(&names).zip(&fields) {
+            if *target == Target::Id {
+                if field.is_empty() {
+                    continue;
+                }
+                if let Some(first) = observations.iter().find(|o: &&Row| o.id == *field) {
+                    return Err(error(
+                        line,
+                        Some(name),
+                        DataErrorKind::DuplicateId {
+                            id: (*field).to_owned(),
+                            first: first.line,
+                        },
+                    ));
+                }
+                id = (*field).to_owned();
+                continue;
+            }
             let value = number(line, name, field)?;
             match (*target, value) {
+                (Target::Id, _) => {}
                 (Target::Joint(_), None) => {
                     return Err(error(line, Some(name), DataErrorKind::MissingJointValue));
                 }
@@ -401,6 +488,7 @@ pub fn read_rows(text: &str, columns: &Columns) -> Result<Vec<Row>, DataError> {
         obs.q = q;
         observations.push(Row {
             line,
+            id,
             observation: obs,
         });
     }
@@ -515,6 +603,7 @@ pub fn write_observations(
                 let pose = |j: usize| o.pose.get(j).copied().flatten();
                 let reading = |s: usize| o.readings.get(s).copied().flatten();
                 let value = match *t {
+                    Target::Id => None,
                     Target::Joint(j) => o.q.get(j).copied(),
                     Target::Pose(j) => pose(j).map(|m| m.value),
                     Target::Sensor(s) => reading(s).map(|m| m.value),
