@@ -235,7 +235,7 @@ fn the_example_identifies_the_simulated_h4() {
         "numerical rank 17",
         "priors (declared tolerances) on 16 slots",
         "4 directions the data see no better than the priors",
-        "no pose coordinate or distance would see it",
+        "no extra pose coordinate or distance at these observations would see it",
         "name         unit        nominal            tolerance     identified      sigma     change",
         "-3.0000 .. +10.0000",
         "residuals before (start parameters):",

@@ -241,6 +241,35 @@ pub fn mean_error(printer: &Printer, firmware: &[f64], targets: &[[f64; 3]]) -> 
     Ok(sum / targets.len().max(1) as f64)
 }
 
+/// [`mean_error`] with the rotation about z that no probe height or distance sees taken out:
+/// the firmware's tower angles turned together so that their mean change is the truth's (a
+/// print then comes out turned on the bed by that mean, a printer's only effect of it).
+///
+/// # Errors
+/// As [`mean_error`].
+pub fn mean_error_unrotated(
+    printer: &Printer,
+    firmware: &[f64],
+    targets: &[[f64; 3]],
+) -> pkm::Result<f64> {
+    let angles: Vec<usize> = printer::PARAM_NAMES
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| n.starts_with("angle"))
+        .map(|(s, _)| s)
+        .collect();
+    let turn = angles
+        .iter()
+        .map(|&s| printer.truth[s] - firmware[s])
+        .sum::<f64>()
+        / angles.len().max(1) as f64;
+    let mut turned = firmware.to_vec();
+    for &s in &angles {
+        turned[s] += turn;
+    }
+    mean_error(printer, &turned, targets)
+}
+
 /// A calibration that passed its held-out check.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Fit {

@@ -2,8 +2,8 @@
 //! its tolerances as priors, probe noise 0.01 mm, caliper noise 0.02 mm, judged by the true
 //! nozzle position at 500 targets over the print volume (z 0..100 mm).
 
-use printer_calibration::scenarios::{Campaign, run};
-use printer_calibration::{Printer, tolerance};
+use printer_calibration::scenarios::{Campaign, Outcome, run};
+use printer_calibration::{Printer, mean_error_unrotated, targets, tolerance};
 
 const SEEDS: std::ops::RangeInclusive<u64> = 1..=20;
 
@@ -62,6 +62,19 @@ fn the_printer_campaigns_meet_the_acceptance() {
         seven_d * mm,
         thirty_seven_d * mm
     );
+    // What remains is mostly the frame's rotation about z, which no measurement here sees.
+    let unrotated = |outcome: fn(&Campaign) -> &Outcome| {
+        mean(SEEDS.zip(&campaigns).map(|(seed, c)| {
+            let fit = outcome(c).fit.as_ref().expect("calibrated");
+            mean_error_unrotated(&c.printer, &fit.params, &targets(seed)).expect("reachable")
+        }))
+    };
+    println!(
+        "without the rotation about z no measurement sees: 7 points {:.4} mm, 37 points {:.4} mm, 37 + distances {:.4} mm",
+        unrotated(|c| &c.seven) * mm,
+        unrotated(|c| &c.thirty_seven) * mm,
+        unrotated(|c| &c.thirty_seven_distances) * mm
+    );
     let seven = seven * mm;
     let seven_six = seven_six * mm;
     let (thirty_seven, thirty_seven_six) = (thirty_seven * mm, thirty_seven_six * mm);
@@ -89,6 +102,7 @@ fn the_printer_campaigns_meet_the_acceptance() {
         "37 points: {thirty_seven} mm against the six-slot fit's {thirty_seven_six} mm"
     );
     let names = printer_calibration::printer::PARAM_NAMES;
+    let mut worst_rod = 0.0f64;
     for (seed, c) in SEEDS.zip(&campaigns) {
         for outcome in [&c.seven_distances, &c.thirty_seven_distances] {
             let fit = outcome
@@ -100,6 +114,7 @@ fn the_printer_campaigns_meet_the_acceptance() {
                 let s = names.iter().position(|n| *n == name).expect("rod slot");
                 let (lo, hi) = tolerance(&name).expect("rods have a tolerance");
                 let off = fit.params[s] - c.printer.truth[s];
+                worst_rod = worst_rod.max(off.abs());
                 assert!(
                     off.abs() <= 0.5 * (hi - lo),
                     "seed {seed}: {name} off by {:.4} mm",
@@ -108,5 +123,6 @@ fn the_printer_campaigns_meet_the_acceptance() {
             }
         }
     }
+    println!("worst rod error with distances: {:.4} mm", worst_rod * mm);
     let _ = Printer::nominal();
 }

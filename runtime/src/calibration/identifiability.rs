@@ -57,8 +57,9 @@ impl fmt::Display for NullDirection {
 /// One parameter combination the data determine no better than the prior.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WeakDirection {
-    /// `(slot name, coefficient)` in parameter units, the largest coefficient 1 (small ones
-    /// dropped, see [`COEFFICIENT_CUTOFF`]).
+    /// `(slot name, coefficient)` in parameter units, relative to [`slot`](Self::slot)'s (the
+    /// slot moving most in prior units); terms moving less than
+    /// [`TERM_CUTOFF`](super::weak::TERM_CUTOFF) of it are left out.
     pub terms: Vec<(String, f64)>,
     /// The slot of the largest coefficient, in whose units the spreads are given.
     pub slot: String,
@@ -234,7 +235,7 @@ impl IdentifiabilityReport {
                 )?,
                 None => writeln!(
                     f,
-                    "      no pose coordinate or distance would see it: it hardly moves the tool"
+                    "      no extra pose coordinate or distance at these observations would see it much better (other poses may)"
                 )?,
             }
         }

@@ -13,7 +13,6 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
 use super::identifiability::{Gauge, Recommendation, WeakDirection};
 use super::problem::{Evaluation, Problem};
-use super::terms::COEFFICIENT_CUTOFF;
 
 /// The data's information relative to the prior's below which a direction is weak.
 pub const WEAK_INFORMATION: f64 = 1.0;
@@ -91,7 +90,8 @@ pub(crate) fn weak_directions(
     let eigen = SymmetricEigen::new(&projector * &information * &projector);
     let mut order: Vec<usize> = (0..k).collect();
     order.sort_by(|&i, &j| eigen.eigenvalues[i].total_cmp(&eigen.eigenvalues[j]));
-    let mut weak = Vec::new();
+    let largest = eigen.eigenvalues.iter().fold(1.0f64, |m, v| m.max(*v));
+    let (mut unseen, mut seen) = (Vec::new(), Vec::new());
     for i in order {
         let lambda = eigen.eigenvalues[i].max(0.0);
         if lambda >= WEAK_INFORMATION {
@@ -101,6 +101,20 @@ pub(crate) fn weak_directions(
         if gauge_basis.iter().any(|g| g.dot(&v).abs() > 0.5) {
             continue;
         }
+        if lambda <= UNSEEN * largest {
+            unseen.push(v);
+        } else {
+            seen.push((lambda, v));
+        }
+    }
+    // The directions the data do not see at all are any basis of that space: the sparsest
+    // one names them best (H4's four R[i] + d[i] pairs, not mixtures of them).
+    let mut unseen = sparse_basis(unseen);
+    let main_slot = |v: &DVector<f64>| (0..k).max_by(|&a, &b| v[a].abs().total_cmp(&v[b].abs()));
+    unseen.sort_by_key(main_slot);
+    let directions = unseen.into_iter().map(|v| (0.0, v)).chain(seen);
+    let mut weak = Vec::new();
+    for (lambda, v) in directions {
         let Some(reference) = (0..k).max_by(|&a, &b| v[a].abs().total_cmp(&v[b].abs())) else {
             continue;
         };
@@ -116,6 +130,42 @@ pub(crate) fn weak_directions(
         });
     }
     (gauges, weak)
+}
+
+/// Relative information at or below which the data do not see a direction at all (rounding).
+const UNSEEN: f64 = 1e-9;
+
+/// A sparse basis of the space the unit vectors `vectors` span (reduced row echelon form,
+/// each pivot the largest remaining entry), each vector of unit norm.
+fn sparse_basis(vectors: Vec<DVector<f64>>) -> Vec<DVector<f64>> {
+    let mut rows = vectors;
+    let Some(k) = rows.first().map(DVector::len) else {
+        return rows;
+    };
+    let mut pivots: Vec<usize> = Vec::new();
+    for r in 0..rows.len() {
+        let best = (r..rows.len())
+            .flat_map(|i| (0..k).filter(|c| !pivots.contains(c)).map(move |c| (i, c)))
+            .max_by(|a, b| rows[a.0][a.1].abs().total_cmp(&rows[b.0][b.1].abs()));
+        let Some((i, c)) = best else { break };
+        if rows[i][c].abs() < 1e-12 {
+            break;
+        }
+        rows.swap(r, i);
+        let pivot = rows[r].clone() / rows[r][c];
+        for (j, row) in rows.iter_mut().enumerate() {
+            if j != r {
+                let factor = row[c];
+                *row -= &pivot * factor;
+            }
+        }
+        rows[r] = pivot;
+        pivots.push(c);
+    }
+    rows.into_iter()
+        .filter(|v| v.norm() > 0.0)
+        .map(|v| v.normalize())
+        .collect()
 }
 
 /// The moves `u` of the slots with a prior (prior units) that move every predicted position
@@ -220,9 +270,13 @@ fn project_out(a: &DMatrix<f64>, others: &[usize], cols: &[usize]) -> DMatrix<f6
     &target - &q * (q.transpose() * &target)
 }
 
+/// Terms of a weak direction or gauge moving less than this fraction of the largest (in prior
+/// units) are left out of its name: a dense direction stays readable.
+pub const TERM_CUTOFF: f64 = 0.05;
+
 /// A direction `dp` (parameter units) as named terms: the coefficients relative to the slot
 /// whose `weight` (its move in prior units) is largest, those of weight below
-/// [`COEFFICIENT_CUTOFF`] of it dropped.
+/// [`TERM_CUTOFF`] of it dropped.
 fn terms(dp: &[f64], weight: &[f64], names: &[String]) -> Vec<(String, f64)> {
     let Some(reference) = (0..dp.len()).max_by(|&a, &b| weight[a].total_cmp(&weight[b])) else {
         return Vec::new();
@@ -232,7 +286,7 @@ fn terms(dp: &[f64], weight: &[f64], names: &[String]) -> Vec<(String, f64)> {
         return Vec::new();
     }
     (0..dp.len())
-        .filter(|&s| weight[s] >= COEFFICIENT_CUTOFF * top)
+        .filter(|&s| weight[s] >= TERM_CUTOFF * top)
         .map(|s| (names[s].clone(), dp[s] / scale))
         .collect()
 }
