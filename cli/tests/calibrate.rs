@@ -3,6 +3,8 @@
 //! generated robots, so the command works for any model file.
 
 mod common;
+#[path = "calibrate/printer.rs"]
+mod printer;
 
 use std::path::{Path, PathBuf};
 use std::process::Output;

@@ -194,7 +194,8 @@ impl fmt::Display for CalibrationError {
             } => write!(
                 f,
                 "rank deficient: these data identify only {rank} of {parameters} parameters \
-                 (unidentifiable: {}); measure more, or more varied, poses, or fix parameters",
+                 (unidentifiable: {}); measure more, or more varied, poses, or fix parameters, \
+                 or declare their tolerances (priors)",
                 held.join(", ")
             ),
             Self::NotConverged { iterations, cost } => write!(

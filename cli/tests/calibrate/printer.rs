@@ -1,13 +1,12 @@
 //! `pkmc calibrate` on the data printer owners have: probe heights and caliper distances with
 //! the model's tolerances as priors (the shipped example of `examples/printer-calibration`),
 //! the held-out check's refusal, and the data mistakes it names (a distance naming a missing
-//! observation, `;` separators, a file in millimetres).
-
-mod common;
+//! observation, `;` separators, a file in millimetres). A module of `calibrate.rs` (one test
+//! binary fewer to link).
 
 use std::path::{Path, PathBuf};
 
-use common::{Rng, pkmc, repo, robot_path};
+use super::common::{Rng, pkmc, repo, robot_path};
 use pkm::calibration::data::{Columns, write_observations};
 use pkm::calibration::{CalibrationModel, Measured, Observation};
 use pkm::params_file::parse_slots;
