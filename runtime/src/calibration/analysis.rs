@@ -17,17 +17,19 @@ pub(crate) fn analysed_at<'a>(
     config: &'a CalibrationConfig,
     p: &[f64],
 ) -> Result<(Problem<'a>, Evaluation, Analysis), CalibrationError> {
-    analysed_from(model, data, config, p, None)
+    analysed_from(model, data, config, p, None, true)
 }
 
 /// [`analysed_at`] with the first evaluation's FKM started at `starts` (one pose per
-/// observation) when given.
+/// observation) when given; the weak directions and gauges are looked for only when
+/// `describe` (a fit nobody reads the report of, a held-out fold's, does not need them).
 pub(crate) fn analysed_from<'a>(
     model: &'a dyn CalibrationModel,
     data: Measurements<'a>,
     config: &'a CalibrationConfig,
     p: &[f64],
     starts: Option<Vec<Vec<f64>>>,
+    describe: bool,
 ) -> Result<(Problem<'a>, Evaluation, Analysis), CalibrationError> {
     let mut problem = Problem::new(model, data, config)?;
     problem.starts = starts;
@@ -39,6 +41,9 @@ pub(crate) fn analysed_from<'a>(
         .filter(|&s| problem.prior[s].is_some())
         .map(|s| problem.param_names[s].clone())
         .collect();
+    if !describe {
+        return Ok((problem, first, analysis));
+    }
     (report.gauges, report.weak_directions) =
         weak_directions(&problem, &first, &analysis.identified);
     for direction in &mut report.null_directions {

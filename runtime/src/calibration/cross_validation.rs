@@ -5,7 +5,6 @@
 //! afterwards. The groups are each observation's measured values (pose coordinates and
 //! readings together) and each distance; group `g` is in fold `g mod k`.
 
-use super::analysis::analysed_at;
 use super::config::CalibrationConfig;
 use super::error::CalibrationError;
 use super::identify::identify_from;
@@ -48,8 +47,13 @@ pub fn cross_validate<'a>(
 ) -> Result<CrossValidation, CalibrationError> {
     let data = data.into();
     // Every fold starts its FKM at the whole data's poses: an observation whose values are
-    // left out keeps the start its measured coordinates gave.
-    let (_, whole, _) = analysed_at(model, data, config, start)?;
+    // left out keeps the start its measured coordinates gave. Every value is held out once,
+    // so the held-out cost at the start is the whole data's.
+    let problem = Problem::new(model, data, config)?;
+    problem.check_start(start)?;
+    let whole = problem.evaluate_first(start)?;
+    let held_out = whole.data_rows;
+    let start_cost = whole.residual.rows(0, held_out).norm_squared();
     let starts = whole.poses;
     let observation_groups: Vec<usize> = (0..data.observations.len())
         .filter(|&o| data.observations[o].measured_count() > 0)
@@ -64,7 +68,7 @@ pub fn cross_validate<'a>(
         });
     }
     let in_fold = |group: usize, fold: usize| group % folds == fold;
-    let (mut start_cost, mut fitted_cost, mut held_out) = (0.0, 0.0, 0);
+    let mut fitted_cost = 0.0;
     for fold in 0..folds {
         let mut train = data.observations.to_vec();
         let mut test: Vec<Observation> = data.observations.to_vec();
@@ -90,13 +94,10 @@ pub fn cross_validate<'a>(
             Measurements::new(&train, &train_distances),
             config,
             Some(starts.clone()),
+            false,
         )?;
         let held = Measurements::new(&test, &test_distances);
-        let (at_start, rows) = held_out_cost(model, held, config, start, &starts)?;
-        let (at_fit, _) = held_out_cost(model, held, config, &fit.params, &starts)?;
-        start_cost += at_start;
-        fitted_cost += at_fit;
-        held_out += rows;
+        fitted_cost += held_out_cost(model, held, config, &fit.params, &starts)?;
     }
     let rms = |cost: f64| (cost / held_out.max(1) as f64).sqrt();
     Ok(CrossValidation {
@@ -113,17 +114,19 @@ fn forget_values(observation: &mut Observation) {
     observation.readings.iter_mut().for_each(|m| *m = None);
 }
 
-/// Sum of squared whitened data residuals of `data` at `p`, and their count.
+/// Sum of squared whitened data residuals of `data` at `p`.
 fn held_out_cost(
     model: &dyn CalibrationModel,
     data: Measurements<'_>,
     config: &CalibrationConfig,
     p: &[f64],
     starts: &[Vec<f64>],
-) -> Result<(f64, usize), CalibrationError> {
+) -> Result<f64, CalibrationError> {
     let mut problem = Problem::unchecked_count(model, data, config)?;
     problem.starts = Some(starts.to_vec());
     let evaluation = problem.evaluate_first(p)?;
-    let rows = evaluation.data_rows;
-    Ok((evaluation.residual.rows(0, rows).norm_squared(), rows))
+    Ok(evaluation
+        .residual
+        .rows(0, evaluation.data_rows)
+        .norm_squared())
 }

@@ -53,18 +53,20 @@ pub fn identify<'a>(
     data: impl Into<Measurements<'a>>,
     config: &CalibrationConfig,
 ) -> Result<Calibration, CalibrationError> {
-    identify_from(model, start, data.into(), config, None)
+    identify_from(model, start, data.into(), config, None, true)
 }
 
-/// [`identify`] with the first evaluation's FKM started at `starts` when given.
+/// [`identify`] with the first evaluation's FKM started at `starts` when given, and the
+/// report's weak directions and gauges only when `describe` (see `analysed_from`).
 pub(crate) fn identify_from(
     model: &dyn CalibrationModel,
     start: &[f64],
     data: Measurements<'_>,
     config: &CalibrationConfig,
     starts: Option<Vec<Vec<f64>>>,
+    describe: bool,
 ) -> Result<Calibration, CalibrationError> {
-    let (problem, first, analysis) = analysed_from(model, data, config, start, starts)?;
+    let (problem, first, analysis) = analysed_from(model, data, config, start, starts, describe)?;
     let residuals_before = problem.summary(&first);
     let scales = analysis.scales.clone();
     let solved = analysis.identified.clone();

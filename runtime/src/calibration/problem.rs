@@ -94,6 +94,8 @@ pub(crate) struct Problem<'a> {
     pub starts: Option<Vec<Vec<f64>>>,
     /// `(mean, sigma)` of the prior of each slot (`P`; `None`: no prior, or fixed).
     pub prior: Vec<Option<(f64, f64)>>,
+    /// The pose coordinates that are translations (a distance's coordinates).
+    translations: Vec<usize>,
 }
 
 impl<'a> Problem<'a> {
@@ -151,13 +153,18 @@ impl<'a> Problem<'a> {
         } else {
             vec![None; param_names.len()]
         };
+        let pose_is_angle = model.pose_is_angle();
+        let translations = (0..pose_names.len())
+            .filter(|&j| !pose_is_angle.get(j).copied().unwrap_or(false))
+            .collect();
         Ok(Self {
             model,
             observations,
             distances: data.distances,
+            translations,
             config,
             prior,
-            pose_is_angle: model.pose_is_angle(),
+            pose_is_angle,
             pose_names,
             sensors,
             param_names,
@@ -303,10 +310,8 @@ impl<'a> Problem<'a> {
     }
 
     /// The pose coordinates that are translations (the distance's coordinates).
-    pub fn translations(&self) -> Vec<usize> {
-        (0..self.pose_names.len())
-            .filter(|&j| !self.pose_is_angle.get(j).copied().unwrap_or(false))
-            .collect()
+    pub fn translations(&self) -> &[usize] {
+        &self.translations
     }
 
     /// One distance's residual (model minus measured, m), sigma and unweighted Jacobian row
@@ -320,7 +325,7 @@ impl<'a> Problem<'a> {
     ) -> (f64, f64, Vec<f64>) {
         let slots = self.param_names.len();
         let sigma = d.sigma.unwrap_or(self.config.distance_sigma);
-        let t = self.translations();
+        let t = &self.translations;
         let (Some(xa), Some(xb), Some(sa), Some(sb)) = (
             poses.get(d.a),
             poses.get(d.b),

@@ -3,7 +3,7 @@
 
 use nalgebra::DMatrix;
 
-use super::analysis::analysed_at;
+use super::analysis::analysed_from;
 use super::config::CalibrationConfig;
 use super::error::CalibrationError;
 use super::model::CalibrationModel;
@@ -46,7 +46,7 @@ pub fn select_poses(
         });
     }
     let data_only = without_priors(config);
-    let (_, all, analysis) = analysed_at(model, candidates.into(), &data_only, p)?;
+    let (_, all, analysis) = analysed_from(model, candidates.into(), &data_only, p, None, false)?;
     let cols = analysis.identified;
     let blocks = candidate_blocks(&all.jacobian, &all.offsets, &cols);
     Ok(greedy_d_optimal(&blocks, k))
@@ -139,7 +139,7 @@ pub fn observability(
     config: &CalibrationConfig,
 ) -> Result<f64, CalibrationError> {
     let data_only = without_priors(config);
-    let (_, all, analysis) = analysed_at(model, candidates.into(), &data_only, p)?;
+    let (_, all, analysis) = analysed_from(model, candidates.into(), &data_only, p, None, false)?;
     let blocks: Vec<DMatrix<f64>> = all
         .offsets
         .windows(2)

@@ -14,6 +14,7 @@ pub(crate) fn check_config(
     for (what, sigma) in [
         ("the default translation", config.translation_sigma),
         ("the default rotation", config.rotation_sigma),
+        ("the default distance", config.distance_sigma),
     ] {
         if !(sigma.is_finite() && sigma > 0.0) {
             return Err(CalibrationError::BadSigma {

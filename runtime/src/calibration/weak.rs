@@ -110,12 +110,11 @@ pub(crate) fn weak_directions(
     // The directions the data do not see at all are any basis of that space: the sparsest
     // one names them best (H4's four R[i] + d[i] pairs, not mixtures of them).
     let mut unseen = sparse_basis(unseen);
-    let main_slot = |v: &DVector<f64>| (0..k).max_by(|&a, &b| v[a].abs().total_cmp(&v[b].abs()));
-    unseen.sort_by_key(main_slot);
+    unseen.sort_by_key(largest_entry);
     let directions = unseen.into_iter().map(|v| (0.0, v)).chain(seen);
     let mut weak = Vec::new();
     for (lambda, v) in directions {
-        let Some(reference) = (0..k).max_by(|&a, &b| v[a].abs().total_cmp(&v[b].abs())) else {
+        let Some(reference) = largest_entry(&v) else {
             continue;
         };
         let prior_spread = sigma[reference] * v[reference].abs();
@@ -130,6 +129,11 @@ pub(crate) fn weak_directions(
         });
     }
     (gauges, weak)
+}
+
+/// The index of the largest entry of `v` in magnitude.
+fn largest_entry(v: &DVector<f64>) -> Option<usize> {
+    (0..v.len()).max_by(|&a, &b| v[a].abs().total_cmp(&v[b].abs()))
 }
 
 /// Relative information at or below which the data do not see a direction at all (rounding).
@@ -236,18 +240,8 @@ fn unseen_rigid_moves(
         }
         let shift = nalgebra::Vector3::new(w[0], w[1], w[2]);
         let turn = nalgebra::Vector3::new(w[3], w[4], w[5]);
-        let motion = if turn.norm() < 1e-9 * shift.norm().max(f64::MIN_POSITIVE) {
-            format!(
-                "a translation of the whole frame {}",
-                axis_text(&shift, "along")
-            )
-        } else {
-            format!(
-                "a rotation of the whole frame {}",
-                axis_text(&turn, "about")
-            )
-        };
-        out.push((motion, u / sd));
+        let translation = turn.norm() < 1e-9 * shift.norm().max(f64::MIN_POSITIVE);
+        out.push((motion_name(&shift, &turn, translation), u / sd));
     }
     out
 }
@@ -293,7 +287,10 @@ fn terms(dp: &[f64], weight: &[f64], names: &[String]) -> Vec<(String, f64)> {
 
 /// Positions (x, y, z; z = 0 for a planar pose) of every observation, with their rows in the
 /// pose, when the pose has two or three translation coordinates.
-fn positions(problem: &Problem<'_>, first: &Evaluation) -> Option<(Vec<usize>, Vec<[f64; 3]>)> {
+fn positions<'p>(
+    problem: &'p Problem<'_>,
+    first: &Evaluation,
+) -> Option<(&'p [usize], Vec<[f64; 3]>)> {
     let t = problem.translations();
     if !(2..=3).contains(&t.len()) {
         return None;
@@ -357,14 +354,24 @@ pub(crate) fn rigid_motion(
         .map(|p| nalgebra::Vector3::new(p[0], p[1], p[2]).norm())
         .fold(0.0f64, f64::max)
         .max(1e-3);
-    Some(if w.norm() * extent < 1e-6 * shift.norm() {
+    let translation = w.norm() * extent < 1e-6 * shift.norm();
+    Some(motion_name(&shift, &w, translation))
+}
+
+/// "a translation of the whole frame along x" or "a rotation of the whole frame about z".
+fn motion_name(
+    shift: &nalgebra::Vector3<f64>,
+    turn: &nalgebra::Vector3<f64>,
+    translation: bool,
+) -> String {
+    if translation {
         format!(
             "a translation of the whole frame {}",
-            axis_text(&shift, "along")
+            axis_text(shift, "along")
         )
     } else {
-        format!("a rotation of the whole frame {}", axis_text(&w, "about"))
-    })
+        format!("a rotation of the whole frame {}", axis_text(turn, "about"))
+    }
 }
 
 /// `along x` for a vector along an axis, else its unit components.
@@ -433,6 +440,8 @@ fn recommend(
     }
     if let Some((t, points)) = positions(problem, first) {
         let n = points.len().min(200);
+        // The best pair first, its text once.
+        let mut pair: Option<(f64, usize, usize, f64)> = None;
         for a in 0..n {
             for b in a + 1..n {
                 let delta: Vec<f64> = (0..3).map(|k| points[a][k] - points[b][k]).collect();
@@ -445,14 +454,20 @@ fn recommend(
                     .enumerate()
                     .map(|(k, &j)| delta[k] / length * (moved[a][j] - moved[b][j]))
                     .sum();
-                consider(
-                    (rate / problem.config.distance_sigma).powi(2),
-                    format!(
-                        "a distance between observations {a} and {b} ({:.1} mm apart)",
-                        length * 1e3
-                    ),
-                );
+                let gain = (rate / problem.config.distance_sigma).powi(2);
+                if pair.is_none_or(|(g, ..)| gain > g) {
+                    pair = Some((gain, a, b, length));
+                }
             }
+        }
+        if let Some((gain, a, b, length)) = pair {
+            consider(
+                gain,
+                format!(
+                    "a distance between observations {a} and {b} ({:.1} mm apart)",
+                    length * 1e3
+                ),
+            );
         }
     }
     // `dp` is one prior standard deviation: the gain is information in prior units. A
