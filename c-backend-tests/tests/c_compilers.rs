@@ -223,7 +223,9 @@ fn every_function_runs_clean_under_address_and_undefined_sanitizers() {
             Command::new("cc")
                 .args([
                     "-std=c99",
-                    "-O1",
+                    // -O0: the sanitizers check every access at any level, and gcc takes
+                    // 8x longer at -O1 on these files (12 s against 1.5 s for h4_d.c).
+                    "-O0",
                     "-g",
                     "-fsanitize=address,undefined",
                     "-fno-sanitize-recover=all",

@@ -258,7 +258,7 @@ fn random_dag_models_compile_in_linear_time() {
 }
 
 /// The 30 KB model that overflowed rustc's stack through `parallel_robot!` (also the model of
-/// the trybuild case `tests/ui/deep_index.rs`).
+/// the trybuild case `ui-tests/ui/deep_index.rs`).
 fn deep_index_model() -> String {
     format!(
         "const v = [1, 2, 3]; const zz = v{};\n",
@@ -268,8 +268,8 @@ fn deep_index_model() -> String {
 
 #[test]
 fn the_ui_case_holds_the_deep_index_model() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/ui/deep_index.robot");
-    let file = std::fs::read_to_string(path).expect("tests/ui/deep_index.robot");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../ui-tests/ui/deep_index.robot");
+    let file = std::fs::read_to_string(path).expect("ui-tests/ui/deep_index.robot");
     assert!(
         file == deep_index_model(),
         "regenerate {path} from deep_index_model()"

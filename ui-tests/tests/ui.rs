@@ -1,5 +1,5 @@
 //! End-to-end macro errors through rustc (trybuild). `TRYBUILD=overwrite cargo test -p
-//! pkm-tests --test ui` refreshes the expected `.stderr` files after a deliberate change.
+//! pkm-ui-tests --test ui` refreshes the expected `.stderr` files after a deliberate change.
 
 #[test]
 fn ui() {
