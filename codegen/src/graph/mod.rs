@@ -14,6 +14,9 @@ pub mod diff;
 /// Numeric `f64` interpreter for expression graphs.
 pub mod eval;
 
+/// Interval evaluation of expression graphs, with outward rounding.
+pub mod interval;
+
 /// Replacing variables by other nodes (e.g. the pose by zero).
 pub mod substitute;
 

@@ -14,6 +14,10 @@ pub mod closed_form;
 /// in diagnostics (shared by the branch choice and the reference checks).
 pub mod numeric;
 
+/// The closed-form solves on intervals: the joint interval of a box of poses, or a proof that
+/// the IKM refuses the whole box.
+pub mod interval_solve;
+
 /// Stage: the root of each `branch where` chain, decided at build time in `f64`.
 pub mod branch_choice;
 
