@@ -53,7 +53,9 @@ chain i in 1..3 {
     let a = [cos(alpha[i]), sin(alpha[i]), 0];   // arm direction at theta = 0
     let u = cross(ez, a);                        // motor (and elbow) axis
     let B = wB * a;                              // motor joint B_i
-    actuator theta revolute;                     // theta > 0 turns the arm down
+    // Motor encoders of 2^20 counts per turn, as the H4's in the simulation (pkm-sim
+    // SensorModel::QUANTISED): a project choice, Williams gives no encoder.
+    actuator theta revolute resolution 360 deg / 1048576;   // theta > 0 turns the arm down
     let arm = L[i] * (cos(theta) * a - sin(theta) * ez);
     let E = B + arm;                             // elbow
     let P = D + uP * a;                          // platform attachment P_i

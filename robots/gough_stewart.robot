@@ -69,7 +69,8 @@ gravity [0 m/s^2, 0 m/s^2, -9.81 m/s^2];
 mass platform: 12 kg at [0 mm, 0 mm, 40 mm] inertia [0.35 kg m^2, 0.35 kg m^2, 0.6 kg m^2, 0.01 kg m^2, 0 kg m^2, 0 kg m^2];
 
 chain i in 1..6 {
-    actuator leg prismatic in 550 mm .. 1050 mm;                             // leg length, 500 mm stroke
+    // Linear leg encoders of 1 um, those of its simulated calibration (docs/calibration.md).
+    actuator leg prismatic in 550 mm .. 1050 mm resolution 1 um;             // leg length, 500 mm stroke
     let top = platform * p[i];                                               // platform joint
     closure distance(top, b[i]) = leg + l0[i];
     branch max;                                                              // the positive length

@@ -60,7 +60,8 @@ chain i in 1..4 {
     let a = [cos(alpha[i]), sin(alpha[i]), 0];   // arm direction at q = 0
     let u = cross(ez, a);                        // motor axis u_i (a_i = u_i x ez)
     let P = R[i] * a + s[i] * u;                 // motor centre P_i
-    actuator q revolute;                         // q > 0 turns the arm down
+    // Motor encoders of 2^20 counts per turn: the simulation's (pkm-sim SensorModel::QUANTISED).
+    actuator q revolute resolution 360 deg / 1048576;   // q > 0 turns the arm down
     let B = P + l[i] * (cos(q) * a - sin(q) * ez);
     let A = carrier[i] * (d[i] * a);             // attachment A_i = C_k + d_i a_i
     closure distance(A, B) = L[i];

@@ -37,7 +37,9 @@ mass at N: 0.15 kg;               // effector and hot end
 
 chain i in 1..3 {
     let t = radius[i] * [cos(angle[i]), sin(angle[i]), 0];   // rail i at height 0
-    actuator q prismatic;                                     // carriage height (m)
+    // One step of a printer's carriage: 80 steps per mm (a 20-tooth GT2 pulley, 200-step
+    // motor, 1/16 microstepping).
+    actuator q prismatic resolution 0.0125 mm;                // carriage height (m)
     let C = t + q * ez;                                       // carriage rod joint
     closure distance(C, N) = rod[i];
     branch max;                                               // carriage above the nozzle

@@ -9,7 +9,8 @@
 //!   [`pkm_codegen::graph::eval`] (IKM, Jacobians, readings, TEJ) and prints JSON;
 //! - [`fkm`]: `pkmc fkm`, the runtime's closed-form, Newton and redundant FKM on the
 //!   interpreted graph (its Newton is also `pkmc calibrate`'s FKM);
-//! - [`param_table`]: the parameter lines of `pkmc check` (nominal value, tolerance);
+//! - [`param_table`]: the joint and parameter lines of `pkmc check` (range, encoder
+//!   resolution; nominal value, tolerance);
 //! - [`params`]: parsing of the number lists (`--pose`, `--joints`, ...) and of `--params`;
 //! - [`calibrate`]: `pkmc calibrate`, identification of any model file by interpretation of
 //!   its graph (including the parameter Jacobians);

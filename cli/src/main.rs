@@ -9,7 +9,7 @@ use pkm::fkm::FkmConfig;
 use pkmc::eval::{Evaluator, error_json};
 use pkmc::fkm::RedundantConfig;
 use pkmc::model::{Source, summary};
-use pkmc::param_table::parameter_lines;
+use pkmc::param_table::{joint_lines, parameter_lines};
 use pkmc::{calibrate, emit_c, fkm, ops, params};
 
 /// The pkm compiler's command line: the same pipeline as `pkm::parallel_robot!`.
@@ -201,7 +201,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 ExitCode::FAILURE
             })?;
             let mut text = format!("{}\n", summary(&src, &m, &kin));
-            for line in parameter_lines(&m) {
+            for line in joint_lines(&m).into_iter().chain(parameter_lines(&m)) {
                 text.push_str(&format!("  {line}\n"));
             }
             print_out(&text);

@@ -1,8 +1,60 @@
-//! The parameter lines of `pkmc check`: each parameter's nominal value and declared tolerance,
-//! in display units (mm, deg; other dimensions in SI).
+//! The joint and parameter lines of `pkmc check`: each joint's kind, declared range and encoder
+//! resolution, each parameter's nominal value and declared tolerance, in display units (mm,
+//! deg; other dimensions in SI).
 
-use pkm_dsl::ir::{Model, Param, ParamElement};
+use pkm_dsl::ir::{ActuatorKind, Chain, Model, Param, ParamElement};
 use pkm_dsl::units::Dim;
+
+/// One line per joint, in chain order:
+/// ``joint `q1`: revolute, range -90 .. 90 deg, resolution 360 deg / 1048576 (1048576 counts/rev)``
+/// (`-` where nothing is declared; a prismatic joint's resolution in mm).
+pub fn joint_lines(model: &Model) -> Vec<String> {
+    model.chains.iter().map(joint_line).collect()
+}
+
+fn joint_line(c: &Chain) -> String {
+    let (kind, dim) = match c.actuator {
+        ActuatorKind::Revolute => ("revolute", Dim::ANGLE),
+        ActuatorKind::Prismatic => ("prismatic", Dim::LENGTH),
+    };
+    let (scale, unit) = display_unit(dim);
+    let range = c.limits.map_or_else(
+        || "-".to_owned(),
+        |(lo, hi)| format!("{} .. {}{unit}", number(lo * scale), number(hi * scale)),
+    );
+    let resolution = match (c.joint_resolution, c.actuator) {
+        (None, _) => "-".to_owned(),
+        (Some(r), ActuatorKind::Revolute) => {
+            // Encoders count per turn: a whole count is shown as the fraction of a turn.
+            let counts = std::f64::consts::TAU / r;
+            if counts >= 1.0 && (counts - counts.round()).abs() <= 1e-9 * counts {
+                format!("360 deg / {0} ({0} counts/rev)", counts.round())
+            } else {
+                format!("{}{unit} ({} counts/rev)", fine(r * scale), fine(counts))
+            }
+        }
+        (Some(r), ActuatorKind::Prismatic) => format!("{}{unit}", fine(r * scale)),
+    };
+    format!(
+        "joint `{}`: {kind}, range {range}, resolution {resolution}",
+        c.joint_name
+    )
+}
+
+/// Up to 6 significant digits (an encoder count is small in display units), without trailing
+/// zeros.
+fn fine(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return v.to_string();
+    }
+    let decimals = (5 - v.abs().log10().floor() as i32).clamp(0, 15) as usize;
+    let text = format!("{v:.decimals$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        text
+    }
+}
 
 /// One line per parameter, in declaration order:
 /// ``param `R[4]`: nominal 260, 260, 200, 200 mm, tolerance +-0.5 mm`` (one value where every
@@ -85,6 +137,31 @@ mod tests {
     fn lines(src: &str) -> Vec<String> {
         let m = pkm_dsl::compile(src).unwrap_or_else(|d| panic!("{}", d.render("t.robot", src)));
         parameter_lines(&m)
+    }
+
+    #[test]
+    fn joints_show_their_range_and_encoder_resolution() {
+        let gs = include_str!("../../robots/gough_stewart.robot");
+        let m = pkm_dsl::compile(gs).unwrap_or_else(|d| panic!("{}", d.render("gs", gs)));
+        assert_eq!(
+            joint_lines(&m)[0],
+            "joint `leg1`: prismatic, range 550 .. 1050 mm, resolution 0.001 mm"
+        );
+        let src = "robot r;\npose { x: length; z: length; }\nchain i in 1..2 {\n    let P = [(2 * i - 3) * 150 mm, 0 mm, 0 mm];\n    actuator q revolute in -90 deg .. 90 deg resolution 0.007 deg;\n    let B = P + 200 mm * [cos(q), 0, -sin(q)];\n    closure distance([x, 0 mm, z], B) = 400 mm;\n    branch +;\n}\n";
+        let m = pkm_dsl::compile(src).unwrap_or_else(|d| panic!("{}", d.render("t", src)));
+        assert_eq!(
+            joint_lines(&m)[1],
+            "joint `q2`: revolute, range -90 .. 90 deg, resolution 0.007 deg (51428.6 counts/rev)"
+        );
+        let m = pkm_dsl::compile(&src.replace(" resolution 0.007 deg", ""))
+            .unwrap_or_else(|d| panic!("{}", d.render("t", src)));
+        assert_eq!(
+            joint_lines(&m)[0],
+            "joint `q1`: revolute, range -90 .. 90 deg, resolution -"
+        );
+        assert_eq!(fine(0.0125), "0.0125");
+        assert_eq!(fine(0.000343323), "0.000343323");
+        assert_eq!(fine(29268.34), "29268.3");
     }
 
     #[test]

@@ -62,9 +62,15 @@ fn check_summarises_a_good_model() {
     let out = pkmc(&["check", &robot_path("h4")]);
     assert_eq!(out.status.code(), Some(0));
     let s = stdout(&out);
-    // The summary, then one line per parameter.
-    assert_eq!(s.lines().count(), 6, "{s}");
+    // The summary, then one line per joint and one per parameter.
+    assert_eq!(s.lines().count(), 10, "{s}");
     assert!(s.contains("robot `h4`, 4 dof (x, y, z, theta)"), "{s}");
+    assert!(
+        s.contains(
+            "\n  joint `q1`: revolute, range -, resolution 360 deg / 1048576 (1048576 counts/rev)\n"
+        ),
+        "{s}"
+    );
     assert!(
         s.contains("\n  param `L[4]`: nominal 550 mm, tolerance -3 .. +10 mm\n"),
         "{s}"

@@ -41,6 +41,17 @@ fn writes_the_header_and_the_source_with_the_prefix_and_scalar() {
     assert!(source.contains("const bool arm_param_has_tolerance[17] = {true, "));
     assert!(source.contains(", false};\nconst double arm_param_tolerances[17][2] = {"));
     assert!(source.contains("{(-0.003), 0.01}, {(-0.0005), 0.0005}"));
+    // The declared encoder resolutions (one count, SI), beside the joint limits: 2^20 counts
+    // per turn on each of the four motors.
+    assert!(header.contains("extern const double arm_joint_resolutions[ARM_N];"));
+    assert!(source.contains("const bool arm_joint_has_resolution[4] = {true, true, true, true};"));
+    let count = format!("{:?}", std::f64::consts::TAU / 1048576.0);
+    assert!(
+        source.contains(&format!(
+            "const double arm_joint_resolutions[4] = {{{count}, {count}, {count}, {count}}};"
+        )),
+        "{source}"
+    );
     assert!(text(&out.stdout).starts_with("wrote "));
     // The default prefix is the robot's name; the same model gives the same bytes.
     let again = scratch("emit_c_again");

@@ -124,7 +124,7 @@ pub enum StmtKind {
         /// Statements of the chain.
         body: Vec<Stmt>,
     },
-    /// `actuator q revolute;` or `actuator q prismatic in 600 mm .. 1000 mm;`
+    /// `actuator q revolute;` or `actuator q prismatic in 600 mm .. 1000 mm resolution 1 um;`
     Actuator {
         /// Joint variable name.
         name: Ident,
@@ -132,6 +132,8 @@ pub enum StmtKind {
         kind: Ident,
         /// Optional joint range `in LO .. HI`.
         range: Option<(Expr, Expr)>,
+        /// Optional encoder resolution `resolution E` (one count of the joint).
+        resolution: Option<Expr>,
     },
     /// `closure distance(A, B) = L;`
     Closure {

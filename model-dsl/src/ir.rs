@@ -437,6 +437,10 @@ pub struct Chain {
     pub actuator_span: Span,
     /// Joint range (SI), if declared: the IKM refuses poses that need a joint outside it.
     pub limits: Option<(f64, f64)>,
+    /// One count of the joint's encoder (`resolution E`), if declared: SI (rad for a revolute
+    /// joint, m for a prismatic one), positive and finite. The kinematics do not use it; it is
+    /// the joint step the workspace analysis turns into a tool pose error per count.
+    pub joint_resolution: Option<f64>,
     /// Closure: |a - b| = length.
     pub closure_a: Point,
     /// Second point of the closure.

@@ -2,7 +2,7 @@
 //! generated robot) and the public functions on the named `Pose` / `Joints` types.
 
 use super::{Context, Docs};
-use pkm_dsl::ir::PoseKind;
+use pkm_dsl::ir::{ActuatorKind, PoseKind};
 use proc_macro2::TokenStream;
 use quote::quote;
 
@@ -17,6 +17,10 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
     let robot_type = robot_type(ctx);
     let robot_name = &model.name;
     let pose_is_angle = model.pose.iter().map(|v| v.kind == PoseKind::Angle);
+    let joint_is_angle = model
+        .chains
+        .iter()
+        .map(|c| c.actuator == ActuatorKind::Revolute);
     let Docs {
         ikm: ikm_doc,
         constraints: cons_doc,
@@ -34,7 +38,9 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
             const POSE_NAMES: [&'static str; N] = POSE_NAMES;
             const JOINT_NAMES: [&'static str; N] = JOINT_NAMES;
             const POSE_IS_ANGLE: [bool; N] = [#(#pose_is_angle),*];
+            const JOINT_IS_ANGLE: [bool; N] = [#(#joint_is_angle),*];
             const POSE_RANGES: [Option<(f64, f64)>; N] = POSE_RANGES;
+            const JOINT_RESOLUTIONS: [Option<f64>; N] = JOINT_RESOLUTIONS;
             const SENSORS: [#rt::SensorInfo; R] = SENSORS;
             fn nominal() -> Params<T> { Params::nominal() }
             const PARAM_NAMES: &'static [&'static str] = &PARAM_NAMES;

@@ -1,5 +1,5 @@
-//! The module's constants and data types: `N`, `R`, the names, joint ranges, sensors and
-//! `OP_COUNTS`, then `Params`, `Pose`, `Joints` and `Readings`.
+//! The module's constants and data types: `N`, `R`, the names, joint ranges and
+//! resolutions, sensors and `OP_COUNTS`, then `Params`, `Pose`, `Joints` and `Readings`.
 
 use super::{
     Context, joint_limits, optional_pair, param_tolerances, pose_ranges, positive_or_negative,
@@ -17,6 +17,14 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
     let joint_names: Vec<&str> = model.chains.iter().map(|c| c.joint_name.as_str()).collect();
     let limits: Vec<TokenStream> = joint_limits(model).into_iter().map(optional_pair).collect();
     let ranges: Vec<TokenStream> = pose_ranges(model).into_iter().map(optional_pair).collect();
+    // Positive and finite (validated), so a plain literal.
+    let resolutions = model.chains.iter().map(|c| match c.joint_resolution {
+        Some(v) => {
+            let v = Literal::f64_unsuffixed(v);
+            quote!(Some(#v))
+        }
+        None => quote!(None),
+    });
     let sensor_infos = model.sensors.iter().map(|s| {
         let (name, res, w, unit) = (
             &s.name,
@@ -55,6 +63,11 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
         /// Declared joint ranges (SI), in [`JOINT_NAMES`] order; the IKM returns
         /// `Unreachable` for poses needing a joint outside its range.
         pub const JOINT_LIMITS: [Option<(f64, f64)>; N] = [#(#limits),*];
+        /// Declared encoder resolutions: one count of each joint (SI: rad for a revolute
+        /// joint, m for a prismatic one), in [`JOINT_NAMES`] order, `None` where the model
+        /// declares none. The kinematics do not use them; the workspace analysis turns them
+        /// into the tool pose error per count.
+        pub const JOINT_RESOLUTIONS: [Option<f64>; N] = [#(#resolutions),*];
         /// The redundant sensors.
         pub const SENSORS: [#rt::SensorInfo; R] = [#(#sensor_infos),*];
         /// Operation counts of each generated function: (name, after CSE, before CSE), each

@@ -31,7 +31,9 @@ let N = [x, y, z];
 
 chain i in 1..3 {
     let t = radius * [cos(angle[i]), sin(angle[i]), 0];
-    actuator q prismatic;                        // the firmware's carriage height (m)
+    // One microstep of the carriage: 80 steps per mm (20-tooth GT2 pulley, 200-step motor,
+    // 1/16 microstepping), the usual figure of a Kossel Mini.
+    actuator q prismatic resolution 0.0125 mm;   // the firmware's carriage height (m)
     let C = t + (q + endstop[i]) * ez;           // the carriage's rod joint
     closure distance(C, N) = rod[i];
     branch max;                                  // carriage above the nozzle

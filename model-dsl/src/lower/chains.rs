@@ -1,10 +1,10 @@
 //! Chains: template expansion over the chain range, and each chain's actuator, joint range,
-//! closure and branch.
+//! encoder resolution, closure and branch.
 
 use super::Lowerer;
 use super::once::OnceOnly;
 use super::scope::Origin;
-use super::values::Value;
+use super::values::{Value, mentions_a_variable};
 use crate::ast::{self, ExprKind, StmtKind};
 use crate::diagnostic::{Diagnostic, Span};
 use crate::fold;
@@ -27,6 +27,8 @@ pub(super) struct Closure {
 pub(super) struct ChainParts {
     actuator: Option<(String, ActuatorKind, Span)>,
     limits: Option<(f64, f64)>,
+    /// One encoder count (SI), if declared.
+    resolution: Option<f64>,
     closure: Option<Closure>,
     branch: Option<(Branch, Span, ast::Ident)>,
     /// `branch where ...`, with the statement's span.
@@ -118,10 +120,18 @@ impl Lowerer<'_> {
                 is_body,
             } => self.binding(name, value, *is_body),
             StmtKind::Const { name, value } => self.constant(name, value),
-            StmtKind::Actuator { name, kind, range } => {
+            StmtKind::Actuator {
+                name,
+                kind,
+                range,
+                resolution,
+            } => {
                 self.actuator(parts, s, name, kind, index, number);
                 if let Some((lo, hi)) = range {
                     parts.limits = self.joint_range(parts, lo, hi);
+                }
+                if let Some(e) = resolution {
+                    parts.resolution = self.joint_resolution(parts, name, e);
                 }
             }
             StmtKind::Closure { lhs, rhs } => self.closure(parts, s, lhs, rhs),
@@ -235,6 +245,7 @@ impl Lowerer<'_> {
             actuator,
             actuator_span,
             limits: parts.limits,
+            joint_resolution: parts.resolution,
             closure_a: closure.a,
             closure_b: closure.b,
             closure_length: closure.length,
@@ -302,6 +313,67 @@ impl Lowerer<'_> {
             (lo, hi),
             "write the range with units of the joint, e.g. `in 600 mm .. 1000 mm` or `in -90 deg .. 90 deg`",
         )
+    }
+
+    /// `resolution E` of the actuator `name`: one encoder count in SI, a positive finite
+    /// constant of the joint's dimension; `None` if it is wrong (reported).
+    pub(super) fn joint_resolution(
+        &mut self,
+        parts: &ChainParts,
+        name: &ast::Ident,
+        e: &ast::Expr,
+    ) -> Option<f64> {
+        let (_, kind, _) = parts.actuator.as_ref()?;
+        let (dim, is, example) = match kind {
+            ActuatorKind::Revolute => (Dim::ANGLE, "an angle", "`resolution 360 deg / 4096`"),
+            ActuatorKind::Prismatic => (Dim::LENGTH, "a length", "`resolution 0.01 mm`"),
+        };
+        let joint = format!("{} joint `{}` is {is}", kind_word(*kind), name.name);
+        let problem = match self.eval(e) {
+            Value::Error => return None,
+            Value::Scalar(v, d) if d == dim => match fold::as_num(&v) {
+                Some(x) if x.is_finite() && x > 0.0 => return Some(x),
+                Some(x) if x.is_finite() => {
+                    Diagnostic::new("actuator resolution must be positive", e.span)
+                        .label(if x == 0.0 { "zero" } else { "negative" })
+                        .hint(format!("give one count of the joint's encoder, e.g. {example}"))
+                }
+                // Numbers only, yet not folded: the product overflowed.
+                Some(_) | None if !mentions_a_variable(&v) => {
+                    Diagnostic::new("actuator resolution is not finite", e.span)
+                        .label("not a finite number")
+                        .hint(format!("give one count of the joint's encoder, e.g. {example}"))
+                }
+                _ => Diagnostic::new("actuator resolution must be a constant number", e.span)
+                    .label("depends on the pose, a joint or a parameter")
+                    .hint(format!(
+                        "write a number with the joint's unit, e.g. {example} (constants may be used)"
+                    )),
+            },
+            Value::Scalar(_, d) => Diagnostic::new(
+                format!("actuator resolution is {d} but the {joint}"),
+                e.span,
+            )
+            .label("unit does not match")
+            .hint(if d == Dim::NONE {
+                format!(
+                    "write it with the joint's unit (a plain number is not taken as rad or m), e.g. {example}"
+                )
+            } else {
+                format!("give one count of the joint's encoder in the joint's unit, e.g. {example}")
+            }),
+            other => Diagnostic::new(
+                format!(
+                    "actuator resolution is {}, expected a constant {dim}",
+                    other.type_name()
+                ),
+                e.span,
+            )
+            .label("not a scalar")
+            .hint(format!("give one count of the joint's encoder, e.g. {example}")),
+        };
+        self.err(problem);
+        None
     }
 
     pub(super) fn closure(
@@ -400,5 +472,13 @@ impl Lowerer<'_> {
             Some(c) => parts.condition = Some((c, s.span)),
             None => parts.failed = true,
         }
+    }
+}
+
+/// `revolute` or `prismatic`, as written in a model file.
+fn kind_word(kind: ActuatorKind) -> &'static str {
+    match kind {
+        ActuatorKind::Revolute => "revolute",
+        ActuatorKind::Prismatic => "prismatic",
     }
 }

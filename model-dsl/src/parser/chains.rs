@@ -6,6 +6,9 @@ use crate::diagnostic::{Diagnostic, Span};
 use crate::lexer::Tok;
 use crate::limits::MAX_DEPTH;
 
+/// The word of an actuator's encoder resolution clause (`actuator q revolute resolution E;`).
+pub(super) const RESOLUTION: &str = "resolution";
+
 impl Parser<'_, '_> {
     pub(super) fn chain(&mut self) -> StmtKind {
         self.bump();
@@ -99,11 +102,61 @@ impl Parser<'_, '_> {
             self.recover();
             return StmtKind::Error;
         };
+        let (resolution, mut ok) = self.actuator_resolution();
+        if ok && resolution.is_some() && matches!(&self.peek().tok, Tok::Ident(w) if w == "in") {
+            self.error_here(
+                "`;`",
+                "the range comes before the resolution: `actuator q revolute in -90 deg .. 90 deg resolution 0.01 deg;`",
+            );
+            ok = false;
+        }
+        let actuator = StmtKind::Actuator {
+            name,
+            kind,
+            range,
+            resolution,
+        };
+        if !ok {
+            // Reported; the statement is kept, so its joint stays declared and the chain's
+            // uses of it do not cascade.
+            self.recover();
+            return actuator;
+        }
         if self.end_stmt(true) {
-            StmtKind::Actuator { name, kind, range }
+            actuator
         } else {
             StmtKind::Error
         }
+    }
+
+    /// The optional `resolution E` clause of an actuator: the first one given, and `false`
+    /// after a reported syntax error in it. A second clause is reported and dropped.
+    fn actuator_resolution(&mut self) -> (Option<Expr>, bool) {
+        let mut first: Option<Expr> = None;
+        while matches!(&self.peek().tok, Tok::Ident(w) if w == RESOLUTION) {
+            let word = self.bump().span;
+            if self.is_punct(";") || self.at_eof() {
+                self.error_here(
+                    "an encoder resolution",
+                    "give one count of the joint's encoder: `resolution 360 deg / 4096` or `resolution 0.01 mm`",
+                );
+                return (first, false);
+            }
+            let e = self.expr(0);
+            if e.kind == ExprKind::Error {
+                return (first, false);
+            }
+            if first.is_some() {
+                self.errors.push(
+                    Diagnostic::new("actuator resolution given twice", word.to(e.span))
+                        .label("second `resolution`")
+                        .hint("keep one: an actuator has one encoder"),
+                );
+            } else {
+                first = Some(e);
+            }
+        }
+        (first, true)
     }
 
     pub(super) fn closure(&mut self) -> StmtKind {

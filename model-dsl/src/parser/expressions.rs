@@ -176,9 +176,10 @@ impl Parser<'_, '_> {
         let e = match t.tok {
             Tok::Number(n) => {
                 self.bump();
-                // `2 tolerance 0.1`: the clause's word, not a unit.
+                // `2 tolerance 0.1`, `.. 2 resolution 0.1`: the clause's word, not a unit.
                 if let Tok::Ident(u) = &self.peek().tok
                     && u != super::tolerances::TOLERANCE
+                    && u != super::chains::RESOLUTION
                 {
                     let u = u.clone();
                     let us = self.bump().span;

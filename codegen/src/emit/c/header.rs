@@ -204,7 +204,10 @@ pub fn header(ctx: &Context<'_>) -> String {
          extern const char *const {p}_joint_names[{u}_N];\n\
          extern const char *const {p}_joint_units[{u}_N];\n\
          extern const bool {p}_joint_has_limits[{u}_N];\n\
-         extern const double {p}_joint_limits[{u}_N][2];\n"
+         extern const double {p}_joint_limits[{u}_N][2];\n\
+         /* The declared encoder resolution of each joint, one count (SI: rad or m), where\n * {p}_joint_has_resolution says there is one (0 elsewhere); the kinematics do not use it. */\n\
+         extern const bool {p}_joint_has_resolution[{u}_N];\n\
+         extern const double {p}_joint_resolutions[{u}_N];\n"
     ));
     if r > 0 {
         s.push_str(&format!(

@@ -1,5 +1,5 @@
-//! The definitions of the robot's constant tables (names, ranges, sensors, parameter
-//! tolerances), its nominal parameters, the slot conversions and the sensor weights and ratios
+//! The definitions of the robot's constant tables (names, ranges, joint resolutions, sensors,
+//! parameter tolerances), its nominal parameters, the slot conversions and the sensor weights and ratios
 //! the runtime reads.
 
 use super::expr::lit;
@@ -84,6 +84,10 @@ pub fn definitions(ctx: &Context<'_>) -> String {
             .collect(),
     );
     let (joint_limits, joint_has) = ranges(model.chains.iter().map(|c| c.limits));
+    // 0 where none is declared, as the ranges.
+    let resolutions: Vec<Option<f64>> = model.chains.iter().map(|c| c.joint_resolution).collect();
+    let joint_resolutions = list(resolutions.iter().map(|r| double(r.unwrap_or(0.0))));
+    let resolution_has = list(resolutions.iter().map(|r| r.is_some().to_string()));
     s.push_str(&format!(
         "const char *const {prefix}_pose_names[{n}] = {pose_names};\n\
          const bool {prefix}_pose_is_angle[{n}] = {is_angle};\n\
@@ -92,7 +96,9 @@ pub fn definitions(ctx: &Context<'_>) -> String {
          const char *const {prefix}_joint_names[{n}] = {joint_names};\n\
          const char *const {prefix}_joint_units[{n}] = {joint_units};\n\
          const bool {prefix}_joint_has_limits[{n}] = {joint_has};\n\
-         const double {prefix}_joint_limits[{n}][2] = {joint_limits};\n",
+         const double {prefix}_joint_limits[{n}][2] = {joint_limits};\n\
+         const bool {prefix}_joint_has_resolution[{n}] = {resolution_has};\n\
+         const double {prefix}_joint_resolutions[{n}] = {joint_resolutions};\n",
         n = ctx.kin.n
     ));
     let r = ctx.kin.r;
