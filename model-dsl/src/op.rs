@@ -119,6 +119,31 @@ impl Op {
         }
     }
 
+    /// The operation on another number type ([`Arithmetic`]: the code generator's intervals),
+    /// dispatched here so that the table stays the one place naming every operation.
+    pub fn apply<T: Arithmetic>(self, a: T, b: T) -> T {
+        match self {
+            Op::Neg => a.negate(),
+            Op::Add => a.plus(b),
+            Op::Sub => a.minus(b),
+            Op::Mul => a.times(b),
+            Op::Div => a.over(b),
+            Op::Sqrt => a.square_root(),
+            Op::Sin => a.sine(),
+            Op::Cos => a.cosine(),
+            Op::Tan => a.tangent(),
+            Op::Asin => a.arcsine(),
+            Op::Acos => a.arccosine(),
+            Op::Atan => a.arctangent(),
+            Op::Atan2 => a.arctangent2(b),
+        }
+    }
+
+    /// Whether it is the product `a * b` (a product of a value with itself is a square).
+    pub fn is_product(self) -> bool {
+        self == Op::Mul
+    }
+
     /// The constant result of the operation on constant operands, if it should fold: finite,
     /// and exact at multiples of pi/2 for sine, cosine and tangent (whose pole is not folded).
     pub fn fold(self, a: f64, b: f64) -> Option<f64> {
@@ -326,6 +351,37 @@ pub fn quarter_turns(c: f64) -> Option<u8> {
     } else {
         None
     }
+}
+
+/// A number type the operations of [`Op`] apply to ([`Op::apply`]), for evaluators other than
+/// `f64`'s [`Op::eval`]: the code generator's outward-rounded intervals.
+pub trait Arithmetic: Copy {
+    /// `-a`.
+    fn negate(self) -> Self;
+    /// `a + b`.
+    fn plus(self, b: Self) -> Self;
+    /// `a - b`.
+    fn minus(self, b: Self) -> Self;
+    /// `a * b`.
+    fn times(self, b: Self) -> Self;
+    /// `a / b`.
+    fn over(self, b: Self) -> Self;
+    /// `sqrt(a)`.
+    fn square_root(self) -> Self;
+    /// `sin(a)`.
+    fn sine(self) -> Self;
+    /// `cos(a)`.
+    fn cosine(self) -> Self;
+    /// `tan(a)`.
+    fn tangent(self) -> Self;
+    /// `asin(a)`.
+    fn arcsine(self) -> Self;
+    /// `acos(a)`.
+    fn arccosine(self) -> Self;
+    /// `atan(a)`.
+    fn arctangent(self) -> Self;
+    /// `atan2(a, b)`: `a` the ordinate.
+    fn arctangent2(self, b: Self) -> Self;
 }
 
 #[cfg(test)]

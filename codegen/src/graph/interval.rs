@@ -13,7 +13,7 @@
 //! the one-shot form, with the interface of [`crate::graph::eval::eval`].
 
 use crate::graph::expr::{Graph, Node, NodeId, Var};
-use pkm_dsl::op::Op;
+use pkm_dsl::op::{Arithmetic, Op};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 /// Ulps the endpoints of a library function (`sin`, ..., `atan2`) are widened by: the
@@ -166,21 +166,7 @@ impl Interval {
 
     /// The operation `op` (`b` ignored by unary operations), as [`Op::eval`] on intervals.
     pub fn apply(op: Op, a: Interval, b: Interval) -> Interval {
-        match op {
-            Op::Neg => -a,
-            Op::Add => a + b,
-            Op::Sub => a - b,
-            Op::Mul => a * b,
-            Op::Div => a / b,
-            Op::Sqrt => a.sqrt(),
-            Op::Sin => a.sin(),
-            Op::Cos => a.cos(),
-            Op::Tan => a.tan(),
-            Op::Asin => a.asin(),
-            Op::Acos => a.acos(),
-            Op::Atan => a.atan(),
-            Op::Atan2 => a.atan2(b),
-        }
+        op.apply(a, b)
     }
 
     /// `a * a` of one value (tighter than `a * a` of two: never negative).
@@ -410,7 +396,9 @@ impl IntervalProgram {
                 Node::Const(bits) => Some(Instr::Const(Interval::point(f64::from_bits(bits)))),
                 Node::Var(v) => Some(Instr::Var(v)),
                 Node::Unary(op, a) => slot(&slot_of, a).map(|a| Instr::Unary(op, a)),
-                Node::Binary(Op::Mul, a, b) if a == b => slot(&slot_of, a).map(Instr::Sqr),
+                Node::Binary(op, a, b) if a == b && op.is_product() => {
+                    slot(&slot_of, a).map(Instr::Sqr)
+                }
                 Node::Binary(op, a, b) => slot(&slot_of, a)
                     .zip(slot(&slot_of, b))
                     .map(|(a, b)| Instr::Binary(op, a, b)),
@@ -511,6 +499,48 @@ pub fn eval_interval(
     env: &dyn Fn(Var) -> Interval,
 ) -> Vec<Interval> {
     IntervalProgram::new(g, outputs).eval(env)
+}
+
+impl Arithmetic for Interval {
+    fn negate(self) -> Self {
+        -self
+    }
+    fn plus(self, b: Self) -> Self {
+        self + b
+    }
+    fn minus(self, b: Self) -> Self {
+        self - b
+    }
+    fn times(self, b: Self) -> Self {
+        self * b
+    }
+    fn over(self, b: Self) -> Self {
+        self / b
+    }
+    fn square_root(self) -> Self {
+        self.sqrt()
+    }
+    fn sine(self) -> Self {
+        self.sin()
+    }
+    fn cosine(self) -> Self {
+        self.cos()
+    }
+    fn tangent(self) -> Self {
+        self.tan()
+    }
+    fn arcsine(self) -> Self {
+        self.asin()
+    }
+    fn arccosine(self) -> Self {
+        self.acos()
+    }
+    fn arctangent(self) -> Self {
+        self.atan()
+    }
+    fn arctangent2(self, b: Self) -> Self {
+        self.atan2(b)
+    }
 }
 
 #[cfg(test)]

@@ -22,13 +22,14 @@ fn points(rng: &mut Rng, i: Interval, n: usize) -> Vec<f64> {
 /// the first operand and of the second.
 fn domain(op: Op) -> [(f64, f64, f64); 2] {
     let plain = (0.0, 10.0, 10.0);
-    match op {
-        Op::Neg | Op::Add | Op::Sub | Op::Mul | Op::Div => [plain, plain],
-        Op::Sqrt => [(4.0, 5.0, 10.0), plain],
-        Op::Sin | Op::Cos | Op::Tan => [(0.0, 20.0, 8.0), plain],
-        Op::Asin | Op::Acos => [(0.0, 1.2, 2.0), plain],
-        Op::Atan => [(0.0, 100.0, 50.0), plain],
-        Op::Atan2 => [(0.0, 5.0, 5.0), (0.0, 5.0, 5.0)],
+    // By name: the table `pkm_dsl::op` is the one place naming the variants.
+    match op.name() {
+        "sqrt" => [(4.0, 5.0, 10.0), plain],
+        "sin" | "cos" | "tan" => [(0.0, 20.0, 8.0), plain],
+        "asin" | "acos" => [(0.0, 1.2, 2.0), plain],
+        "atan" => [(0.0, 100.0, 50.0), plain],
+        "atan2" => [(0.0, 5.0, 5.0), (0.0, 5.0, 5.0)],
+        _ => [plain, plain],
     }
 }
 
@@ -73,10 +74,13 @@ fn narrow_intervals_near_the_critical_points() {
             let lo = centre + rng.uniform(-1e-6, 1e-6);
             let hi = up(lo, rng.below(8) as u32) + rng.uniform(0.0, 1e-6);
             let a = Interval::new(lo, hi);
-            for op in [Op::Sin, Op::Cos, Op::Tan] {
+            let trig = Op::ALL
+                .into_iter()
+                .filter(|o| ["sin", "cos", "tan"].contains(&o.name()));
+            for op in trig {
                 let r = Interval::apply(op, a, a);
                 if r.is_undefined() {
-                    assert_eq!(op, Op::Tan, "{op:?} of {a:?}");
+                    assert_eq!(op.name(), "tan", "{op:?} of {a:?}");
                     continue;
                 }
                 for x in points(&mut rng, a, 16) {
@@ -152,7 +156,7 @@ fn undefined_rules() {
     let one = Interval::point(1.0);
     let half = Interval::point(0.5);
     for op in Op::ALL {
-        let defined = if op == Op::Atan2 { one } else { half };
+        let defined = if op.name() == "atan2" { one } else { half };
         assert!(
             Interval::apply(op, Interval::UNDEFINED, defined).is_undefined(),
             "{op:?}"
