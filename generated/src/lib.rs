@@ -38,6 +38,9 @@ extern crate self as pkm;
 // The runtime under the paths users and generated code name (`pkm::linalg`, `pkm::Error`,
 // `pkm::__private`, ...): every public name of pkm-runtime's root, listed (a glob would copy
 // nalgebra's whole documentation into pkm's); tests/tests/reexports.rs checks the list.
+#[cfg(feature = "analysis")]
+#[doc(inline)]
+pub use pkm_runtime::analysis;
 #[cfg(feature = "std")]
 #[doc(inline)]
 pub use pkm_runtime::calibration;

@@ -23,13 +23,16 @@
 //! only, so no function allocates. [`calibration`] is offline code in `f64`
 //! with dynamic sizes: it allocates, and it does not panic either.
 //!
-//! The default feature `std` adds [`calibration`], parameter files and [`rng`].
-//! Without it (`default-features = false`) the crate is `#![no_std]`: forward
+//! The default feature `std` adds [`calibration`], parameter files and [`rng`]; `analysis`
+//! (default) adds the workspace maps ([`analysis`](mod@analysis)), multi-core through rayon.
+//! Without `std` (`default-features = false`) the crate is `#![no_std]`: forward
 //! kinematics, the TEJ and the controllers remain, with their math (`sin`,
 //! `sqrt`, ...) through `libm`.
 
 #![cfg_attr(not(feature = "std"), no_std)]
 
+#[cfg(feature = "analysis")]
+pub mod analysis;
 #[cfg(feature = "std")]
 pub mod calibration;
 pub mod control;

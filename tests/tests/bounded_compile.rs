@@ -268,7 +268,10 @@ fn deep_index_model() -> String {
 
 #[test]
 fn the_ui_case_holds_the_deep_index_model() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../ui-tests/ui/deep_index.robot");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../ui-tests/ui/deep_index.robot"
+    );
     let file = std::fs::read_to_string(path).expect("ui-tests/ui/deep_index.robot");
     assert!(
         file == deep_index_model(),
