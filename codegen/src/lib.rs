@@ -30,4 +30,7 @@ pub mod ops;
 /// The macro's entry: input -> model text -> pipeline -> tokens (or diagnostics).
 pub mod expand;
 
+/// Regions of the pose space proven reachable and regular, by interval branch and bound.
+pub mod certify;
+
 pub use expand::expand;
