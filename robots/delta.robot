@@ -19,10 +19,11 @@
 robot delta "Delta: Clavel's 3-dof translational parallel robot with rotary motors (ABB IRB 360 geometry)";
 
 /// Centre of the travelling platform (z up, the workspace is below the base: z < 0).
-/// Range: below the base, within upper arm + forearm reach (1768 mm).
+/// Range: below the base, within upper arm + forearm reach (1768 mm from motors 164 mm off the
+/// axis: within 1.2 m of it horizontally, the IRB 360's 1600 mm working diameter inside).
 pose {
-    x: length;
-    y: length;
+    x: length in -1.2 m .. 1.2 m;
+    y: length in -1.2 m .. 1.2 m;
     z: length in -1.8 m .. 0 m;
 }
 

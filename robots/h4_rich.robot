@@ -5,11 +5,12 @@
 robot h4_rich "H4 with a richer sensor set: the gripper encoder plus three base-mounted telemeters to the nacelle";
 
 /// Nacelle pose: the centre D of the bar C1-C2 and its yaw theta about z (z up, workspace z < 0).
-/// Ranges: the nacelle hangs below the motor plane, within arm + forearm reach (850 mm), and
-/// turns at most +-45 deg, the +-180 deg of tool rotation of docs/h4.md section 2.4.
+/// Ranges: the nacelle hangs below the motor plane, within arm + forearm reach (850 mm from
+/// motors 200-260 mm off the axis, so within 600 mm of it horizontally), and turns at most
+/// +-45 deg, the +-180 deg of tool rotation of docs/h4.md section 2.4.
 pose {
-    x: length;
-    y: length;
+    x: length in -600 mm .. 600 mm;
+    y: length in -600 mm .. 600 mm;
     z: length in -1 m .. 0 m;
     theta: angle in -45 deg .. 45 deg;
 }

@@ -12,10 +12,11 @@
 robot linear_delta "Linear delta: 3-dof translational parallel robot on three vertical prismatic rails (3D-printer kinematics)";
 
 /// Nozzle position (z up, z = 0 on the bed).
-/// Range: on or above the bed, up to the 300 mm build height of a Kossel Mini class printer.
+/// Range: on or above the bed, up to the 300 mm build height of a Kossel Mini class printer,
+/// within 200 mm of the axis (the rods reach 215 mm from towers 105 mm off it).
 pose {
-    x: length;
-    y: length;
+    x: length in -200 mm .. 200 mm;
+    y: length in -200 mm .. 200 mm;
     z: length in 0 mm .. 300 mm;
 }
 

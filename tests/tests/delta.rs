@@ -207,8 +207,8 @@ fn unreachable_poses_are_refused() {
     for x in [
         V3::new(0.0, 0.0, -1.79), // below the reach of every arm, inside the declared range
         V3::new(0.0, 0.0, 0.0),   // in the base plane
-        V3::new(1.6, 0.0, -0.9),  // far outside
-        V3::new(0.0, -1.5, -1.0), // beyond arm 1
+        V3::new(1.2, 1.2, -1.79), // far outside, at a corner of the declared ranges
+        V3::new(0.0, -1.19, -1.6), // beyond arm 1, in the declared ranges
     ] {
         let got = <Delta as ParallelRobot<f64, N, R>>::ikm(&p, &x);
         assert!(
@@ -219,6 +219,14 @@ fn unreachable_poses_are_refused() {
     assert_eq!(
         <Delta as ParallelRobot<f64, N, R>>::ikm(&p, &V3::new(f64::NAN, 0.0, -1.0)),
         Err(Error::NonFinite { what: "pose" })
+    );
+    // Beyond the declared range of x (-1.2 m .. 1.2 m): refused before any solve.
+    assert_eq!(
+        <Delta as ParallelRobot<f64, N, R>>::ikm(&p, &V3::new(1.6, 0.0, -0.9)),
+        Err(Error::OutOfRange {
+            variable: "x",
+            value: 1.6
+        })
     );
     // Below the declared range (z in -1.8 m .. 0 m): refused before any solve.
     assert_eq!(

@@ -95,9 +95,9 @@ fn sensor_matches_independent_model() {
 fn unreachable_poses_are_refused() {
     let p = nominal();
     for (x, chain) in [
-        (V3::new(0.0, -0.2, 0.1), 3),   // 305 mm from tower C (at 90 deg)
-        (V3::new(0.25, 0.1, 0.0), 1),   // beyond the rod of tower A (at 210 deg)
-        (V3::new(-0.25, -0.1, 0.0), 2), // beyond the rod of tower B (at 330 deg)
+        (V3::new(0.0, -0.2, 0.1), 3),  // 305 mm from tower C (at 90 deg)
+        (V3::new(0.2, 0.1, 0.0), 1),   // 328 mm from tower A (at 210 deg), beyond its rod
+        (V3::new(-0.2, -0.1, 0.0), 2), // 295 mm from tower B (at 330 deg)
     ] {
         let got = <Printer as ParallelRobot<f64, N, R>>::ikm(&p, &x);
         assert!(
