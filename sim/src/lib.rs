@@ -22,7 +22,11 @@ pub mod equilibrium;
 pub mod errors;
 pub mod experiment;
 pub mod generic;
+/// SVG heat maps and class maps of a workspace map sweeping two pose coordinates.
+pub mod heat_map;
 pub mod lumped;
+/// CSV tables of a workspace map: one row per pose, one row per certified or refused box.
+pub mod map_csv;
 pub mod parallel;
 pub mod parameters;
 pub mod plant;
@@ -35,3 +39,5 @@ pub mod stats;
 pub mod svg;
 pub mod tracking;
 pub mod workspace;
+pub mod workspace_report;
+pub mod workspace_study;

@@ -62,13 +62,26 @@ impl Progress {
     /// One step done.
     pub fn tick(&self) {
         let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        self.show(done - 1, done);
+    }
+
+    /// `done` steps done in all (from any thread; the count never goes back).
+    pub fn advance_to(&self, done: usize) {
+        let before = self.done.fetch_max(done, Ordering::Relaxed);
+        if done > before {
+            self.show(before, done);
+        }
+    }
+
+    /// Shows the step from `before` to `done` steps.
+    fn show(&self, before: usize, done: usize) {
         match &self.output {
-            Output::Bar(bar) => bar.inc(1),
+            Output::Bar(bar) => bar.inc((done - before) as u64),
             Output::Plain => {
                 let total = self.total.max(1);
                 // The step that crosses k/PLAIN_LINES of the total prints line k.
                 let crossed = |n: usize| n * PLAIN_LINES / total;
-                if crossed(done) > crossed(done - 1) {
+                if crossed(done) > crossed(before) {
                     eprintln!(
                         "{}: {done}/{} ({:.0} s)",
                         self.label,

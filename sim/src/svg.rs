@@ -67,10 +67,10 @@ const PALETTE: [RGBColor; 7] = [
     RGBColor(0x00, 0x00, 0x00),
 ];
 /// Frame, ticks and tick labels.
-const INK: RGBColor = RGBColor(0x33, 0x33, 0x33);
+pub(crate) const INK: RGBColor = RGBColor(0x33, 0x33, 0x33);
 /// Grid lines.
 const GRID: RGBColor = RGBColor(0xec, 0xec, 0xec);
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 /// Plotters writes a font of size `s` as `s / 1.24` px: the sizes below give 18 px for the
 /// figure title, 13 px for panel titles, 12 px for axis labels and 11 px for ticks and legends.
 const TITLE_PX: f64 = 22.3;
@@ -78,7 +78,7 @@ const PANEL_TITLE_PX: f64 = 16.1;
 const AXIS_PX: f64 = 14.9;
 const TICK_PX: f64 = 13.6;
 /// Approximate glyph width of the 11 px tick font, to size the y label area.
-const CHAR_W: f64 = 6.3;
+pub(crate) const CHAR_W: f64 = 6.3;
 
 /// A figure of panels laid out in a grid of `columns` columns, with an overall title.
 /// Returns the SVG document. Deterministic (same input -> same bytes).
@@ -199,10 +199,27 @@ fn panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel<'_>) -> Result<(),
 }
 
 /// `t` without the control characters that XML 1.0 does not allow (plotters escapes the rest).
-fn xml_text(t: &str) -> String {
+pub(crate) fn xml_text(t: &str) -> String {
     t.chars()
         .filter(|c| !c.is_control() || matches!(c, '\t' | '\n' | '\r'))
         .collect()
+}
+
+/// `t` as XML character data, for SVG written by hand (plotters escapes its texts the same
+/// way).
+pub(crate) fn xml_escape(t: &str) -> String {
+    let mut out = String::with_capacity(t.len());
+    for c in xml_text(t).chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            _ => out.push(c),
+        }
+    }
+    out
 }
 
 /// A linear `f64` axis over `lo..hi` whose ticks and grid lines are `ticks` (and no minor
@@ -317,7 +334,7 @@ fn axis_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 
 /// Tick values for `[lo, hi]` (requires `lo < hi`, finite): 4-8 multiples of a 1/2/5 x 10^k step,
 /// as close to 5-6 ticks as possible. Returns the (possibly extended) range and the ticks.
-fn nice_ticks(lo: f64, hi: f64) -> (f64, f64, Vec<f64>) {
+pub(crate) fn nice_ticks(lo: f64, hi: f64) -> (f64, f64, Vec<f64>) {
     if !(lo < hi && (hi - lo).is_finite()) {
         return (lo, hi, Vec::new());
     }
@@ -369,7 +386,7 @@ fn nice_ticks(lo: f64, hi: f64) -> (f64, f64, Vec<f64>) {
 
 /// Compact tick labels: fixed notation with just enough decimals for the step, or `2.5e-6`
 /// style for tiny or huge values; never `-0`.
-fn labels(ticks: &[f64]) -> Vec<String> {
+pub(crate) fn labels(ticks: &[f64]) -> Vec<String> {
     let step = match ticks {
         [a, b, ..] => (b - a).abs(),
         _ => 1.0,
@@ -407,6 +424,58 @@ fn labels(ticks: &[f64]) -> Vec<String> {
             }
         })
         .collect()
+}
+
+/// The nice ticks of `lo..hi` that lie inside it (for an axis whose range must stay `lo..hi`),
+/// with their labels.
+pub(crate) fn ticks_inside(lo: f64, hi: f64) -> Vec<(f64, String)> {
+    let eps = (hi - lo).abs() * 1e-9;
+    let ticks: Vec<f64> = (nice_ticks(lo, hi).2.into_iter())
+        .filter(|v| *v >= lo - eps && *v <= hi + eps)
+        .collect();
+    let names = labels(&ticks);
+    ticks.into_iter().zip(names).collect()
+}
+
+/// Ticks of a log10 colour bar over `lo..hi` (decades): decades when two or more fit (at most
+/// 7), else 1, 2, 5 x 10^k, else the values' own nice ticks placed at their logarithms.
+pub(crate) fn log_ticks(lo: f64, hi: f64) -> Vec<(f64, String)> {
+    let eps = 1e-9;
+    let (k0, k1) = ((lo - eps).ceil(), (hi + eps).floor());
+    if k1 - k0 >= 1.0 {
+        let step = ((k1 - k0 + 1.0) / 7.0).ceil().max(1.0);
+        let n = ((k1 - k0) / step).floor().clamp(0.0, 7.0) as usize + 1;
+        let tick = |i: usize| k0 + i as f64 * step;
+        return (0..n)
+            .map(|i| (tick(i), power_label(1, tick(i) as i32)))
+            .collect();
+    }
+    let mut out = Vec::new();
+    for k in (lo.floor() as i32)..=(hi.ceil() as i32) {
+        for m in [1u8, 2, 5] {
+            let v = f64::from(m).log10() + f64::from(k);
+            if lo - eps <= v && v <= hi + eps {
+                out.push((v, power_label(m, k)));
+            }
+        }
+    }
+    if out.len() >= 2 {
+        return out;
+    }
+    // Less than a factor of about 2.5 in all: linear ticks.
+    (ticks_inside(10f64.powf(lo), 10f64.powf(hi)).into_iter())
+        .filter(|(v, _)| *v > 0.0)
+        .map(|(v, l)| (v.log10(), l))
+        .collect()
+}
+
+/// `m x 10^k` as a tick label: fixed notation from 0.001 to 50000, else `2e-6` style.
+fn power_label(m: u8, k: i32) -> String {
+    match k {
+        0..=4 => format!("{m}{}", "0".repeat(k.unsigned_abs() as usize)),
+        -3..=-1 => format!("0.{}{m}", "0".repeat((k.unsigned_abs() - 1) as usize)),
+        _ => format!("{m}e{k}"),
+    }
 }
 
 #[cfg(test)]
@@ -518,6 +587,25 @@ mod tests {
         );
         assert_eq!(labels(&[-1.0, -0.5, 0.0, 0.5]), ["-1", "-0.5", "0", "0.5"]);
         assert_eq!(labels(&[2e5, 4e5, 6e5]), ["2e5", "4e5", "6e5"]);
+    }
+
+    #[test]
+    fn inside_and_log_ticks() {
+        let names = |t: Vec<(f64, String)>| t.into_iter().map(|(_, l)| l).collect::<Vec<_>>();
+        assert_eq!(
+            names(ticks_inside(-100.0, 100.0)),
+            ["-100", "-50", "0", "50", "100"]
+        );
+        assert_eq!(names(log_ticks(-2.2, 0.3)), ["0.01", "0.1", "1"]);
+        let decades = ["1e-12", "1e-9", "1e-6", "0.001", "1", "1000"];
+        assert_eq!(names(log_ticks(-12.0, 3.0)), decades);
+        assert_eq!(names(log_ticks(-0.9, -0.05)), ["0.2", "0.5"]);
+        assert_eq!(
+            names(log_ticks(0.0, 0.2)),
+            ["1", "1.1", "1.2", "1.3", "1.4", "1.5"]
+        );
+        assert_eq!([power_label(5, -7), power_label(2, 4)], ["5e-7", "20000"]);
+        assert_eq!(xml_escape("a<&>\"'\u{7}"), "a&lt;&amp;&gt;&quot;&apos;");
     }
 
     #[test]
