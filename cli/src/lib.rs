@@ -14,7 +14,8 @@
 //! - [`params`]: parsing of the number lists (`--pose`, `--joints`, ...) and of `--params`;
 //! - [`calibrate`]: `pkmc calibrate`, identification of any model file by interpretation of
 //!   its graph (including the parameter Jacobians);
-//! - [`emit_c`]: `pkmc emit-c`, the model printed as C99 by the C back end.
+//! - [`emit_c`]: `pkmc emit-c`, the model printed as C99 by the C back end;
+//! - [`workspace`]: `pkmc workspace`, the sampled and certified maps of the interpreted model.
 
 pub mod calibrate;
 pub mod emit_c;
@@ -24,3 +25,4 @@ pub mod model;
 pub mod ops;
 pub mod param_table;
 pub mod params;
+pub mod workspace;

@@ -1,5 +1,5 @@
-//! `pkmc`: check, expand, count, evaluate, solve the forward kinematics of and calibrate
-//! parallel-robot model files.
+//! `pkmc`: check, expand, count, evaluate, solve the forward kinematics of, calibrate and map
+//! the workspace of parallel-robot model files.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -10,7 +10,7 @@ use pkmc::eval::{Evaluator, error_json};
 use pkmc::fkm::RedundantConfig;
 use pkmc::model::{Source, summary};
 use pkmc::param_table::{joint_lines, parameter_lines};
-use pkmc::{calibrate, emit_c, fkm, ops, params};
+use pkmc::{calibrate, emit_c, fkm, ops, params, workspace};
 
 /// The pkm compiler's command line: the same pipeline as `pkm::parallel_robot!`.
 #[derive(Parser, Debug)]
@@ -124,6 +124,49 @@ enum Command {
         #[arg(long)]
         prefix: Option<String>,
     },
+    /// Workspace, singularity and accuracy maps over the declared pose ranges (or a slice):
+    /// each sampled pose classified (regular, near a parallel or serial singularity,
+    /// unreachable, a joint out of range) and measured (conditioning, dexterity, velocity
+    /// amplification, tool error per encoder count with and without the redundant sensors);
+    /// with `--certify`, boxes proven regular or unreachable by interval arithmetic. Writes
+    /// `map.csv`, `boxes.csv`, `summary.md` and, for two swept coordinates, SVG heat maps into
+    /// DIR, and prints the summary. A bad option: one line naming it, exit code 2, nothing
+    /// written.
+    Workspace(WorkspaceCli),
+}
+
+/// The arguments of `pkmc workspace`.
+#[derive(clap::Args, Debug)]
+struct WorkspaceCli {
+    /// The model file (`.robot`).
+    model: PathBuf,
+    /// The output directory (created if missing).
+    #[arg(long)]
+    out: PathBuf,
+    /// Coordinates held fixed (`z=-400mm`) or swept over a sub-range (`x=-100mm..100mm`),
+    /// comma-separated, with units (mm, m, deg, rad; a bare number is SI). The others are
+    /// swept over their declared ranges.
+    #[arg(long, allow_hyphen_values = true)]
+    slice: Option<String>,
+    /// Cells per swept coordinate (default: about 250 000 poses in all).
+    #[arg(long)]
+    resolution: Option<usize>,
+    /// Also prove boxes regular or unreachable (interval branch and bound).
+    #[arg(long)]
+    certify: bool,
+    /// The characteristic length that weighs rotations against translations (a rotation of
+    /// 1 rad counts as this translation).
+    #[arg(long, default_value = "100mm", allow_hyphen_values = true)]
+    length: String,
+    /// A conditioning below this is near a singularity.
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
+    singular_below: f64,
+    /// As for `pkmc eval`: `nominal`, overrides `NAME=VALUE`, all slots, or `FILE.toml`.
+    #[arg(long, default_value = "nominal", allow_hyphen_values = true)]
+    params: String,
+    /// With `--certify`: the budget of box evaluations.
+    #[arg(long, default_value_t = 2_000_000)]
+    max_boxes: usize,
 }
 
 /// The arguments of `pkmc fkm`.
@@ -163,7 +206,8 @@ struct FkmArgs {
     compact: bool,
 }
 
-/// Exit code of `pkmc calibrate` on any error (as for a usage error: nothing was done).
+/// Exit code of `pkmc calibrate` and `pkmc workspace` on any error (as for a usage error:
+/// nothing was done).
 const CALIBRATE_FAILURE: u8 = 2;
 
 /// Write `text` to `path` through a temporary file in the same directory, so that a failed
@@ -294,6 +338,31 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             let (prefix, files) = emit_c::emit(&src, scalar, prefix.as_deref()).map_err(fail)?;
             let [h, c] = emit_c::write(&out, &prefix, &files).map_err(fail)?;
             print_out(&format!("wrote {} and {}\n", h.display(), c.display()));
+        }
+        Command::Workspace(w) => {
+            let args = workspace::WorkspaceArgs {
+                model: w.model,
+                out: w.out,
+                slice: w.slice,
+                resolution: w.resolution,
+                certify: w.certify,
+                length: w.length,
+                singular_below: w.singular_below,
+                params: w.params,
+                max_boxes: w.max_boxes,
+            };
+            let fail = |e: String| {
+                eprintln!("{e}");
+                ExitCode::from(CALIBRATE_FAILURE)
+            };
+            let plan = workspace::plan(&args).map_err(fail)?;
+            let (study, files) = workspace::execute(&plan).map_err(fail)?;
+            let summary = pkm_sim::workspace_study::summary_markdown(&study, 1);
+            print_out(&format!(
+                "{summary}\nwrote {} into {}\n",
+                workspace::shown(&files, &args.out),
+                args.out.display()
+            ));
         }
     }
     Ok(())
