@@ -90,6 +90,8 @@ enum Error {
     },
     #[error("calibration: {0}")]
     CalibrationFigure(#[source] FigureError),
+    #[error("workspace maps: {0}")]
+    Workspace(#[from] pkm_sim::workspace_report::SectionError),
     #[error(transparent)]
     Summary(#[from] pkm::Error),
     #[error(transparent)]
@@ -298,6 +300,14 @@ impl H4Setup {
     }
 }
 
+/// The workspace maps of H4 and the Delta (`pkm_sim::workspace_report`).
+fn workspace_section(rep: &mut Report) -> Result<(), Error> {
+    let (text, mut files) = pkm_sim::workspace_report::section(&rep.dir)?;
+    rep.md(&text);
+    rep.files.append(&mut files);
+    Ok(())
+}
+
 /// The H4 report, one section after the other.
 fn reproduce(o: &Options) -> Result<(), Error> {
     let started = Instant::now();
@@ -317,6 +327,7 @@ fn reproduce(o: &Options) -> Result<(), Error> {
     let (mc, mc_rich) = monte_carlo_section(&mut rep, &setup)?;
     sensor_sets(&mut rep, &mc, &mc_rich);
     calibration_section(&mut rep, &setup, &mc)?;
+    workspace_section(&mut rep)?;
     comparison_with_the_paper(&mut rep, &acc);
     rep.md(DISCUSSION);
     let _ = writeln!(
