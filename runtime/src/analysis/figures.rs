@@ -8,8 +8,9 @@
 //! - serial conditioning `c_ser = sigma_min(D_r J_q S_q^-1)` (how fast the least favoured
 //!   constraint moves per unit joint rate, in units of `L`; 0 at a serial singularity);
 //! - dexterity `1 / cond_2(S_x J S_q^-1)` with `J = J_x^-1 J_q`, and the velocity
-//!   amplification, the singular values of `S_x J` (pose rate per joint rate, a rotation counted
-//!   as `L` times its angle); the force amplification is their inverses.
+//!   amplification, the singular values of `S_x J` (pose rate per joint rate: m/s per rad/s
+//!   for revolute joints, per m/s for prismatic ones; a rotation counted as `L` times its
+//!   angle); the force amplification (tool force per joint effort) is their inverses.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -85,7 +86,7 @@ pub struct PoseFigures {
     pub serial_conditioning: f64,
     /// `1 / cond_2(S_x J S_q^-1)`.
     pub dexterity: f64,
-    /// Smallest and largest singular values of `S_x J S_q^-1` (m/s per m/s or per `L` rad/s).
+    /// Smallest and largest singular values of `S_x J` (m/s per rad/s or per m/s).
     pub velocity_amplification: (f64, f64),
     /// Accuracy from the motor encoders alone (`A = J`); `None` without declared resolutions.
     pub accuracy: Option<Accuracy>,
@@ -197,9 +198,9 @@ pub fn figures(robot: &MapRobot, k: &PoseJacobians, config: &FigureConfig) -> Po
         return out;
     }
     let scaled = DMatrix::from_fn(n, n, |r, c| j[(r, c)] * sx(r) / sq(c));
-    let (vmin, vmax) = singular_range(&scaled);
-    out.dexterity = if vmax > 0.0 { vmin / vmax } else { 0.0 };
-    out.velocity_amplification = (vmin, vmax);
+    let (dmin, dmax) = singular_range(&scaled);
+    out.dexterity = if dmax > 0.0 { dmin / dmax } else { 0.0 };
+    out.velocity_amplification = singular_range(&DMatrix::from_fn(n, n, |r, c| j[(r, c)] * sx(r)));
     out.accuracy = motor_resolutions(robot).and_then(|res| accuracy(robot, &j, &res));
     out.accuracy_with_sensors = sensor_accuracy(robot, k, &j);
     out
