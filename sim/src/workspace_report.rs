@@ -15,6 +15,9 @@ use crate::workspace_study::{self, Marks, Study, StudyError};
 
 /// Cells per swept coordinate of the report's slices.
 const CELLS: usize = 200;
+/// Bisection depth of the report's certification: boxes down to 1/256 of the slice per side
+/// (4.7 mm on H4's, 9.4 mm on the Delta's), enough for the pictures at a few seconds.
+const DEPTH: u32 = 16;
 
 /// One robot's slice: its generated model, its model file and the slice.
 struct Slice<'a> {
@@ -44,6 +47,7 @@ fn study(slice: &Slice<'_>, dir: &Path, sub: &str) -> Result<(Study, Vec<String>
     let certify = CertifyConfig {
         characteristic_length: config.characteristic_length,
         singular_below: config.singular_below,
+        max_depth: DEPTH,
         ..CertifyConfig::default()
     };
     let certifier = Certifier::new(&model, &kin, &model.nominal_slots(), &certify)
