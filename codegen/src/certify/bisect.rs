@@ -49,9 +49,11 @@ fn fraction(part: f64, whole: f64) -> f64 {
 
 impl Certifier {
     /// Splits `region` into certified, refused and undecided boxes: level 0 is the region,
-    /// each undecided box of a level is bisected into the next one (at the midpoint of its
-    /// widest swept coordinate, relative to the region's width in it; ties to the lowest
-    /// index) until [`CertifyConfig::max_depth`](super::CertifyConfig::max_depth) or the
+    /// each undecided box of a level is bisected into the next one (at the midpoint of the
+    /// swept coordinate that made most of its Jacobian enclosures' widths, unless that one is
+    /// below 1/16 of the widest relative to the region; else, or where the enclosures were not
+    /// computed, of its widest swept coordinate, relative to the region's width in it; ties to
+    /// the lowest index) until [`CertifyConfig::max_depth`](super::CertifyConfig::max_depth) or the
     /// budget of [`CertifyConfig::max_boxes`](super::CertifyConfig::max_boxes) evaluations
     /// (a box whose children would exceed it stays undecided). Each level is evaluated in
     /// parallel on the current rayon pool; the result is the same for any number of threads.
@@ -87,20 +89,22 @@ impl Certifier {
             return volumes(out, &swept);
         }
         loop {
-            let verdicts: Vec<BoxVerdict> = level
+            let verdicts: Vec<(BoxVerdict, Option<usize>)> = level
                 .par_iter()
-                .map_init(Scratch::new, |scratch, b| self.verdict(b, scratch))
+                .map_init(Scratch::new, |scratch, b| {
+                    (self.verdict(b, scratch), scratch.split_hint())
+                })
                 .collect();
             out.boxes_evaluated += level.len();
             let mut next = Vec::new();
-            for (b, verdict) in level.into_iter().zip(verdicts) {
+            for (b, (verdict, hint)) in level.into_iter().zip(verdicts) {
                 match verdict {
                     BoxVerdict::Certified => out.certified.push(b),
                     BoxVerdict::Refused { .. } => out.refused.push(b),
                     BoxVerdict::Undecided => {
                         let room = out.boxes_evaluated + next.len() + 2 <= budget;
                         let halves = (room && out.depth < max_depth)
-                            .then(|| bisect(&b, region, &swept))
+                            .then(|| bisect(&b, region, &swept, hint))
                             .flatten();
                         match halves {
                             Some((low, high)) => next.extend([low, high]),
@@ -130,20 +134,39 @@ fn volumes(mut out: Certification, swept: &[usize]) -> Certification {
     out
 }
 
-/// The halves of `b` at the midpoint of its widest coordinate among `swept` (width relative to
-/// `region`'s; ties to the lowest index); `None` if that width cannot be halved in `f64`.
-fn bisect(b: &PoseBox, region: &PoseBox, swept: &[usize]) -> Option<(PoseBox, PoseBox)> {
-    let mut widest: Option<(usize, f64)> = None;
-    for &i in swept {
+/// Below this share of the widest relative width, a coordinate is not bisected on a hint.
+const HINT_SHARE: f64 = 1.0 / 16.0;
+
+/// The halves of `b` at the midpoint of coordinate `hint` (the one that made most of the
+/// Jacobian enclosures' widths) when it is swept and its width relative to `region`'s is at
+/// least [`HINT_SHARE`] of the widest, else of its widest coordinate among `swept` (width
+/// relative to `region`'s; ties to the lowest index); `None` if that width cannot be halved in
+/// `f64`.
+fn bisect(
+    b: &PoseBox,
+    region: &PoseBox,
+    swept: &[usize],
+    hint: Option<usize>,
+) -> Option<(PoseBox, PoseBox)> {
+    let relative = |i: usize| -> Option<f64> {
         let width = b.hi.get(i)? - b.lo.get(i)?;
         let full = region.hi.get(i)? - region.lo.get(i)?;
-        let relative = width / full;
+        Some(width / full)
+    };
+    let mut widest: Option<(usize, f64)> = None;
+    for &i in swept {
+        let r = relative(i)?;
         // Strictly wider: a tie keeps the lower index.
-        if widest.is_none_or(|(_, w)| relative > w) {
-            widest = Some((i, relative));
+        if widest.is_none_or(|(_, w)| r > w) {
+            widest = Some((i, r));
         }
     }
-    let (i, _) = widest?;
+    let (mut i, w) = widest?;
+    if let Some(h) = hint.filter(|h| swept.contains(h))
+        && relative(h).is_some_and(|r| r >= HINT_SHARE * w)
+    {
+        i = h;
+    }
     let (lo, hi) = (*b.lo.get(i)?, *b.hi.get(i)?);
     let mid = 0.5 * lo + 0.5 * hi;
     if !(lo < mid && mid < hi) {

@@ -3,19 +3,56 @@
 //! `A` is a row-major `n x n` slice of [`Interval`]s, every entry defined. With `M = mid(A)`,
 //! `C` the `f64` inverse of `M` (nalgebra's `try_inverse`) and `beta >= ||I - C A||_F` (in
 //! interval arithmetic, `C` as point intervals), `beta < 1` gives, for every `Ã` in `A`,
-//! `sigma_min(Ã) >= (1 - beta) / ||C||_2` ([`sigma_min_lower`]; the derivation is in the
-//! [module docs of `certify`](super)); `sigma_max(Ã) <= ||Ã||_F <= sqrt(sum mag(A_ij)^2)`
-//! ([`frobenius_upper`]). Every bound is rounded the safe way by [`Interval`]'s operations.
+//! `sigma_min(Ã) >= (1 - beta) / ||C||_2` ([`sigma_min_lower`], [`Lower`]; the derivation is
+//! in the [module docs of `certify`](super)); `sigma_max(Ã) <= ||Ã||_F <= sqrt(sum
+//! mag(A_ij)^2)` ([`frobenius_upper`]), or `||M||_2 + ||R||_F` with `R = mag(A - M)`
+//! ([`spectral_upper`]). The spectral norm of a point matrix is bounded by
+//! `min(||C||_F, sqrt(||C||_1 ||C||_inf))` or, tighter, by repeated squaring
+//! ([`Work::norm2_tight`]). Where the matrix is a function `A(x)` of a box with known partial
+//! derivatives, [`Work::recentre`] bounds the residual by its centred form. Every bound is
+//! rounded the safe way by [`Interval`]'s operations.
 
 use super::{pt, sqrt_of_squares};
 use crate::graph::interval::Interval;
 use nalgebra::{DMatrix, SMatrix};
 
-/// The reusable buffers of [`sigma_min_lower`]: `mid(A)` and its inverse.
+/// The squarings of `C^T C` in [`Work::norm2_tight`]: the bound exceeds `||C||_2` by a
+/// factor of at most `n^(1 / 2^(SQUARINGS + 2))` (1.044 for `n = 4`), plus rounding.
+const SQUARINGS: u32 = 3;
+
+/// The reusable buffers of [`sigma_min_lower`]: `mid(A)` and its inverse, and the matrices of
+/// [`Work::norm2_tight`].
 #[derive(Clone, Debug, Default)]
 pub struct Work {
     mid: Vec<f64>,
     inverse: Vec<f64>,
+    scaled: Vec<Interval>,
+    gram: Vec<Interval>,
+    product: Vec<Interval>,
+}
+
+/// The parts of a lower bound of `sigma_min` over an interval matrix ([`sigma_min_parts`]):
+/// `sigma_min(Ã) >= margin / c_norm`, `margin = 1 - beta`, `c_norm >= ||C||_2`. The inverse
+/// `C` stays in the [`Work`] it was computed with, for [`Work::tighten`] and
+/// [`Work::recentre`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lower {
+    /// `1 - beta`, rounded down (at most 1; nothing is proven unless it is positive).
+    pub margin: f64,
+    /// An upper bound of `||C||_2`.
+    pub c_norm: f64,
+}
+
+impl Lower {
+    /// `margin / c_norm` rounded down (`>= 0`; `None` if `margin` is not positive or the
+    /// bound not finite).
+    pub fn bound(&self) -> Option<f64> {
+        if self.margin.is_nan() || self.margin <= 0.0 {
+            return None;
+        }
+        let bound = (pt(self.margin) / pt(self.c_norm)).lo;
+        (bound.is_finite()).then_some(bound.max(0.0))
+    }
 }
 
 /// An upper bound of `||Ã||_F` (hence of `sigma_max(Ã)`) over the point matrices `Ã` of `a`;
@@ -26,11 +63,41 @@ pub fn frobenius_upper(a: &[Interval]) -> Option<f64> {
     (!norm.is_undefined()).then_some(norm.hi)
 }
 
+/// An upper bound of `sigma_max(Ã) = ||Ã||_2` over the point matrices `Ã` of the `n x n`
+/// row-major `a`: `||M||_2 + ||Ã - M||_2 <= ||M||_2 + ||R||_F` with `M = mid(a)` (any `f64`
+/// matrix) and `R_ij >= |a_ij - M_ij|`, `||M||_2` bounded by [`Work::norm2_tight`]; the
+/// smaller of that and [`frobenius_upper`]. `None` if an entry is undefined.
+pub fn spectral_upper(a: &[Interval], n: usize, work: &mut Work) -> Option<f64> {
+    let frobenius = frobenius_upper(a)?;
+    if a.len() != n * n {
+        return None;
+    }
+    work.mid.clear();
+    work.mid.extend(a.iter().map(|e| e.mid()));
+    let mid = std::mem::take(&mut work.mid);
+    let spread = a
+        .iter()
+        .zip(&mid)
+        .fold(pt(0.0), |s, (e, &m)| s + pt((*e - pt(m)).mag()).sqr());
+    let tight = work.norm2_tight(&mid, n);
+    work.mid = mid;
+    let spread = sqrt_of_squares(spread);
+    let bound = tight.map(|t| pt(t) + spread).filter(|b| !b.is_undefined());
+    Some(bound.map_or(frobenius, |b| b.hi.min(frobenius)))
+}
+
 /// A lower bound (`>= 0`) of `sigma_min(Ã)` over the point matrices `Ã` of the `n x n`
 /// row-major `a`; `None` when nothing is proven (an undefined entry, a singular or non-finite
 /// `mid(a)` inverse, `||I - C a||_F` not below 1). `work` is reused: no allocation after the
 /// first call for `n <= 6`.
 pub fn sigma_min_lower(a: &[Interval], n: usize, work: &mut Work) -> Option<f64> {
+    sigma_min_parts(a, n, work)?.bound()
+}
+
+/// The parts of [`sigma_min_lower`], with the cheap bound of `||C||_2`; `C` stays in `work`.
+/// `None` for an undefined entry or a singular or non-finite `mid(a)` inverse; a margin that
+/// is not positive (`beta >= 1`) proves nothing until [`Work::recentre`] raises it.
+pub fn sigma_min_parts(a: &[Interval], n: usize, work: &mut Work) -> Option<Lower> {
     if n == 0 || a.len() != n * n || a.iter().any(|e| e.is_undefined()) {
         return None;
     }
@@ -44,13 +111,124 @@ pub fn sigma_min_lower(a: &[Interval], n: usize, work: &mut Work) -> Option<f64>
     let c = work.inverse.as_slice();
     let beta = residual_upper(a, c, n)?;
     // `beta` is finite (`residual_upper` gives no undefined bound).
-    if beta >= 1.0 {
-        return None;
-    }
     let margin = (pt(1.0) - pt(beta)).lo;
     let c_norm = norm2_upper(c, n)?;
-    let bound = (pt(margin) / pt(c_norm)).lo;
-    (bound.is_finite()).then_some(bound.max(0.0))
+    Some(Lower { margin, c_norm })
+}
+
+impl Work {
+    /// Raises `lower.margin` (from the last [`sigma_min_parts`] on this `work`, of an interval
+    /// matrix `A` whose every point matrix is `A(x)` at some `x` of a box `X`) by the centred
+    /// residual: where `A(x) ∈ A(m) + sum_l G_l (X_l - m_l)` entrywise (the mean-value form of
+    /// each entry, `G_l` the interval matrix of the entries' partial derivatives `dA/dx_l` over
+    /// the box, `centre` an enclosure of `A(m)`), `I - C A(x) ∈ I - C A(m) - sum_l (C G_l)
+    /// (X_l - m_l)`, each product in interval arithmetic: the cancellations within `C G_l`,
+    /// lost when `C` multiplies the entrywise form, are kept. `gradients` is entry-major (`n`
+    /// per entry, `dA_ij/dx_l` at `(i n + j) n + l`), `delta` holds `X_l - m_l`.
+    pub fn recentre(
+        &mut self,
+        lower: &mut Lower,
+        centre: &[Interval],
+        gradients: &[Interval],
+        delta: &[Interval],
+        n: usize,
+    ) {
+        let c = self.inverse.as_slice();
+        if c.len() != n * n || centre.len() != n * n || gradients.len() != n * n * n {
+            return;
+        }
+        let mut sum = pt(0.0);
+        for i in 0..n {
+            for j in 0..n {
+                let mut e = pt(if i == j { 1.0 } else { 0.0 });
+                for (k, &cik) in c.iter().skip(i * n).take(n).enumerate() {
+                    e = e - pt(cik) * at(centre, k * n + j);
+                }
+                for (l, &dl) in delta.iter().enumerate() {
+                    let mut cg = pt(0.0);
+                    for (k, &cik) in c.iter().skip(i * n).take(n).enumerate() {
+                        cg = cg + pt(cik) * at(gradients, (k * n + j) * n + l);
+                    }
+                    e = e - cg * dl;
+                }
+                sum = sum + e.sqr();
+            }
+        }
+        let beta = sqrt_of_squares(sum);
+        if !beta.is_undefined() {
+            lower.margin = lower.margin.max((pt(1.0) - pt(beta.hi)).lo);
+        }
+    }
+
+    /// Tightens `lower.c_norm` (from the last [`sigma_min_parts`] on this `work`) by
+    /// [`Work::norm2_tight`] of the stored inverse.
+    pub fn tighten(&mut self, lower: &mut Lower, n: usize) {
+        let c = std::mem::take(&mut self.inverse);
+        if let Some(t) = self.norm2_tight(&c, n) {
+            lower.c_norm = lower.c_norm.min(t);
+        }
+        self.inverse = c;
+    }
+
+    /// An upper bound of `||C||_2` for the `n x n` row-major point matrix `c`, by repeated
+    /// squaring: with `s > 0` and `G = (C / s)^T (C / s)` (symmetric, positive semidefinite),
+    /// `||C||_2^2 / s^2 = ||G||_2` and, for `K = 2^SQUARINGS`,
+    /// `||G||_2^K = ||G^K||_2 <= ||G^K||_inf` (for a symmetric matrix `||.||_2 <=
+    /// sqrt(||.||_1 ||.||_inf) = ||.||_inf`), so `||C||_2 <= s ||G^K||_inf^(1 / 2K)`, the
+    /// products in interval arithmetic (`G^K` holds the exact power, its row sums of `mag`
+    /// bound `||G^K||_inf`). As `||G^K||_inf <= sqrt(n) ||G^K||_2`, the bound is within a
+    /// factor `n^(1 / 4K)` of `||C||_2`. `s` is the largest `|c_ij|`, which keeps the powers in
+    /// range. `None` for a non-finite entry or a wrong length.
+    pub fn norm2_tight(&mut self, c: &[f64], n: usize) -> Option<f64> {
+        if c.len() != n * n || c.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let big = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if big == 0.0 {
+            return Some(0.0);
+        }
+        let inverse_scale = pt(1.0) / pt(big);
+        self.scaled.clear();
+        self.scaled.extend(c.iter().map(|&v| pt(v) * inverse_scale));
+        // G = S^T S, S = C / s.
+        self.gram.clear();
+        for i in 0..n {
+            for j in 0..n {
+                let column = |m: usize| at(&self.scaled, m * n + i) * at(&self.scaled, m * n + j);
+                self.gram.push((0..n).fold(pt(0.0), |s, m| s + column(m)));
+            }
+        }
+        for _ in 0..SQUARINGS {
+            self.product.clear();
+            for i in 0..n {
+                for j in 0..n {
+                    let term = |m: usize| at(&self.gram, i * n + m) * at(&self.gram, m * n + j);
+                    self.product.push((0..n).fold(pt(0.0), |s, m| s + term(m)));
+                }
+            }
+            std::mem::swap(&mut self.gram, &mut self.product);
+        }
+        let mut row_max = 0.0f64;
+        for row in self.gram.chunks(n.max(1)) {
+            let sum = row.iter().fold(pt(0.0), |s, e| s + pt(e.mag()));
+            if sum.is_undefined() {
+                return None;
+            }
+            row_max = row_max.max(sum.hi);
+        }
+        // The 2K-th root: SQUARINGS + 1 square roots, each rounded up.
+        let mut root = Interval::new(0.0, row_max);
+        for _ in 0..=SQUARINGS {
+            root = root.sqrt();
+        }
+        let bound = root * pt(big);
+        (!bound.is_undefined()).then_some(bound.hi)
+    }
+}
+
+/// Entry `i` of `v`, undefined beyond it.
+fn at(v: &[Interval], i: usize) -> Interval {
+    v.get(i).copied().unwrap_or(Interval::UNDEFINED)
 }
 
 /// An upper bound of `||I - C a||_F` over the point matrices of `a`, `C` exact.
@@ -175,6 +353,84 @@ mod tests {
             }
         }
         assert!(proven > 300, "{proven}");
+    }
+
+    /// The squaring bound of `||C||_2` holds and is within `n^(1/32)` of it (to rounding); the
+    /// spectral bound of an interval matrix holds at its points.
+    #[test]
+    fn spectral_bounds_hold_and_are_tight() {
+        let mut rng = Rng::new(12);
+        let mut work = Work::default();
+        for trial in 0..300 {
+            let n = 1 + trial % 6;
+            let scale = 10f64.powf(rng.uniform(-3.0, 3.0));
+            let c: Vec<f64> = (0..n * n).map(|_| scale * rng.uniform(-1.0, 1.0)).collect();
+            let (_, top) = singular(&c, n);
+            let bound = work.norm2_tight(&c, n).unwrap();
+            let factor = (n as f64).powf(1.0 / 32.0);
+            assert!(bound >= top * (1.0 - 1e-12), "{n}: {bound} < {top}");
+            assert!(
+                bound <= top * factor * (1.0 + 1e-9),
+                "{n}: {bound} vs {top}"
+            );
+            let half = scale * 10f64.powf(rng.uniform(-6.0, -1.0));
+            let a: Vec<Interval> = (c.iter())
+                .map(|&v| Interval::new(v - half * rng.uniform(0.0, 1.0), v + half))
+                .collect();
+            let upper = spectral_upper(&a, n, &mut work).unwrap();
+            assert!(upper <= frobenius_upper(&a).unwrap());
+            for _ in 0..20 {
+                let m: Vec<f64> = a.iter().map(|e| rng.uniform(e.lo, e.hi)).collect();
+                let (_, hi) = singular(&m, n);
+                assert!(hi <= upper, "{n}: {hi} > {upper}");
+            }
+        }
+        assert_eq!(work.norm2_tight(&[0.0; 4], 2), Some(0.0));
+        assert_eq!(work.norm2_tight(&[f64::NAN; 4], 2), None);
+        assert_eq!(work.norm2_tight(&[1.0; 3], 2), None);
+    }
+
+    /// On linear families `A(x) = A0 + sum_l G_l (x_l - m_l)`, the centred residual's bound
+    /// holds at their points, and proves more than the entrywise enclosure alone.
+    #[test]
+    fn the_centred_residual_holds_on_linear_families() {
+        let mut rng = Rng::new(13);
+        let mut work = Work::default();
+        let (mut raised, mut proven) = (0, 0);
+        for trial in 0..300 {
+            let n = 2 + trial % 5;
+            let a0: Vec<f64> = (0..n * n)
+                .map(|e| if e % (n + 1) == 0 { 2.0 } else { 0.0 } + rng.uniform(-1.0, 1.0))
+                .collect();
+            // gradients[(i n + j) n + l] = G_l[i][j]
+            let g: Vec<f64> = (0..n * n * n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            let h = 10f64.powf(rng.uniform(-3.0, -0.5));
+            let delta = vec![Interval::new(-h, h); n];
+            let entry = |e: usize| (0..n).fold(pt(a0[e]), |s, l| s + pt(g[e * n + l]) * delta[l]);
+            let a: Vec<Interval> = (0..n * n).map(entry).collect();
+            let Some(mut lower) = sigma_min_parts(&a, n, &mut work) else {
+                continue;
+            };
+            let plain = lower.margin;
+            let centre: Vec<Interval> = a0.iter().map(|&v| pt(v)).collect();
+            let gradients: Vec<Interval> = g.iter().map(|&v| pt(v)).collect();
+            work.recentre(&mut lower, &centre, &gradients, &delta, n);
+            assert!(lower.margin >= plain);
+            raised += usize::from(lower.margin > plain);
+            let Some(bound) = lower.bound() else {
+                continue;
+            };
+            proven += 1;
+            for _ in 0..20 {
+                let x: Vec<f64> = (0..n).map(|_| rng.uniform(-h, h)).collect();
+                let m: Vec<f64> = (0..n * n)
+                    .map(|e| a0[e] + (0..n).map(|l| g[e * n + l] * x[l]).sum::<f64>())
+                    .collect();
+                let (lo, _) = singular(&m, n);
+                assert!(lo >= bound * (1.0 - 1e-12), "{n}: {lo} < {bound}, h {h}");
+            }
+        }
+        assert!(raised > 100 && proven > 100, "{raised} {proven}");
     }
 
     #[test]

@@ -531,3 +531,142 @@ fn timings_at_the_default_budget() {
         );
     }
 }
+
+/// `J_x` then `J_q` (row-major) at pose `x` and joints `q`, in `f64`.
+fn jacobians_at(r: &Robot, x: &[f64], q: &[f64]) -> Vec<f64> {
+    let env = |v: Var| match v {
+        Var::Pose(i) => x[usize::from(i)],
+        Var::Joint(i) => q[usize::from(i)],
+        Var::Param(i) => r.p[usize::from(i)],
+        Var::Rate(_) => f64::NAN,
+    };
+    eval::eval(&r.kin.graph, &r.kin.constraint_jacobian_outputs(), &env)
+}
+
+/// A box around a regular H4 pose (half-widths `h` in the lengths, `5 h` rad in theta).
+fn h4_box(h: f64) -> PoseBox {
+    let x0 = [0.05, -0.03, -0.5, 0.2];
+    let w = [h, h, h, 5.0 * h];
+    PoseBox::new(
+        (0..4).map(|i| x0[i] - w[i]).collect(),
+        (0..4).map(|i| x0[i] + w[i]).collect(),
+    )
+}
+
+/// Boxes four to eight times wider than the natural enclosures decide (h = 4 mm was their
+/// limit around this pose) are certified with the mean-value ones.
+#[test]
+fn a_mid_size_h4_box_is_certified() {
+    let h4 = robot(H4, "h4", CertifyConfig::default());
+    assert!(h4.certifier.taylor.diagonal() && h4.certifier.taylor.terms() > 0);
+    let mut scratch = Scratch::new();
+    for h in [4.0, 16.0, 24.0] {
+        let v = h4.certifier.verdict(&h4_box(mm(h)), &mut scratch);
+        assert_eq!(v, BoxVerdict::Certified, "h = {h} mm");
+    }
+}
+
+/// The joint and Jacobian enclosures of [`Certifier::enclose`] hold the `f64` values at the
+/// points of a box (to their rounding), and the joints' are near the sampled ranges.
+#[test]
+fn the_enclosures_hold_at_the_points_of_a_box() {
+    let deg = std::f64::consts::PI / 180.0;
+    let delta = robot(DELTA, "delta", CertifyConfig::default());
+    let h4 = robot(H4, "h4", CertifyConfig::default());
+    let cases = [
+        (
+            &delta,
+            PoseBox::new(vec![-0.4, -0.4, -1.2], vec![0.4, 0.4, -0.7]),
+        ),
+        (
+            &h4,
+            PoseBox::new(
+                vec![-0.3, -0.3, -0.7, -40.0 * deg],
+                vec![0.3, 0.3, -0.25, 40.0 * deg],
+            ),
+        ),
+    ];
+    let mut rng = Rng::new(7);
+    let mut scratch = Scratch::new();
+    for (r, region) in cases {
+        let (mut checked, mut worst) = (0, 0.0f64);
+        for trial in 0..400 {
+            // Boxes of 1 to 64 mm (and the region's share of it in an angle).
+            let size = mm(2f64.powf(rng.uniform(0.0, 6.0)));
+            let centre = uniform_in(&mut rng, &region);
+            let half: Vec<f64> = (0..centre.len())
+                .map(|i| size * (region.hi[i] - region.lo[i]) / 0.6 / 2.0 * rng.uniform(0.5, 1.0))
+                .collect();
+            let b = PoseBox::new(
+                (0..centre.len()).map(|i| centre[i] - half[i]).collect(),
+                (0..centre.len()).map(|i| centre[i] + half[i]).collect(),
+            );
+            let v = r.certifier.verdict(&b, &mut scratch);
+            // The mean-value forms were computed (the hint is their by-product).
+            if scratch.taylor.smear.is_empty() {
+                continue;
+            }
+            checked += 1;
+            let n = r.kin.n;
+            let (mut lo, mut hi) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
+            for _ in 0..100 {
+                let x = uniform_in(&mut rng, &b);
+                let Some(q) = figures(r, &x).joints else {
+                    assert_ne!(v, BoxVerdict::Certified, "{}: {x:?} of {b:?}", r.name);
+                    continue;
+                };
+                let tol = |v: f64| 1e-9 * (1.0 + v.abs());
+                for (k, (&qk, e)) in q.iter().zip(&scratch.joints).enumerate() {
+                    assert!(
+                        e.is_undefined() || (e.lo - tol(qk) <= qk && qk <= e.hi + tol(qk)),
+                        "{} trial {trial}: joint {k} {qk} outside {e:?} at {x:?}",
+                        r.name
+                    );
+                    lo[k] = lo[k].min(qk);
+                    hi[k] = hi[k].max(qk);
+                }
+                for (i, (&a, e)) in jacobians_at(r, &x, &q)
+                    .iter()
+                    .zip(&scratch.jacobians)
+                    .enumerate()
+                {
+                    assert!(
+                        e.is_undefined() || (e.lo - tol(a) <= a && a <= e.hi + tol(a)),
+                        "{} trial {trial}: entry {i} {a} outside {e:?} at {x:?}",
+                        r.name
+                    );
+                }
+            }
+            for (k, e) in scratch.joints.iter().enumerate() {
+                if !e.is_undefined() && hi[k] > lo[k] {
+                    worst = worst.max(e.width() / (hi[k] - lo[k]));
+                }
+            }
+        }
+        println!(
+            "{}: {checked} boxes checked, widest joint enclosure {worst:.2} x the sampled range",
+            r.name
+        );
+        assert!(checked >= 100, "{}: {checked}", r.name);
+    }
+}
+
+/// Soundness over larger regions, the H4's with its whole turn of the nacelle, the delta's
+/// whole declared region, at a reduced budget.
+#[test]
+fn larger_regions_hold_at_their_points() {
+    let config = CertifyConfig {
+        max_boxes: 100_000,
+        ..CertifyConfig::default()
+    };
+    let deg = std::f64::consts::PI / 180.0;
+    let h4 = robot(H4, "h4", config);
+    let region = PoseBox::new(
+        vec![mm(-300.0), mm(-300.0), mm(-700.0), -45.0 * deg],
+        vec![mm(300.0), mm(300.0), mm(-250.0), 45.0 * deg],
+    );
+    check_soundness(&h4, &region, 4, (10_000, 20));
+    let delta = robot(DELTA, "delta", config);
+    let region = PoseBox::new(vec![-1.2, -1.2, -1.8], vec![1.2, 1.2, 0.0]);
+    check_soundness(&delta, &region, 5, (5000, 5000));
+}
