@@ -398,7 +398,12 @@ pub fn summary_markdown(study: &Study, level: usize) -> String {
         t,
         "\nOver the regular poses:\n\n| figure | unit | min | p5 | median | p95 | max |\n|---|---|---|---|---|---|---|"
     );
+    let angles = map.robot.pose_is_angle.iter().any(|a| *a);
     for ((name, d), (u, scale)) in s.distributions.iter().zip(figure_units(map)) {
+        // Rotation errors are all zero without an angle coordinate.
+        if name.starts_with("rotation") && !angles {
+            continue;
+        }
         if let Some(d) = d {
             let _ = writeln!(
                 t,
@@ -411,7 +416,42 @@ pub fn summary_markdown(study: &Study, level: usize) -> String {
             );
         }
     }
+    force_rows(&mut t, s, map);
     t
+}
+
+/// The force amplification (tool force per joint effort, `tau = J^T F`): the inverses of the
+/// velocity amplification's singular values, so its order statistics are theirs reversed.
+fn force_rows(t: &mut String, s: &Summary, map: &WorkspaceMap) {
+    let unit = if map.robot.joint_is_angle.iter().all(|a| *a) {
+        "N per N m"
+    } else if map.robot.joint_is_angle.iter().any(|a| *a) {
+        "N per N m or N"
+    } else {
+        "N per N"
+    };
+    let of = |name: &str| {
+        s.distributions
+            .iter()
+            .find(|(n, _)| *n == name)
+            .and_then(|(_, d)| *d)
+    };
+    for (name, from) in [
+        ("force_amplification_min", "velocity_amplification_max"),
+        ("force_amplification_max", "velocity_amplification_min"),
+    ] {
+        if let Some(d) = of(from) {
+            let _ = writeln!(
+                t,
+                "| {name} | {unit} | {:.4e} | {:.4e} | {:.4e} | {:.4e} | {:.4e} |",
+                1.0 / d.max,
+                1.0 / d.p95,
+                1.0 / d.median,
+                1.0 / d.p5,
+                1.0 / d.min
+            );
+        }
+    }
 }
 
 /// A picture: its file name, title, figure and scale.
