@@ -3,17 +3,7 @@
 
 mod common;
 
-use common::{pkmc, robot_path, robot_source};
-
-fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8(bytes.to_vec()).expect("UTF-8")
-}
+use common::{pkmc, robot_path, robot_source, scratch_dir as scratch, text};
 
 #[test]
 fn writes_the_header_and_the_source_with_the_prefix_and_scalar() {

@@ -4,17 +4,7 @@
 
 mod common;
 
-use common::{pkmc, robot_path};
-
-fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8(bytes.to_vec()).expect("UTF-8")
-}
+use common::{pkmc, robot_path, scratch_dir as scratch, text};
 
 #[test]
 fn a_delta_slice_is_mapped_certified_and_drawn() {

@@ -8,8 +8,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use pkm::analysis::{
-    Axis, FIGURES, FigureConfig, MapModel, PoseClass, PoseFigures, Summary, Sweep, WorkspaceMap,
-    sample_map,
+    Axis, FigureConfig, MapModel, PoseClass, PoseFigures, Summary, Sweep, WorkspaceMap, sample_map,
 };
 use pkm_codegen::certify::{Certification, Certifier, PoseBox};
 
@@ -466,7 +465,6 @@ struct Picture {
 
 /// The heat maps drawn for a 2D slice.
 fn pictures(angles: bool) -> Vec<Picture> {
-    let finite = |v: f64| v.is_finite().then_some(v);
     let mut out = vec![
         Picture {
             file: "parallel_conditioning.svg",
@@ -509,7 +507,6 @@ fn pictures(angles: bool) -> Vec<Picture> {
             value: |p| p.accuracy_with_sensors.map(|a| a.position_worst),
         },
     ];
-    let _ = finite;
     if angles {
         out.extend([
             Picture {
@@ -659,9 +656,4 @@ pub fn write(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
     }
     write_file(dir, "summary.md", summary.as_bytes(), &mut written)?;
     Ok(written)
-}
-
-/// The figure names (re-exported for the CLI's help).
-pub fn figure_names() -> &'static [&'static str] {
-    &FIGURES
 }

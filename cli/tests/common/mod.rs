@@ -9,6 +9,19 @@ pub fn pkmc(args: &[&str]) -> std::process::Output {
         .expect("pkmc runs")
 }
 
+/// An empty scratch directory path `name` in the target's temporary folder (removed if left
+/// by an earlier run; not created).
+pub fn scratch_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// A process's output as text.
+pub fn text(bytes: &[u8]) -> String {
+    String::from_utf8(bytes.to_vec()).expect("UTF-8")
+}
+
 /// A path relative to the repository root.
 pub fn repo(path: &str) -> String {
     format!("{}/../{path}", env!("CARGO_MANIFEST_DIR"))
