@@ -13,7 +13,7 @@ use pkm::analysis::{
 use pkm_codegen::certify::{Certification, Certifier, PoseBox};
 
 use crate::heat_map::{BoxKind, BoxOverlay, HeatMap, class_map_svg, heat_map_svg};
-use crate::map_csv::{write_boxes_csv, write_map_csv};
+use crate::map_csv::{display_unit, write_boxes_csv, write_map_csv};
 use crate::progress::Progress;
 
 /// What to draw besides the map.
@@ -224,13 +224,9 @@ pub fn check_boxes(map: &WorkspaceMap, c: &Certification) -> BoxCheck {
     out
 }
 
-/// A coordinate's display unit and scale (mm, deg).
+/// A coordinate's display unit and scale (mm, deg), as the CSV writes it.
 fn unit(map: &WorkspaceMap, i: usize) -> (&'static str, f64) {
-    if map.robot.pose_is_angle.get(i) == Some(&true) {
-        ("deg", 1f64.to_degrees())
-    } else {
-        ("mm", 1e3)
-    }
+    display_unit(&map.robot, i)
 }
 
 /// The volume's display unit and scale over the swept coordinates (`mm^2 deg`).
