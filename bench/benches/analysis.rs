@@ -20,8 +20,8 @@ use std::time::Instant;
 use nalgebra::SVector;
 use pkm::ParallelRobot;
 use pkm::analysis::{
-    FigureConfig, MapModel, PoseJacobians, Summary, Sweep, configuration_figures, pose_figures,
-    sample_map,
+    FigureConfig, FigureWork, MapModel, PoseJacobians, Summary, Sweep, configuration_figures,
+    pose_figures, sample_map,
 };
 use pkm::calibration::RobotModel;
 use pkm::robots::{delta, h4};
@@ -95,6 +95,7 @@ fn per_pose(quick: bool, model: &H4, sweep: &Sweep) -> Vec<(String, (f64, f64))>
         .collect();
     let k = xs.len().max(1);
     let mut work = PoseJacobians::zeros(4, 1);
+    let (mut scratch, mut scratch2) = (FigureWork::default(), FigureWork::default());
     let mut variants: Vec<Variant<'_>> = vec![
         (
             "pose_figures (IKM, Jacobians, figures)".into(),
@@ -105,6 +106,7 @@ fn per_pose(quick: bool, model: &H4, sweep: &Sweep) -> Vec<(String, (f64, f64))>
                     black_box(xs[i].as_slice()),
                     &config,
                     &mut work,
+                    &mut scratch,
                 ));
             }),
         ),
@@ -131,7 +133,12 @@ fn per_pose(quick: bool, model: &H4, sweep: &Sweep) -> Vec<(String, (f64, f64))>
             "  figures from the Jacobians".into(),
             Box::new(|i| {
                 let w = &mut works[i];
-                black_box(configuration_figures(&robot, black_box(w), &config));
+                black_box(configuration_figures(
+                    &robot,
+                    black_box(w),
+                    &config,
+                    &mut scratch2,
+                ));
             }),
         ),
     ];

@@ -21,8 +21,8 @@
 use nalgebra::Vector3;
 use pkm::ParallelRobot;
 use pkm::analysis::{
-    FigureConfig, MapModel, PoseClass, PoseFigures, PoseJacobians, configuration_figures,
-    pose_figures,
+    FigureConfig, FigureWork, MapModel, PoseClass, PoseFigures, PoseJacobians,
+    configuration_figures, pose_figures,
 };
 use pkm::calibration::RobotModel;
 use pkm::robots::{delta, linear_delta};
@@ -38,7 +38,12 @@ fn at_configuration(model: &dyn MapModel, x: &V3, q: &V3) -> PoseFigures {
     model
         .jacobians_at(x.as_slice(), q.as_slice(), &mut work)
         .expect("finite Jacobians");
-    configuration_figures(&robot, &work, &FigureConfig::default())
+    configuration_figures(
+        &robot,
+        &work,
+        &FigureConfig::default(),
+        &mut FigureWork::default(),
+    )
 }
 
 /// The figures at pose `x` through the model's IKM.
@@ -51,6 +56,7 @@ fn at_pose(model: &dyn MapModel, x: &V3) -> PoseFigures {
         x.as_slice(),
         &FigureConfig::default(),
         &mut work,
+        &mut FigureWork::default(),
     )
 }
 

@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
-use super::figures::{FigureConfig, PoseFigures, figures};
+use super::figures::{FigureConfig, FigureWork, PoseFigures, figures};
 use super::model::{MapModel, MapRobot, PoseJacobians, Refusal};
 use super::sweep::Sweep;
 
@@ -26,28 +26,30 @@ pub struct WorkspaceMap {
     pub poses: Vec<PoseFigures>,
 }
 
-/// The figures at pose `x`: the IKM and Jacobians of `model`, the joint ranges, then
-/// [`figures`].
+/// The figures at pose `x`: the IKM and Jacobians of `model` (into `jacobians`), the joint
+/// ranges, then [`figures`] (with `work`'s buffers).
 pub fn pose_figures(
     model: &dyn MapModel,
     robot: &MapRobot,
     x: &[f64],
     config: &FigureConfig,
-    work: &mut PoseJacobians,
+    jacobians: &mut PoseJacobians,
+    work: &mut FigureWork,
 ) -> PoseFigures {
-    if let Err(r) = model.linearise_at(x, work) {
+    if let Err(r) = model.linearise_at(x, jacobians) {
         return PoseFigures::from_refusal(r);
     }
-    configuration_figures(robot, work, config)
+    configuration_figures(robot, jacobians, config, work)
 }
 
-/// The figures of a configuration whose Jacobians are in `work` (the joint ranges checked).
+/// The figures of a configuration whose Jacobians are `jacobians` (the joint ranges checked).
 pub fn configuration_figures(
     robot: &MapRobot,
-    work: &PoseJacobians,
+    jacobians: &PoseJacobians,
     config: &FigureConfig,
+    work: &mut FigureWork,
 ) -> PoseFigures {
-    for (j, (q, limit)) in work.q.iter().zip(&robot.joint_limits).enumerate() {
+    for (j, (q, limit)) in jacobians.q.iter().zip(&robot.joint_limits).enumerate() {
         if let Some((lo, hi)) = limit
             && !(lo <= q && q <= hi)
         {
@@ -57,7 +59,7 @@ pub fn configuration_figures(
             });
         }
     }
-    figures(robot, work, config)
+    figures(robot, jacobians, config, work)
 }
 
 /// Samples `sweep` on `model`, on rayon's current pool; `progress(done)` after each chunk.
@@ -74,13 +76,19 @@ pub fn sample_map(
     let chunks: Vec<Vec<PoseFigures>> = (0..total.div_ceil(CHUNK))
         .into_par_iter()
         .map_init(
-            || (PoseJacobians::zeros(n, r), vec![0.0; n]),
-            |(work, x), c| {
+            || {
+                (
+                    PoseJacobians::zeros(n, r),
+                    FigureWork::default(),
+                    vec![0.0; n],
+                )
+            },
+            |(jacobians, work, x), c| {
                 let range = c * CHUNK..((c + 1) * CHUNK).min(total);
                 let out: Vec<PoseFigures> = range
                     .map(|i| {
                         sweep.pose(i, x);
-                        pose_figures(model, &robot, x, config, work)
+                        pose_figures(model, &robot, x, config, jacobians, work)
                     })
                     .collect();
                 progress(done.fetch_add(out.len(), Ordering::Relaxed) + out.len());

@@ -20,13 +20,14 @@
 //! println!("{} m^2 regular", Summary::of(&map).regular_volume);
 //! ```
 
+mod dense;
 pub mod figures;
 pub mod map;
 pub mod model;
 pub mod summary;
 pub mod sweep;
 
-pub use figures::{Accuracy, FigureConfig, PoseClass, PoseFigures};
+pub use figures::{Accuracy, FigureConfig, FigureWork, PoseClass, PoseFigures};
 pub use map::{WorkspaceMap, configuration_figures, pose_figures, sample_map};
 pub use model::{MapModel, MapRobot, MapSensor, PoseJacobians, Refusal};
 pub use summary::{Distribution, FIGURES, Summary};
