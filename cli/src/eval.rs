@@ -167,6 +167,14 @@ fn solve_error(e: SolveError) -> EvalError {
             what: "discriminant",
         },
         SolveError::Underflow { chain, scale } => EvalError::Underflow { chain, scale },
+        SolveError::NotConverged {
+            iterations,
+            residual,
+            ..
+        } => EvalError::NotConverged {
+            iterations,
+            residual,
+        },
     }
 }
 

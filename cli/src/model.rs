@@ -161,3 +161,26 @@ pub fn summary(src: &Source, model: &Model, kin: &Kinematics) -> String {
         kin.graph.len()
     )
 }
+
+/// The compiler's notes: each chain whose IKM has no closed form and is solved numerically,
+/// and why (`pkmc check` prints them under the summary).
+pub fn numeric_chain_notes(model: &Model, kin: &Kinematics) -> Vec<String> {
+    model
+        .chains
+        .iter()
+        .zip(&kin.ikm)
+        .filter_map(|(chain, solution)| match *solution {
+            pkm_codegen::passes::ikm::ChainSolution::Numeric { reason, .. } => Some(format!(
+                "note: chain {} is solved numerically ({}): the {} root of `{}` in its range",
+                chain.number,
+                reason.describe(&chain.joint_name),
+                match solution.numeric().map(|s| s.side) {
+                    Some(pkm::__private::RootSide::Lowest) => "lowest",
+                    _ => "highest",
+                },
+                chain.joint_name
+            )),
+            _ => None,
+        })
+        .collect()
+}

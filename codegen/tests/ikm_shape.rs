@@ -111,3 +111,39 @@ fn a_template_line_is_reported_once() {
     assert_eq!(e.matches("the IKM solver cannot handle").count(), 3, "{e}");
     assert!(!e.contains("copies of one template line"), "{e}");
 }
+
+/// A one-chain model whose closure has no closed form (a crank on a lead screw), the joint's
+/// range `range` and branch `branch`.
+fn screw(range: &str, branch: &str) -> String {
+    format!(
+        "robot r;\npose {{ z: length; }}\nchain 1 {{\n    actuator q revolute{range};\n    let B = [0.1 m * cos(q), 0.1 m * sin(q), 0.02 m * q / (360 deg)];\n    closure distance([0.05 m, 0 m, z], B) = 0.3 m;\n    branch {branch};\n}}\n"
+    )
+}
+
+#[test]
+fn without_a_closed_form_a_declared_range_gives_the_numeric_solve() {
+    let code = compile(&screw(" in -170 deg .. 170 deg", "+")).expect("numeric solve");
+    assert!(code.contains("solve_in_range"), "{code}");
+    assert!(code.contains("RootSide :: Highest"), "{code}");
+    let lowest = compile(&screw(" in -170 deg .. 170 deg", "-")).expect("numeric solve");
+    assert!(lowest.contains("RootSide :: Lowest"), "{lowest}");
+    // Without the range: the shape's error, whose hint says how to get the numeric solve.
+    let e = compile(&screw("", "+")).expect_err("no range to search");
+    assert!(
+        e.contains("appears inside a polynomial term")
+            && e.contains("solves the chain numerically"),
+        "{e}"
+    );
+}
+
+#[test]
+fn closed_forms_are_kept_where_they_exist() {
+    // A declared range does not turn a recognised shape into a numeric solve.
+    let code = compile(&one_chain(
+        "[0.3 m * cos(q), 0 m, 0.3 m * sin(q)]",
+        "revolute in -90 deg .. 90 deg",
+        "+",
+    ))
+    .expect("closed form");
+    assert!(!code.contains("solve_in_range"), "{code}");
+}

@@ -149,6 +149,7 @@
 
 use crate::graph::interval::Interval;
 use crate::passes::differentiate::Kinematics;
+use crate::passes::ikm::ChainSolution;
 use crate::passes::interval_solve::ChainIntervalSolver;
 use pkm_dsl::ir::{ActuatorKind, Model, PoseKind};
 use std::fmt;
@@ -214,6 +215,12 @@ pub enum CertifyError {
         /// Degrees of freedom of the kinematics.
         n: usize,
     },
+    /// Chain `chain` (1-based) has no closed-form IKM: its joint is solved numerically, and
+    /// the enclosures need the closed forms.
+    NumericChain {
+        /// 1-based chain number.
+        chain: usize,
+    },
 }
 
 impl fmt::Display for CertifyError {
@@ -233,6 +240,11 @@ impl fmt::Display for CertifyError {
                 f,
                 "the model has {pose} pose coordinates and {chains} chains, its kinematics {n} \
                  degrees of freedom"
+            ),
+            CertifyError::NumericChain { chain } => write!(
+                f,
+                "chain {chain} is solved numerically (no closed-form IKM): certification needs \
+                 every chain's closed form"
             ),
         }
     }
@@ -342,6 +354,9 @@ impl Certifier {
                 chains: model.chains.len(),
                 n,
             });
+        }
+        if let Some(k) = kin.ikm.iter().position(ChainSolution::is_numeric) {
+            return Err(CertifyError::NumericChain { chain: k + 1 });
         }
         if params.len() != kin.p {
             return Err(CertifyError::ParamLength {

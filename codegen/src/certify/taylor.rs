@@ -166,7 +166,8 @@ fn discriminants(g: &mut Graph, kin: &Kinematics) -> (Vec<NodeId>, Vec<NodeId>) 
                 let k2k0 = g.mul(k2, k0);
                 (g.mul(k1, k1), g.mul(four, k2k0))
             }
-            ChainSolution::Linear { .. } => (g.one(), g.zero()),
+            // `Certifier::new` refuses numeric chains; a linear one is always solvable.
+            ChainSolution::Linear { .. } | ChainSolution::Numeric { .. } => (g.one(), g.zero()),
         };
         d.push(g.sub(p, m));
         plus.push(p);

@@ -207,6 +207,12 @@ fn solves(
     for (k, solution) in kin.ikm.iter().enumerate() {
         let chain = k + 1;
         let q = format_ident!("q_{}", chain);
+        if let Some(statement) = numeric_solve(kin, leaves, rt, k, &q) {
+            out.plain.extend(statement.clone());
+            out.fused.extend(statement);
+            out.joints.push(q);
+            continue;
+        }
         let mine: Vec<TokenStream> = solution
             .coefficients()
             .iter()
@@ -271,6 +277,49 @@ fn solves(
     out.plain.extend(angles.clone());
     out.fused.extend(angles);
     out
+}
+
+/// `let q_k: T = solve_in_range(...)?;` for a chain without a closed form (`None` for the
+/// others): the residual and its slope as a closure of the joint, the scan and the
+/// safeguarded Newton in the runtime (`pkm::__private::solve_in_range`).
+fn numeric_solve(
+    kin: &Kinematics,
+    leaves: &Leaves<'_>,
+    rt: &TokenStream,
+    k: usize,
+    q: &syn::Ident,
+) -> Option<TokenStream> {
+    let solve = kin.ikm.get(k)?.numeric()?;
+    let chain = k + 1;
+    let leaf = |v: Var| match v {
+        Var::Joint(j) if usize::from(j) == k => quote!(#q),
+        v => leaves.tokens(v),
+    };
+    let graph = &kin.graph;
+    let program = schedule::schedule(graph, &solve.outputs);
+    let emitted = program::emit(graph, &program, &leaf, rt);
+    let statements = &emitted.statements;
+    let (f, df) = (emitted.outputs.first()?, emitted.outputs.get(1)?);
+    let side = match solve.side {
+        pkm_runtime::__private::RootSide::Highest => quote!(Highest),
+        pkm_runtime::__private::RootSide::Lowest => quote!(Lowest),
+    };
+    let (lo, hi) = (
+        Literal::f64_unsuffixed(solve.range.0),
+        Literal::f64_unsuffixed(solve.range.1),
+    );
+    Some(quote! {
+        // No closed form: the root of the closure in the joint's range, numerically.
+        let #q: T = #rt::solve_in_range(
+            #chain,
+            (#rt::lit::<T>(#lo), #rt::lit::<T>(#hi)),
+            #rt::RootSide::#side,
+            |#q: T| {
+                #statements
+                (#f, #df)
+            },
+        )?;
+    })
 }
 
 /// The statements of one chain's solve (binding `q`, in the second stream when `defer_angle`

@@ -56,7 +56,7 @@ pub fn module(
         kin,
         plan,
         leaves: Leaves { model },
-        docs: Docs::new(plan, kin.n, kin.r, kin.p),
+        docs: Docs::new(plan, kin, kin.p),
         rt: rt.clone(),
     };
     let types = types::items(&ctx);
@@ -199,15 +199,23 @@ pub struct Docs {
 }
 
 impl Docs {
-    fn new(plan: &Plan, n: usize, r: usize, slots: usize) -> Self {
+    fn new(plan: &Plan, kin: &Kinematics, slots: usize) -> Self {
+        let (n, r) = (kin.n, kin.r);
         let ops = |f: Function| ops_doc(&plan.get(f).ops);
+        let numeric_doc = crate::passes::ikm::numeric_chains_doc(&kin.ikm);
+        let how = if numeric_doc.is_some() {
+            "by closed forms and numeric solves"
+        } else {
+            "in closed form"
+        };
+        let numeric = numeric_doc.map(|d| format!("\n\n{d}")).unwrap_or_default();
         Docs {
             ikm: format!(
-                "Inverse kinematic model q = IKM(x) in closed form ({n} pose variables -> {n} joints).\n\n\
+                "Inverse kinematic model q = IKM(x) {how} ({n} pose variables -> {n} joints).\n\n\
                  Each revolute chain solves a cos q + b sin q = c with \
                  q = atan2(b c +- a s, a c -+ b s), s = sqrt(a^2 + b^2 - c^2) (one square root, and one atan \
                  through the half-angle form, since the radius of that atan2 is a^2 + b^2); \
-                 each prismatic chain the quadratic k2 q^2 + k1 q + k0 = 0 with its declared root.\n\n{}",
+                 each prismatic chain the quadratic k2 q^2 + k1 q + k0 = 0 with its declared root.{numeric}\n\n{}",
                 ops(Function::Ikm)
             ),
             constraints: format!(

@@ -90,7 +90,8 @@ fn roots(solution: &ChainSolution) -> Option<[Branch; 2]> {
     match solution {
         ChainSolution::Revolute { .. } => Some([Branch::Plus, Branch::Minus]),
         ChainSolution::Quadratic { .. } => Some([Branch::Max, Branch::Min]),
-        ChainSolution::Linear { .. } => None,
+        // A numeric chain with a `branch where` is refused before (`ikm::solve`).
+        ChainSolution::Linear { .. } | ChainSolution::Numeric { .. } => None,
     }
 }
 

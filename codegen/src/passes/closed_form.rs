@@ -137,6 +137,16 @@ pub fn solve<B: Backend>(
                 half_angle: Some(HalfAngle { y, x, r }),
             })
         }
+        // Solved by `numeric::solve_root` and the emitters' own numeric solves before they
+        // reach here: no closed form, so no value (NaN, never a plausible joint).
+        ChainSolution::Numeric { .. } => {
+            let nan = b.lit(f64::NAN);
+            let [q] = b.bind([q_name], [nan], false);
+            Ok(Solved {
+                q,
+                half_angle: None,
+            })
+        }
         ChainSolution::Quadratic { branch, .. } => {
             let [k2, k1, k0] = b.bind(
                 ["k2", "k1", "k0"],
@@ -258,6 +268,16 @@ pub enum SolveError {
         chain: usize,
         /// The larger term, `max(|plus|, |minus|)`.
         scale: f64,
+    },
+    /// The numeric solve of a chain without a closed form did not converge (a residual
+    /// that is not finite inside the bracket).
+    NotConverged {
+        /// 1-based chain number.
+        chain: usize,
+        /// Refinement steps taken.
+        iterations: usize,
+        /// `|f|` at the last iterate.
+        residual: f64,
     },
 }
 

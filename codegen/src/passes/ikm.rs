@@ -12,9 +12,10 @@ use crate::graph::expr::{Graph, Node, NodeId, Terms, Var};
 use pkm_dsl::Diagnostic;
 use pkm_dsl::ir::{ActuatorKind, Branch, Model};
 use pkm_dsl::op::Op;
+use pkm_runtime::__private::RootSide;
 
 /// How one chain's joint is computed from the pose.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ChainSolution {
     /// a cos q + b sin q = c; q = atan2(b c +- a s, a c -+ b s) with s = sqrt(a^2 + b^2 - c^2).
     Revolute {
@@ -50,6 +51,20 @@ pub enum ChainSolution {
         /// Constant term.
         k0: NodeId,
     },
+    /// No closed form: `residual(q) = 0` solved at run time inside the joint's declared range
+    /// (`pkm::__private::solve_in_range`: a scan, then safeguarded Newton).
+    Numeric {
+        /// The closure `f(x, p, q)`.
+        residual: NodeId,
+        /// `df/dq`.
+        slope: NodeId,
+        /// The joint's declared range (SI).
+        range: (f64, f64),
+        /// `Plus` / `Max`: the highest root of the range; `Minus` / `Min`: the lowest.
+        branch: Branch,
+        /// Why no closed form was recognised (for the compiler's note).
+        reason: NoClosedForm,
+    },
 }
 
 impl ChainSolution {
@@ -62,7 +77,7 @@ impl ChainSolution {
             | ChainSolution::Quadratic {
                 branch, condition, ..
             } => Some((branch, condition)),
-            ChainSolution::Linear { .. } => None,
+            ChainSolution::Linear { .. } | ChainSolution::Numeric { .. } => None,
         }
     }
 
@@ -84,6 +99,19 @@ impl ChainSolution {
                 condition,
             },
             linear @ ChainSolution::Linear { .. } => linear,
+            ChainSolution::Numeric {
+                residual,
+                slope,
+                range,
+                reason,
+                ..
+            } => ChainSolution::Numeric {
+                residual,
+                slope,
+                range,
+                branch,
+                reason,
+            },
         }
     }
 
@@ -98,14 +126,76 @@ impl ChainSolution {
     }
 
     /// The coefficient nodes, in the order the closed-form solve reads them: (a, b, c),
-    /// (k2, k1, k0) or (k1, k0).
+    /// (k2, k1, k0) or (k1, k0); none for a numeric chain (its residual depends on q).
     pub fn coefficients(&self) -> Vec<NodeId> {
         match *self {
             ChainSolution::Revolute { a, b, c, .. } => vec![a, b, c],
             ChainSolution::Quadratic { k2, k1, k0, .. } => vec![k2, k1, k0],
             ChainSolution::Linear { k1, k0 } => vec![k1, k0],
+            ChainSolution::Numeric { .. } => Vec::new(),
         }
     }
+
+    /// Whether the chain is solved numerically.
+    pub fn is_numeric(&self) -> bool {
+        matches!(self, ChainSolution::Numeric { .. })
+    }
+
+    /// A numeric chain's solve as the back ends print it (`None` for a closed form).
+    pub fn numeric(&self) -> Option<NumericSolve> {
+        match *self {
+            ChainSolution::Numeric {
+                residual,
+                slope,
+                range,
+                branch,
+                ..
+            } => Some(NumericSolve {
+                outputs: [residual, slope],
+                range,
+                side: match branch {
+                    Branch::Plus | Branch::Max => RootSide::Highest,
+                    Branch::Minus | Branch::Min => RootSide::Lowest,
+                },
+            }),
+            _ => None,
+        }
+    }
+}
+
+/// The documentation sentence on the chains solved numerically (`None` when every chain has
+/// a closed form): which, how, and that the op count leaves their residual evaluations out.
+pub fn numeric_chains_doc(solutions: &[ChainSolution]) -> Option<String> {
+    let numeric: Vec<String> = solutions
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.is_numeric())
+        .map(|(k, _)| (k + 1).to_string())
+        .collect();
+    let (last, rest) = numeric.split_last()?;
+    let chains = if rest.is_empty() {
+        format!("Chain {last} has")
+    } else {
+        format!("Chains {} and {last} have", rest.join(", "))
+    };
+    Some(format!(
+        "{chains} no closed form: each is solved numerically inside its joint's declared range (the closure and its slope evaluated at {} joints from the branch's end of the range, then safeguarded Newton, at most {} steps, in the first bracket; UNREACHABLE when no sign change is found, NOT_CONVERGED when the bracket does not close). The op count leaves these evaluations out.",
+        pkm_runtime::__private::SCAN_POINTS,
+        pkm_runtime::__private::MAX_REFINE_STEPS
+    ))
+}
+
+/// What a back end prints of a numeric chain: the program of `outputs` (the closure and its
+/// slope, leaves the pose, the parameters and the chain's joint) driving the runtime's root
+/// search over `range` from `side`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NumericSolve {
+    /// `[f, df/dq]`.
+    pub outputs: [NodeId; 2],
+    /// The joint's declared range (SI).
+    pub range: (f64, f64),
+    /// Which root of the range.
+    pub side: RootSide,
 }
 
 /// Every chain's coefficient nodes, chain after chain: the outputs of the IKM program.
@@ -131,25 +221,111 @@ enum Shape {
     NotLinearArgument,
 }
 
-/// Recognise chain `k`'s closure `f` and return its closed-form solution.
+impl Shape {
+    fn reason(self) -> NoClosedForm {
+        match self {
+            Shape::Outside(what) => NoClosedForm::Inside(what),
+            Shape::Degree => NoClosedForm::Degree,
+            Shape::NotLinearArgument => NoClosedForm::TrigArgument,
+        }
+    }
+}
+
+/// Why a chain has no closed-form IKM (the note on its numeric solve).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NoClosedForm {
+    /// The joint appears inside this (`"a square root"`, ...).
+    Inside(&'static str),
+    /// Degree above 2 in the joint (or in its cosine and sine).
+    Degree,
+    /// A trigonometric argument other than the joint plus a constant.
+    TrigArgument,
+    /// A revolute closure not of the form `a cos q + b sin q = c`.
+    NotCircle,
+}
+
+impl NoClosedForm {
+    /// The reason, naming the joint `joint`.
+    pub fn describe(self, joint: &str) -> String {
+        match self {
+            NoClosedForm::Inside(what) => format!("`{joint}` appears inside {what}"),
+            NoClosedForm::Degree => format!("the closure has degree above 2 in `{joint}`"),
+            NoClosedForm::TrigArgument => {
+                format!("a trigonometric argument is not `{joint}` plus a constant")
+            }
+            NoClosedForm::NotCircle => {
+                format!("the closure is not of the form a cos {joint} + b sin {joint} = c")
+            }
+        }
+    }
+}
+
+/// Recognise chain `k`'s closure `f` and return its closed-form solution; without one, the
+/// numeric solve when the joint's range is declared.
+///
+/// # Errors
+/// The shape's diagnostic when the range is not declared (the hint says how to get the
+/// numeric solve), and a `branch where` on a chain without a closed form.
 pub fn solve(
     g: &mut Graph,
     model: &Model,
     k: usize,
     f: NodeId,
 ) -> Result<ChainSolution, Diagnostic> {
+    let (diagnostic, reason) = match closed_form(g, model, k, f) {
+        Ok(s) => return Ok(s),
+        Err(e) => e,
+    };
+    let chain = &model.chains[k];
+    let Some(range) = chain.limits else {
+        // The same words in every copy of a template line, so that its copies merge.
+        let hint = diagnostic.hint.clone().unwrap_or_default();
+        return Err(diagnostic.hint(format!(
+            "{hint}; or declare the joint's range in its actuator line (`actuator q revolute in -90 deg .. 90 deg;`) and the IKM solves the chain numerically inside it"
+        )));
+    };
+    if let Some(condition) = &chain.branch_condition {
+        return Err(Diagnostic::new(
+            format!(
+                "chain {} has no closed-form IKM ({}), and `branch where` does not apply to its numeric solve",
+                chain.number,
+                reason.describe(&chain.joint_name)
+            ),
+            condition.span,
+        )
+        .label("a condition on the root")
+        .hint("a numerically solved chain takes the highest root of its joint range (`branch +` or `branch max`) or the lowest (`branch -` or `branch min`)"));
+    }
+    let slope = crate::graph::diff::derivative(g, f, Var::Joint(k as u16));
+    Ok(ChainSolution::Numeric {
+        residual: f,
+        slope,
+        range,
+        branch: chain.branch,
+        reason,
+    })
+}
+
+/// Chain `k`'s closed form, or the shape's diagnostic and what it says in a few words.
+fn closed_form(
+    g: &mut Graph,
+    model: &Model,
+    k: usize,
+    f: NodeId,
+) -> Result<ChainSolution, (Diagnostic, NoClosedForm)> {
     let chain = &model.chains[k];
     let q = Var::Joint(k as u16);
+    let shape_error = |s: Shape| (shape_error(model, k, s), s.reason());
     match chain.actuator {
         ActuatorKind::Revolute => {
-            let coeffs = trig_poly(g, f, q).map_err(|s| shape_error(model, k, s))?;
+            let coeffs = trig_poly(g, f, q).map_err(shape_error)?;
             if !identity_holds(g, model, &coeffs) {
-                return Err(Diagnostic::new(
+                return Err((Diagnostic::new(
                     format!("the closure of chain {} is not of the form a cos q + b sin q = c", chain.number),
                     chain.closure_span,
                 )
                 .label("the IKM solver cannot handle this shape")
-                .hint("the arm end must move on a circle about the motor axis: `B = P + l * (cos(q) * a - sin(q) * ez)` with a perpendicular to ez and of unit length"));
+                .hint("the arm end must move on a circle about the motor axis: `B = P + l * (cos(q) * a - sin(q) * ez)` with a perpendicular to ez and of unit length"), NoClosedForm::NotCircle));
             }
             let [k0, kc, ks, kcc, _, _] = coeffs;
             let sum = g.add(k0, kcc);
@@ -163,7 +339,7 @@ pub fn solve(
             })
         }
         ActuatorKind::Prismatic => {
-            let [k0, k1, k2] = poly(g, f, q).map_err(|s| shape_error(model, k, s))?;
+            let [k0, k1, k2] = poly(g, f, q).map_err(shape_error)?;
             if g.as_const(k2) == Some(0.0) {
                 Ok(ChainSolution::Linear { k1, k0 })
             } else {

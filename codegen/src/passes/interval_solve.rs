@@ -209,6 +209,10 @@ impl ChainIntervalSolver {
 
     /// The verdict of one root (`None`: the solution's own branch), from the coefficients.
     fn root(&self, coefficients: &[Interval; 3], root: Option<Branch>) -> ChainVerdict {
+        // No closed form to enclose (the certification refuses such models up front).
+        if self.solution.is_numeric() {
+            return ChainVerdict::Undecided;
+        }
         let solution = match root {
             Some(root) => self.solution.with_branch(root, None),
             None => self.solution,

@@ -6,8 +6,10 @@
 use crate::graph::eval;
 use crate::graph::expr::{Graph, NodeId, Var};
 use crate::passes::closed_form::{self, F64, SolveError};
-use crate::passes::ikm::ChainSolution;
+use crate::passes::ikm::{ChainSolution, NumericSolve};
 use pkm_dsl::ir::{Branch, IkmCheck, Model, PoseKind};
+use pkm_runtime::__private::solve_in_range;
+use pkm_runtime::Error;
 
 /// Why one chain's `f64` solve failed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,6 +50,9 @@ pub fn solve_root(
         Some(root) => solution.with_branch(root, None),
         None => *solution,
     };
+    if let Some(solve) = solution.numeric() {
+        return numeric_root(g, k, &solve, p, x);
+    }
     let coefficients = eval::eval(g, &solution.coefficients(), &env(p, x, None));
     let mut next = coefficients.into_iter();
     let solved = closed_form::solve(
@@ -58,6 +63,40 @@ pub fn solve_root(
         "q",
     )?;
     Ok(solved.q)
+}
+
+/// Chain `k`'s numeric root, by the generated IKM's own solve (`pkm::__private`) on the
+/// residual and slope evaluated from the graph.
+fn numeric_root(
+    g: &Graph,
+    k: usize,
+    solve: &NumericSolve,
+    p: &[f64],
+    x: &[f64],
+) -> Result<f64, SolveError> {
+    let chain = k + 1;
+    let f = |q: f64| {
+        let v = eval::eval(g, &solve.outputs, &env(p, x, Some((k, q))));
+        (
+            v.first().copied().unwrap_or(f64::NAN),
+            v.get(1).copied().unwrap_or(f64::NAN),
+        )
+    };
+    solve_in_range(chain, solve.range, solve.side, f).map_err(|e| match e {
+        Error::Unreachable { discriminant, .. } => SolveError::Unreachable {
+            chain,
+            discriminant,
+        },
+        Error::NotConverged {
+            iterations,
+            residual,
+        } => SolveError::NotConverged {
+            chain,
+            iterations,
+            residual,
+        },
+        _ => SolveError::NonFiniteDiscriminant,
+    })
 }
 
 /// Whether the condition node `condition` of chain `k` is positive at joint `q`.

@@ -9,6 +9,7 @@ use super::tables::{c_string, double};
 use super::{Context, ops};
 use super::{closed_fkm, dynamics};
 use crate::graph::expr::Var;
+use crate::passes::ikm::ChainSolution;
 use crate::passes::plan::Function;
 
 /// The leaves of the fused graphs: sin q_k and cos q_k of a revolute chain are the solve's
@@ -91,13 +92,23 @@ fn ikm(ctx: &Context<'_>) -> CFunction {
     );
     CFunction {
         doc: vec![
-            format!("Inverse kinematics q = IKM(x) in closed form: x ({n}, SI), q_out ({n}, rad or m)."),
+            format!(
+                "Inverse kinematics q = IKM(x) {}: x ({n}, SI), q_out ({n}, rad or m).",
+                if ctx.kin.ikm.iter().any(ChainSolution::is_numeric) {
+                    "by closed forms and numeric solves"
+                } else {
+                    "in closed form"
+                }
+            ),
             "Each revolute chain solves a cos q + b sin q = c, each prismatic chain its quadratic".to_owned(),
             "with the model's declared root (pkm's ikm).".to_owned(),
             "Statuses: UNREACHABLE (chain, discriminant), OUT_OF_RANGE (variable, value),".to_owned(),
             "NON_FINITE (\"pose\", \"params\", \"result\", \"discriminant\"), UNDERFLOW, BRANCH_CONDITION.".to_owned(),
-            ops(ctx, Function::Ikm),
-        ],
+        ]
+        .into_iter()
+        .chain(crate::passes::ikm::numeric_chains_doc(&ctx.kin.ikm).map_or_else(Vec::new, |d| wrap(&d, 90)))
+        .chain([ops(ctx, Function::Ikm)])
+        .collect(),
         signature: format!(
             "{p}_status {p}_ikm(const {p}_params *p, const {p}_real x[{n}], {p}_real q_out[{n}], {p}_error *err)"
         ),
@@ -653,4 +664,19 @@ pub fn definitions(ctx: &Context<'_>) -> String {
         s.push_str("}\n\n");
     }
     s
+}
+
+/// `text` in lines of at most `width` characters, broken between words.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in text.split_whitespace() {
+        match lines.last_mut() {
+            Some(line) if line.len() + 1 + word.len() <= width => {
+                line.push(' ');
+                line.push_str(word);
+            }
+            _ => lines.push(word.to_owned()),
+        }
+    }
+    lines
 }

@@ -2,10 +2,12 @@
 //! `NAME.h` and a source `NAME.c` instead of Rust tokens. The math of every function is the
 //! graph the Rust module is printed from; what the Rust runtime adds around it (the checked
 //! solves, `J`, `H`, the TEJ, Newton's FKM) is one static C runtime (`runtime.c`, the same
-//! text for every robot) placed in the source after the robot's sizes and scalar type.
+//! text for every robot) placed in the source after the robot's sizes and scalar type, and
+//! `runtime_root.c` after it in the files of models with a chain solved numerically.
 //!
 //! - [`expr`]: the operations and scheduled programs as C statements;
-//! - [`solve`]: the closed-form joint solves (a [`crate::passes::closed_form::Backend`] printing C);
+//! - [`solve`]: the closed-form joint solves (a [`crate::passes::closed_form::Backend`] printing C)
+//!   and the numeric ones (the runtime's root search driven by the residual printed inline);
 //! - [`header`]: the public declarations (types, tables, prototypes with their docs);
 //! - [`functions`]: the function bodies, with [`body`] (what they are assembled from),
 //!   [`dynamics`] (the mass matrix and the inverse dynamics) and [`closed_fkm`] (the FKM of
@@ -26,12 +28,17 @@ pub mod solve;
 pub mod tables;
 
 use crate::passes::differentiate::Kinematics;
+use crate::passes::ikm::ChainSolution;
 use crate::passes::plan::Plan;
 use pkm_dsl::ir::Model;
 use pkm_dsl::op::Op;
 
 /// The runtime, placed in every source after the robot's definitions.
 pub const RUNTIME: &str = include_str!("runtime.c");
+
+/// The root search of the chains without a closed form, appended to [`RUNTIME`] only in the
+/// files of models that have one (the others' C is unchanged by it).
+pub const RUNTIME_ROOT: &str = include_str!("runtime_root.c");
 
 /// The C scalar type of the emitted functions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -180,6 +187,10 @@ fn source(ctx: &Context<'_>) -> String {
     s.push('\n');
     s.push_str(RUNTIME);
     s.push('\n');
+    if ctx.kin.ikm.iter().any(ChainSolution::is_numeric) {
+        s.push_str(RUNTIME_ROOT);
+        s.push('\n');
+    }
     s.push_str(&header::status_name(ctx));
     s.push_str(&functions::definitions(ctx));
     s

@@ -10,6 +10,7 @@ use crate::graph::schedule;
 use crate::passes::closed_form::{self, Backend, HalfAngle};
 use crate::passes::differentiate::Kinematics;
 use crate::passes::ikm::ChainSolution;
+use pkm_runtime::__private::RootSide;
 use std::convert::Infallible;
 
 /// Prints one chain's solve: statements, and the angle's binding apart when deferred.
@@ -149,6 +150,12 @@ pub fn solves(
     for (k, solution) in kin.ikm.iter().enumerate() {
         let chain = k + 1;
         let q = format!("q_{chain}");
+        if let Some(text) = numeric_solve(kin, leaf, scalar, k) {
+            out.plain.push_str(&text);
+            out.fused.push_str(&text);
+            out.joints.push(q);
+            continue;
+        }
         let mine: Vec<String> = solution
             .coefficients()
             .iter()
@@ -200,6 +207,40 @@ pub fn solves(
     out.plain.push_str(&angles);
     out.fused.push_str(&angles);
     out
+}
+
+/// A chain without a closed form (`None` for the others): the runtime's root search
+/// (`pkm_root_begin` / `pkm_root_step`, as `pkm::__private::RootSearch`) driven by the
+/// residual and its slope printed inline, joint `rs_k.q`.
+fn numeric_solve(
+    kin: &Kinematics,
+    leaf: &dyn Fn(Var) -> String,
+    scalar: Scalar,
+    k: usize,
+) -> Option<String> {
+    let solve = kin.ikm.get(k)?.numeric()?;
+    let chain = k + 1;
+    let search = format!("rs_{chain}");
+    let leaf = |v: Var| match v {
+        Var::Joint(j) if usize::from(j) == k => format!("{search}.q"),
+        v => leaf(v),
+    };
+    let graph = &kin.graph;
+    let program = schedule::schedule(graph, &solve.outputs);
+    let printed = expr::program(graph, &program, &leaf, scalar);
+    let (f, df) = (printed.outputs.first()?, printed.outputs.get(1)?);
+    let (lo, hi) = solve.range;
+    let highest = solve.side == RootSide::Highest;
+    let body: String = printed
+        .statements
+        .lines()
+        .map(|l| format!("        {l}\n"))
+        .collect();
+    Some(format!(
+        "    /* chain {chain}: no closed form, the root of its closure in the joint's range, numerically. */\n    pkm_real q_{chain};\n    {{\n        pkm_root_search {search};\n        if (!pkm_root_begin(&{search}, {chain}, {}, {}, {highest})) {{\n            return pkm_non_finite(err, \"joint range\");\n        }}\n        for (;;) {{\n{body}            if (pkm_root_step(&{search}, {f}, {df})) {{\n                break;\n            }}\n        }}\n        if ((st = pkm_root_result(&{search}, &q_{chain}, err)) != PKM_OK) {{\n            return st;\n        }}\n    }}\n",
+        lit(lo, scalar),
+        lit(hi, scalar),
+    ))
 }
 
 /// A `branch where` chain whose root is selected at run time.
