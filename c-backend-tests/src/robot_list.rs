@@ -1,9 +1,10 @@
 /// The emitted robots: (name, model file relative to the workspace root).
-pub const ROBOTS: [(&str, &str); 6] = [
+pub const ROBOTS: [(&str, &str); 7] = [
     ("h4", "robots/h4.robot"),
     ("h4_rich", "robots/h4_rich.robot"),
     ("delta", "robots/delta.robot"),
     ("linear_delta", "robots/linear_delta.robot"),
     ("gough_stewart", "robots/gough_stewart.robot"),
+    ("helical_delta", "robots/helical_delta.robot"),
     ("five_bar", "examples/custom-robot/robot/five_bar.robot"),
 ];

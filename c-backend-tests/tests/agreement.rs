@@ -489,6 +489,15 @@ agreement!(
     c_backend_tests::robots::gough_stewart_f::Robot
 );
 agreement!(
+    helical_delta,
+    pkm::robots::helical_delta::Robot,
+    3,
+    1,
+    pkm_tests::registry::HELICAL_DELTA.sample,
+    c_backend_tests::robots::helical_delta_d::Robot,
+    c_backend_tests::robots::helical_delta_f::Robot
+);
+agreement!(
     five_bar,
     custom_robot::my_robot::Robot,
     2,

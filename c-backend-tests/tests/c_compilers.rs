@@ -181,6 +181,9 @@ fn inputs(robot: &str, n: usize) -> String {
             "gough_stewart" => (pkm_tests::registry::GOUGH_STEWART.sample)(&mut rng)
                 .as_slice()
                 .to_vec(),
+            "helical_delta" => (pkm_tests::registry::HELICAL_DELTA.sample)(&mut rng)
+                .as_slice()
+                .to_vec(),
             _ => vec![rng.uniform(-0.05, 0.05), rng.uniform(0.12, 0.2)],
         };
         assert_eq!(x.len(), n);

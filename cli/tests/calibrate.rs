@@ -16,7 +16,7 @@ use pkm::calibration::{
     CalibrationConfig, CalibrationModel, Measured, Observation, RobotModel, identify,
 };
 use pkm::params_file::{from_toml, parse_slots};
-use pkm::robots::{delta, gough_stewart, h4, linear_delta};
+use pkm::robots::{delta, gough_stewart, h4, helical_delta, linear_delta};
 use pkmc::calibrate::{InterpretedModel, Request, run};
 use pkmc::eval::Evaluator;
 
@@ -71,6 +71,12 @@ fn measured_pose(o: &Observation) -> Vec<f64> {
 /// A pose uniform in the delta test box: x, y in [-0.3, 0.3] m, z in [-1.1, -0.8] m.
 fn delta_pose(rng: &mut Rng) -> [f64; 3] {
     uniform_in(rng, [(-0.3, 0.3), (-0.3, 0.3), (-1.1, -0.8)])
+}
+
+/// A pose uniform in a box of the helical Delta's test workspace (every chain solved
+/// numerically): x, y in [-20, 20] mm, z in [-275, -245] mm.
+fn helical_delta_pose(rng: &mut Rng) -> [f64; 3] {
+    uniform_in(rng, [(-0.02, 0.02), (-0.02, 0.02), (-0.275, -0.245)])
 }
 
 /// A fresh output path in the test scratch directory (no file there).
@@ -366,6 +372,7 @@ fn interpreted_model_agrees_with_the_generated_robots() {
     interpreted_agrees::<gough_stewart::Robot, 6, 2>("gough_stewart", |r| {
         uniform_in(r, gough_stewart_box)
     });
+    interpreted_agrees::<helical_delta::Robot, 3, 1>("helical_delta", helical_delta_pose);
 }
 
 #[test]
@@ -383,9 +390,13 @@ fn interpreted_identification_equals_the_generated_one_on_the_example() {
     assert_close("params", &i.params, &g.params, 1e-9);
 }
 
-/// Noise-free simulated measurements (x, y, z) of a delta robot with geometric errors.
-fn delta_campaign(rng: &mut Rng) -> Vec<Observation> {
-    let model = RobotModel::<delta::Robot, 3, 1>::new();
+/// Noise-free simulated measurements (x, y, z) of `Rb` with geometric errors, at 40 poses
+/// drawn by `sample`.
+fn campaign<Rb: ParallelRobot<f64, 3, 1>>(
+    rng: &mut Rng,
+    sample: fn(&mut Rng) -> [f64; 3],
+) -> Vec<Observation> {
+    let model = RobotModel::<Rb, 3, 1>::new();
     let truth: Vec<f64> = model
         .nominal()
         .iter()
@@ -393,7 +404,7 @@ fn delta_campaign(rng: &mut Rng) -> Vec<Observation> {
         .collect();
     let mut observations = Vec::new();
     while observations.len() < 40 {
-        let x = delta_pose(rng);
+        let x = sample(rng);
         let Ok(q) = model.ikm(&truth, &x) else {
             continue;
         };
@@ -406,20 +417,25 @@ fn delta_campaign(rng: &mut Rng) -> Vec<Observation> {
     observations
 }
 
-#[test]
-fn another_model_calibrates_through_the_command_too() {
-    let mut rng = Rng::new(3);
-    let observations = delta_campaign(&mut rng);
-    let model = RobotModel::<delta::Robot, 3, 1>::new();
-    let data = scratch("delta.csv");
+/// `pkmc calibrate` on `campaign::<Rb>`: the report names the robot, the identified set
+/// reproduces every measured pose (noise-free data: the fit is exact), `run` writes nothing.
+fn calibrates_through_the_command<Rb: ParallelRobot<f64, 3, 1>>(
+    name: &str,
+    seed: u64,
+    sample: fn(&mut Rng) -> [f64; 3],
+) {
+    let mut rng = Rng::new(seed);
+    let observations = campaign::<Rb>(&mut rng, sample);
+    let model = RobotModel::<Rb, 3, 1>::new();
+    let data = scratch(&format!("{name}.csv"));
     std::fs::write(
         &data,
-        write_observations(&Columns::of(&model), &observations, "noise-free delta"),
+        write_observations(&Columns::of(&model), &observations, "noise-free"),
     )
     .expect("scratch");
-    let out = scratch("delta.toml");
+    let out = scratch(&format!("{name}.toml"));
     let (report, output) = run(&Request {
-        model: robot_path("delta").into(),
+        model: robot_path(name).into(),
         data: data.clone(),
         out: Some(out.clone()),
         start: None,
@@ -430,23 +446,27 @@ fn another_model_calibrates_through_the_command_too() {
     })
     .expect("calibrates");
     assert!(
-        report.contains("robot `delta`: 40 observations"),
+        report.contains(&format!("robot `{name}`: 40 observations")),
         "{report}"
     );
     let (path, text) = output.expect("an output");
     assert_eq!(path, out);
     assert!(!out.exists(), "run() itself writes nothing");
-    let identified = parse_slots(&text, "delta", &model.param_names()).expect("parameter file");
-    // Noise-free data: the fit is exact; the identified set reproduces every measured pose.
-    let identified_model_poses: Vec<Vec<f64>> = observations
-        .iter()
-        .map(|o| {
-            model
-                .fkm(&identified, &o.q, &measured_pose(o))
-                .expect("fkm")
-        })
-        .collect();
-    for (o, x) in observations.iter().zip(&identified_model_poses) {
-        assert_close("pose", x, &measured_pose(o), 1e-9);
+    let identified = parse_slots(&text, name, &model.param_names()).expect("parameter file");
+    for o in &observations {
+        let x = model
+            .fkm(&identified, &o.q, &measured_pose(o))
+            .expect("fkm");
+        assert_close("pose", &x, &measured_pose(o), 1e-9);
     }
+}
+
+#[test]
+fn another_model_calibrates_through_the_command_too() {
+    calibrates_through_the_command::<delta::Robot>("delta", 3, delta_pose);
+}
+
+#[test]
+fn a_model_solved_numerically_calibrates_through_the_command_too() {
+    calibrates_through_the_command::<helical_delta::Robot>("helical_delta", 4, helical_delta_pose);
 }

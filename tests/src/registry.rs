@@ -110,6 +110,18 @@ pub const GOUGH_STEWART: Entry<6> = Entry {
     joint_unit: "m",
 };
 
+/// The helical Delta: cranks on lead screws, every chain solved numerically
+/// (robots/helical_delta.robot).
+pub const HELICAL_DELTA: Entry<3> = Entry {
+    sample: helical_delta_pose,
+    redundant_fkm_sample: helical_delta_pose,
+    battery_seed: 50,
+    fkm_seed: 0x4e11,
+    redundant_fkm_seed: 6,
+    direct_q: DirectQ::Independent("the wire does not depend on the cranks directly"),
+    joint_unit: "rad",
+};
+
 /// Calls `$tests!(name, module, N, R, entry)` once per robot of `pkm::robots`: `name` an
 /// identifier for the generated test module, `module` the robot's path (its `Robot`, `Pose`,
 /// `Joints`, `tej`, ...), `N` and `R` its pose and sensor counts, `entry` its [`Entry`].
@@ -123,6 +135,7 @@ macro_rules! for_every_robot {
         $tests! { delta, pkm::robots::delta, 3, 1, $crate::registry::DELTA }
         $tests! { linear_delta, pkm::robots::linear_delta, 3, 1, $crate::registry::LINEAR_DELTA }
         $tests! { gough_stewart, pkm::robots::gough_stewart, 6, 2, $crate::registry::GOUGH_STEWART }
+        $tests! { helical_delta, pkm::robots::helical_delta, 3, 1, $crate::registry::HELICAL_DELTA }
     };
 }
 
@@ -155,6 +168,12 @@ pub fn linear_delta_pose(rng: &mut Rng) -> Vector3<f64> {
 /// as below it.
 pub fn linear_delta_inner_pose(rng: &mut Rng) -> Vector3<f64> {
     in_box(rng, 0.06, (0.005, 0.25))
+}
+
+/// The helical Delta's test workspace: a cylinder of 30 mm radius, z from -280 to -240 mm
+/// (each chain has two roots in its joint range there, the highest between 53 and 147 deg).
+pub fn helical_delta_pose(rng: &mut Rng) -> Vector3<f64> {
+    in_cylinder(rng, 0.03, (-0.28, -0.24))
 }
 
 /// Gough-Stewart: [`Rng::gough_stewart_pose`].

@@ -210,6 +210,8 @@ batteries! {
         pkm::robots::linear_delta::Robot, 3, 1, seed 14;
     gough_stewart_matches_finite_differences_and_dual_numbers:
         pkm::robots::gough_stewart::Robot, 6, 2, seed 15;
+    helical_delta_matches_finite_differences_and_dual_numbers:
+        pkm::robots::helical_delta::Robot, 3, 1, seed 16;
 }
 
 #[test]
@@ -357,6 +359,7 @@ fn pose_and_reading_sensitivities_match_finite_differences_of_the_fkm() {
         sensitivities_match_fd::<delta::Robot, 3, 1>(23),
         sensitivities_match_fd::<linear_delta::Robot, 3, 1>(24),
         sensitivities_match_fd::<gough_stewart::Robot, 6, 2>(25),
+        sensitivities_match_fd::<helical_delta::Robot, 3, 1>(26),
     ];
     assert!(worst.iter().all(|w| *w < 1e-7), "{worst:?}");
 }
