@@ -502,11 +502,12 @@ fn main() {
     let mut c = common::criterion();
     let mut rows = Vec::new();
 
-    use pkm::robots::{delta, gough_stewart, h4, linear_delta};
+    use pkm::robots::{delta, gough_stewart, h4, helical_delta, linear_delta};
     const H4: &str = include_str!("../../robots/h4.robot");
     const DELTA: &str = include_str!("../../robots/delta.robot");
     const LINEAR_DELTA: &str = include_str!("../../robots/linear_delta.robot");
     const GOUGH_STEWART: &str = include_str!("../../robots/gough_stewart.robot");
+    const HELICAL_DELTA: &str = include_str!("../../robots/helical_delta.robot");
     let deg = std::f64::consts::PI / 180.0;
     // `PKM_BENCH_ONLY=h4,expand` restricts the run to those robots (and the expansions).
     let only = std::env::var("PKM_BENCH_ONLY").ok();
@@ -527,6 +528,8 @@ fn main() {
     bench_robot!(linear_delta<3, 1>: LINEAR_DELTA; centre [0.0, 0.0, 0.1]; half [0.05, 0.05, 0.08]);
     bench_robot!(gough_stewart<6, 2>: GOUGH_STEWART; centre [0.0, 0.0, 0.7, 0.0, 0.0, 0.0];
         half [0.08, 0.08, 0.08, 8.0 * deg, 8.0 * deg, 8.0 * deg]);
+    // Every chain solved numerically (no closed form): the price of the scan and Newton.
+    bench_robot!(helical_delta<3, 1>: HELICAL_DELTA; centre [0.0, 0.0, -0.26]; half [0.02, 0.02, 0.015]);
     if want("expand") {
         expansion(
             &mut c,

@@ -10,10 +10,15 @@
 //! are in tests/tests/param_jacobians.rs.
 
 use nalgebra::Vector3;
+use pkm::fkm::{FkmConfig, fkm};
 use pkm::robots::helical_delta;
 use pkm::{Error, ParallelRobot};
+use pkm_tests::alloc_counter::{Counting, allocations_in};
 use pkm_tests::registry::{HELICAL_DELTA, seed_offset};
 use pkm_tests::{Bound, closure_residuals};
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
 
 type V3 = Vector3<f64>;
 type Helical = helical_delta::Robot;
@@ -135,4 +140,42 @@ fn the_branch_is_the_highest_root_of_the_range() {
             .any(|a| (closure(i, &x, a) < 0.0) != (closure(i, &x, a + 1f64.to_radians()) < 0.0));
         assert!(lower, "chain {} has its second root below 0", i + 1);
     }
+}
+
+#[test]
+fn the_numeric_ikm_and_its_users_allocate_nothing() {
+    let p = nominal();
+    let poses: Vec<V3> = HELICAL_DELTA
+        .battery_poses(seed_offset::CLOSURE)
+        .take(200)
+        .collect();
+    let start = V3::new(0.0, 0.0, -0.26);
+    let mut sink = 0.0;
+    let count = allocations_in(|| {
+        for x in &poses {
+            if let Ok(q) = <Helical as ParallelRobot<f64, N, R>>::ikm(&p, x) {
+                sink += q[0];
+                if let Ok((q, jx, _)) =
+                    <Helical as ParallelRobot<f64, N, R>>::ikm_with_constraint_jacobians(&p, x)
+                {
+                    sink += q[1] + jx[(0, 0)];
+                }
+                if let Ok(t) = <Helical as ParallelRobot<f64, N, R>>::tej(&p, x, &q) {
+                    sink += t.sensor[0];
+                }
+                if let Ok(s) = fkm::<Helical, f64, N, R>(&p, &q, &start, &FkmConfig::default()) {
+                    sink += s.pose[2];
+                }
+            }
+            // The refusals allocate nothing either.
+            let far = V3::new(x[0], x[1], -0.395);
+            sink += f64::from(u8::from(
+                <Helical as ParallelRobot<f64, N, R>>::ikm(&p, &far).is_err(),
+            ));
+        }
+    });
+    println!("allocations in 200 x (IKM, fused IKM, TEJ, FKM, a refusal): {count} ({sink:.3})");
+    assert_eq!(count, 0);
+    let control = allocations_in(|| drop(std::hint::black_box(vec![1u8; 16])));
+    assert!(control > 0, "the counter counts");
 }
