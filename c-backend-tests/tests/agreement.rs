@@ -498,6 +498,15 @@ agreement!(
     c_backend_tests::robots::helical_delta_f::Robot
 );
 agreement!(
+    elbow_3rrr,
+    pkm::robots::elbow_3rrr::Robot,
+    3,
+    1,
+    pkm_tests::registry::ELBOW_3RRR.sample,
+    c_backend_tests::robots::elbow_3rrr_d::Robot,
+    c_backend_tests::robots::elbow_3rrr_f::Robot
+);
+agreement!(
     five_bar,
     custom_robot::my_robot::Robot,
     2,

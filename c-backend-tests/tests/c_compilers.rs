@@ -184,6 +184,9 @@ fn inputs(robot: &str, n: usize) -> String {
             "helical_delta" => (pkm_tests::registry::HELICAL_DELTA.sample)(&mut rng)
                 .as_slice()
                 .to_vec(),
+            "elbow_3rrr" => (pkm_tests::registry::ELBOW_3RRR.sample)(&mut rng)
+                .as_slice()
+                .to_vec(),
             _ => vec![rng.uniform(-0.05, 0.05), rng.uniform(0.12, 0.2)],
         };
         assert_eq!(x.len(), n);

@@ -16,7 +16,7 @@ use pkm::calibration::{
     CalibrationConfig, CalibrationModel, Measured, Observation, RobotModel, identify,
 };
 use pkm::params_file::{from_toml, parse_slots};
-use pkm::robots::{delta, gough_stewart, h4, helical_delta, linear_delta};
+use pkm::robots::{delta, elbow_3rrr, gough_stewart, h4, helical_delta, linear_delta};
 use pkmc::calibrate::{InterpretedModel, Request, run};
 use pkmc::eval::Evaluator;
 
@@ -71,6 +71,13 @@ fn measured_pose(o: &Observation) -> Vec<f64> {
 /// A pose uniform in the delta test box: x, y in [-0.3, 0.3] m, z in [-1.1, -0.8] m.
 fn delta_pose(rng: &mut Rng) -> [f64; 3] {
     uniform_in(rng, [(-0.3, 0.3), (-0.3, 0.3), (-1.1, -0.8)])
+}
+
+/// A pose uniform in a box of the elbow-actuated 3-RRR's test workspace: x, y in [-20, 20] mm,
+/// phi in [-8, 8] deg.
+fn elbow_3rrr_pose(rng: &mut Rng) -> [f64; 3] {
+    let phi = 8f64.to_radians();
+    uniform_in(rng, [(-0.02, 0.02), (-0.02, 0.02), (-phi, phi)])
 }
 
 /// A pose uniform in a box of the helical Delta's test workspace (every chain solved
@@ -373,6 +380,7 @@ fn interpreted_model_agrees_with_the_generated_robots() {
         uniform_in(r, gough_stewart_box)
     });
     interpreted_agrees::<helical_delta::Robot, 3, 1>("helical_delta", helical_delta_pose);
+    interpreted_agrees::<elbow_3rrr::Robot, 3, 1>("elbow_3rrr", elbow_3rrr_pose);
 }
 
 #[test]
@@ -464,6 +472,11 @@ fn calibrates_through_the_command<Rb: ParallelRobot<f64, 3, 1>>(
 #[test]
 fn another_model_calibrates_through_the_command_too() {
     calibrates_through_the_command::<delta::Robot>("delta", 3, delta_pose);
+}
+
+#[test]
+fn a_planar_model_with_a_law_of_cosines_closure_calibrates_through_the_command_too() {
+    calibrates_through_the_command::<elbow_3rrr::Robot>("elbow_3rrr", 5, elbow_3rrr_pose);
 }
 
 #[test]

@@ -87,3 +87,4 @@ crate::parallel_robot!(pub mod linear_delta = "robots/linear_delta.robot");
 crate::parallel_robot!(pub mod gough_stewart = "robots/gough_stewart.robot");
 crate::parallel_robot!(pub mod h4_rich = "robots/h4_rich.robot");
 crate::parallel_robot!(pub mod helical_delta = "robots/helical_delta.robot");
+crate::parallel_robot!(pub mod elbow_3rrr = "robots/elbow_3rrr.robot");

@@ -122,6 +122,18 @@ pub const HELICAL_DELTA: Entry<3> = Entry {
     joint_unit: "rad",
 };
 
+/// The elbow-actuated planar 3-RRR, its closure written with the law of cosines
+/// (robots/elbow_3rrr.robot).
+pub const ELBOW_3RRR: Entry<3> = Entry {
+    sample: elbow_3rrr_pose,
+    redundant_fkm_sample: elbow_3rrr_pose,
+    battery_seed: 60,
+    fkm_seed: 0x3_3a,
+    redundant_fkm_seed: 7,
+    direct_q: DirectQ::Independent("the base encoder reads the pose only"),
+    joint_unit: "rad",
+};
+
 /// Calls `$tests!(name, module, N, R, entry)` once per robot of `pkm::robots`: `name` an
 /// identifier for the generated test module, `module` the robot's path (its `Robot`, `Pose`,
 /// `Joints`, `tej`, ...), `N` and `R` its pose and sensor counts, `entry` its [`Entry`].
@@ -136,6 +148,7 @@ macro_rules! for_every_robot {
         $tests! { linear_delta, pkm::robots::linear_delta, 3, 1, $crate::registry::LINEAR_DELTA }
         $tests! { gough_stewart, pkm::robots::gough_stewart, 6, 2, $crate::registry::GOUGH_STEWART }
         $tests! { helical_delta, pkm::robots::helical_delta, 3, 1, $crate::registry::HELICAL_DELTA }
+        $tests! { elbow_3rrr, pkm::robots::elbow_3rrr, 3, 1, $crate::registry::ELBOW_3RRR }
     };
 }
 
@@ -174,6 +187,13 @@ pub fn linear_delta_inner_pose(rng: &mut Rng) -> Vector3<f64> {
 /// (each chain has two roots in its joint range there, the highest between 53 and 147 deg).
 pub fn helical_delta_pose(rng: &mut Rng) -> Vector3<f64> {
     in_cylinder(rng, 0.03, (-0.28, -0.24))
+}
+
+/// The elbow-actuated 3-RRR's test workspace: the platform centre within 30 mm of the axis,
+/// phi within 10 deg (the elbows between 78 and 115 deg).
+pub fn elbow_3rrr_pose(rng: &mut Rng) -> Vector3<f64> {
+    let disc = in_cylinder(rng, 0.03, (-1.0, 1.0));
+    Vector3::new(disc[0], disc[1], 10f64.to_radians() * disc[2])
 }
 
 /// Gough-Stewart: [`Rng::gough_stewart_pose`].

@@ -212,6 +212,8 @@ batteries! {
         pkm::robots::gough_stewart::Robot, 6, 2, seed 15;
     helical_delta_matches_finite_differences_and_dual_numbers:
         pkm::robots::helical_delta::Robot, 3, 1, seed 16;
+    elbow_3rrr_matches_finite_differences_and_dual_numbers:
+        pkm::robots::elbow_3rrr::Robot, 3, 1, seed 17;
 }
 
 #[test]
@@ -360,6 +362,7 @@ fn pose_and_reading_sensitivities_match_finite_differences_of_the_fkm() {
         sensitivities_match_fd::<linear_delta::Robot, 3, 1>(24),
         sensitivities_match_fd::<gough_stewart::Robot, 6, 2>(25),
         sensitivities_match_fd::<helical_delta::Robot, 3, 1>(26),
+        sensitivities_match_fd::<elbow_3rrr::Robot, 3, 1>(27),
     ];
     assert!(worst.iter().all(|w| *w < 1e-7), "{worst:?}");
 }
