@@ -186,8 +186,8 @@ pub struct Model {
     pub pose: Vec<PoseVar>,
     /// The `pose { }` statement.
     pub pose_span: Span,
-    /// Every top-level `body NAME = frame(origin, rotation)` whose rotation mentions an angle
-    /// pose variable, in declaration order; [`Model::orientation`] picks the pose's body.
+    /// Every top-level `body NAME = frame(origin, rotation)` whose rotation depends on the pose
+    /// (angles or lengths), in declaration order; [`Model::orientation`] picks the pose's body.
     pub pose_frames: Vec<PoseFrame>,
     /// Calibratable parameters.
     pub params: Vec<Param>,
@@ -236,8 +236,8 @@ impl Model {
     /// The body the pose describes: the one entry of [`Model::pose_frames`], or, when there
     /// are several, the one whose rotation angles are the pose variables themselves (H4's
     /// `bar = frame([x, y, z], rot_z(theta))` rather than its tool's `rot_z(4 * theta)`).
-    /// `None` when the model has none (no rotational pose variable, or a rotation not written
-    /// as a `frame(...)` body) or when that still leaves several (ambiguous), so no
+    /// `None` when the model has none (no rotation that depends on the pose, or a rotation not
+    /// written as a `frame(...)` body) or when that still leaves several (ambiguous), so no
     /// orientation is derived rather than a wrong one.
     pub fn orientation(&self) -> Option<&PoseFrame> {
         if let [only] = self.pose_frames.as_slice() {

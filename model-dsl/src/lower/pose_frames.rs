@@ -1,12 +1,13 @@
 //! The bodies the pose describes: each top-level `body NAME = frame(origin, rotation)` whose
-//! rotation mentions an angle pose variable is kept in the IR (`Model::pose_frames`) with its
-//! rotation still factored, so code generation derives the orientation R(x) and the
-//! Euler-rate map E(x) from the rotation exactly as written.
+//! rotation depends on the pose (an angle pose variable, or lengths only: a tool that tilts
+//! as the platform translates) is kept in the IR (`Model::pose_frames`) with its rotation
+//! still factored, so code generation derives the orientation R(x) and the Euler-rate map
+//! E(x) from the rotation exactly as written.
 
 use super::Lowerer;
 use super::values::Value;
 use crate::ast;
-use crate::ir::{self, PoseFrame, PoseKind};
+use crate::ir::{self, PoseFrame};
 
 impl Lowerer<'_> {
     /// Records `body name = value` (evaluated to `v`) if it is a pose frame.
@@ -18,18 +19,13 @@ impl Lowerer<'_> {
         if self.locals.is_some() || !is_frame_call {
             return;
         }
-        let angles: Vec<usize> = (self.model.pose.iter().enumerate())
-            .filter(|(_, p)| p.kind == PoseKind::Angle)
-            .map(|(k, _)| k)
-            .collect();
-        let mentions_angle = |e: &ir::Expr| {
+        // Whatever the pose's kinds: a rotation of lengths alone is an orientation too.
+        let mentions_pose = |e: &ir::Expr| {
             let mut found = false;
-            e.for_each_leaf(&mut |leaf| {
-                found |= matches!(leaf, ir::Expr::Pose(k) if angles.contains(k));
-            });
+            e.for_each_leaf(&mut |leaf| found |= matches!(leaf, ir::Expr::Pose(_)));
             found
         };
-        if !rot.0.iter().any(|(_, angle)| mentions_angle(angle)) {
+        if !rot.0.iter().any(|(_, angle)| mentions_pose(angle)) {
             return;
         }
         self.model.pose_frames.push(PoseFrame {
