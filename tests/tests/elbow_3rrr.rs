@@ -10,8 +10,8 @@
 //! robustness, FKM, dynamics) runs it through the registry.
 
 use nalgebra::{Vector2, Vector3};
-use pkm::ParallelRobot;
 use pkm::robots::elbow_3rrr;
+use pkm::{ParallelRobot, RobotFrame};
 use pkm_tests::registry::{ELBOW_3RRR, seed_offset};
 use pkm_tests::{Bound, closure_residuals};
 
@@ -106,4 +106,17 @@ fn the_centre_pose_is_symmetric() {
     for qi in q.iter() {
         assert!((qi - (-0.0108f64 / 0.0792).acos()).abs() < 1e-14, "{q}");
     }
+}
+
+#[test]
+fn the_platform_frame_turns_about_z_only() {
+    assert_eq!(<Planar as RobotFrame<f64, N, R>>::BODY, "platform");
+    // In the plane: vx, vy and the turn about z; no vz, wx, wy.
+    assert_eq!(
+        <Planar as RobotFrame<f64, N, R>>::TWIST_ROWS,
+        [true, true, false, false, false, true]
+    );
+    let p = nominal();
+    let r = <Planar as RobotFrame<f64, N, R>>::rotation_matrix(&p, &V3::new(0.01, -0.02, 0.3));
+    assert!((r[(0, 0)] - 0.3f64.cos()).abs() < 1e-15 && (r[(1, 0)] - 0.3f64.sin()).abs() < 1e-15);
 }
