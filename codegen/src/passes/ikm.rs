@@ -179,7 +179,7 @@ pub fn numeric_chains_doc(solutions: &[ChainSolution]) -> Option<String> {
         format!("Chains {} and {last} have", rest.join(", "))
     };
     Some(format!(
-        "{chains} no closed form: each is solved numerically inside its joint's declared range (the closure and its slope evaluated at {} joints from the branch's end of the range, then safeguarded Newton, at most {} steps, in the first bracket; UNREACHABLE when no sign change is found, NOT_CONVERGED when the bracket does not close). The op count leaves these evaluations out.",
+        "{chains} no closed form: each is solved numerically inside its joint's declared range (the closure and its slope evaluated at {} joints from the branch's end of the range, then safeguarded Newton, at most {} steps, in the first bracket; the pose is refused as unreachable when no sign change is found, as not converged when the bracket does not close). The op count leaves these evaluations out.",
         pkm_runtime::__private::SCAN_POINTS,
         pkm_runtime::__private::MAX_REFINE_STEPS
     ))
