@@ -5,7 +5,7 @@
 //! evaluated over it, in the order the IKM tries the roots.
 
 use super::Certifier;
-use super::taylor::{TaylorWork, centre_point, meet, slopes, smoothness};
+use super::taylor::{TaylorWork, centre_point, meet};
 use crate::graph::expr::Graph;
 use crate::graph::interval::{Inputs, Interval, IntervalProgram};
 use crate::passes::closed_form::{self, Backend};
@@ -206,16 +206,7 @@ impl Certifier {
         };
         single(w, n, k, meet(qm, q));
         std::mem::swap(&mut w.centre_joints, &mut w.single);
-        let base = self.taylor.base();
-        self.run(
-            base,
-            &w.centre,
-            &w.centre_joints,
-            nodes,
-            &mut w.centre_values,
-        );
-        smoothness(n, &w.centre_values, &mut w.smooth);
-        slopes(n, &w.centre_values, &w.smooth, &mut w.centre_slopes);
+        self.slopes_at_centre(nodes, w);
         single(w, n, k, q);
         let mut joints = std::mem::take(&mut w.single);
         self.shave(pose, &mut joints, nodes, w);

@@ -227,6 +227,21 @@ pub(super) struct TaylorWork {
 }
 
 impl Certifier {
+    /// `J` and `dq/dx` at the box centre (`w.centre`, `w.centre_joints`) into
+    /// `w.centre_values`, `w.smooth` and `w.centre_slopes`: where the joints' shaving starts.
+    pub(super) fn slopes_at_centre(&self, nodes: &mut Vec<Interval>, w: &mut TaylorWork) {
+        let n = self.n;
+        self.run(
+            self.taylor.base(),
+            &w.centre,
+            &w.centre_joints,
+            nodes,
+            &mut w.centre_values,
+        );
+        smoothness(n, &w.centre_values, &mut w.smooth);
+        slopes(n, &w.centre_values, &w.smooth, &mut w.centre_slopes);
+    }
+
     /// Runs `program` at the pose box (or point) `pose` and the joints `joints`, into `out`.
     pub(super) fn run(
         &self,
@@ -271,15 +286,7 @@ impl Certifier {
         }
         // J and dq/dx at the centre, then the joints shaved from there.
         self.centre(pose, joints, nodes, w);
-        self.run(
-            &t.base,
-            &w.centre,
-            &w.centre_joints,
-            nodes,
-            &mut w.centre_values,
-        );
-        smoothness(n, &w.centre_values, &mut w.smooth);
-        slopes(n, &w.centre_values, &w.smooth, &mut w.centre_slopes);
+        self.slopes_at_centre(nodes, w);
         self.shave(pose, joints, nodes, w);
         // The natural enclosures and the partial derivatives over the shaved joints: the
         // joints' first-order forms, the entries' gradients, the joints' second-order forms

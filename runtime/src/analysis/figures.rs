@@ -274,11 +274,12 @@ pub fn figures(
         work.singular_range(n)
     };
     out.dexterity = if dmax > 0.0 { dmin / dmax } else { 0.0 };
+    // The motors' counts fill `res[..n]` once for both accuracies (neither changes them).
     if motor_resolutions(robot, &mut work.res) {
         work.counts[..n * n].copy_from_slice(&work.j);
         out.accuracy = accuracy(robot, n, work);
+        out.accuracy_with_sensors = sensor_accuracy(robot, k, work);
     }
-    out.accuracy_with_sensors = sensor_accuracy(robot, k, work);
     out
 }
 
@@ -376,12 +377,13 @@ fn worst_norm(c: &[f64], kept: usize, m: usize, v: &mut [f64]) -> f64 {
     best.sqrt()
 }
 
-/// The accuracy of the redundant-sensor law: `dx = -J M+ [n_q; n_r]` (at the steady state
-/// `M+ [e_q; e_r] = 0` with `M+ M = I`), `n_r` one count of each reading over its ratio.
+/// The accuracy of the redundant-sensor law (`work.res[..N]` holding the motors' counts):
+/// `dx = -J M+ [n_q; n_r]` (at the steady state `M+ [e_q; e_r] = 0` with `M+ M = I`), `n_r`
+/// one count of each reading over its ratio.
 /// With `H = H_x J + H_q` and `W` the weights, `J M+ = J (I + H^T W H)^-1 [I, H^T W]`.
 fn sensor_accuracy(robot: &MapRobot, k: &PoseJacobians, work: &mut FigureWork) -> Option<Accuracy> {
     let (n, r) = (robot.n(), robot.sensors.len());
-    if r == 0 || !motor_resolutions(robot, &mut work.res) {
+    if r == 0 {
         return None;
     }
     for (b, s) in robot.sensors.iter().enumerate() {
