@@ -188,8 +188,9 @@ impl Baseline {
             Var::Pose(i) => x[i as usize],
             Var::Joint(i) => q[i as usize],
             Var::Param(i) => p[i as usize],
-            // The kinematics' tapes have no rate leaves (only the dynamics use them).
-            Var::Rate(_) => f64::NAN,
+            // The kinematics' tapes have no rate leaves (only the dynamics use them); the
+            // benchmarked robots have no implicit unknowns.
+            Var::Rate(_) | Var::Implicit(_) => f64::NAN,
         };
         match self.interp {
             Interp::Graph => pkm_codegen::graph::eval::eval(&self.kin.graph, &t.roots, &env),

@@ -25,7 +25,7 @@ use pkm_codegen::passes::differentiate::Kinematics;
 use pkm_dsl::ir::{ActuatorKind, Model, PoseKind};
 use pkm_dsl::units::Dim;
 
-use crate::eval::{Evaluator, env, matrix};
+use crate::eval::{Evaluator, env, full_pose_or_nan, matrix};
 use crate::fkm::check_input;
 use crate::params::slot_names;
 
@@ -143,7 +143,12 @@ impl CalibrationModel for InterpretedModel {
         check_input(p, slots, "params")?;
         check_input(x, n, "pose")?;
         check_input(q, n, "joints")?;
-        let values = eval(&self.kin().graph, &self.outputs, &env(p, x, q));
+        let x = &full_pose_or_nan(self.kin(), p, x);
+        let values = eval(
+            &self.kin().graph,
+            &self.outputs,
+            &env(&self.kin().graph, p, x, q),
+        );
         if !values.iter().all(|v| v.is_finite()) {
             return Err(Error::NonFinite { what: "result" });
         }

@@ -16,9 +16,10 @@
 
 use nalgebra::DMatrix;
 use pkm_codegen::graph::eval::eval;
-use pkm_codegen::graph::expr::{NodeId, Var};
+use pkm_codegen::graph::expr::{Graph, NodeId, Var};
 use pkm_codegen::passes::closed_form::SolveError;
 use pkm_codegen::passes::differentiate::Kinematics;
+use pkm_codegen::passes::implicit::{self, ImplicitError};
 use pkm_codegen::passes::numeric::{self, ChainError};
 use pkm_dsl::ir::Model;
 use serde_json::{Value, json};
@@ -139,18 +140,50 @@ pub struct Evaluator {
     sensor_jac_outputs: Vec<NodeId>,
 }
 
-/// `Var -> value` for pose `x`, joints `q` and parameters `p` (NaN outside them).
-pub(crate) fn env<'a>(p: &'a [f64], x: &'a [f64], q: &'a [f64]) -> impl Fn(Var) -> f64 + 'a {
+/// `Var -> value` for the full pose `x` (the pose, then the implicit unknowns:
+/// [`implicit::full_pose`]), joints `q` and parameters `p` (NaN outside them).
+pub(crate) fn env<'a>(
+    g: &'a Graph,
+    p: &'a [f64],
+    x: &'a [f64],
+    q: &'a [f64],
+) -> impl Fn(Var) -> f64 + 'a {
     move |v| {
         let (vals, i) = match v {
-            Var::Pose(i) => (x, i),
-            Var::Joint(i) => (q, i),
-            Var::Param(i) => (p, i),
+            Var::Pose(_) | Var::Implicit(_) => match g.full_pose_index(v) {
+                Some(i) => (x, i),
+                None => return f64::NAN,
+            },
+            Var::Joint(i) => (q, usize::from(i)),
+            Var::Param(i) => (p, usize::from(i)),
             // `pkmc eval` evaluates no function of the rates.
             Var::Rate(_) => return f64::NAN,
         };
-        vals.get(i as usize).copied().unwrap_or(f64::NAN)
+        vals.get(i).copied().unwrap_or(f64::NAN)
     }
+}
+
+/// The full pose `[x, u]` at `x`, the implicit unknowns NaN where their solve fails (the
+/// functions without an error return then give NaN, as the generated ones do).
+pub(crate) fn full_pose_or_nan(kin: &Kinematics, p: &[f64], x: &[f64]) -> Vec<f64> {
+    implicit::full_pose(&kin.implicit, &kin.graph, p, x)
+        .unwrap_or_else(|_| [x, &vec![f64::NAN; kin.implicit.count]].concat())
+}
+
+/// The full pose `[x, u]` at `x`, or the solve's error as the generated IKM reports it.
+///
+/// # Errors
+/// `OutOfRange` naming the unknown, or the solve's `NotConverged` / `Singular` / `NonFinite`.
+pub(crate) fn full_pose(kin: &Kinematics, p: &[f64], x: &[f64]) -> Result<Vec<f64>, EvalError> {
+    implicit::full_pose(&kin.implicit, &kin.graph, p, x).map_err(|e| match e {
+        ImplicitError::OutOfRange { name, value } => EvalError::OutOfRange {
+            // A `&'static str`, as the generated code's: one short name leaked on this error
+            // path of a one-shot command.
+            variable: Box::leak(name.into_boxed_str()),
+            value,
+        },
+        ImplicitError::Solve(e) => e,
+    })
 }
 
 /// A failed closed-form solve as the generated code reports it.
@@ -263,6 +296,8 @@ impl Evaluator {
         if p.len() != self.model.param_slots || !all_finite(p) {
             return Err(EvalError::NonFinite { what: "params" });
         }
+        // The implicit unknowns first, as the generated IKM solves them.
+        let x = &full_pose(&self.kin, p, x)?;
         // Each chain's solve, with the run-time root selection of a `branch where` chain.
         let mut q = Vec::with_capacity(self.n());
         for (k, s) in self.kin.ikm.iter().enumerate() {
@@ -292,7 +327,11 @@ impl Evaluator {
 
     /// Closure residuals `f(x, q)` (N).
     pub fn constraints(&self, p: &[f64], x: &[f64], q: &[f64]) -> Vec<f64> {
-        eval(&self.kin.graph, &self.kin.constraints, &env(p, x, q))
+        eval(
+            &self.kin.graph,
+            &self.kin.constraints,
+            &env(&self.kin.graph, p, &full_pose_or_nan(&self.kin, p, x), q),
+        )
     }
 
     /// `(J_x, J_q) = (df/dx, -df/dq)`, each N x N.
@@ -303,7 +342,11 @@ impl Evaluator {
         q: &[f64],
     ) -> (DMatrix<f64>, DMatrix<f64>) {
         let n = self.n();
-        let v = eval(&self.kin.graph, &self.jac_outputs, &env(p, x, q));
+        let v = eval(
+            &self.kin.graph,
+            &self.jac_outputs,
+            &env(&self.kin.graph, p, &full_pose_or_nan(&self.kin, p, x), q),
+        );
         let (jx, jq) = v.split_at(n * n);
         (matrix(n, n, jx), matrix(n, n, jq))
     }
@@ -331,7 +374,11 @@ impl Evaluator {
 
     /// Readings `ratio * h(x, q)` (R).
     pub fn readings(&self, p: &[f64], x: &[f64], q: &[f64]) -> Vec<f64> {
-        let h = eval(&self.kin.graph, &self.kin.sensors, &env(p, x, q));
+        let h = eval(
+            &self.kin.graph,
+            &self.kin.sensors,
+            &env(&self.kin.graph, p, &full_pose_or_nan(&self.kin, p, x), q),
+        );
         self.model
             .sensors
             .iter()
@@ -348,7 +395,11 @@ impl Evaluator {
         q: &[f64],
     ) -> (DMatrix<f64>, DMatrix<f64>) {
         let (n, r) = (self.n(), self.r());
-        let v = eval(&self.kin.graph, &self.sensor_jac_outputs, &env(p, x, q));
+        let v = eval(
+            &self.kin.graph,
+            &self.sensor_jac_outputs,
+            &env(&self.kin.graph, p, &full_pose_or_nan(&self.kin, p, x), q),
+        );
         let (hx, hq) = v.split_at(r * n);
         (matrix(r, n, hx), matrix(r, n, hq))
     }

@@ -3,6 +3,7 @@
 //!
 //! ```text
 //! model text --parse, lower, validate (pkm_dsl)--> ir::Model
+//!   --implicit--> the implicit unknowns' equations (derivative rules, Newton solve)
 //!   --closures--> Graph + closure constraint f_i    (per chain, then
 //!   --ikm-------> ChainSolution                      its IKM shape)
 //!   --branch_choice----> the root of each `branch where` (fixed, or at run time)
@@ -21,6 +22,7 @@ use crate::passes::closures::{self, IrNodes};
 use crate::passes::differentiate::{self, Kinematics};
 use crate::passes::dynamics;
 use crate::passes::ikm::{self, ChainSolution};
+use crate::passes::implicit;
 use crate::passes::plan::Plan;
 use crate::passes::rewrite::{self, Rewritten};
 use crate::passes::{branch_choice, reference_check, sphere_fkm};
@@ -74,6 +76,8 @@ pub fn front_end(source: &str, display: &str) -> Result<(Model, Kinematics), Str
 pub fn kinematics(model: &Model) -> Result<Kinematics, Vec<Diagnostic>> {
     let mut graph = Graph::new();
     let mut nodes = IrNodes::new();
+    // First, so that every derivative taken after sees the unknowns' rules.
+    let system = implicit::build(&mut graph, &mut nodes, model);
     let mut constraints = Vec::with_capacity(model.chains.len());
     let mut solutions: Vec<ChainSolution> = Vec::with_capacity(model.chains.len());
     let mut errors = Vec::new();
@@ -91,10 +95,11 @@ pub fn kinematics(model: &Model) -> Result<Kinematics, Vec<Diagnostic>> {
         return Err(once_per_template_line(model, errors));
     }
     // `branch where`: the root each condition selects, decided before anything reads it.
-    branch_choice::resolve_branches(&mut graph, &mut nodes, model, &mut solutions)?;
+    branch_choice::resolve_branches(&mut graph, &mut nodes, (model, &system), &mut solutions)?;
     let mut kin = differentiate::differentiate(graph, &mut nodes, model, constraints, solutions);
+    kin.implicit = system;
     // `check ikm`: the model's reference cases, on the IKM as it will be generated.
-    reference_check::check_references(&kin.graph, model, &kin.ikm)?;
+    reference_check::check_references(&kin.graph, (model, &kin.implicit), &kin.ikm)?;
     // On a copy of the graph, so that the kinematic functions keep their node numbers.
     kin.dynamics = dynamics::derive(kin.graph.clone(), &mut nodes, model, &kin.constraints);
     // The closed-form FKM of the translational platforms (on its own copy too).

@@ -264,7 +264,7 @@ fn jacobian_intervals_contain_the_f64_jacobian() {
                         Var::Pose(i) => x[usize::from(i)],
                         Var::Joint(i) => q[usize::from(i)],
                         Var::Param(i) => robot.p[usize::from(i)],
-                        Var::Rate(_) => f64::NAN,
+                        Var::Rate(_) | Var::Implicit(_) => f64::NAN,
                     };
                     for (i, v) in jx.iter().zip(eval::eval(g, &robot.kin.jx, &env)) {
                         assert!(i.is_undefined() || i.contains(v), "{name}: {v} {i:?}");

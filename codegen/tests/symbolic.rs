@@ -419,6 +419,10 @@ fn emit_small() -> (String, Vec<String>) {
                 let i = usize::from(i);
                 quote!(v[#i])
             }
+            Var::Implicit(i) => {
+                let i = usize::from(i);
+                quote!(u[#i])
+            }
         }
     };
     let e = emit(&g, &p, &leaf, &quote!(::pkm::__private));

@@ -88,3 +88,5 @@ crate::parallel_robot!(pub mod gough_stewart = "robots/gough_stewart.robot");
 crate::parallel_robot!(pub mod h4_rich = "robots/h4_rich.robot");
 crate::parallel_robot!(pub mod helical_delta = "robots/helical_delta.robot");
 crate::parallel_robot!(pub mod elbow_3rrr = "robots/elbow_3rrr.robot");
+crate::parallel_robot!(pub mod tricept = "robots/tricept.robot");
+crate::parallel_robot!(pub mod three_prs = "robots/three_prs.robot");

@@ -86,6 +86,27 @@ pub enum StmtKind {
         /// The variables, in declaration order.
         vars: Vec<PoseDecl>,
     },
+    /// `depends { x: length; psi: angle; }`: pose coordinates the constraints determine.
+    Depends {
+        /// The dependent coordinates, in declaration order.
+        vars: Vec<PoseDecl>,
+    },
+    /// `passive NAME: KIND [in LO .. HI];`: a passive joint variable the constraints determine.
+    Passive {
+        /// Its name.
+        name: Ident,
+        /// `length` or `angle`.
+        kind: Ident,
+        /// The declared range, if any.
+        range: Option<(Expr, Expr)>,
+    },
+    /// `constraint LHS = RHS;`: one scalar equation, or one per coordinate of two vectors.
+    Constraint {
+        /// Left side.
+        lhs: Expr,
+        /// Right side.
+        rhs: Expr,
+    },
     /// `param NAME[LEN] = VALUE [tolerance T];` (calibratable, a runtime field of `Params`).
     Param {
         /// Name.

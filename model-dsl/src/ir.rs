@@ -22,6 +22,9 @@ pub enum Expr {
     Joint(usize),
     /// Calibratable parameter slot (see [`Param::first_slot`]).
     Param(usize),
+    /// Implicit unknown, by index into [`Model::implicit`]: a dependent pose coordinate or a
+    /// passive joint variable, a function of the pose that the [`Model::constraints`] define.
+    Implicit(usize),
     /// A unary operation of the operation table ([`Op::arity`] 1).
     Unary(Op, ExprRef),
     /// A binary operation of the operation table ([`Op::arity`] 2).
@@ -32,7 +35,9 @@ impl Expr {
     /// The operation at the root of this expression and its operands (`None` for leaves).
     pub fn operation(&self) -> Option<(Op, [Option<&ExprRef>; 2])> {
         match self {
-            Expr::Num(_) | Expr::Pose(_) | Expr::Joint(_) | Expr::Param(_) => None,
+            Expr::Num(_) | Expr::Pose(_) | Expr::Joint(_) | Expr::Param(_) | Expr::Implicit(_) => {
+                None
+            }
             Expr::Unary(op, a) => Some((*op, [Some(a), None])),
             Expr::Binary(op, a, b) => Some((*op, [Some(a), Some(b)])),
         }
@@ -71,6 +76,26 @@ impl Expr {
     pub fn uses_pose(&self) -> bool {
         let mut found = false;
         self.for_each_leaf(&mut |e| found |= matches!(e, Expr::Pose(_)));
+        found
+    }
+
+    /// Whether it mentions the pose, directly or through an implicit unknown (a function of it).
+    pub fn moves_with_pose(&self) -> bool {
+        let mut found = false;
+        self.for_each_leaf(&mut |e| found |= matches!(e, Expr::Pose(_) | Expr::Implicit(_)));
+        found
+    }
+
+    /// The implicit unknowns it mentions, in increasing index order.
+    pub fn implicit_unknowns(&self) -> Vec<usize> {
+        let mut found = Vec::new();
+        self.for_each_leaf(&mut |e| {
+            if let Expr::Implicit(k) = e {
+                found.push(*k);
+            }
+        });
+        found.sort_unstable();
+        found.dedup();
         found
     }
 
@@ -172,6 +197,35 @@ impl Expr {
     }
 }
 
+/// A dependent pose coordinate (`depends { }`) or a passive joint variable (`passive`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImplicitVar {
+    /// Name (a passive variable of a chain template gets the chain number appended).
+    pub name: String,
+    /// Length or angle.
+    pub kind: PoseKind,
+    /// Declared range (SI), if any: the solve starts at its middle (else at 0) and refuses a
+    /// solution outside it.
+    pub range: Option<(f64, f64)>,
+    /// A `depends { }` coordinate (part of the robot's full pose) rather than a passive joint.
+    pub dependent: bool,
+    /// Declaration.
+    pub span: Span,
+}
+
+/// One scalar `constraint` equation, `residual = 0`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Constraint {
+    /// `lhs - rhs` (of one coordinate for a vector constraint), SI.
+    pub residual: ExprRef,
+    /// Its dimension.
+    pub dim: Dim,
+    /// The coordinate (0, 1, 2) of a vector constraint, `None` for a scalar one.
+    pub component: Option<usize>,
+    /// The statement.
+    pub span: Span,
+}
+
 /// A point in space as three scalar expressions.
 pub type Point = [ExprRef; 3];
 
@@ -197,6 +251,12 @@ pub struct Model {
     pub chains: Vec<Chain>,
     /// Redundant sensors, in declaration order.
     pub sensors: Vec<Sensor>,
+    /// Implicit unknowns: the `depends { }` coordinates, then the `passive` variables, in
+    /// declaration order ([`Expr::Implicit`] indexes them).
+    pub implicit: Vec<ImplicitVar>,
+    /// The `constraint` equations, one per scalar (a vector constraint gives three), each
+    /// `residual = lhs - rhs`, as many as [`Model::implicit`] (validated).
+    pub constraints: Vec<Constraint>,
     /// The `check ikm` reference cases, in declaration order (the first one's pose is the
     /// model's reference pose).
     pub checks: Vec<IkmCheck>,

@@ -16,6 +16,7 @@ pub mod diagnostic;
 pub mod fold;
 pub mod golden;
 pub mod heights;
+pub mod implicit_blocks;
 pub mod ir;
 pub mod lexer;
 pub mod limits;

@@ -16,6 +16,7 @@ pub fn validate(model: &Model, errors: &mut Vec<Diagnostic>) {
         check_finite_nominals,
         check_branch_conditions,
         check_reference_cases,
+        check_implicit_blocks,
     ] {
         rule(model, errors);
     }
@@ -105,7 +106,7 @@ fn check_closure_uses_actuator(model: &Model, errors: &mut Vec<Diagnostic>) {
 /// A forearm that never reaches the platform leaves the pose free: J_x would have a zero row.
 fn check_closure_touches_platform(model: &Model, errors: &mut Vec<Diagnostic>) {
     for (k, c) in model.chains.iter().enumerate() {
-        if !closure_mentions(model, k, Expr::uses_pose) {
+        if !closure_mentions(model, k, Expr::moves_with_pose) {
             errors.push(
                 Diagnostic::new(format!("the closure of chain {} is not connected to the platform", c.number), c.closure_span)
                     .label("depends on no pose variable")
@@ -284,6 +285,67 @@ fn units_of(
                 )
                 .label(format!("expected {dim}"))
                 .hint(format!("write it with a unit of {dim}, e.g. `{example}`")),
+            );
+        }
+    }
+}
+
+/// Each block of implicit unknowns has as many equations as unknowns (else it is under- or
+/// over-determined and its Jacobian is not square), and at most
+/// [`MAX_BLOCK`](crate::implicit_blocks::MAX_BLOCK) of them.
+fn check_implicit_blocks(model: &Model, errors: &mut Vec<Diagnostic>) {
+    use crate::implicit_blocks::{MAX_BLOCK, implicit_blocks};
+    let name = |u: &usize| {
+        model
+            .implicit
+            .get(*u)
+            .map_or_else(String::new, |v| format!("`{}`", v.name))
+    };
+    for block in implicit_blocks(model) {
+        let names: Vec<String> = block.unknowns.iter().map(name).collect();
+        let names = names.join(", ");
+        let Some(&first) = block.equations.first() else {
+            if let Some(v) = block.unknowns.first().and_then(|u| model.implicit.get(*u)) {
+                errors.push(
+                    Diagnostic::new(format!("no constraint determines `{}`", v.name), v.span)
+                        .label("in no `constraint`")
+                        .hint("write the equation that fixes it from the pose, e.g. `constraint P = [x, y, z];` for a passive leg ending at the platform, or remove it"),
+                );
+            }
+            continue;
+        };
+        let span = model
+            .constraints
+            .get(first)
+            .map(|c| c.span)
+            .unwrap_or_default();
+        let (n_eq, n_un) = (block.equations.len(), block.unknowns.len());
+        if n_eq != n_un {
+            let plural = |n: usize, w: &str| format!("{n} {w}{}", if n == 1 { "" } else { "s" });
+            errors.push(
+                Diagnostic::new(
+                    format!(
+                        "{} tie {} ({names})",
+                        plural(n_eq, "constraint equation"),
+                        plural(n_un, "unknown"),
+                    ),
+                    span,
+                )
+                .label("first equation of the group")
+                .hint(if n_eq > n_un {
+                    "over-determined: remove an equation (a vector constraint counts three), or declare the passive variable it needs"
+                } else {
+                    "under-determined: each passive variable and dependent coordinate needs one equation (a vector constraint gives three)"
+                }),
+            );
+        } else if n_un > MAX_BLOCK {
+            errors.push(
+                Diagnostic::new(
+                    format!("{n_un} unknowns solved together ({names}); at most {MAX_BLOCK} are supported"),
+                    span,
+                )
+                .label("first equation of the group")
+                .hint("split the system: constraints that share no unknown are solved apart, so write each leg's equations with its own passive variables"),
             );
         }
     }

@@ -39,6 +39,7 @@ pub mod control;
 pub mod dynamics;
 pub mod error;
 pub mod fkm;
+mod implicit_solve;
 mod joint_root;
 pub mod linalg;
 #[cfg(feature = "params-file")]

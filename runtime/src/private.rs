@@ -5,6 +5,7 @@ pub use nalgebra::{self, ComplexField, RealField, SMatrix, SVector};
 
 pub use crate::dynamics::{self, DynamicsTerms, RobotDynamics};
 pub use crate::error::{Error, Result};
+pub use crate::implicit_solve::{MAX_BLOCK, MAX_NEWTON_STEPS, solve_block};
 pub use crate::joint_root::{MAX_REFINE_STEPS, RootSearch, RootSide, SCAN_POINTS, solve_in_range};
 use crate::linalg::to_f64;
 pub use crate::linalg::{self, check_finite};

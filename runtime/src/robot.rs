@@ -231,6 +231,34 @@ pub trait ParallelRobot<T: RealField + Copy, const N: usize, const R: usize> {
         None
     }
 
+    /// Names of the dependent pose coordinates (a model's `depends { }`): the rest of the full
+    /// pose, which the model's constraints fix from the `N` independent coordinates `x`.
+    /// Empty for most robots.
+    const DEPENDENT_NAMES: &'static [&'static str] = &[];
+
+    /// The dependent pose coordinates at `x` (SI, [`DEPENDENT_NAMES`](Self::DEPENDENT_NAMES)
+    /// order) written into `out`; nothing to write by default.
+    ///
+    /// # Errors
+    /// [`Error::Length`] when `out` does not have `DEPENDENT_NAMES.len()` entries; a generated
+    /// robot with dependent coordinates returns its constraints' solve errors
+    /// (`NotConverged`, `Singular`, `NonFinite`, `OutOfRange`).
+    fn dependent_coordinates_into(
+        p: &Self::Params,
+        x: &SVector<T, N>,
+        out: &mut [T],
+    ) -> Result<()> {
+        let _ = (p, x);
+        if out.len() != Self::DEPENDENT_NAMES.len() {
+            return Err(Error::Length {
+                what: "dependent coordinates",
+                expected: Self::DEPENDENT_NAMES.len(),
+                found: out.len(),
+            });
+        }
+        Ok(())
+    }
+
     /// Redundant readings `r = ratio * h(x, q)` (`R`).
     fn rkm(p: &Self::Params, x: &SVector<T, N>, q: &SVector<T, N>) -> SVector<T, R>;
 

@@ -134,6 +134,30 @@ pub const ELBOW_3RRR: Entry<3> = Entry {
     joint_unit: "rad",
 };
 
+/// The Tricept-like robot: three UPS legs and a passive centre leg whose unknowns the
+/// constraints solve (robots/tricept.robot).
+pub const TRICEPT: Entry<3> = Entry {
+    sample: tricept_pose,
+    redundant_fkm_sample: tricept_pose,
+    battery_seed: 70,
+    fkm_seed: 0x7_1ce,
+    redundant_fkm_seed: 8,
+    direct_q: DirectQ::Independent("the centre leg's scale reads the pose only"),
+    joint_unit: "m",
+};
+
+/// The 3-PRS head, its parasitic x, y, psi declared as dependent coordinates
+/// (robots/three_prs.robot).
+pub const THREE_PRS: Entry<3> = Entry {
+    sample: three_prs_pose,
+    redundant_fkm_sample: three_prs_pose,
+    battery_seed: 80,
+    fkm_seed: 0x3_9e5,
+    redundant_fkm_seed: 9,
+    direct_q: DirectQ::Depends,
+    joint_unit: "m",
+};
+
 /// Calls `$tests!(name, module, N, R, entry)` once per robot of `pkm::robots`: `name` an
 /// identifier for the generated test module, `module` the robot's path (its `Robot`, `Pose`,
 /// `Joints`, `tej`, ...), `N` and `R` its pose and sensor counts, `entry` its [`Entry`].
@@ -149,6 +173,8 @@ macro_rules! for_every_robot {
         $tests! { gough_stewart, pkm::robots::gough_stewart, 6, 2, $crate::registry::GOUGH_STEWART }
         $tests! { helical_delta, pkm::robots::helical_delta, 3, 1, $crate::registry::HELICAL_DELTA }
         $tests! { elbow_3rrr, pkm::robots::elbow_3rrr, 3, 1, $crate::registry::ELBOW_3RRR }
+        $tests! { tricept, pkm::robots::tricept, 3, 1, $crate::registry::TRICEPT }
+        $tests! { three_prs, pkm::robots::three_prs, 3, 1, $crate::registry::THREE_PRS }
     };
 }
 
@@ -194,6 +220,23 @@ pub fn helical_delta_pose(rng: &mut Rng) -> Vector3<f64> {
 pub fn elbow_3rrr_pose(rng: &mut Rng) -> Vector3<f64> {
     let disc = in_cylinder(rng, 0.03, (-1.0, 1.0));
     Vector3::new(disc[0], disc[1], 10f64.to_radians() * disc[2])
+}
+
+/// The Tricept's test workspace: the cylinder of 150 mm radius, z from 650 to 950 mm (the
+/// centre leg tilted at most 13 deg).
+pub fn tricept_pose(rng: &mut Rng) -> Vector3<f64> {
+    in_cylinder(rng, 0.15, (0.65, 0.95))
+}
+
+/// The 3-PRS head's test workspace: z within 80 mm of the base plane's reference, both tilts
+/// within 20 deg.
+pub fn three_prs_pose(rng: &mut Rng) -> Vector3<f64> {
+    let tilt = 20f64.to_radians();
+    Vector3::new(
+        rng.uniform(-0.08, 0.08),
+        rng.uniform(-tilt, tilt),
+        rng.uniform(-tilt, tilt),
+    )
 }
 
 /// Gough-Stewart: [`Rng::gough_stewart_pose`].

@@ -178,9 +178,12 @@ where
     for s in states::<Rb, N, R>(entry, entry.battery_seed + 102) {
         let x_at = |t: f64| pose_of::<Rb, N, R>(&p, &(s.q + s.qd * t), &s.x);
         let second = |h: f64| (x_at(h) - x_at(0.0) * 2.0 + x_at(-h)) / (h * h);
-        // 4 ms: with 1 ms the FKM's rounding dominates, with 10 ms the truncation (docs/dynamics.md).
+        // Richardson twice (error O(h^6)) from 4 ms: with 1 ms alone the FKM's rounding
+        // dominates, with 10 ms the truncation (docs/dynamics.md); the 3-PRS's tilts, fast on
+        // its small platform, need the second level.
         let h = 4e-3;
-        let xdd = (second(h / 2.0) * 4.0 - second(h)) / 3.0;
+        let fourth = |h: f64| (second(h / 2.0) * 4.0 - second(h)) / 3.0;
+        let xdd = (fourth(h / 2.0) * 16.0 - fourth(h)) / 15.0;
         let xd = Rb::jacobians(&p, &s.x, &s.q).expect("J").j * s.qd;
         let b = Rb::acceleration_bias(&p, &s.x, &s.q, &xd, &s.qd).expect("bias");
         worst = worst.max(relative(&b, &xdd));

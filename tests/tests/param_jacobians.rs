@@ -214,6 +214,10 @@ batteries! {
         pkm::robots::helical_delta::Robot, 3, 1, seed 16;
     elbow_3rrr_matches_finite_differences_and_dual_numbers:
         pkm::robots::elbow_3rrr::Robot, 3, 1, seed 17;
+    tricept_matches_finite_differences_and_dual_numbers:
+        pkm::robots::tricept::Robot, 3, 1, seed 18;
+    three_prs_matches_finite_differences_and_dual_numbers:
+        pkm::robots::three_prs::Robot, 3, 1, seed 19;
 }
 
 #[test]
@@ -363,6 +367,8 @@ fn pose_and_reading_sensitivities_match_finite_differences_of_the_fkm() {
         sensitivities_match_fd::<gough_stewart::Robot, 6, 2>(25),
         sensitivities_match_fd::<helical_delta::Robot, 3, 1>(26),
         sensitivities_match_fd::<elbow_3rrr::Robot, 3, 1>(27),
+        sensitivities_match_fd::<tricept::Robot, 3, 1>(28),
+        sensitivities_match_fd::<three_prs::Robot, 3, 1>(29),
     ];
     assert!(worst.iter().all(|w| *w < 1e-7), "{worst:?}");
 }

@@ -372,6 +372,9 @@ fn which_models_have_an_orientation() {
     assert_eq!(body(&load("delta")), None);
     assert_eq!(body(&load("linear_delta")), None);
     assert_eq!(body(&load("elbow_3rrr")), Some(("platform".into(), 1)));
+    // Turned by the passive leg's angles, a translational pose's body still has a frame.
+    assert_eq!(body(&load("tricept")), Some(("platform".into(), 2)));
+    assert_eq!(body(&load("three_prs")), Some(("platform".into(), 3)));
     // H4 builds two bodies from the pose (`bar`, and `tool` turning by 4 theta for its
     // inertia): the one whose angles are the pose variables themselves is the pose body.
     assert_eq!(pkm_dsl::compile(&load("h4")).unwrap().pose_frames.len(), 2);

@@ -32,7 +32,8 @@ fn closure_at(
     q: &[f64],
 ) -> Option<Closure> {
     let quads = |outputs: &[pkm_codegen::graph::expr::NodeId]| -> Option<Vec<[f64; 4]>> {
-        let v = eval(&nodes.graph, outputs, &env(p, x, q));
+        // Spheres are recognised only without implicit unknowns: `x` is the full pose.
+        let v = eval(&nodes.graph, outputs, &env(&nodes.graph, p, x, q));
         let quads: Vec<[f64; 4]> = v
             .chunks_exact(4)
             .map(|c| [c[0], c[1], c[2], c[3]])

@@ -12,7 +12,7 @@ use pkm_dsl::ir::{ActuatorKind, PoseKind};
 use pkm_codegen::passes::differentiate::Kinematics;
 use pkm_dsl::ir::Model;
 
-use crate::eval::env;
+use crate::eval::{env, full_pose_or_nan};
 
 /// A model's kinematics, its description and the parameters it is swept at (the IR itself is
 /// not kept: its expressions are reference-counted, and the maps run on every core).
@@ -89,7 +89,12 @@ impl MapModel for InterpretedMap {
         if x.len() != n || q.len() != n || out.q.len() != n || out.hx.nrows() != r {
             return Err(Refusal::NonFinite);
         }
-        let values = eval(&self.kin.graph, &self.outputs, &env(&self.params, x, q));
+        let x = &full_pose_or_nan(&self.kin, &self.params, x);
+        let values = eval(
+            &self.kin.graph,
+            &self.outputs,
+            &env(&self.kin.graph, &self.params, x, q),
+        );
         if !values.iter().all(|v| v.is_finite()) || !q.iter().all(|v| v.is_finite()) {
             return Err(Refusal::NonFinite);
         }
@@ -109,8 +114,9 @@ impl MapModel for InterpretedMap {
     fn linearise_at(&self, x: &[f64], out: &mut PoseJacobians) -> Result<(), Refusal> {
         let kin = &self.kin;
         let mut q = Vec::with_capacity(kin.n);
+        let full = &full_pose_or_nan(kin, &self.params, x);
         for (k, s) in kin.ikm.iter().enumerate() {
-            match numeric::solve_chain(&kin.graph, k, s, &self.params, x) {
+            match numeric::solve_chain(&kin.graph, k, s, &self.params, full) {
                 Ok(v) if v.is_finite() => q.push(v),
                 Ok(_) => return Err(Refusal::NonFinite),
                 Err(ChainError::BranchCondition { chain }) => {

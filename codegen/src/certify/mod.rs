@@ -221,6 +221,12 @@ pub enum CertifyError {
         /// 1-based chain number.
         chain: usize,
     },
+    /// The model has implicit unknowns (passive joints, dependent coordinates), solved
+    /// numerically: the enclosures need closed forms.
+    ImplicitUnknowns {
+        /// How many.
+        count: usize,
+    },
 }
 
 impl fmt::Display for CertifyError {
@@ -245,6 +251,11 @@ impl fmt::Display for CertifyError {
                 f,
                 "chain {chain} is solved numerically (no closed-form IKM): certification needs \
                  every chain's closed form"
+            ),
+            CertifyError::ImplicitUnknowns { count } => write!(
+                f,
+                "the model has {count} implicit unknowns (passive joints or dependent \
+                 coordinates) solved numerically: certification needs closed forms"
             ),
         }
     }
@@ -357,6 +368,11 @@ impl Certifier {
         }
         if let Some(k) = kin.ikm.iter().position(ChainSolution::is_numeric) {
             return Err(CertifyError::NumericChain { chain: k + 1 });
+        }
+        if !kin.implicit.is_empty() {
+            return Err(CertifyError::ImplicitUnknowns {
+                count: kin.implicit.count,
+            });
         }
         if params.len() != kin.p {
             return Err(CertifyError::ParamLength {

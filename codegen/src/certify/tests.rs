@@ -90,7 +90,7 @@ fn figures(r: &Robot, x: &[f64]) -> Figures {
         Var::Pose(i) => x[usize::from(i)],
         Var::Joint(i) => q[usize::from(i)],
         Var::Param(i) => r.p[usize::from(i)],
-        Var::Rate(_) => f64::NAN,
+        Var::Rate(_) | Var::Implicit(_) => f64::NAN,
     };
     let jx = eval::eval(g, &r.kin.jx, &env);
     let jq = eval::eval(g, &r.kin.jq, &env);
@@ -538,7 +538,7 @@ fn jacobians_at(r: &Robot, x: &[f64], q: &[f64]) -> Vec<f64> {
         Var::Pose(i) => x[usize::from(i)],
         Var::Joint(i) => q[usize::from(i)],
         Var::Param(i) => r.p[usize::from(i)],
-        Var::Rate(_) => f64::NAN,
+        Var::Rate(_) | Var::Implicit(_) => f64::NAN,
     };
     eval::eval(&r.kin.graph, &r.kin.constraint_jacobian_outputs(), &env)
 }

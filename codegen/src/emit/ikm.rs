@@ -438,12 +438,14 @@ fn ikm_parts(ctx: &Context<'_>) -> IkmParts {
     let qs = &solves.joints;
     // Both functions start with the checks, the coefficients and the solves, and end the IKM
     // with the result checks.
+    let unknowns = super::implicit::checked_prelude(model);
     let inputs_and_coefficients = quote! {
         #rt::check_finite("pose", x)?;
         #range_checks
         if !p.is_finite() {
             return Err(#rt::Error::NonFinite { what: "params" });
         }
+        #unknowns
         #ikm_stmts
     };
     let joints_checked = quote! {

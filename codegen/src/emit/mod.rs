@@ -17,6 +17,7 @@ pub mod control_step;
 pub mod dynamics;
 pub mod fkm;
 pub mod ikm;
+pub mod implicit;
 pub mod program;
 pub mod rotation;
 pub mod stand_in;
@@ -67,6 +68,7 @@ pub fn module(
     let dynamics = dynamics::items(&ctx);
     let rotation = rotation::items(&ctx);
     let fkm = fkm::items(&ctx);
+    let implicit = implicit::items(model, kin, &ctx.leaves, &ctx.rt);
     let pose_names: Vec<&str> = model.pose.iter().map(|v| v.name.as_str()).collect();
     let r = kin.r;
     let module_doc = format!(
@@ -92,6 +94,7 @@ pub fn module(
             #anchor_item
 
             #types
+            #implicit
             #ikm
             #vector_fns
             #trait_impl
@@ -137,6 +140,11 @@ impl Leaves<'_> {
                 let i = i as usize;
                 quote!(q[#i])
             }
+            // Bound by the function's first statement (`implicit_prelude`).
+            Var::Implicit(k) => {
+                let k = usize::from(k);
+                quote!(u[#k])
+            }
             Var::Param(i) => self.param(i as usize),
             Var::Rate(i) => {
                 let (i, n) = (usize::from(i), self.model.pose.len());
@@ -174,12 +182,18 @@ pub fn emit_function(
     leaf: &dyn Fn(Var) -> TokenStream,
     rt: &TokenStream,
 ) -> Emitted {
-    emit(
-        plan.graph_of(function),
-        &plan.get(function).program,
-        leaf,
-        rt,
-    )
+    let (graph, program) = (plan.graph_of(function), &plan.get(function).program);
+    let mut code = emit(graph, program, leaf, rt);
+    // The functions that start with the IKM have `u` from its checked solve.
+    let after_ikm = matches!(
+        function,
+        Function::Ikm | Function::IkmConstraintJacobians | Function::ControlStep
+    );
+    if !after_ikm && implicit::reads_unknowns(graph, program) {
+        let (prelude, statements) = (implicit::prelude(), &code.statements);
+        code.statements = quote!(#prelude #statements);
+    }
+    code
 }
 
 /// The rustdoc of each generated function, with its op count from the plan.

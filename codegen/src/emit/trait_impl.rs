@@ -15,6 +15,7 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
     let step_methods = super::control_step::trait_methods(ctx);
     let fkm_methods = super::fkm::trait_methods(ctx);
     let robot_type = robot_type(ctx);
+    let dependent_methods = dependent_methods(ctx);
     let robot_name = &model.name;
     let pose_is_angle = model.pose.iter().map(|v| v.kind == PoseKind::Angle);
     let joint_is_angle = model
@@ -79,6 +80,7 @@ pub fn items(ctx: &Context<'_>) -> TokenStream {
             }
             #step_methods
             #fkm_methods
+            #dependent_methods
         }
 
         #[doc = #ikm_doc]
@@ -176,6 +178,28 @@ fn robot_type(ctx: &Context<'_>) -> TokenStream {
             pub const PARAM_TOLERANCES: &'static [Option<(f64, f64)>] = &PARAM_TOLERANCES;
             /// Nominal parameters from the model file, in `f64`.
             pub fn nominal() -> Params<f64> { Params::nominal() }
+        }
+    }
+}
+
+/// The trait's dependent coordinates, for a model with `depends { }`.
+fn dependent_methods(ctx: &Context<'_>) -> TokenStream {
+    let rt = &ctx.rt;
+    let d = ctx.model.implicit.iter().filter(|v| v.dependent).count();
+    if d == 0 {
+        return quote!();
+    }
+    quote! {
+        const DEPENDENT_NAMES: &'static [&'static str] = &DEPENDENT_NAMES;
+        fn dependent_coordinates_into(p: &Params<T>, x: &SVector<T, N>, out: &mut [T]) -> #rt::Result<()> {
+            if out.len() != #d {
+                return Err(#rt::Error::Length { what: "dependent coordinates", expected: #d, found: out.len() });
+            }
+            let d = dependent_coordinates(p, &Pose::from_vector(x))?;
+            for (slot, v) in out.iter_mut().zip(d) {
+                *slot = v;
+            }
+            Ok(())
         }
     }
 }

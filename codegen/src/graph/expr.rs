@@ -37,6 +37,10 @@ pub enum Var {
     Joint(u16),
     /// Slot of the geometric parameter vector.
     Param(u16),
+    /// Implicit unknown (a dependent pose coordinate or a passive joint), by index into the
+    /// model's `implicit`: a function of the pose whose derivatives come from its equations
+    /// (the graph's implicit rules, [`Graph::set_implicit_rules`]).
+    Implicit(u16),
     /// Slot of the velocity vector `(xdot, qdot)` (`2 N`: the pose rates, then the joint
     /// rates); only the dynamics' functions use it.
     Rate(u16),
@@ -87,6 +91,24 @@ pub struct Graph {
     nodes: Vec<Node>,
     // Only used for lookup, never iterated, so output order stays deterministic.
     memo: HashMap<Node, NodeId>,
+    /// The equations of the implicit unknowns, one block each, for their derivatives.
+    implicit: Vec<ImplicitRule>,
+    /// `(block, wrt) ->` the block's slopes `du/d(wrt)`, built once.
+    slopes: HashMap<(usize, Var), Vec<NodeId>>,
+    /// Pose variables: a full pose `[x, u]` holds implicit unknown `k` at `pose_len + k`.
+    pose_len: usize,
+}
+
+/// One block of implicit unknowns `u` and its equations `g(x, u) = 0` (as many as unknowns):
+/// `du/dv = -(dg/du)^-1 dg/dv` for any other leaf `v`, the implicit function theorem.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ImplicitRule {
+    /// The block's unknowns (`Var::Implicit`), in order.
+    pub unknowns: Vec<Var>,
+    /// Its equations' residuals, in order.
+    pub residuals: Vec<NodeId>,
+    /// `dg_i/du_j`, row-major, with the unknowns as independent leaves.
+    pub jacobian: Vec<NodeId>,
 }
 
 /// The graph's constructors ([`Terms::add`], [`Terms::sin`], ...) fold constants and apply the
@@ -193,6 +215,46 @@ impl Graph {
     /// The constant `1`.
     pub fn one(&mut self) -> NodeId {
         self.intern(Node::Const(1.0f64.to_bits()))
+    }
+
+    /// Install the implicit unknowns' equations, one rule per block (before any derivative
+    /// is taken: the derivatives of an unknown read them).
+    pub fn set_implicit_rules(&mut self, rules: Vec<ImplicitRule>, pose_len: usize) {
+        self.implicit = rules;
+        self.slopes.clear();
+        self.pose_len = pose_len;
+    }
+
+    /// Where implicit unknown `k` sits in a full pose `[x, u]`: `pose_len + k`.
+    pub fn full_pose_index(&self, v: Var) -> Option<usize> {
+        match v {
+            Var::Pose(i) => Some(usize::from(i)),
+            Var::Implicit(k) => Some(self.pose_len + usize::from(k)),
+            _ => None,
+        }
+    }
+
+    /// The implicit rules, one per block.
+    pub fn implicit_rules(&self) -> &[ImplicitRule] {
+        &self.implicit
+    }
+
+    /// The block of implicit unknown `v` and its position in it.
+    pub fn implicit_block_of(&self, v: Var) -> Option<(usize, usize)> {
+        self.implicit
+            .iter()
+            .enumerate()
+            .find_map(|(b, rule)| rule.unknowns.iter().position(|u| *u == v).map(|k| (b, k)))
+    }
+
+    /// The memoised slopes of block `block` with respect to `wrt`.
+    pub(crate) fn cached_slopes(&self, block: usize, wrt: Var) -> Option<&Vec<NodeId>> {
+        self.slopes.get(&(block, wrt))
+    }
+
+    /// Remember the slopes of block `block` with respect to `wrt`.
+    pub(crate) fn cache_slopes(&mut self, block: usize, wrt: Var, slopes: Vec<NodeId>) {
+        self.slopes.insert((block, wrt), slopes);
     }
 
     /// A leaf input.

@@ -366,7 +366,8 @@ impl Inputs<'_> {
             Var::Param(i) => self.params.get(usize::from(i)).map(|&p| Interval::point(p)),
             Var::Pose(i) => at(self.pose, i),
             Var::Joint(i) => at(self.joints, i),
-            Var::Rate(_) => None,
+            // Implicit unknowns have no interval extension: such models are not certified.
+            Var::Rate(_) | Var::Implicit(_) => None,
         }
         .unwrap_or(Interval::UNDEFINED)
     }

@@ -18,6 +18,7 @@
 use crate::graph::expr::Graph;
 use crate::passes::closures::IrNodes;
 use crate::passes::ikm::ChainSolution;
+use crate::passes::implicit::{self, ImplicitSystem};
 use crate::passes::numeric::{number, pose_text, root_name, shown, solve_root};
 use pkm_dsl::Diagnostic;
 use pkm_dsl::ir::{ActuatorKind, Branch, BranchCondition, Expr, Model};
@@ -46,7 +47,7 @@ enum Choice {
 pub fn resolve_branches(
     g: &mut Graph,
     nodes: &mut IrNodes,
-    model: &Model,
+    (model, system): (&Model, &ImplicitSystem),
     solutions: &mut [ChainSolution],
 ) -> Result<(), Vec<Diagnostic>> {
     let p = model.nominal_slots();
@@ -61,7 +62,7 @@ pub fn resolve_branches(
             continue;
         };
         let choice = match roots(&solution) {
-            Some(roots) => decide(g, model, k, &solution, roots, &p),
+            Some(roots) => decide(g, (model, system), k, &solution, roots, &p),
             None => Err(single_root(model, k, condition)),
         };
         match choice {
@@ -108,10 +109,18 @@ fn single_root(model: &Model, k: usize, condition: &BranchCondition) -> Diagnost
     .hint("write `branch max;` (a linear closure ignores it) instead of `branch where ...`")
 }
 
-/// The condition's value at joint `q` of chain `k` (the IR, before any node of it exists).
-fn condition_at(c: &BranchCondition, k: usize, p: &[f64], x: &[f64], q: f64) -> Option<f64> {
+/// The condition's value at joint `q` of chain `k` (the IR, before any node of it exists),
+/// at the full pose `x` (the `n` pose variables, then the implicit unknowns).
+fn condition_at(
+    c: &BranchCondition,
+    (k, n): (usize, usize),
+    p: &[f64],
+    x: &[f64],
+    q: f64,
+) -> Option<f64> {
     c.value.eval_with(&|leaf| match *leaf {
         Expr::Pose(i) => x.get(i).copied(),
+        Expr::Implicit(i) => x.get(n + i).copied(),
         Expr::Param(i) => p.get(i).copied(),
         Expr::Joint(j) if j == k => Some(q),
         _ => None,
@@ -129,16 +138,20 @@ enum Verdict {
 }
 
 fn verdict(
-    g: &Graph,
-    (condition, k): (&BranchCondition, usize),
+    (g, system): (&Graph, &ImplicitSystem),
+    (condition, k, n): (&BranchCondition, usize, usize),
     solution: &ChainSolution,
     [first, second]: [Branch; 2],
     p: &[f64],
     x: &[f64],
 ) -> Verdict {
+    let Ok(x) = implicit::full_pose(system, g, p, x) else {
+        return Verdict::Unreachable;
+    };
+    let x = x.as_slice();
     let at = |root| {
         let q = solve_root(g, k, solution, Some(root), p, x).ok()?;
-        let v = condition_at(condition, k, p, x, q).filter(|v| v.is_finite())?;
+        let v = condition_at(condition, (k, n), p, x, q).filter(|v| v.is_finite())?;
         Some((root, q, v))
     };
     let (Some(a), Some(b)) = (at(first), at(second)) else {
@@ -178,12 +191,13 @@ fn ambiguity_text(model: &Model, k: usize, roots: &[(Branch, f64, f64); 2]) -> S
 /// How chain `k`'s condition chooses: at the reference poses, then at probe poses.
 fn decide(
     g: &Graph,
-    model: &Model,
+    (model, system): (&Model, &ImplicitSystem),
     k: usize,
     solution: &ChainSolution,
     roots: [Branch; 2],
     p: &[f64],
 ) -> Result<Choice, Diagnostic> {
+    let n = model.pose.len();
     let chain = &model.chains[k];
     let Some(condition) = &chain.branch_condition else {
         return Ok(Choice::Fixed(chain.branch));
@@ -196,7 +210,7 @@ fn decide(
     };
     for check in &model.checks {
         let x: Vec<f64> = check.pose.iter().map(|q| q.value).collect();
-        match verdict(g, (condition, k), solution, roots, p, &x) {
+        match verdict((g, system), (condition, k, n), solution, roots, p, &x) {
             Verdict::Unreachable => {}
             Verdict::Selects(root) => note(root),
             Verdict::Ambiguous(values) => {
@@ -226,7 +240,9 @@ fn decide(
     let mut decisive = 0;
     for _ in 0..PROBES {
         let x = model.sample_pose(&mut |lo, hi| rng.uniform(lo, hi));
-        if let Verdict::Selects(root) = verdict(g, (condition, k), solution, roots, p, &x) {
+        if let Verdict::Selects(root) =
+            verdict((g, system), (condition, k, n), solution, roots, p, &x)
+        {
             note(root);
             decisive += 1;
             if decisive == DECISIVE_PROBES {

@@ -57,6 +57,7 @@ impl IrNodes {
             Expr::Pose(i) => g.var(Var::Pose(i as u16)),
             Expr::Joint(i) => g.var(Var::Joint(i as u16)),
             Expr::Param(i) => g.var(Var::Param(i as u16)),
+            Expr::Implicit(i) => g.var(Var::Implicit(i as u16)),
             _ => match e.operation() {
                 Some((op, [a, b])) => {
                     let a = built(a).unwrap_or_else(|| g.zero());

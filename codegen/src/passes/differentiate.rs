@@ -7,6 +7,7 @@ use crate::graph::expr::{Graph, NodeId, Terms, Var};
 use crate::passes::closures::IrNodes;
 use crate::passes::dynamics::DynamicsNodes;
 use crate::passes::ikm::ChainSolution;
+use crate::passes::implicit::ImplicitSystem;
 use crate::passes::rotation::{self, FrameNodes};
 use crate::passes::sphere_fkm::SphereNodes;
 use pkm_dsl::ir::Model;
@@ -49,6 +50,8 @@ pub struct Kinematics {
     /// The closures as spheres in the pose, when they are (the closed-form FKM; set by
     /// [`crate::passes::sphere_fkm::recognise`] after this stage).
     pub spheres: Option<SphereNodes>,
+    /// The implicit unknowns' solve (empty without them; set by the pipeline).
+    pub implicit: ImplicitSystem,
 }
 
 impl Kinematics {
@@ -128,5 +131,6 @@ pub fn differentiate(
         dynamics: None,
         frame,
         spheres: None,
+        implicit: ImplicitSystem::default(),
     }
 }

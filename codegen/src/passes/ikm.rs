@@ -657,9 +657,16 @@ fn identity_holds(g: &Graph, model: &Model, c: &Trig) -> bool {
             .iter()
             .map(|v| v * rng.uniform(0.8, 1.2) + rng.uniform(-1e-3, 1e-3))
             .collect();
+        // An identity in free unknowns holds on their constraints' solutions too.
+        let unknowns: Vec<f64> = model
+            .implicit
+            .iter()
+            .map(|_| rng.uniform(-1.0, 1.0))
+            .collect();
         let env = |v: Var| match v {
             Var::Pose(i) => pose.get(i as usize).copied().unwrap_or(0.0),
             Var::Param(i) => params.get(i as usize).copied().unwrap_or(0.0),
+            Var::Implicit(k) => unknowns.get(usize::from(k)).copied().unwrap_or(0.0),
             Var::Joint(_) | Var::Rate(_) => 0.0,
         };
         let vals = eval::eval(g, c, &env);

@@ -155,8 +155,9 @@ fn leaf(p: &[f64], x: &[Interval], joint: Option<(usize, Interval)>, v: Var) -> 
         Var::Pose(i) => x.get(usize::from(i)).copied(),
         Var::Param(i) => p.get(usize::from(i)).map(|&value| Interval::point(value)),
         Var::Joint(i) => joint.and_then(|(k, q)| (usize::from(i) == k).then_some(q)),
-        // The IKM reads no velocity.
-        Var::Rate(_) => None,
+        // The IKM reads no velocity; implicit unknowns have no interval solve (such models
+        // are not certified).
+        Var::Rate(_) | Var::Implicit(_) => None,
     }
     .unwrap_or(Interval::UNDEFINED)
 }

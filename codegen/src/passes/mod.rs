@@ -4,6 +4,9 @@
 /// Stage: IR expressions -> graph nodes, and the closure constraints.
 pub mod closures;
 
+/// Stage: the implicit unknowns' equations, their derivative rules and their Newton solve.
+pub mod implicit;
+
 /// Stage: closed-form IKM by recognising the closure equation's shape in the actuator variable.
 pub mod ikm;
 

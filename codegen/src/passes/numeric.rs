@@ -23,10 +23,21 @@ pub enum ChainError {
     },
 }
 
-/// `Var -> value` for pose `x` and parameters `p`, joint `k` at `q` (NaN elsewhere).
-fn env<'a>(p: &'a [f64], x: &'a [f64], joint: Option<(usize, f64)>) -> impl Fn(Var) -> f64 + 'a {
+/// `Var -> value` for the full pose `x` (the pose, then the implicit unknowns:
+/// [`crate::passes::implicit::full_pose`]) and parameters `p`, joint `k` at `q` (NaN
+/// elsewhere).
+fn env<'a>(
+    g: &'a Graph,
+    p: &'a [f64],
+    x: &'a [f64],
+    joint: Option<(usize, f64)>,
+) -> impl Fn(Var) -> f64 + 'a {
     move |v| match v {
-        Var::Pose(i) => x.get(usize::from(i)).copied().unwrap_or(f64::NAN),
+        Var::Pose(_) | Var::Implicit(_) => g
+            .full_pose_index(v)
+            .and_then(|i| x.get(i))
+            .copied()
+            .unwrap_or(f64::NAN),
         Var::Param(i) => p.get(usize::from(i)).copied().unwrap_or(f64::NAN),
         Var::Joint(i) => match joint {
             Some((k, q)) if usize::from(i) == k => q,
@@ -53,7 +64,7 @@ pub fn solve_root(
     if let Some(solve) = solution.numeric() {
         return numeric_root(g, k, &solve, p, x);
     }
-    let coefficients = eval::eval(g, &solution.coefficients(), &env(p, x, None));
+    let coefficients = eval::eval(g, &solution.coefficients(), &env(g, p, x, None));
     let mut next = coefficients.into_iter();
     let solved = closed_form::solve(
         &mut F64,
@@ -76,7 +87,7 @@ fn numeric_root(
 ) -> Result<f64, SolveError> {
     let chain = k + 1;
     let f = |q: f64| {
-        let v = eval::eval(g, &solve.outputs, &env(p, x, Some((k, q))));
+        let v = eval::eval(g, &solve.outputs, &env(g, p, x, Some((k, q))));
         (
             v.first().copied().unwrap_or(f64::NAN),
             v.get(1).copied().unwrap_or(f64::NAN),
@@ -101,7 +112,7 @@ fn numeric_root(
 
 /// Whether the condition node `condition` of chain `k` is positive at joint `q`.
 fn holds(g: &Graph, condition: NodeId, k: usize, p: &[f64], x: &[f64], q: f64) -> bool {
-    let value = eval::eval(g, &[condition], &env(p, x, Some((k, q))));
+    let value = eval::eval(g, &[condition], &env(g, p, x, Some((k, q))));
     value.first().is_some_and(|v| *v > 0.0)
 }
 

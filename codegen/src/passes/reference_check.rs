@@ -8,6 +8,7 @@
 use crate::graph::expr::Graph;
 use crate::passes::closed_form::SolveError;
 use crate::passes::ikm::ChainSolution;
+use crate::passes::implicit::{self, ImplicitSystem};
 use crate::passes::numeric::{ChainError, number, pose_text, shown, solve_chain};
 use pkm_dsl::Diagnostic;
 use pkm_dsl::ir::{ActuatorKind, IkmCheck, Model};
@@ -19,14 +20,14 @@ use pkm_dsl::ir::{ActuatorKind, IkmCheck, Model};
 /// tolerance.
 pub fn check_references(
     g: &Graph,
-    model: &Model,
+    (model, system): (&Model, &ImplicitSystem),
     solutions: &[ChainSolution],
 ) -> Result<(), Vec<Diagnostic>> {
     let p = model.nominal_slots();
     let errors: Vec<Diagnostic> = model
         .checks
         .iter()
-        .filter_map(|check| check_one(g, model, solutions, &p, check).err())
+        .filter_map(|check| check_one((g, system), model, solutions, &p, check).err())
         .collect();
     if errors.is_empty() {
         Ok(())
@@ -36,7 +37,7 @@ pub fn check_references(
 }
 
 fn check_one(
-    g: &Graph,
+    (g, system): (&Graph, &ImplicitSystem),
     model: &Model,
     solutions: &[ChainSolution],
     p: &[f64],
@@ -62,6 +63,8 @@ fn check_one(
             )));
         }
     }
+    // The pose with its implicit unknowns, as the generated IKM solves them first.
+    let x = implicit::full_pose(system, g, p, &x).map_err(|e| unreachable(e.to_string()))?;
     let mut q = Vec::with_capacity(solutions.len());
     for (k, (solution, chain)) in solutions.iter().zip(&model.chains).enumerate() {
         let qk = solve_chain(g, k, solution, p, &x).map_err(|e| {

@@ -60,6 +60,10 @@ pub fn recognise(
     model: &Model,
     (ikm, sensors): (&[ChainSolution], &[NodeId]),
 ) -> Option<SphereNodes> {
+    // An implicit unknown moves with the pose: a term of it is not a constant of the sphere.
+    if !model.implicit.is_empty() {
+        return None;
+    }
     let n = model.pose.len();
     let mut measured: Vec<(u16, usize)> = Vec::new();
     if n > 3 {

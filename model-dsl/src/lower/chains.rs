@@ -135,6 +135,10 @@ impl Lowerer<'_> {
                 }
             }
             StmtKind::Closure { lhs, rhs } => self.closure(parts, s, lhs, rhs),
+            StmtKind::Passive { name, kind, range } => {
+                self.passive(name, kind, range.as_ref(), Some(number))
+            }
+            StmtKind::Constraint { lhs, rhs } => self.constraint(s, lhs, rhs),
             StmtKind::Branch { which } => self.branch(parts, s, which),
             StmtKind::BranchWhere { condition } => self.branch_where(parts, s, condition),
             StmtKind::Sensor {
@@ -154,7 +158,7 @@ impl Lowerer<'_> {
                 self.err(
                     Diagnostic::new("statement not allowed inside a chain", s.span)
                         .label("top-level only")
-                        .hint("chains hold let, body, const, actuator, closure, branch, sensor, mass, link and friction statements"),
+                        .hint("chains hold let, body, const, actuator, closure, branch, passive, constraint, sensor, mass, link and friction statements"),
                 );
             }
         }

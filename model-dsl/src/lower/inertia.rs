@@ -342,7 +342,9 @@ impl Lowerer<'_> {
 
     /// Whether none of `values` moves with the pose or the joints (reported if one does).
     fn constant_in_motion(&mut self, span: Span, what: &str, values: &[ExprRef]) -> bool {
-        let moves = values.iter().any(|x| x.uses_pose() || x.uses_any_joint());
+        let moves = values
+            .iter()
+            .any(|x| x.moves_with_pose() || x.uses_any_joint());
         if moves {
             self.err(
                 Diagnostic::new(format!("{what} that moves with the robot"), span)

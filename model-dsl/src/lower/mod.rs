@@ -5,7 +5,7 @@
 //!
 //! One file per noun: `scope` (names and bindings), `values` (what an expression
 //! evaluates to), `builtins` (the built-in function table), `expressions`, `declarations`
-//! (robot, pose, param, const, let), `tolerances` (a param's tolerance clause), `chains`, `sensors`, `once` (statements allowed
+//! (robot, pose, param, const, let), `implicit` (depends, passive, constraint), `tolerances` (a param's tolerance clause), `chains`, `sensors`, `once` (statements allowed
 //! once) and `pose_frames` (the bodies the pose describes, for the orientation). Whole-model rules are not run here but by the driver ([`crate::compile`]), on the IR
 //! alone.
 
@@ -15,6 +15,7 @@ mod chains;
 mod checks;
 mod declarations;
 mod expressions;
+mod implicit;
 mod inertia;
 mod once;
 mod pose_frames;
@@ -67,6 +68,8 @@ fn empty_model() -> Model {
         param_slots: 0,
         chains: Vec::new(),
         sensors: Vec::new(),
+        implicit: Vec::new(),
+        constraints: Vec::new(),
         checks: Vec::new(),
         inertia: Default::default(),
     }
@@ -98,6 +101,11 @@ impl Lowerer<'_> {
         match &stmt.kind {
             StmtKind::Robot { name, description } => self.robot(stmt, name, description),
             StmtKind::Pose { vars } => self.pose(stmt.span, vars),
+            StmtKind::Depends { vars } => self.depends(stmt.span, vars),
+            StmtKind::Passive { name, kind, range } => {
+                self.passive(name, kind, range.as_ref(), None)
+            }
+            StmtKind::Constraint { lhs, rhs } => self.constraint(stmt, lhs, rhs),
             StmtKind::Param {
                 name,
                 len,

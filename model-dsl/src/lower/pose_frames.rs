@@ -7,7 +7,7 @@
 use super::Lowerer;
 use super::values::Value;
 use crate::ast;
-use crate::ir::{self, PoseFrame};
+use crate::ir::PoseFrame;
 
 impl Lowerer<'_> {
     /// Records `body name = value` (evaluated to `v`) if it is a pose frame.
@@ -19,13 +19,9 @@ impl Lowerer<'_> {
         if self.locals.is_some() || !is_frame_call {
             return;
         }
-        // Whatever the pose's kinds: a rotation of lengths alone is an orientation too.
-        let mentions_pose = |e: &ir::Expr| {
-            let mut found = false;
-            e.for_each_leaf(&mut |leaf| found |= matches!(leaf, ir::Expr::Pose(_)));
-            found
-        };
-        if !rot.0.iter().any(|(_, angle)| mentions_pose(angle)) {
+        // Whatever the pose's kinds: a rotation of lengths alone is an orientation too, and so
+        // is one of passive joints or dependent coordinates (functions of the pose).
+        if !rot.0.iter().any(|(_, angle)| angle.moves_with_pose()) {
             return;
         }
         self.model.pose_frames.push(PoseFrame {

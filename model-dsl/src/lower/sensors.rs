@@ -111,7 +111,7 @@ impl Lowerer<'_> {
             );
             return;
         }
-        if !measured.uses_pose() && !measured.uses_any_joint() {
+        if !measured.moves_with_pose() && !measured.uses_any_joint() {
             self.err(
                 Diagnostic::new(format!("sensor `{full}` depends on nothing"), name.span)
                     .label("its reading is a constant")

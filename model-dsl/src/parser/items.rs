@@ -38,16 +38,84 @@ impl Parser<'_, '_> {
     }
 
     pub(super) fn pose(&mut self) -> StmtKind {
-        let open_span = self.bump().span;
-        if !self.expect_punct("{", "write `pose { x: length; theta: angle; }`") {
+        match self.pose_block("pose", "write `pose { x: length; theta: angle; }`") {
+            Some(vars) => StmtKind::Pose { vars },
+            None => StmtKind::Error,
+        }
+    }
+
+    /// `depends { x: length; psi: angle in -5 deg .. 5 deg; }`: the dependent pose coordinates.
+    pub(super) fn depends(&mut self) -> StmtKind {
+        match self.pose_block(
+            "depends",
+            "write `depends { x: length; psi: angle; }`: coordinates the constraints determine",
+        ) {
+            Some(vars) => StmtKind::Depends { vars },
+            None => StmtKind::Error,
+        }
+    }
+
+    /// `passive NAME: KIND [in LO .. HI];`: a passive joint variable.
+    pub(super) fn passive(&mut self) -> StmtKind {
+        let Some(name) = self.name_after_keyword("the passive variable's name") else {
+            return StmtKind::Error;
+        };
+        let hint = "a passive variable reads `passive a: angle in -60 deg .. 60 deg;` or `passive s: length;`";
+        if !self.expect_punct(":", hint) {
             self.recover();
             return StmtKind::Error;
+        }
+        let Some(kind) = self.ident("`length` or `angle`") else {
+            self.recover();
+            return StmtKind::Error;
+        };
+        let Some(range) = self.range_after_in(hint) else {
+            self.recover();
+            return StmtKind::Error;
+        };
+        if self.end_stmt(true) {
+            StmtKind::Passive { name, kind, range }
+        } else {
+            StmtKind::Error
+        }
+    }
+
+    /// `constraint LHS = RHS;`: scalars or vectors (one equation per coordinate).
+    pub(super) fn constraint(&mut self) -> StmtKind {
+        self.bump();
+        let lhs = self.expr(0);
+        if lhs.kind == ExprKind::Error {
+            self.recover();
+            return StmtKind::Error;
+        }
+        if !self.expect_punct(
+            "=",
+            "a constraint reads `constraint dot(P - O, n) = 0 m;` or `constraint P = Q;`",
+        ) {
+            self.recover();
+            return StmtKind::Error;
+        }
+        let rhs = self.expr(0);
+        if self.end_stmt(rhs.kind != ExprKind::Error) {
+            StmtKind::Constraint { lhs, rhs }
+        } else {
+            StmtKind::Error
+        }
+    }
+
+    /// The `{ NAME: KIND [in LO .. HI]; ... }` list after `word` (`pose`, `depends`); `None`
+    /// after a reported error that loses the block.
+    fn pose_block(&mut self, word: &str, hint: &str) -> Option<Vec<PoseDecl>> {
+        let open_span = self.bump().span;
+        if !self.expect_punct("{", hint) {
+            self.recover();
+            return None;
         }
         let mut vars = Vec::new();
         while !self.is_punct("}") {
             if self.at_eof() {
-                self.unclosed(open_span, "pose");
-                return StmtKind::Error;
+                self.unclosed(open_span, word);
+                return None;
             }
             let Some(name) = self.ident("a pose variable name") else {
                 self.recover_in_block();
@@ -81,7 +149,7 @@ impl Parser<'_, '_> {
         }
         self.bump();
         self.eat_punct(";");
-        StmtKind::Pose { vars }
+        Some(vars)
     }
 
     /// An optional range `in LO .. HI` (of a pose variable or a joint): `Some(None)` when there

@@ -13,7 +13,7 @@ mod items;
 mod tolerances;
 
 /// Statement keywords, for hints.
-const STATEMENTS: &str = "robot, pose, param, const, let, body, chain, actuator, closure, branch, sensor, check, gravity, mass, link, friction";
+const STATEMENTS: &str = "robot, pose, depends, param, const, let, body, passive, constraint, chain, actuator, closure, branch, sensor, check, gravity, mass, link, friction";
 
 /// Parse a token stream (ending with `Eof`).
 pub fn parse(tokens: &[Token], errors: &mut Vec<Diagnostic>) -> File {
@@ -265,6 +265,9 @@ impl Parser<'_, '_> {
         match word.as_str() {
             "robot" => self.robot(),
             "pose" => self.pose(),
+            "depends" => self.depends(),
+            "passive" => self.passive(),
+            "constraint" => self.constraint(),
             "param" => self.param(),
             "const" | "let" | "body" => self.binding(&word),
             "chain" => self.chain(),

@@ -23,6 +23,7 @@ pub fn leaf(ctx: &Context<'_>) -> impl Fn(Var) -> String + use<> {
     let n = ctx.kin.n;
     move |v: Var| match v {
         Var::Pose(i) => format!("x[{i}]"),
+        Var::Implicit(k) => format!("u[{k}]"),
         Var::Joint(i) => format!("q[{i}]"),
         Var::Param(i) => slots
             .get(usize::from(i))
