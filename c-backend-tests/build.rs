@@ -62,6 +62,10 @@ fn main() {
             if plan.has_dynamics {
                 dynamics(&mut ffi, &prefix);
             }
+            let d = model.implicit.iter().filter(|v| v.dependent).count();
+            if d > 0 {
+                dependent(&mut ffi, &prefix, d);
+            }
             emitted.push(format!(
                 "(\"{prefix}\", \"{name}\", {}, {}, {}, {})",
                 kin.n, kin.r, model.param_slots, plan.has_dynamics
@@ -161,6 +165,33 @@ pub mod {prefix}_dynamics {{
         pub fn {prefix}_inverse_dynamics(p: *const Real, x: *const Real, q: *const Real, qd: *const Real, qdd: *const Real, tau: *mut Real, err: *mut Error) -> Status;
     }}
     crate::ffi::c_dynamics!(super::{prefix}::Robot, Real, N, {prefix}_mass_matrix, {prefix}_inverse_dynamics);
+}}
+"#
+    );
+}
+
+/// `NAME_dependent_coordinates` of `prefix` (a model with `depends { }`) and its safe call.
+fn dependent(s: &mut String, prefix: &str, d: usize) {
+    let _ = write!(
+        s,
+        r#"
+/// The dependent coordinates of `{prefix}`.
+pub mod {prefix}_dependent {{
+    use crate::ffi::{{Error, Status}};
+    use super::{prefix}::{{Real, N, SLOTS}};
+    /// Dependent coordinates.
+    pub const D: usize = {d};
+    unsafe extern "C" {{
+        pub fn {prefix}_dependent_coordinates(p: *const Real, x: *const Real, d: *mut Real, err: *mut Error) -> Status;
+    }}
+    /// The status, the coordinates and the error record at `x`.
+    pub fn dependent_coordinates(p: &[Real; SLOTS], x: &[Real; N]) -> (Status, [Real; D], Error) {{
+        let mut d = [0.0 as Real; D];
+        let mut err = Error::default();
+        // The buffers have the sizes of the emitted prototype.
+        let status = unsafe {{ {prefix}_dependent_coordinates(p.as_ptr(), x.as_ptr(), d.as_mut_ptr(), &mut err) }};
+        (status, d, err)
+    }}
 }}
 "#
     );

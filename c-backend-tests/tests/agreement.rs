@@ -293,6 +293,17 @@ macro_rules! agreement {
                             let pks = slots::<f64>(&pk);
                             compare(&pk, &pks, &x0, &mut rng, &mut worst);
                         }
+                        // Ten times nominal: a leg pushed past its joint range (the IKM's status
+                        // only; such geometries are too ill-conditioned to compare values).
+                        let mut pk = p.clone();
+                        <Rb as ParallelRobot<f64, N, R>>::set_param(&mut pk, k, 10.0 * ps[k]);
+                        let pks = slots::<f64>(&pk);
+                        same_status(
+                            NAME,
+                            "ikm(10 p)",
+                            &Rb::ikm(&pk, &x0),
+                            &Cd::ikm(&pks, x0.as_slice()),
+                        );
                     }
                     // Every slot zero, and each slot doubled or halved, at the nominal joints of x0:
                     // degenerate and inconsistent Jacobians (Singular where J_x loses rank).
@@ -505,6 +516,24 @@ agreement!(
     pkm_tests::registry::ELBOW_3RRR.sample,
     c_backend_tests::robots::elbow_3rrr_d::Robot,
     c_backend_tests::robots::elbow_3rrr_f::Robot
+);
+agreement!(
+    tricept,
+    pkm::robots::tricept::Robot,
+    3,
+    1,
+    pkm_tests::registry::TRICEPT.sample,
+    c_backend_tests::robots::tricept_d::Robot,
+    c_backend_tests::robots::tricept_f::Robot
+);
+agreement!(
+    three_prs,
+    pkm::robots::three_prs::Robot,
+    3,
+    1,
+    pkm_tests::registry::THREE_PRS.sample,
+    c_backend_tests::robots::three_prs_d::Robot,
+    c_backend_tests::robots::three_prs_f::Robot
 );
 agreement!(
     five_bar,
@@ -730,4 +759,45 @@ fn h4_float_measured_theta_agrees_with_f32() {
     println!("h4 f32 fkm_measured: {compared} poses, pose {worst:.2e} (relative)");
     assert!(compared > POSES / 20, "{compared}");
     assert!(worst <= 1e-6, "{worst:e}");
+}
+
+/// The 3-PRS head's dependent coordinates (x, y, psi) in C (double) against the Rust module's,
+/// at the agreement's poses and at poses whose solve fails (an unknown outside its declared
+/// range): the same statuses, the values within 1e-12 (absolute, m and rad).
+#[test]
+fn three_prs_dependent_coordinates_agree() {
+    use c_backend_tests::robots::three_prs_d_dependent::dependent_coordinates;
+    use pkm::robots::three_prs;
+    type Rb = three_prs::Robot;
+    let p = <Rb as ParallelRobot<f64, 3, 1>>::nominal();
+    let mut ps = [0.0; 9];
+    for (k, v) in ps.iter_mut().enumerate() {
+        *v = <Rb as ParallelRobot<f64, 3, 1>>::param(&p, k).unwrap_or(0.0);
+    }
+    let mut rng = Rng::new(0xd3);
+    let (mut worst, mut solved, mut refused) = (0.0f64, 0, 0);
+    for k in 0..POSES {
+        // One pose in ten tilted past the workspace: psi leaves its +-20 deg.
+        let mut x = (pkm_tests::registry::THREE_PRS.sample)(&mut rng);
+        if k % 10 == 0 {
+            x[1] = rng.uniform(1.2, 1.5);
+            x[2] = rng.uniform(1.2, 1.5);
+        }
+        let rust = three_prs::dependent_coordinates(&p, &three_prs::Pose::from_vector(&x));
+        let (status, c, _) = dependent_coordinates(&ps, &[x[0], x[1], x[2]]);
+        let want = rust.as_ref().map_err(status_of);
+        match (want, status) {
+            (Ok(d), 0) => {
+                worst = (0..3).map(|i| (c[i] - d[i]).abs()).fold(worst, f64::max);
+                solved += 1;
+            }
+            (Err(Some(s)), c_status) if s == c_status => refused += 1,
+            (want, c_status) => panic!("pose {x}: Rust {want:?}, C status {c_status}"),
+        }
+    }
+    println!(
+        "three_prs dependent coordinates: {solved} solved, {refused} refused alike, worst {worst:.2e}"
+    );
+    assert!(solved > POSES / 2 && refused > 0, "{solved} {refused}");
+    assert!(worst <= 1e-12, "{worst:e}");
 }

@@ -187,6 +187,12 @@ fn inputs(robot: &str, n: usize) -> String {
             "elbow_3rrr" => (pkm_tests::registry::ELBOW_3RRR.sample)(&mut rng)
                 .as_slice()
                 .to_vec(),
+            "tricept" => (pkm_tests::registry::TRICEPT.sample)(&mut rng)
+                .as_slice()
+                .to_vec(),
+            "three_prs" => (pkm_tests::registry::THREE_PRS.sample)(&mut rng)
+                .as_slice()
+                .to_vec(),
             _ => vec![rng.uniform(-0.05, 0.05), rng.uniform(0.12, 0.2)],
         };
         assert_eq!(x.len(), n);

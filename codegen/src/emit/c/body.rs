@@ -35,13 +35,21 @@ pub fn leaf(ctx: &Context<'_>) -> impl Fn(Var) -> String + use<> {
 }
 
 /// The C text of `function`'s planned program, its leaves named by `leaf`.
+///
+/// A program reading an implicit unknown starts with their solve (`u`), unless it follows the
+/// IKM, which has solved them already (with its status).
 pub fn print(ctx: &Context<'_>, function: Function, leaf: &dyn Fn(Var) -> String) -> CProgram {
-    expr::program(
-        ctx.plan.graph_of(function),
-        &ctx.plan.get(function).program,
-        leaf,
-        ctx.scalar(),
-    )
+    let (graph, program) = (ctx.plan.graph_of(function), &ctx.plan.get(function).program);
+    let mut printed = expr::program(graph, program, leaf, ctx.scalar());
+    let after_ikm = matches!(
+        function,
+        Function::Ikm | Function::IkmConstraintJacobians | Function::ControlStep
+    );
+    if !after_ikm && crate::emit::implicit::reads_unknowns(graph, program) {
+        let prelude = super::implicit::prelude(ctx.kin.implicit.count);
+        printed.statements = format!("{prelude}{}", printed.statements);
+    }
+    printed
 }
 
 /// `const pkm_real name[len] = {values};` (a zero when empty: no zero-length array).

@@ -7,7 +7,7 @@ use super::expr::lit;
 use super::solve::{self, Solves};
 use super::tables::{c_string, double};
 use super::{Context, ops};
-use super::{closed_fkm, dynamics};
+use super::{closed_fkm, dynamics, implicit};
 use crate::graph::expr::Var;
 use crate::passes::ikm::ChainSolution;
 use crate::passes::plan::Function;
@@ -55,6 +55,7 @@ fn ikm_parts(ctx: &Context<'_>) -> IkmParts {
     inputs.push_str(
         "    if (!pkm_params_finite(p)) {\n        return pkm_non_finite(err, \"params\");\n    }\n",
     );
+    inputs.push_str(&implicit::checked_prelude(ctx));
     inputs.push_str(&ikm.statements);
     let mut joints = array("q", &solves.joints);
     joints.push_str(&check("result", "q", ctx.kin.n));
@@ -619,6 +620,7 @@ fn functions(ctx: &Context<'_>) -> Vec<CFunction> {
         out.push(dynamics::mass_matrix(ctx));
         out.push(dynamics::inverse_dynamics(ctx));
     }
+    out.extend(implicit::dependent_coordinates(ctx));
     out
 }
 

@@ -24,6 +24,7 @@ pub mod dynamics;
 pub mod expr;
 pub mod functions;
 pub mod header;
+pub mod implicit;
 pub mod solve;
 pub mod tables;
 
@@ -39,6 +40,9 @@ pub const RUNTIME: &str = include_str!("runtime.c");
 /// The root search of the chains without a closed form, appended to [`RUNTIME`] only in the
 /// files of models that have one (the others' C is unchanged by it).
 pub const RUNTIME_ROOT: &str = include_str!("runtime_root.c");
+
+/// The block solve of the implicit unknowns, appended only in the files of models with them.
+pub const RUNTIME_IMPLICIT: &str = include_str!("runtime_implicit.c");
 
 /// The C scalar type of the emitted functions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -190,6 +194,11 @@ fn source(ctx: &Context<'_>) -> String {
     if ctx.kin.ikm.iter().any(ChainSolution::is_numeric) {
         s.push_str(RUNTIME_ROOT);
         s.push('\n');
+    }
+    if !ctx.kin.implicit.is_empty() {
+        s.push_str(RUNTIME_IMPLICIT);
+        s.push('\n');
+        s.push_str(&implicit::definitions(ctx));
     }
     s.push_str(&header::status_name(ctx));
     s.push_str(&functions::definitions(ctx));
