@@ -507,7 +507,7 @@ impl Evaluator {
             .zip(&e.params)
             .map(|(k, v)| (k, json!(v)))
             .collect();
-        json!({
+        let mut out = json!({
             "robot": self.model.name,
             "pose_names": self.model.pose.iter().map(|v| v.name.as_str()).collect::<Vec<_>>(),
             "pose": e.pose,
@@ -522,6 +522,20 @@ impl Evaluator {
             "readings": e.readings,
             "h": rows(&e.h),
             "tej": rows(&e.tej),
-        })
+        });
+        // The rest of the full pose and the passive joints, for models that have them.
+        let full = full_pose_or_nan(&self.kin, &e.params, &e.pose);
+        let unknowns = self.model.implicit.iter().zip(full.iter().skip(self.n()));
+        for (key, dependent) in [("dependent", true), ("passive", false)] {
+            let values: serde_json::Map<String, Value> = unknowns
+                .clone()
+                .filter(|(v, _)| v.dependent == dependent)
+                .map(|(v, value)| (v.name.clone(), json!(value)))
+                .collect();
+            if let (false, Some(object)) = (values.is_empty(), out.as_object_mut()) {
+                object.insert(key.to_owned(), Value::Object(values));
+            }
+        }
+        out
     }
 }

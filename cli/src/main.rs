@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand};
 use pkm::fkm::FkmConfig;
 use pkmc::eval::{Evaluator, error_json};
 use pkmc::fkm::RedundantConfig;
-use pkmc::model::{Source, numeric_chain_notes, summary};
+use pkmc::model::{Source, implicit_notes, numeric_chain_notes, summary};
 use pkmc::param_table::{joint_lines, parameter_lines};
 use pkmc::{calibrate, emit_c, fkm, ops, params, workspace};
 
@@ -245,7 +245,10 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 ExitCode::FAILURE
             })?;
             let mut text = format!("{}\n", summary(&src, &m, &kin));
-            for line in numeric_chain_notes(&m, &kin) {
+            for line in numeric_chain_notes(&m, &kin)
+                .into_iter()
+                .chain(implicit_notes(&kin))
+            {
                 text.push_str(&format!("{line}\n"));
             }
             for line in joint_lines(&m).into_iter().chain(parameter_lines(&m)) {

@@ -148,12 +148,29 @@ pub fn summary(src: &Source, model: &Model, kin: &Kinematics) -> String {
         (0, p) => format!("{p} prismatic"),
         (r, p) => format!("{r} revolute, {p} prismatic"),
     };
+    let dependent: Vec<&str> = model
+        .implicit
+        .iter()
+        .filter(|v| v.dependent)
+        .map(|v| v.name.as_str())
+        .collect();
+    let passive = model.implicit.len() - dependent.len();
+    let mut pose = pose.join(", ");
+    if !dependent.is_empty() {
+        pose = format!("{pose}; dependent {}", dependent.join(", "));
+    }
+    if passive > 0 {
+        pose = format!(
+            "{pose}; {passive} passive variable{}",
+            if passive == 1 { "" } else { "s" }
+        );
+    }
     format!(
         "{}: ok: robot `{}`, {} dof ({}), {} chains ({kinds}), {} redundant sensor{}, {} parameter slots, {} graph nodes",
         src.display,
         model.name,
         kin.n,
-        pose.join(", "),
+        pose,
         model.chains.len(),
         kin.r,
         if kin.r == 1 { "" } else { "s" },
@@ -181,6 +198,24 @@ pub fn numeric_chain_notes(model: &Model, kin: &Kinematics) -> Vec<String> {
                 chain.joint_name
             )),
             _ => None,
+        })
+        .collect()
+}
+
+/// One note per block of implicit unknowns: which are solved, from how many equations, and how.
+pub fn implicit_notes(kin: &Kinematics) -> Vec<String> {
+    kin.implicit
+        .blocks
+        .iter()
+        .map(|b| {
+            let names: Vec<String> = b.names.iter().map(|n| format!("`{n}`")).collect();
+            let m = b.names.len();
+            format!(
+                "note: {} {} solved numerically from {m} constraint equation{} at run time (a damped Newton iteration; derivatives by implicit differentiation)",
+                names.join(", "),
+                if m == 1 { "is" } else { "are" },
+                if m == 1 { "" } else { "s" },
+            )
         })
         .collect()
 }

@@ -16,7 +16,9 @@ use pkm::calibration::{
     CalibrationConfig, CalibrationModel, Measured, Observation, RobotModel, identify,
 };
 use pkm::params_file::{from_toml, parse_slots};
-use pkm::robots::{delta, elbow_3rrr, gough_stewart, h4, helical_delta, linear_delta};
+use pkm::robots::{
+    delta, elbow_3rrr, gough_stewart, h4, helical_delta, linear_delta, three_prs, tricept,
+};
 use pkmc::calibrate::{InterpretedModel, Request, run};
 use pkmc::eval::Evaluator;
 
@@ -84,6 +86,19 @@ fn elbow_3rrr_pose(rng: &mut Rng) -> [f64; 3] {
 /// numerically): x, y in [-20, 20] mm, z in [-275, -245] mm.
 fn helical_delta_pose(rng: &mut Rng) -> [f64; 3] {
     uniform_in(rng, [(-0.02, 0.02), (-0.02, 0.02), (-0.275, -0.245)])
+}
+
+/// A pose uniform in a box of the Tricept's test workspace (a passive centre leg): x, y in
+/// [-100, 100] mm, z in [700, 900] mm.
+fn tricept_pose(rng: &mut Rng) -> [f64; 3] {
+    uniform_in(rng, [(-0.1, 0.1), (-0.1, 0.1), (0.7, 0.9)])
+}
+
+/// A pose uniform in a box of the 3-PRS head's test workspace (dependent coordinates): z in
+/// [-60, 60] mm, both tilts in [-15, 15] deg.
+fn three_prs_pose(rng: &mut Rng) -> [f64; 3] {
+    let t = 15f64.to_radians();
+    uniform_in(rng, [(-0.06, 0.06), (-t, t), (-t, t)])
 }
 
 /// A fresh output path in the test scratch directory (no file there).
@@ -381,6 +396,8 @@ fn interpreted_model_agrees_with_the_generated_robots() {
     });
     interpreted_agrees::<helical_delta::Robot, 3, 1>("helical_delta", helical_delta_pose);
     interpreted_agrees::<elbow_3rrr::Robot, 3, 1>("elbow_3rrr", elbow_3rrr_pose);
+    interpreted_agrees::<tricept::Robot, 3, 1>("tricept", tricept_pose);
+    interpreted_agrees::<three_prs::Robot, 3, 1>("three_prs", three_prs_pose);
 }
 
 #[test]
@@ -450,7 +467,8 @@ fn calibrates_through_the_command<Rb: ParallelRobot<f64, 3, 1>>(
         fixed: Vec::new(),
         distances: None,
         folds: 10,
-        no_priors: false,
+        // Noise-free data: without the declared tolerances as priors the fit is exact.
+        no_priors: true,
     })
     .expect("calibrates");
     assert!(
@@ -482,4 +500,14 @@ fn a_planar_model_with_a_law_of_cosines_closure_calibrates_through_the_command_t
 #[test]
 fn a_model_solved_numerically_calibrates_through_the_command_too() {
     calibrates_through_the_command::<helical_delta::Robot>("helical_delta", 4, helical_delta_pose);
+}
+
+#[test]
+fn a_model_with_a_passive_leg_calibrates_through_the_command_too() {
+    calibrates_through_the_command::<tricept::Robot>("tricept", 6, tricept_pose);
+}
+
+#[test]
+fn a_model_with_dependent_coordinates_calibrates_through_the_command_too() {
+    calibrates_through_the_command::<three_prs::Robot>("three_prs", 7, three_prs_pose);
 }

@@ -8,10 +8,10 @@
 use crate::graph::expr::Graph;
 use crate::passes::closed_form::SolveError;
 use crate::passes::ikm::ChainSolution;
-use crate::passes::implicit::{self, ImplicitSystem};
+use crate::passes::implicit::{self, ImplicitError, ImplicitSystem};
 use crate::passes::numeric::{ChainError, number, pose_text, shown, solve_chain};
 use pkm_dsl::Diagnostic;
-use pkm_dsl::ir::{ActuatorKind, IkmCheck, Model};
+use pkm_dsl::ir::{ActuatorKind, IkmCheck, Model, PoseKind};
 
 /// Run every `check ikm` of the model against the IKM of `solutions`.
 ///
@@ -64,7 +64,8 @@ fn check_one(
         }
     }
     // The pose with its implicit unknowns, as the generated IKM solves them first.
-    let x = implicit::full_pose(system, g, p, &x).map_err(|e| unreachable(e.to_string()))?;
+    let x =
+        implicit::full_pose(system, g, p, &x).map_err(|e| unreachable(implicit_text(model, &e)))?;
     let mut q = Vec::with_capacity(solutions.len());
     for (k, (solution, chain)) in solutions.iter().zip(&model.chains).enumerate() {
         let qk = solve_chain(g, k, solution, p, &x).map_err(|e| {
@@ -140,4 +141,29 @@ fn compare(model: &Model, check: &IkmCheck, q: &[f64]) -> Result<(), Diagnostic>
         "computed {}, expected {expected}",
         list(q.to_vec())
     )))
+}
+
+/// Why the implicit unknowns have no solution at a reference pose, in the unknown's unit.
+fn implicit_text(model: &Model, e: &ImplicitError) -> String {
+    let ImplicitError::OutOfRange { name, value } = e else {
+        return format!("{e}: give a pose of the workspace");
+    };
+    let Some(v) = model.implicit.iter().find(|v| &v.name == name) else {
+        return e.to_string();
+    };
+    let (unit, scale) = match v.kind {
+        PoseKind::Angle => ("deg", 1f64.to_radians()),
+        PoseKind::Length => ("mm", 1e-3),
+    };
+    let range = v.range.map_or_else(String::new, |(lo, hi)| {
+        format!(
+            " {} .. {}",
+            shown(lo, unit, scale, 3),
+            shown(hi, unit, scale, 3)
+        )
+    });
+    format!(
+        "its constraints put `{name}` at {}, outside its declared range{range}: give a pose of the workspace",
+        shown(*value, unit, scale, 3)
+    )
 }
