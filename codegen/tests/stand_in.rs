@@ -14,6 +14,12 @@ fn public_shape(m: &Model) -> Shape {
             .iter()
             .map(|v| (v.name.clone(), v.kind == pkm_dsl::ir::PoseKind::Angle))
             .collect(),
+        dependent: m
+            .implicit
+            .iter()
+            .filter(|v| v.dependent)
+            .map(|v| (v.name.clone(), v.kind == pkm_dsl::ir::PoseKind::Angle))
+            .collect(),
         joints: m.chains.iter().map(|c| c.joint_name.clone()).collect(),
         sensors: m.sensors.iter().map(|s| s.name.clone()).collect(),
         params: m.params.iter().map(|p| (p.name.clone(), p.len)).collect(),

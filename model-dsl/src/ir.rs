@@ -507,6 +507,9 @@ pub struct Chain {
     pub closure_b: Point,
     /// Length of the closure (may depend on the joint, e.g. a prismatic leg).
     pub closure_length: ExprRef,
+    /// A general closure `LHS = RHS` (not a distance), as `LHS - RHS`: then the closure is
+    /// this residual and the points and length above are zero.
+    pub closure_residual: Option<ExprRef>,
     /// Where the closure is declared.
     pub closure_span: Span,
     /// Where the closure's length expression is written.

@@ -110,7 +110,11 @@ fn check_closure_touches_platform(model: &Model, errors: &mut Vec<Diagnostic>) {
             errors.push(
                 Diagnostic::new(format!("the closure of chain {} is not connected to the platform", c.number), c.closure_span)
                     .label("depends on no pose variable")
-                    .hint("one end of the distance must be a platform point, e.g. `side1 * [d, 0 mm, 0 mm]`"),
+                    .hint(if c.closure_residual.is_some() {
+                        "a closure equation must involve the platform: a point of it (`side1 * [d, 0 mm, 0 mm]`) or a pose coordinate"
+                    } else {
+                        "one end of the distance must be a platform point, e.g. `side1 * [d, 0 mm, 0 mm]`"
+                    }),
             );
         }
     }
@@ -118,7 +122,8 @@ fn check_closure_touches_platform(model: &Model, errors: &mut Vec<Diagnostic>) {
 
 /// A forearm of zero or negative nominal length is not a physical link.
 fn check_positive_lengths(model: &Model, errors: &mut Vec<Diagnostic>) {
-    let nominal_lengths = model.chains.iter().filter_map(|c| {
+    let distances = model.chains.iter().filter(|c| c.closure_residual.is_none());
+    let nominal_lengths = distances.filter_map(|c| {
         let length = model.nominal_value(&c.closure_length)?;
         Some((length, c.closure_length_span))
     });
@@ -163,6 +168,7 @@ fn closure_mentions(model: &Model, k: usize, mentions: impl Fn(&Expr) -> bool) -
         .iter()
         .chain(c.closure_b.iter())
         .chain(std::iter::once(&c.closure_length))
+        .chain(c.closure_residual.iter())
         .any(|e| mentions(e))
 }
 

@@ -1,9 +1,9 @@
 // Tsai's 3-UPU (three_upu.robot) carrying a tool whose axis always points away from the base
 // centre, along the platform's position vector: the orientation a Tricept's passive centre leg
 // (through a fixed base point) imposes on a translational pose, written here by hand with
-// R = rot_x(alpha) rot_y(beta), R ez = (x, y, z) / |(x, y, z)| (the language has no passive
-// legs yet). The pose has no angle, yet the tool turns: the model has a RobotFrame
-// (tests/tests/pointing_tool.rs).
+// R = rot_x(alpha) rot_y(beta), R ez = (x, y, z) / |(x, y, z)| (robots/tricept.robot writes
+// the same orientation with a passive leg instead). The pose has no angle, yet the tool turns:
+// the model has a RobotFrame (tests/tests/pointing_tool.rs).
 robot pointing_tool "3-UPU whose tool points along its position vector (a Tricept's orientation, by hand)";
 
 /// Platform centre, z up; the platform stays above the base.

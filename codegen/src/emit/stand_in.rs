@@ -16,6 +16,8 @@ pub struct Shape {
     pub name: Option<String>,
     /// Pose variables and whether each is an angle.
     pub pose: Vec<(String, bool)>,
+    /// The dependent coordinates (`depends { }`) and whether each is an angle.
+    pub dependent: Vec<(String, bool)>,
     /// Joint names (`q1`, ...), in chain order.
     pub joints: Vec<String>,
     /// Sensor names, in declaration order.
@@ -45,6 +47,12 @@ pub fn shape_of(source: &str) -> Shape {
             StmtKind::Robot { name, .. } => shape.name = Some(name.name.clone()),
             StmtKind::Pose { vars } => {
                 shape.pose.extend(
+                    vars.iter()
+                        .map(|v| (v.name.name.clone(), v.kind.name == "angle")),
+                );
+            }
+            StmtKind::Depends { vars } => {
+                shape.dependent.extend(
                     vars.iter()
                         .map(|v| (v.name.name.clone(), v.kind.name == "angle")),
                 );
@@ -138,6 +146,25 @@ pub fn stand_in_source(shape: &Shape) -> Option<String> {
         .map(|(v, angle)| format!("{v}: {};", if *angle { "angle" } else { "length" }))
         .collect();
     let _ = writeln!(s, "pose {{ {} }}", vars.join(" "));
+    if !shape.dependent.is_empty() {
+        // Each dependent coordinate fixed at zero by an equation of its own.
+        let kind = |angle: bool| {
+            if angle {
+                ("angle", "rad")
+            } else {
+                ("length", "m")
+            }
+        };
+        let vars: Vec<String> = shape
+            .dependent
+            .iter()
+            .map(|(v, angle)| format!("{v}: {};", kind(*angle).0))
+            .collect();
+        let _ = writeln!(s, "depends {{ {} }}", vars.join(" "));
+        for (v, angle) in &shape.dependent {
+            let _ = writeln!(s, "constraint {v} = 0 {};", kind(*angle).1);
+        }
+    }
     for (name, len) in &shape.params {
         let point = shape.points.contains(name);
         match (len, point) {
@@ -156,11 +183,20 @@ pub fn stand_in_source(shape: &Shape) -> Option<String> {
         .filter(|(_, a)| *a)
         .map(|(v, _)| v)
         .collect();
-    if let Some(body) = &shape.frame
-        && !angles.is_empty()
-    {
+    if let Some(body) = &shape.frame {
         // Elementary rotations about z, y, x in turn, one per angle (no two neighbours share
-        // an axis, so none merge): the pose body, with the model's body name.
+        // an axis, so none merge): the pose body, with the model's body name. A pose of
+        // lengths alone turns it by its first coordinate in metres (a rotation that depends on
+        // the pose is an orientation, whatever the pose's kinds).
+        let first_length = shape
+            .pose
+            .first()
+            .map(|(v, _)| format!("{v} / 1 m * 1 rad"));
+        let angles: Vec<String> = if angles.is_empty() {
+            first_length.into_iter().collect()
+        } else {
+            angles.iter().map(|v| v.to_string()).collect()
+        };
         let factors: Vec<String> = angles
             .iter()
             .enumerate()

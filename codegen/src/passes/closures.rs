@@ -71,8 +71,13 @@ impl IrNodes {
     }
 }
 
-/// The closure constraint of `chain`: `f = |A - B|^2 - L^2`, zero on a consistent configuration.
+/// The closure constraint of `chain`: `f = |A - B|^2 - L^2` (or a general closure's
+/// `LHS - RHS`), zero on a consistent configuration.
 pub fn constraint(g: &mut Graph, nodes: &mut IrNodes, chain: &Chain) -> NodeId {
+    // A general closure is its own residual, `LHS - RHS`.
+    if let Some(residual) = &chain.closure_residual {
+        return nodes.graph_of(g, residual);
+    }
     let mut squared_distance = g.zero();
     for c in 0..3 {
         let a = nodes.graph_of(g, &chain.closure_a[c]);

@@ -60,8 +60,9 @@ pub fn recognise(
     model: &Model,
     (ikm, sensors): (&[ChainSolution], &[NodeId]),
 ) -> Option<SphereNodes> {
-    // An implicit unknown moves with the pose: a term of it is not a constant of the sphere.
-    if !model.implicit.is_empty() {
+    // An implicit unknown moves with the pose: a term of it is not a constant of the sphere;
+    // a general closure is no sphere.
+    if !model.implicit.is_empty() || model.chains.iter().any(|c| c.closure_residual.is_some()) {
         return None;
     }
     let n = model.pose.len();

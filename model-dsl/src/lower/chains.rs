@@ -13,11 +13,13 @@ use crate::units::Dim;
 use std::collections::BTreeMap;
 use std::rc::Rc;
 
-/// A lowered `closure distance(a, b) = length;`.
+/// A lowered `closure distance(a, b) = length;`, or a general `closure LHS = RHS;` (then
+/// `residual` is `LHS - RHS` and the points and length are zero).
 pub(super) struct Closure {
     a: [ExprRef; 3],
     b: [ExprRef; 3],
     length: ExprRef,
+    residual: Option<ExprRef>,
     span: Span,
     length_span: Span,
 }
@@ -253,6 +255,7 @@ impl Lowerer<'_> {
             closure_a: closure.a,
             closure_b: closure.b,
             closure_length: closure.length,
+            closure_residual: closure.residual,
             closure_span: closure.span,
             closure_length_span: closure.length_span,
             branch,
@@ -390,22 +393,10 @@ impl Lowerer<'_> {
         if self.repeated(parts.closure.is_some(), OnceOnly::Closure, s.span) {
             return;
         }
-        let distance_args = match &lhs.kind {
-            ExprKind::Call(f, args) if f.name == "distance" && args.len() == 2 => Ok(args),
-            ExprKind::Call(..) => Err("a closure must be a distance between two points"),
-            _ => Err("a closure must be a distance"),
-        };
-        let args = match distance_args {
-            Ok(args) => args,
-            Err(message) => {
-                self.err(
-                    Diagnostic::new(message, lhs.span)
-                        .label("expected `distance(A, B)`")
-                        .hint("write `closure distance(A, B) = L;`"),
-                );
-                parts.failed = true;
-                return;
-            }
+        let args = match &lhs.kind {
+            ExprKind::Call(f, args) if f.name == "distance" && args.len() == 2 => args,
+            // Any other scalar equation: a point on a plane, a dot product, a revolute axis.
+            _ => return self.general_closure(parts, s, lhs, rhs),
         };
         let a = self.point(&args[0]);
         let b = self.point(&args[1]);
@@ -433,6 +424,49 @@ impl Lowerer<'_> {
             a,
             b,
             length: len,
+            residual: None,
+            span: s.span,
+            length_span: rhs.span,
+        });
+    }
+
+    /// `closure LHS = RHS;` between two scalars of one unit (or a scalar and a bare zero).
+    fn general_closure(
+        &mut self,
+        parts: &mut ChainParts,
+        s: &ast::Stmt,
+        lhs: &ast::Expr,
+        rhs: &ast::Expr,
+    ) {
+        let (l, r) = (self.eval(lhs), self.eval(rhs));
+        let residual = match (&l, &r) {
+            (Value::Error, _) | (_, Value::Error) => None,
+            (Value::Scalar(a, da), Value::Scalar(b, db))
+                if da == db || (*db == Dim::NONE && fold::as_num(b) == Some(0.0)) =>
+            {
+                Some(fold::sub(a, b))
+            }
+            _ => {
+                let (ta, tb) = (l.type_name(), r.type_name());
+                self.err(
+                    Diagnostic::new(format!("a closure between {ta} and {tb}"), s.span)
+                        .label("expected two scalars of one unit")
+                        .hint("a closure is `distance(A, B) = L` or a scalar equation: `dot(P - O, n) = q` (a point on a moving plane), `dot(P - O, [-sin(q), cos(q), 0]) = 0 m` (on a turning line)"),
+                );
+                None
+            }
+        };
+        let Some(residual) = residual else {
+            parts.failed = true;
+            return;
+        };
+        let zero = fold::num(0.0);
+        let origin = [zero.clone(), zero.clone(), zero.clone()];
+        parts.closure = Some(Closure {
+            a: origin.clone(),
+            b: origin,
+            length: zero,
+            residual: Some(residual),
             span: s.span,
             length_span: rhs.span,
         });

@@ -1,13 +1,11 @@
 robot tiny "two-dof test robot";
 pose { x: length; z: length; }
-param L[2] = 400 mm;
-param l = 200 mm;
 const px = [-150 mm, 150 mm];
 chain i in 1..2 {
     let P = [px[i], 0 mm, 0 mm];
     actuator q revolute;
-    let B = P + l * [cos(q), 0, -sin(q)];
-    closure norm(B) = L[i];
+    // A length equated with an angle.
+    closure dot([x, 0 mm, z] - P, ex) = q;
     branch +;
 }
 sensor height { measures z; resolution 0.01 mm; }
