@@ -204,6 +204,12 @@ pub fn numeric_chain_notes(model: &Model, kin: &Kinematics) -> Vec<String> {
 
 /// One note per block of implicit unknowns: which are solved, from how many equations, and how.
 pub fn implicit_notes(kin: &Kinematics) -> Vec<String> {
+    let closed = kin.implicit.closed.iter().map(|c| {
+        format!(
+            "note: `{}` is solved in closed form (its one constraint is linear in it)",
+            c.name
+        )
+    });
     kin.implicit
         .blocks
         .iter()
@@ -217,5 +223,6 @@ pub fn implicit_notes(kin: &Kinematics) -> Vec<String> {
                 if m == 1 { "" } else { "s" },
             )
         })
+        .chain(closed)
         .collect()
 }

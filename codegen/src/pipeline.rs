@@ -77,7 +77,7 @@ pub fn kinematics(model: &Model) -> Result<Kinematics, Vec<Diagnostic>> {
     let mut graph = Graph::new();
     let mut nodes = IrNodes::new();
     // First, so that every derivative taken after sees the unknowns' rules.
-    let system = implicit::build(&mut graph, &mut nodes, model);
+    let system = implicit::build(&mut graph, model);
     let mut constraints = Vec::with_capacity(model.chains.len());
     let mut solutions: Vec<ChainSolution> = Vec::with_capacity(model.chains.len());
     let mut errors = Vec::new();

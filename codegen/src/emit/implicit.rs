@@ -63,16 +63,19 @@ pub fn items(
     let doc = format!(
         "The implicit unknowns `[{}]` (SI) at pose `x`: each block of `constraint` equations \
          solved by a damped Newton iteration from the middle of the declared ranges (else 0), \
-         the solution checked against them.\n\n# Errors\n`NotConverged`, `Singular`, \
-         `NonFinite` from the solve; `OutOfRange` when an unknown lands outside its range.",
+         an equation affine in its one unknown in closed form, the solution checked against \
+         the ranges.\n\n# Errors\n`NotConverged`, `Singular`, `NonFinite` from the solve; \
+         `OutOfRange` when an unknown lands outside its range.",
         names.join(", ")
     );
+    let closed = closed_forms(kin, leaves, rt);
     let dependent = dependent_items(model, rt);
     quote! {
         #[doc = #doc]
         fn implicit_solve<T: RealField + Copy>(p: &Params<T>, x: &SVector<T, N>) -> #rt::Result<[T; #m]> {
             let mut u: [T; #m] = [T::zero(); #m];
             #(#blocks)*
+            #closed
             Ok(u)
         }
 
@@ -82,6 +85,42 @@ pub fn items(
         }
 
         #dependent
+    }
+}
+
+/// The unknowns solved in closed form, written into `u` and checked (finite, in range).
+fn closed_forms(kin: &Kinematics, leaves: &Leaves<'_>, rt: &TokenStream) -> TokenStream {
+    let closed = &kin.implicit.closed;
+    if closed.is_empty() {
+        return quote!();
+    }
+    let g = &kin.graph;
+    let values: Vec<_> = closed.iter().map(|c| c.value).collect();
+    let program = schedule::schedule(g, &values);
+    let leaf = |v: Var| leaves.tokens(v);
+    let emitted = program::emit(g, &program, &leaf, rt);
+    let statements = &emitted.statements;
+    let stores = closed.iter().zip(&emitted.outputs).map(|(c, v)| {
+        let k = c.unknown;
+        let name = &c.name;
+        let range = c.range.map(|(lo, hi)| {
+            let (lo, hi) = (Literal::f64_unsuffixed(lo), Literal::f64_unsuffixed(hi));
+            quote!(#rt::check_pose_range(#name, u[#k], #lo, #hi)?;)
+        });
+        quote! {
+            u[#k] = #v;
+            if !#rt::all_finite_array(&[u[#k]]) {
+                return Err(#rt::Error::NonFinite { what: "implicit unknowns" });
+            }
+            #range
+        }
+    });
+    quote! {
+        // Solved in closed form (one equation affine in its unknown).
+        {
+            #statements
+            #(#stores)*
+        }
     }
 }
 

@@ -97,6 +97,9 @@ pub struct Graph {
     slopes: HashMap<(usize, Var), Vec<NodeId>>,
     /// Pose variables: a full pose `[x, u]` holds implicit unknown `k` at `pose_len + k`.
     pose_len: usize,
+    /// The implicit unknowns solved in closed form: their value, which the conversion of the
+    /// IR puts in place of the leaf (`passes::closures::IrNodes`).
+    closed: Vec<(u16, NodeId)>,
 }
 
 /// One block of implicit unknowns `u` and its equations `g(x, u) = 0` (as many as unknowns):
@@ -223,6 +226,17 @@ impl Graph {
         self.implicit = rules;
         self.slopes.clear();
         self.pose_len = pose_len;
+    }
+
+    /// Record that implicit unknown `k` is `value` (solved in closed form): the IR's leaf of
+    /// it converts to `value` from now on.
+    pub fn set_implicit_value(&mut self, k: u16, value: NodeId) {
+        self.closed.push((k, value));
+    }
+
+    /// The closed-form value of implicit unknown `k`, if it has one.
+    pub fn implicit_value(&self, k: u16) -> Option<NodeId> {
+        self.closed.iter().find(|(u, _)| *u == k).map(|(_, v)| *v)
     }
 
     /// Where implicit unknown `k` sits in a full pose `[x, u]`: `pose_len + k`.

@@ -57,7 +57,10 @@ impl IrNodes {
             Expr::Pose(i) => g.var(Var::Pose(i as u16)),
             Expr::Joint(i) => g.var(Var::Joint(i as u16)),
             Expr::Param(i) => g.var(Var::Param(i as u16)),
-            Expr::Implicit(i) => g.var(Var::Implicit(i as u16)),
+            // An unknown solved in closed form is its value (`passes::implicit`).
+            Expr::Implicit(i) => g
+                .implicit_value(i as u16)
+                .unwrap_or_else(|| g.var(Var::Implicit(i as u16))),
             _ => match e.operation() {
                 Some((op, [a, b])) => {
                     let a = built(a).unwrap_or_else(|| g.zero());

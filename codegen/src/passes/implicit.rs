@@ -7,7 +7,8 @@
 
 use crate::graph::diff;
 use crate::graph::eval;
-use crate::graph::expr::{Graph, ImplicitRule, NodeId, Var};
+use crate::graph::expr::{Graph, ImplicitRule, NodeId, Terms, Var};
+use crate::graph::substitute::substitute_vars;
 use crate::passes::closures::IrNodes;
 use pkm_dsl::implicit_blocks::implicit_blocks;
 use pkm_dsl::ir::Model;
@@ -29,11 +30,27 @@ pub struct BlockSolve {
     pub names: Vec<String>,
 }
 
+/// An unknown solved in closed form: a block of one equation affine in it, `a u + b = 0`
+/// with `a` free of `u`, so `u = -b / a`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClosedForm {
+    /// The unknown (an index into the model's `implicit`).
+    pub unknown: usize,
+    /// Its value, a node of the pose and the parameters.
+    pub value: NodeId,
+    /// Its declared range (SI), if any: the IKM refuses a value outside it.
+    pub range: Option<(f64, f64)>,
+    /// Its name.
+    pub name: String,
+}
+
 /// Every block of a model, in solve order; empty without implicit unknowns.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ImplicitSystem {
-    /// The blocks.
+    /// The blocks solved numerically.
     pub blocks: Vec<BlockSolve>,
+    /// The unknowns solved in closed form (computed after the blocks).
+    pub closed: Vec<ClosedForm>,
     /// Number of implicit unknowns (the model's `implicit`).
     pub count: usize,
 }
@@ -48,9 +65,13 @@ impl ImplicitSystem {
 /// Convert the constraints to graph nodes, install the derivative rules in `g` and describe
 /// the solve. Nothing is added to the graph for a model without implicit unknowns, so its
 /// numbering (and every other model's generated code) is unchanged.
-pub fn build(g: &mut Graph, nodes: &mut IrNodes, model: &Model) -> ImplicitSystem {
+pub fn build(g: &mut Graph, model: &Model) -> ImplicitSystem {
     let mut rules = Vec::new();
     let mut blocks = Vec::new();
+    let mut closed = Vec::new();
+    // The residuals on a map of their own: the main conversion must not remember an unknown
+    // solved in closed form as a leaf.
+    let mut nodes = IrNodes::new();
     for block in implicit_blocks(model) {
         let unknowns: Vec<Var> = block
             .unknowns
@@ -63,6 +84,12 @@ pub fn build(g: &mut Graph, nodes: &mut IrNodes, model: &Model) -> ImplicitSyste
             .filter_map(|&e| model.constraints.get(e))
             .map(|c| nodes.graph_of(g, &c.residual))
             .collect();
+        if let Some(form) = closed_form(g, model, &block.unknowns, &residuals) {
+            let k = form.unknown as u16;
+            g.set_implicit_value(k, form.value);
+            closed.push(form);
+            continue;
+        }
         let jacobian: Vec<NodeId> = residuals
             .iter()
             .flat_map(|&r| unknowns.iter().map(move |&u| (r, u)))
@@ -93,8 +120,38 @@ pub fn build(g: &mut Graph, nodes: &mut IrNodes, model: &Model) -> ImplicitSyste
     g.set_implicit_rules(rules, model.pose.len());
     ImplicitSystem {
         blocks,
+        closed,
         count: model.implicit.len(),
     }
+}
+
+/// The closed form of a block of one unknown whose equation is affine in it: `r = a u + b`
+/// with `a = dr/du` free of `u`, so `u = -b / a` (`b` is `r` at `u = 0`).
+fn closed_form(
+    g: &mut Graph,
+    model: &Model,
+    unknowns: &[usize],
+    residuals: &[NodeId],
+) -> Option<ClosedForm> {
+    let (&[k], &[r]) = (unknowns, residuals) else {
+        return None;
+    };
+    let u = Var::Implicit(k as u16);
+    let a = diff::partial_derivative(g, r, u);
+    if g.depends_on(a, u) || g.as_const(a) == Some(0.0) {
+        return None;
+    }
+    let at_zero = substitute_vars(g, &[r], &|g: &mut Graph, v| (v == u).then(|| g.zero()));
+    let b = at_zero.first().copied()?;
+    let ratio = g.div(b, a);
+    let value = g.neg(ratio);
+    let var = model.implicit.get(k)?;
+    Some(ClosedForm {
+        unknown: k,
+        value,
+        range: var.range,
+        name: var.name.clone(),
+    })
 }
 
 /// Names the `f64` solve passes to the runtime (its error names an unknown by them).
@@ -148,6 +205,30 @@ pub fn solve_f64(
             if let Some(slot) = u.get_mut(k) {
                 *slot = v;
             }
+        }
+    }
+    let env = |v: Var| match v {
+        Var::Pose(i) => x.get(usize::from(i)).copied().unwrap_or(f64::NAN),
+        Var::Param(i) => p.get(usize::from(i)).copied().unwrap_or(f64::NAN),
+        _ => f64::NAN,
+    };
+    let values: Vec<NodeId> = system.closed.iter().map(|c| c.value).collect();
+    for (form, value) in system.closed.iter().zip(eval::eval(g, &values, &env)) {
+        if !value.is_finite() {
+            return Err(ImplicitError::Solve(Error::NonFinite {
+                what: "implicit unknowns",
+            }));
+        }
+        if let Some((lo, hi)) = form.range
+            && !(lo..=hi).contains(&value)
+        {
+            return Err(ImplicitError::OutOfRange {
+                name: form.name.clone(),
+                value,
+            });
+        }
+        if let Some(slot) = u.get_mut(form.unknown) {
+            *slot = value;
         }
     }
     Ok(u)

@@ -46,7 +46,9 @@ pub fn print(ctx: &Context<'_>, function: Function, leaf: &dyn Fn(Var) -> String
         Function::Ikm | Function::IkmConstraintJacobians | Function::ControlStep
     );
     if !after_ikm && crate::emit::implicit::reads_unknowns(graph, program) {
-        let prelude = super::implicit::prelude(ctx.kin.implicit.count);
+        // The unknowns (NaN where their solve fails), as the Rust prelude binds them.
+        let m = ctx.kin.implicit.count;
+        let prelude = format!("    pkm_real u[{m}];\n    pkm_implicit_unknowns(p, x, u);\n");
         printed.statements = format!("{prelude}{}", printed.statements);
     }
     printed

@@ -1,7 +1,7 @@
 //! The implicit unknowns in C, as the Rust module has them (`emit::implicit`): one residual
 //! function per block for the runtime's `pkm_solve_block`, `pkm_implicit_solve` (the IKM's,
-//! with its status) and `pkm_implicit_unknowns` (NaN where the solve fails), the prelude that
-//! binds `u` in every function reading an unknown, and the public
+//! with its status) and `pkm_implicit_unknowns` (NaN where the solve fails, which the programs
+//! reading an unknown start with: `body::print`), and the public
 //! `PREFIX_dependent_coordinates`. Nothing is printed for a model without implicit unknowns.
 
 use super::Context;
@@ -11,11 +11,6 @@ use super::tables::{c_string, double};
 use crate::graph::expr::Var;
 use crate::graph::schedule;
 use crate::passes::implicit::BlockSolve;
-
-/// `pkm_real u[M]; pkm_implicit_unknowns(p, x, u);`
-pub fn prelude(count: usize) -> String {
-    format!("    pkm_real u[{count}];\n    pkm_implicit_unknowns(p, x, u);\n")
-}
 
 /// The IKM's `u`, the solve's status returned, or nothing without implicit unknowns.
 pub fn checked_prelude(ctx: &Context<'_>) -> String {
@@ -45,17 +40,48 @@ pub fn definitions(ctx: &Context<'_>) -> String {
     }
     let names: Vec<String> = ctx.model.implicit.iter().map(|v| v.name.clone()).collect();
     s.push_str(&format!(
-        "/* The implicit unknowns [{}] (SI) at pose x, each block solved from the middle of its\n * declared ranges (else 0) (the Rust implicit_solve). */\nstatic pkm_status pkm_implicit_solve(const {p}_params *p, const pkm_real x[{n}], pkm_real u[{m}],\n                                     pkm_error *err) {{\n{STATUS}    pkm_implicit_at at;\n    at.p = p;\n    at.x = x;\n",
+        "/* The implicit unknowns [{}] (SI) at pose x, each block solved from the middle of its\n * declared ranges (else 0) (the Rust implicit_solve). */\nstatic pkm_status pkm_implicit_solve(const {p}_params *p, const pkm_real x[{n}], pkm_real u[{m}],\n                                     pkm_error *err) {{\n{STATUS}    pkm_implicit_at at;\n    at.p = p;\n    at.x = x;\n    (void)at;\n",
         names.join(", ")
     ));
     for (b, block) in ctx.kin.implicit.blocks.iter().enumerate() {
         s.push_str(&block_call(ctx, b, block));
     }
+    s.push_str(&closed_forms(ctx));
     s.push_str("    return PKM_OK;\n}\n\n");
     s.push_str(&format!(
-        "/* pkm_implicit_solve with NaN for every unknown where it fails. */\nstatic void pkm_implicit_unknowns(const {p}_params *p, const pkm_real x[{n}], pkm_real u[{m}]) {{\n    size_t i;\n    if (pkm_implicit_solve(p, x, u, NULL) != PKM_OK) {{\n        for (i = 0; i < {m}; ++i) {{\n            u[i] = (pkm_real)NAN;\n        }}\n    }}\n}}\n\n"
+        "/* pkm_implicit_solve with NaN for every unknown where it fails. */\nstatic inline void pkm_implicit_unknowns(const {p}_params *p, const pkm_real x[{n}], pkm_real u[{m}]) {{\n    size_t i;\n    if (pkm_implicit_solve(p, x, u, NULL) != PKM_OK) {{\n        for (i = 0; i < {m}; ++i) {{\n            u[i] = (pkm_real)NAN;\n        }}\n    }}\n}}\n\n"
     ));
     s
+}
+
+/// The unknowns solved in closed form, written into `u` and checked (finite, in range).
+fn closed_forms(ctx: &Context<'_>) -> String {
+    let closed = &ctx.kin.implicit.closed;
+    if closed.is_empty() {
+        return String::new();
+    }
+    let g = &ctx.kin.graph;
+    let values: Vec<_> = closed.iter().map(|c| c.value).collect();
+    let program = schedule::schedule(g, &values);
+    let printed = expr::program(g, &program, &leaf(ctx), ctx.scalar());
+    let mut body = printed.statements.clone();
+    for (c, v) in closed.iter().zip(&printed.outputs) {
+        let k = c.unknown;
+        body.push_str(&format!("    u[{k}] = {v};\n"));
+        body.push_str(&check("implicit unknowns", &format!("&u[{k}]"), 1));
+        if let Some((lo, hi)) = c.range {
+            body.push_str(&try_call(&format!(
+                "pkm_check_pose_range({}, u[{k}], {}, {}, err)",
+                c_string(&c.name),
+                double(lo),
+                double(hi)
+            )));
+        }
+    }
+    let inner: String = body.lines().map(|l| format!("    {l}\n")).collect();
+    format!(
+        "    /* Solved in closed form (one equation affine in its unknown). */\n    {{\n{inner}    }}\n"
+    )
 }
 
 /// Block `b`'s residual and Jacobian at the trial `ub`.
