@@ -58,6 +58,33 @@ fn check_reports_the_macro_diagnostics_and_exits_1() {
 }
 
 #[test]
+fn check_notes_the_implicit_unknowns_and_eval_prints_them() {
+    let out = pkmc(&["check", &robot_path("three_prs")]);
+    assert_eq!(out.status.code(), Some(0));
+    let s = stdout(&out);
+    assert!(
+        s.contains("3 dof (z, alpha, beta; dependent x, y, psi)"),
+        "{s}"
+    );
+    assert!(
+        s.contains("\nnote: `x`, `y`, `psi` are solved numerically from 3 constraint equations"),
+        "{s}"
+    );
+    let out = pkmc(&["eval", &robot_path("tricept"), "--pose", "0.1,-0.05,0.85"]);
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("json");
+    // The passive leg points at the platform centre: s = |p|, a = atan2(-y, z).
+    let s = v["passive"]["s"].as_f64().expect("s");
+    let a = v["passive"]["a"].as_f64().expect("a");
+    assert!(
+        (s - (0.1f64 * 0.1 + 0.05 * 0.05 + 0.85 * 0.85).sqrt()).abs() < 1e-15,
+        "{v}"
+    );
+    assert!((a - 0.05f64.atan2(0.85)).abs() < 1e-15, "{v}");
+    assert!(v.get("dependent").is_none(), "{v}");
+}
+
+#[test]
 fn check_summarises_a_good_model() {
     let out = pkmc(&["check", &robot_path("h4")]);
     assert_eq!(out.status.code(), Some(0));

@@ -171,6 +171,18 @@ fn other_robots_agree_with_generated_code() {
     });
 }
 
+#[test]
+fn robots_with_passive_joints_or_dependent_coordinates_agree_with_generated_code() {
+    use pkm::robots::{three_prs, tricept};
+    agree::<tricept::Robot, 3, 1>("tricept", |r| {
+        uniform_in(r, [(-0.1, 0.1), (-0.1, 0.1), (0.7, 0.9)])
+    });
+    let t = 15f64.to_radians();
+    agree::<three_prs::Robot, 3, 1>("three_prs", |r| {
+        uniform_in(r, [(-0.06, 0.06), (-t, t), (-t, t)])
+    });
+}
+
 /// Every error kind the runtime has is printed with its own `kind` and fields (none falls
 /// through to `"other"`).
 #[test]
