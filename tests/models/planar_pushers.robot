@@ -4,7 +4,7 @@
 // turning about a fixed pivot O_3 whose slot holds the platform pin C_3 (a point on a turning
 // line: `dot(C_3 - O_3, [-sin q, cos q, 0]) = 0`). The compiler recognises both shapes: the
 // pushers are linear in q, the lever a cos q + b sin q = 0, its root chosen by where the pin
-// lies along the lever (tests/tests/planar_pushers.rs).
+// lies along the lever (tests/tests/constraints.rs).
 robot planar_pushers "Planar stage: two flat pushers and a slotted lever (point-on-plane and point-on-line closures)";
 
 pose {

@@ -2,7 +2,7 @@
 // platform centre, whose slide carries a linear scale: the rod's length s is a passive
 // variable, fixed by `constraint distance(O, P) = s`, an equation linear in s, so the compiler
 // solves it in closed form (s = |P - O|, no Newton iteration) and differentiates through it
-// (tests/tests/telescopic_rod.rs).
+// (tests/tests/constraints.rs).
 robot telescopic_rod "3-UPU with a passive telescopic rod whose scale is the redundant sensor";
 
 pose {

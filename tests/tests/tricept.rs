@@ -144,3 +144,28 @@ fn the_inverse_jacobian_is_the_ikms_derivative_by_dual_numbers() {
     println!("max |dq/dx (dual) - J^-1| / max |J^-1| = {worst:e}");
     assert!(worst < 1e-12, "{worst:e}");
 }
+
+pkm::parallel_robot!(mod tricept_by_hand = "models/tricept_by_hand.robot");
+
+#[test]
+fn the_solved_leg_agrees_with_the_leg_derived_by_hand_at_1000_poses() {
+    // The same robot with a, b written in closed form into the model (no passive variable):
+    // the IKM, J and the readings of the two generated modules.
+    type ByHand = tricept_by_hand::Robot;
+    let (p, ph) = (nominal(), <ByHand as ParallelRobot<f64, N, R>>::nominal());
+    let mut worst = 0.0f64;
+    for x in TRICEPT.battery_poses(seed_offset::TEJ).take(1000) {
+        let q = <Tricept as ParallelRobot<f64, N, R>>::ikm(&p, &x).expect("reachable");
+        let qh = <ByHand as ParallelRobot<f64, N, R>>::ikm(&ph, &x).expect("reachable");
+        let j = <Tricept as ParallelRobot<f64, N, R>>::jacobians(&p, &x, &q).expect("regular");
+        let jh = <ByHand as ParallelRobot<f64, N, R>>::jacobians(&ph, &x, &q).expect("regular");
+        let r = <Tricept as ParallelRobot<f64, N, R>>::rkm(&p, &x, &q);
+        let rh = <ByHand as ParallelRobot<f64, N, R>>::rkm(&ph, &x, &q);
+        worst = worst
+            .max((q - qh).amax())
+            .max((j.j - jh.j).amax() / jh.j.amax())
+            .max((r - rh).amax());
+    }
+    println!("solved leg vs leg by hand: worst |q|, |J| (relative), |r| difference {worst:e}");
+    assert!(worst < 1e-13, "{worst:e}");
+}

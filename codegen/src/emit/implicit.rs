@@ -69,6 +69,15 @@ pub fn items(
         names.join(", ")
     );
     let closed = closed_forms(kin, leaves, rt);
+    // Only the unknowns a Newton block solves stay leaves that functions read.
+    let unknowns = (!kin.implicit.blocks.is_empty()).then(|| {
+        quote! {
+            /// [`implicit_solve`] with NaN for every unknown where it fails.
+            fn implicit_unknowns<T: RealField + Copy>(p: &Params<T>, x: &SVector<T, N>) -> [T; #m] {
+                implicit_solve(p, x).unwrap_or([T::zero() / T::zero(); #m])
+            }
+        }
+    });
     let dependent = dependent_items(model, rt);
     quote! {
         #[doc = #doc]
@@ -79,10 +88,7 @@ pub fn items(
             Ok(u)
         }
 
-        /// [`implicit_solve`] with NaN for every unknown where it fails.
-        fn implicit_unknowns<T: RealField + Copy>(p: &Params<T>, x: &SVector<T, N>) -> [T; #m] {
-            implicit_solve(p, x).unwrap_or([T::zero() / T::zero(); #m])
-        }
+        #unknowns
 
         #dependent
     }

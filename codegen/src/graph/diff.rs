@@ -32,6 +32,8 @@ pub fn gradient(g: &mut Graph, f: NodeId, wrt: &[Var]) -> Vec<NodeId> {
 }
 
 fn forward(g: &mut Graph, f: NodeId, wrt: Var, total: bool) -> NodeId {
+    // With respect to an unknown itself, the others of its block are held: a partial derivative.
+    let total = total && !matches!(wrt, Var::Implicit(_));
     if f.index() >= g.len() {
         // `f` does not belong to this graph; there is nothing to differentiate.
         return g.zero();

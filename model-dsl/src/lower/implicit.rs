@@ -130,7 +130,7 @@ impl Lowerer<'_> {
                         stmt.span,
                     )
                     .label("the two sides differ")
-                    .hint("a constraint equates two scalars of one unit (`dot(P - O, n) = 0 m`, `distance(A, B) = L`) or two points (`P = Q`, three equations)"),
+                    .hint("a constraint equates two scalars of one unit (`dot(P - O, n) = 0 m`, `distance(A, B) = L`) or two points (`P = Q`, three equations); frames through their `.origin` and axes (`dot(F.rotation * ez, G.rotation * ex) = 0`)"),
                 );
                 return;
             }
