@@ -62,7 +62,7 @@ fn main() {
             if plan.has_dynamics {
                 dynamics(&mut ffi, &prefix);
             }
-            let d = model.implicit.iter().filter(|v| v.dependent).count();
+            let d = model.dependent_coordinates().count();
             if d > 0 {
                 dependent(&mut ffi, &prefix, d);
             }

@@ -149,10 +149,8 @@ pub fn summary(src: &Source, model: &Model, kin: &Kinematics) -> String {
         (r, p) => format!("{r} revolute, {p} prismatic"),
     };
     let dependent: Vec<&str> = model
-        .implicit
-        .iter()
-        .filter(|v| v.dependent)
-        .map(|v| v.name.as_str())
+        .dependent_coordinates()
+        .map(|(_, v)| v.name.as_str())
         .collect();
     let passive = model.implicit.len() - dependent.len();
     let mut pose = pose.join(", ");

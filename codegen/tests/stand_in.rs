@@ -15,10 +15,8 @@ fn public_shape(m: &Model) -> Shape {
             .map(|v| (v.name.clone(), v.kind == pkm_dsl::ir::PoseKind::Angle))
             .collect(),
         dependent: m
-            .implicit
-            .iter()
-            .filter(|v| v.dependent)
-            .map(|v| (v.name.clone(), v.kind == pkm_dsl::ir::PoseKind::Angle))
+            .dependent_coordinates()
+            .map(|(_, v)| (v.name.clone(), v.kind == pkm_dsl::ir::PoseKind::Angle))
             .collect(),
         joints: m.chains.iter().map(|c| c.joint_name.clone()).collect(),
         sensors: m.sensors.iter().map(|s| s.name.clone()).collect(),

@@ -314,6 +314,15 @@ impl Model {
         }
     }
 
+    /// The `depends { }` coordinates: each one's index into [`Model::implicit`] and the
+    /// variable, in declaration order.
+    pub fn dependent_coordinates(&self) -> impl Iterator<Item = (usize, &ImplicitVar)> + '_ {
+        self.implicit
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.dependent)
+    }
+
     /// Value of an expression of parameters at their nominal values; `None` if it mentions
     /// the pose or a joint.
     pub fn nominal_value(&self, e: &Expr) -> Option<f64> {

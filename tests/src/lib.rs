@@ -376,6 +376,38 @@ pub fn inverse_jacobian_matches_fd<Rb, const N: usize, const R: usize>(
     assert!(worst < 1e-6, "J^-1 vs FD: {worst:e}");
 }
 
+/// `dq/dx` by dual numbers through the IKM (through any numeric solve in it) against
+/// `J^-1 = (J_x^-1 J_q)^-1` at every pose: the worst difference relative to `max |J^-1|`.
+///
+/// # Panics
+/// If a pose is unreachable or `J` singular.
+pub fn ikm_dual_derivative_vs_inverse_jacobian<Rb, const N: usize, const R: usize>(
+    poses: impl IntoIterator<Item = nalgebra::SVector<f64, N>>,
+) -> f64
+where
+    Rb: pkm::ParallelRobot<f64, N, R> + pkm::ParallelRobot<num_dual::Dual64, N, R>,
+{
+    use num_dual::Dual64;
+    let p = <Rb as pkm::ParallelRobot<f64, N, R>>::nominal();
+    let pd = <Rb as pkm::ParallelRobot<Dual64, N, R>>::nominal();
+    let mut worst = 0.0f64;
+    for x in poses {
+        let q = <Rb as pkm::ParallelRobot<f64, N, R>>::ikm(&p, &x).expect("reachable");
+        let jac = <Rb as pkm::ParallelRobot<f64, N, R>>::jacobians(&p, &x, &q).expect("regular");
+        let inverse = jac.j.try_inverse().expect("invertible");
+        let scale = inverse.amax();
+        for j in 0..N {
+            let mut xd = x.map(Dual64::from_re);
+            xd[j] = Dual64::new(x[j], 1.0);
+            let qd = <Rb as pkm::ParallelRobot<Dual64, N, R>>::ikm(&pd, &xd).expect("reachable");
+            for i in 0..N {
+                worst = worst.max((qd[i].eps - inverse[(i, j)]).abs() / scale);
+            }
+        }
+    }
+    worst
+}
+
 /// How the measured quantities depend on the motors directly (`dh/dq`).
 #[derive(Clone, Copy, Debug)]
 pub enum DirectQ {

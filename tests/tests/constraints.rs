@@ -10,7 +10,6 @@ mod planar_pushers {
     //! numbers through the IKM, and the FKM back to the pose.
 
     use nalgebra::{Rotation2, Vector2, Vector3};
-    use num_dual::Dual64;
     use pkm::fkm::{FkmConfig, fkm};
     use pkm::{Error, ParallelRobot};
     use pkm_tests::Rng;
@@ -61,25 +60,9 @@ mod planar_pushers {
 
     #[test]
     fn the_inverse_jacobian_is_the_ikms_derivative_by_dual_numbers() {
-        let p = <Rb as ParallelRobot<f64, N, R>>::nominal();
-        let pd = <Rb as ParallelRobot<Dual64, N, R>>::nominal();
         let mut rng = Rng::new(0x9a6);
-        let mut worst = 0.0f64;
-        for _ in 0..500 {
-            let x = pose(&mut rng);
-            let q = <Rb as ParallelRobot<f64, N, R>>::ikm(&p, &x).expect("reachable");
-            let jac = <Rb as ParallelRobot<f64, N, R>>::jacobians(&p, &x, &q).expect("regular");
-            let inverse = jac.j.try_inverse().expect("invertible");
-            let scale = inverse.amax();
-            for j in 0..N {
-                let mut xd = x.map(Dual64::from_re);
-                xd[j] = Dual64::new(x[j], 1.0);
-                let qd = <Rb as ParallelRobot<Dual64, N, R>>::ikm(&pd, &xd).expect("reachable");
-                for i in 0..N {
-                    worst = worst.max((qd[i].eps - inverse[(i, j)]).abs() / scale);
-                }
-            }
-        }
+        let poses: Vec<V3> = (0..500).map(|_| pose(&mut rng)).collect();
+        let worst = pkm_tests::ikm_dual_derivative_vs_inverse_jacobian::<Rb, N, R>(poses);
         println!("max |dq/dx (dual) - J^-1| / max |J^-1| = {worst:e}");
         assert!(worst < 1e-12, "{worst:e}");
     }

@@ -120,27 +120,10 @@ fn the_model_has_no_dependent_coordinates() {
 fn the_inverse_jacobian_is_the_ikms_derivative_by_dual_numbers() {
     // Dual numbers through the IKM's solve of the implicit unknowns, then its chains, against
     // J^-1 from the implicitly differentiated constraint Jacobians.
-    let p = nominal();
-    let pd = <Tricept as ParallelRobot<num_dual::Dual64, N, R>>::nominal();
-    let mut worst = 0.0f64;
-    for x in TRICEPT
+    let poses = TRICEPT
         .battery_poses(seed_offset::INVERSE_JACOBIAN)
-        .take(500)
-    {
-        let q = <Tricept as ParallelRobot<f64, N, R>>::ikm(&p, &x).expect("reachable");
-        let jac = <Tricept as ParallelRobot<f64, N, R>>::jacobians(&p, &x, &q).expect("regular");
-        let inverse = jac.j.try_inverse().expect("invertible");
-        let scale = inverse.amax();
-        for j in 0..N {
-            let mut xd = x.map(num_dual::Dual64::from_re);
-            xd[j] = num_dual::Dual64::new(x[j], 1.0);
-            let qd = <Tricept as ParallelRobot<num_dual::Dual64, N, R>>::ikm(&pd, &xd)
-                .expect("reachable");
-            for i in 0..N {
-                worst = worst.max((qd[i].eps - inverse[(i, j)]).abs() / scale);
-            }
-        }
-    }
+        .take(500);
+    let worst = pkm_tests::ikm_dual_derivative_vs_inverse_jacobian::<Tricept, N, R>(poses);
     println!("max |dq/dx (dual) - J^-1| / max |J^-1| = {worst:e}");
     assert!(worst < 1e-12, "{worst:e}");
 }

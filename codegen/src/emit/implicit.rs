@@ -186,10 +186,7 @@ fn block_solve(
 /// `DEPENDENT_NAMES` and `dependent_coordinates`, for a model with `depends { }`.
 fn dependent_items(model: &Model, rt: &TokenStream) -> TokenStream {
     let dependent: Vec<(usize, &str)> = model
-        .implicit
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.dependent)
+        .dependent_coordinates()
         .map(|(k, v)| (k, v.name.as_str()))
         .collect();
     let d = dependent.len();

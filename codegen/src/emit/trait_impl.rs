@@ -185,7 +185,7 @@ fn robot_type(ctx: &Context<'_>) -> TokenStream {
 /// The trait's dependent coordinates, for a model with `depends { }`.
 fn dependent_methods(ctx: &Context<'_>) -> TokenStream {
     let rt = &ctx.rt;
-    let d = ctx.model.implicit.iter().filter(|v| v.dependent).count();
+    let d = ctx.model.dependent_coordinates().count();
     if d == 0 {
         return quote!();
     }

@@ -4,7 +4,7 @@
 use super::Lowerer;
 use super::once::OnceOnly;
 use super::scope::Origin;
-use super::values::{Value, mentions_a_variable};
+use super::values::{Value, equatable, mentions_a_variable};
 use crate::ast::{self, ExprKind, StmtKind};
 use crate::diagnostic::{Diagnostic, Span};
 use crate::fold;
@@ -442,7 +442,7 @@ impl Lowerer<'_> {
         let residual = match (&l, &r) {
             (Value::Error, _) | (_, Value::Error) => None,
             (Value::Scalar(a, da), Value::Scalar(b, db))
-                if da == db || (*db == Dim::NONE && fold::as_num(b) == Some(0.0)) =>
+                if equatable(*da, *db, std::slice::from_ref(b)) =>
             {
                 Some(fold::sub(a, b))
             }

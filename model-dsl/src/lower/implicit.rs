@@ -5,7 +5,7 @@
 
 use super::Lowerer;
 use super::scope::Origin;
-use super::values::Value;
+use super::values::{Value, equatable};
 use crate::ast;
 use crate::diagnostic::{Diagnostic, Span};
 use crate::fold;
@@ -116,10 +116,12 @@ impl Lowerer<'_> {
         let (a, b) = (self.eval(lhs), self.eval(rhs));
         let equations: Vec<(ExprPair, Option<usize>)> = match (&a, &b) {
             (Value::Error, _) | (_, Value::Error) => return,
-            (Value::Scalar(x, dx), Value::Scalar(y, dy)) if dims_match(*dx, *dy, y) => {
+            (Value::Scalar(x, dx), Value::Scalar(y, dy))
+                if equatable(*dx, *dy, std::slice::from_ref(y)) =>
+            {
                 vec![((x.clone(), y.clone(), *dx), None)]
             }
-            (Value::Vector(x, dx), Value::Vector(y, dy)) if dims_match(*dx, *dy, &y[0]) => (0..3)
+            (Value::Vector(x, dx), Value::Vector(y, dy)) if equatable(*dx, *dy, y) => (0..3)
                 .map(|c| ((x[c].clone(), y[c].clone(), *dx), Some(c)))
                 .collect(),
             _ => {
@@ -165,8 +167,3 @@ impl Lowerer<'_> {
 
 /// The two sides of one scalar equation and its dimension.
 type ExprPair = (ir::ExprRef, ir::ExprRef, Dim);
-
-/// Whether sides of dimensions `a` and `b` may be equated: equal, or a bare zero (`= 0`).
-fn dims_match(a: Dim, b: Dim, rhs: &ir::ExprRef) -> bool {
-    a == b || (b == Dim::NONE && fold::as_num(rhs) == Some(0.0))
-}

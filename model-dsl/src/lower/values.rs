@@ -140,3 +140,9 @@ pub(super) fn is_constant(v: &Value) -> bool {
         Value::Error => true,
     }
 }
+
+/// Whether sides of dimensions `a` and `b` may be equated (a constraint, a general closure):
+/// the same dimension, or a right side of bare zeros (`= 0`, `= [0, 0, 0]`).
+pub(super) fn equatable(a: Dim, b: Dim, rhs: &[ExprRef]) -> bool {
+    a == b || (b == Dim::NONE && rhs.iter().all(|e| fold::as_num(e) == Some(0.0)))
+}

@@ -164,10 +164,7 @@ fn block_call(ctx: &Context<'_>, b: usize, block: &BlockSolve) -> String {
 pub fn dependent_coordinates(ctx: &Context<'_>) -> Option<CFunction> {
     let dependent: Vec<(usize, &str)> = ctx
         .model
-        .implicit
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.dependent)
+        .dependent_coordinates()
         .map(|(k, v)| (k, v.name.as_str()))
         .collect();
     if dependent.is_empty() {
